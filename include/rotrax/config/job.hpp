@@ -1,0 +1,46 @@
+// One job file (YAML) loaded and validated: what to plan, how to map it to joints, how to run
+// the loop and which backend to drive. Loading validates everything; nothing is enabled on error.
+#pragma once
+
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+
+#include "rotrax/control/mount.hpp"
+#include "rotrax/hal/backend.hpp"
+#include "rotrax/math/euler.hpp"
+#include "rotrax/plan/plan.hpp"
+
+namespace rotrax {
+
+// A bad config: the message starts with "file:line:column: " and says what was expected.
+class ConfigError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct JobConfig {
+  std::filesystem::path path;
+
+  // trajectory:
+  PlanRequest plan;
+  double rate_hz = 1000.0;                               // [Hz]
+  EulerConvention euler{};                               // default ZYX (rotating)
+
+  // mount: (optional)
+  std::optional<Mount> mount;
+
+  // backend:
+  std::string backend_type = "sim";
+  hal::CommandKind stream = hal::CommandKind::joints;   // joints with a mount, else euler
+  // Builds the configured backend (parsed and validated already at load time).
+  std::function<std::unique_ptr<hal::Backend>()> make_backend;
+};
+
+// Throws ConfigError.
+[[nodiscard]] JobConfig load_job(const std::filesystem::path& path);
+
+}  // namespace rotrax

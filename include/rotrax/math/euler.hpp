@@ -1,0 +1,59 @@
+// Euler angles in all 24 conventions: 12 axis sequences x static (extrinsic) / rotating
+// (intrinsic) axes, in scipy's notation: "xyz" = static axes, R = Rz(a3) Ry(a2) Rx(a1);
+// "XYZ" = rotating axes, R = Rx(a1) Ry(a2) Rz(a3). Output ranges as scipy: a1, a3 in [-pi, pi];
+// a2 in [-pi/2, pi/2] (Tait-Bryan) or [0, pi] (proper Euler).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include <Eigen/Geometry>
+
+namespace rotrax {
+
+enum class Axis : std::uint8_t { X = 0, Y = 1, Z = 2 };
+enum class AxesFrame : std::uint8_t { Static, Rotating };
+
+// One of the 24 conventions. Invariant: axes[0] != axes[1] and axes[1] != axes[2].
+struct EulerConvention {
+  std::array<Axis, 3> axes{Axis::Z, Axis::Y, Axis::X};
+  AxesFrame frame = AxesFrame::Rotating;
+
+  [[nodiscard]] constexpr bool proper() const noexcept { return axes[0] == axes[2]; }
+  [[nodiscard]] constexpr bool tait_bryan() const noexcept { return !proper(); }
+  // "xyz" (static) or "XYZ" (rotating).
+  [[nodiscard]] std::string name() const;
+  // Accepts "xyz" / "XYZ", and the spelled-out forms "xyz static", "XYZ rotating",
+  // "static xyz", "rotating-xyz", "extrinsic xyz", "intrinsic XYZ" (case of the sequence then
+  // does not matter). nullopt for anything else.
+  [[nodiscard]] static std::optional<EulerConvention> parse(std::string_view text);
+  // All 24, in a fixed order (12 sequences static, then the same 12 rotating).
+  [[nodiscard]] static const std::array<EulerConvention, 24>& all() noexcept;
+
+  friend constexpr bool operator==(const EulerConvention&, const EulerConvention&) = default;
+};
+
+struct EulerAngles {
+  Eigen::Vector3d angles = Eigen::Vector3d::Zero();  // [rad] (a1, a2, a3)
+  bool gimbal_lock = false;  // a2 at its singular value: a3 = 0 and a1 carries the whole rotation
+};
+
+[[nodiscard]] Eigen::Quaterniond from_euler(const Eigen::Vector3d& angles, EulerConvention c) noexcept;
+[[nodiscard]] Eigen::Matrix3d euler_to_matrix(const Eigen::Vector3d& angles, EulerConvention c) noexcept;
+
+// Decomposition in scipy's output ranges. Never NaN. At gimbal lock the flag is set.
+[[nodiscard]] EulerAngles to_euler(const Eigen::Quaterniond& q, EulerConvention c) noexcept;
+// The equivalent triple nearest to `previous` (each angle may leave its principal range, so a
+// stream of setpoints has no 2 pi jumps). At gimbal lock, a1 and a3 share the free angle so as
+// to stay nearest to `previous`.
+[[nodiscard]] EulerAngles to_euler(const Eigen::Quaterniond& q, EulerConvention c,
+                                   const Eigen::Vector3d& previous) noexcept;
+
+// World-frame angular velocity from Euler rates: omega = J(angles) * d(angles)/dt.
+// det J = 0 exactly at gimbal lock.
+[[nodiscard]] Eigen::Matrix3d euler_rate_jacobian(const Eigen::Vector3d& angles, EulerConvention c) noexcept;
+
+}  // namespace rotrax

@@ -1,0 +1,45 @@
+// The planner's input and entry point: orientation waypoints -> a timed quaternion spline.
+#pragma once
+
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "rotrax/plan/trajectory.hpp"
+
+namespace rotrax {
+
+struct Waypoint {
+  std::optional<double> t;                                  // [s]; absent: derived from limits
+  Eigen::Quaterniond q = Eigen::Quaterniond::Identity();   // unit; q and -q are the same waypoint
+  std::string origin;                                       // "file:line" for messages, may be empty
+};
+
+enum class Method { slerp, bezier };
+
+struct Limits {
+  double max_angular_velocity = 0.0;      // [rad/s]; 0 = no limit
+  double max_angular_acceleration = 0.0;  // [rad/s^2]; 0 = no limit
+  enum class Enforce { error, stretch } enforce = Enforce::error;  // when times are given
+};
+
+struct PlanRequest {
+  std::vector<Waypoint> waypoints;  // at least 2
+  Method method = Method::bezier;
+  Limits limits;
+};
+
+// Thrown by plan() for an invalid request; the message names the waypoint or segment and value.
+class PlanError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Validates once, times the segments (from the limits when times are absent, stretching until the
+// sampled curve complies), builds the spline. Throws PlanError.
+[[nodiscard]] Trajectory plan(const PlanRequest& request);
+
+}  // namespace rotrax

@@ -1,0 +1,1 @@
+#include "backend/servo_model.hpp"

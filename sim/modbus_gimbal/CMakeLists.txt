@@ -1,0 +1,1 @@
+# modbus_gimbal

@@ -1,0 +1,23 @@
+// rotrax: orientation and joint trajectory controller, command line.
+#include <exception>
+#include <iostream>
+
+#include "commands.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"rotrax: orientation and joint trajectory controller"};
+  app.require_subcommand(1);
+  int exit_code = 0;
+  // Register subcommands here (one line each, defined in cmd_<name>.cpp).
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? 0 : 2;
+  } catch (const std::exception& e) {
+    std::cerr << "rotrax: " << e.what() << '\n';
+    return 2;
+  }
+  return exit_code;
+}

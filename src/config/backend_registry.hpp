@@ -1,0 +1,20 @@
+// Backend sections of a job file, by `backend.type`. Private to rotrax::config.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <string>
+
+#include <yaml-cpp/yaml.h>
+
+#include "rotrax/hal/backend.hpp"
+
+namespace rotrax::config {
+
+using BackendFactory = std::function<std::unique_ptr<hal::Backend>()>;
+
+// Parses and validates the `backend:` node (file for messages), returns its factory.
+// Throws ConfigError naming file:line:column for unknown types and bad keys.
+[[nodiscard]] BackendFactory parse_backend(const YAML::Node& backend, const std::string& file);
+
+}  // namespace rotrax::config

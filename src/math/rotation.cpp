@@ -1,0 +1,1 @@
+#include "rotrax/math/rotation.hpp"

@@ -1,0 +1,34 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+set(ROTRAX_TEST_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR}/data)
+
+# rotrax_add_test(NAME SOURCES a.cpp b.cpp LIBS rotrax::x)
+function(rotrax_add_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE rotrax::core GTest::gtest GTest::gmock GTest::gtest_main ${T_LIBS})
+  target_compile_definitions(${name} PRIVATE
+    ROTRAX_TEST_DATA_DIR="${ROTRAX_TEST_DATA_DIR}"
+    ROTRAX_BINARY_DIR="${PROJECT_BINARY_DIR}"
+    ROTRAX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
+endfunction()
+
+if(ROTRAX_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_executable(rotrax_bench ${CMAKE_CURRENT_SOURCE_DIR}/bench/bench_math.cpp)
+  target_link_libraries(rotrax_bench PRIVATE rotrax::core benchmark::benchmark benchmark::benchmark_main)
+endif()
+
+add_subdirectory(math)
+add_subdirectory(plan)
+add_subdirectory(control)
+add_subdirectory(integration)
+if(ROTRAX_WITH_CAN)
+  add_subdirectory(can)
+endif()
+if(ROTRAX_WITH_MODBUS)
+  add_subdirectory(modbus)
+endif()

@@ -1,0 +1,1 @@
+// Benchmarks of the orientation math (filled by issue 2).

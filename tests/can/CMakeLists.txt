@@ -1,0 +1,1 @@
+# tests for can: rotrax_add_test(...) lines

@@ -1,0 +1,1 @@
+# tests for control: rotrax_add_test(...) lines

@@ -1,0 +1,1 @@
+# tests for integration: rotrax_add_test(...) lines

@@ -1,0 +1,1 @@
+# tests for math: rotrax_add_test(...) lines

@@ -1,0 +1,1 @@
+# tests for modbus: rotrax_add_test(...) lines

@@ -1,0 +1,1 @@
+# tests for plan: rotrax_add_test(...) lines
