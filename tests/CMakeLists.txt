@@ -33,3 +33,9 @@ endif()
 if(ROTRAX_WITH_MODBUS)
   add_subdirectory(modbus)
 endif()
+
+# find_package(rotrax) from an outside project, against an install of this build tree.
+add_test(NAME package_export_is_usable_from_an_outside_project
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package/check.sh ${PROJECT_BINARY_DIR}
+          ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/package-check)
+set_tests_properties(package_export_is_usable_from_an_outside_project PROPERTIES LABELS integration)
