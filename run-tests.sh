@@ -2,7 +2,7 @@
 # Quick start 2/2: install what is missing (Debian packages), build, and run the whole test suite:
 #   1. Release build, every test (unit, integration, the python peers, the vcan suite in a VM);
 #   2. the same tests once more under AddressSanitizer + UndefinedBehaviorSanitizer (any report
-#      fails the run), except the VM and python-peer suites, which exercise the same code paths.
+#      fails the run), except the VM, python-peer and package-export suites (same code paths, or not sanitizable).
 set -euo pipefail
 cd "$(dirname "$0")"
 jobs=$(nproc)
@@ -22,6 +22,6 @@ cmake --build build-asan -j "$jobs"
 echo "== sanitizer tests"
 ASAN_OPTIONS=halt_on_error=1:detect_leaks=1:abort_on_error=0 \
 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
-  ctest --test-dir build-asan --output-on-failure -j "$jobs" --timeout 900 -LE 'vm|peer'
+  ctest --test-dir build-asan --output-on-failure -j "$jobs" --timeout 900 -LE 'vm|peer|package'
 
 echo "== all tests passed in $(( $(date +%s) - start )) s"

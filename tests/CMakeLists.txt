@@ -38,4 +38,4 @@ endif()
 add_test(NAME package_export_is_usable_from_an_outside_project
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package/check.sh ${PROJECT_BINARY_DIR}
           ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/package-check)
-set_tests_properties(package_export_is_usable_from_an_outside_project PROPERTIES LABELS integration)
+set_tests_properties(package_export_is_usable_from_an_outside_project PROPERTIES LABELS package)
