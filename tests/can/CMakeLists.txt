@@ -1,1 +1,4 @@
-# tests for can: rotrax_add_test(...) lines
+# CAN tests: codec and in-process bus unit tests (label unit), real SocketCAN runs (label vm).
+find_program(ROTRAX_CANSEND cansend REQUIRED)
+rotrax_add_vm_test(can_vm_loopback SUITE ${CMAKE_CURRENT_SOURCE_DIR}/vm_loopback.sh
+  FILES ${ROTRAX_CANSEND} TIMEOUT 120)
