@@ -1,1 +1,3 @@
-target_sources(rotrax_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/rotation.cpp)
+target_sources(rotrax_core PRIVATE
+  ${CMAKE_CURRENT_SOURCE_DIR}/rotation.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/slerp.cpp)

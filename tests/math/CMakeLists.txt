@@ -1,1 +1,3 @@
 # tests for math: rotrax_add_test(...) lines
+rotrax_add_test(rotrax_math_rotation_test SOURCES rotation_test.cpp)
+rotrax_add_test(rotrax_math_slerp_test SOURCES slerp_test.cpp)

@@ -2,7 +2,7 @@
 // axis-angle, rotation vectors, and the quaternion log/exp maps.
 //
 // Conventions (shared with scipy.spatial.transform.Rotation, see tests/data/README.md):
-//   - Quaternions are Hamilton, unit norm; text order is w,x,y,z (see math/text.hpp).
+//   - Quaternions are Hamilton, unit norm; text order is w,x,y,z (owned by src/app/text_io.hpp).
 //   - A matrix acts on column vectors, v' = R v.
 //   - log(q) = (theta/2) n for q = (cos(theta/2), sin(theta/2) n); exp is its inverse.
 //   - rotvec = theta n = 2 log(q) on the shortest arc (theta in [0, pi]).
