@@ -1,1 +1,2 @@
-# target_sources(rotrax_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/<file>.cpp)
+target_sources(rotrax_core PRIVATE
+  ${CMAKE_CURRENT_SOURCE_DIR}/amc.cpp)

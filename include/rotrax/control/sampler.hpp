@@ -5,7 +5,10 @@
 
 #include <cstddef>
 #include <optional>
+#include <string>
+#include <vector>
 
+#include "rotrax/control/joint_mapping.hpp"
 #include "rotrax/control/mount.hpp"
 #include "rotrax/control/setpoint.hpp"
 #include "rotrax/math/euler.hpp"
@@ -24,6 +27,71 @@ struct SamplerOptions {
 //   std::size_t tick_count() const noexcept;      // ticks 0 .. tick_count()-1
 //   double tick_time(std::size_t k) const noexcept;  // k / rate_hz, the last one == duration
 //   Setpoint at(double t, const Setpoint* previous) const noexcept;  // previous: continuity
-class Sampler;
+class Sampler {
+ public:
+  // Keeps a reference to `trajectory` (it must outlive the sampler). Throws std::invalid_argument
+  // for a rate that is not finite and > 0 or a mount JointMapping refuses.
+  Sampler(const Trajectory& trajectory, SamplerOptions options);
+
+  // Ticks 0 .. tick_count()-1: all k with k / rate_hz < duration, then one tick at the duration.
+  [[nodiscard]] std::size_t tick_count() const noexcept { return ticks_ + 1; }
+  // k / rate_hz [s]; the last tick (and any k beyond it) is exactly the duration.
+  [[nodiscard]] double tick_time(std::size_t k) const noexcept;
+
+  // The setpoint at time t [s] (clamped to [0, duration]). With `previous` (the setpoint before,
+  // usually the previous tick) Euler angles and joints are the equivalents nearest to it (no
+  // 2 pi jumps, multi-turn continuity); without it, principal ranges (joints shifted by whole
+  // turns into their limits where possible). Never NaN or infinite; near gimbal lock the rates
+  // are clamped and `gimbal_lock` is set. No allocation.
+  [[nodiscard]] Setpoint at(double t, const Setpoint* previous) const noexcept;
+  // at(tick_time(k), previous).
+  [[nodiscard]] Setpoint tick(std::size_t k, const Setpoint* previous) const noexcept {
+    return at(tick_time(k), previous);
+  }
+
+  [[nodiscard]] const Trajectory& trajectory() const noexcept { return trajectory_; }
+  [[nodiscard]] const SamplerOptions& options() const noexcept { return options_; }
+  // The mount's mapping, if there is a mount.
+  [[nodiscard]] const std::optional<JointMapping>& joints() const noexcept { return joints_; }
+
+ private:
+  const Trajectory& trajectory_;
+  SamplerOptions options_;
+  std::optional<JointMapping> joints_;
+  std::size_t ticks_ = 0;  // number of ticks strictly before the duration
+};
+
+// Per-joint extremes over all ticks.
+struct JointSurvey {
+  std::string name;
+  double min_pos = 0.0, t_min = 0.0;     // [rad], [s]
+  double max_pos = 0.0, t_max = 0.0;     // [rad], [s]
+  double peak_vel = 0.0, t_peak_vel = 0.0;  // |velocity| [rad/s], [s] (outside gimbal lock)
+  double limit_min = 0.0, limit_max = 0.0, limit_vel = 0.0;  // from the mount (0 vel = none)
+};
+
+// What sampling every tick shows: the figures `rotrax check` prints and validate_joints() uses.
+struct SampleSurvey {
+  double duration = 0.0;          // [s]
+  std::size_t ticks = 0;
+  double peak_omega = 0.0, t_peak_omega = 0.0;  // [rad/s], [s]
+  double peak_alpha = 0.0, t_peak_alpha = 0.0;  // [rad/s^2], [s]
+  // Closest approach to a singularity of the Euler convention / the joint chain (the middle angle's
+  // distance from its singular value) [rad], and when.
+  double euler_singularity = 0.0, t_euler_singularity = 0.0;
+  double joint_singularity = 0.0, t_joint_singularity = 0.0;
+  std::size_t gimbal_lock_ticks = 0;  // ticks with Setpoint::gimbal_lock
+  double first_gimbal_lock_t = -1.0;  // [s], -1: none
+  double max_residual = 0.0, t_max_residual = 0.0;  // 2-axis mounts: dropped rotation [rad]
+  std::vector<JointSurvey> joints;
+};
+
+// Samples every tick (each against the previous one). Allocates only the result.
+[[nodiscard]] SampleSurvey survey(const Sampler& sampler);
+
+// Refuses a plan that would leave a joint's position limits, or its velocity limit outside gimbal
+// lock: throws PlanError naming the joint, the time and the value. Call before anything runs.
+void validate_joints(const Sampler& sampler);
+void validate_joints(const SampleSurvey& survey);
 
 }  // namespace rotrax

@@ -18,8 +18,6 @@ struct Waypoint {
   std::string origin;                                       // "file:line" for messages, may be empty
 };
 
-enum class Method { slerp, bezier };
-
 struct Limits {
   double max_angular_velocity = 0.0;      // [rad/s]; 0 = no limit
   double max_angular_acceleration = 0.0;  // [rad/s^2]; 0 = no limit

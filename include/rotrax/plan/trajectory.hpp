@@ -1,4 +1,8 @@
 // A planned orientation trajectory: a timed quaternion spline with analytic derivatives.
+// bezier: Shoemake 1985 ("Animating rotation with quaternion curves") control points a_n, b_n as in
+// tests/data/README.md, each segment q_n, a_n, b_{n+1}, q_{n+1} evaluated by De Casteljau of
+// shortest-path slerps; omega and alpha by forward-mode dual numbers over the same evaluation.
+// slerp: piecewise slerp (C0).
 #pragma once
 
 #include <cstddef>
@@ -11,10 +15,58 @@ namespace rotrax {
 // Orientation and its exact time derivatives at one instant.
 struct State {
   Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
-  Eigen::Vector3d omega = Eigen::Vector3d::Zero();  // [rad/s] world frame
-  Eigen::Vector3d alpha = Eigen::Vector3d::Zero();  // [rad/s^2] world frame
+  Eigen::Vector3d omega = Eigen::Vector3d::Zero();  // [rad/s] world frame (body frame on request)
+  Eigen::Vector3d alpha = Eigen::Vector3d::Zero();  // [rad/s^2] world frame (body frame on request)
 };
 
-class Trajectory;  // defined by the planner (plan/trajectory.hpp, completed in issue 3)
+enum class Method { slerp, bezier };
+enum class Frame { world, body };
+
+// Invariants: knot_times()[0] == 0, strictly increasing, one more knot than segments; waypoints()
+// unit and sign-aligned (q_n . q_{n+1} >= 0), so the sampled quaternion is sign continuous.
+class Trajectory {
+ public:
+  // Precondition (checked by plan(), which is the usual way to build one): >= 2 unit waypoints,
+  // times strictly increasing, no two consecutive waypoints 180 degrees apart. The times are
+  // shifted so the trajectory starts at 0. Waypoints repeated exactly are holds.
+  Trajectory(Method method, std::vector<Eigen::Quaterniond> waypoints, std::vector<double> times);
+
+  [[nodiscard]] double duration() const noexcept { return times_.back(); }  // [s]
+  [[nodiscard]] Method method() const noexcept { return method_; }
+  [[nodiscard]] std::size_t segment_count() const noexcept { return times_.size() - 1; }
+  [[nodiscard]] const std::vector<double>& knot_times() const noexcept { return times_; }  // [s]
+  [[nodiscard]] const std::vector<Eigen::Quaterniond>& waypoints() const noexcept { return q_; }
+  // Bezier control points of segment n: a_n (outgoing at q_n) and b_{n+1} (incoming at q_{n+1}).
+  // For slerp: the points at 1/3 and 2/3 of the arc (the slerp curve's own Bezier form).
+  [[nodiscard]] const Eigen::Quaterniond& control_a(std::size_t n) const noexcept { return seg_[n].p[1]; }
+  [[nodiscard]] const Eigen::Quaterniond& control_b(std::size_t n) const noexcept { return seg_[n].p[2]; }
+
+  // The segment holding t: the n with knot_times()[n] <= t < knot_times()[n+1] (the last one for t >= duration).
+  [[nodiscard]] std::size_t segment_at(double t) const noexcept;
+
+  // State at time t [s], clamped to [0, duration] (outside: held orientation, zero derivatives).
+  // At an interior knot the outgoing segment is used.
+  [[nodiscard]] State at(double t) const noexcept { return at(t, Frame::world); }
+  [[nodiscard]] State at(double t, Frame frame) const noexcept;
+  // Orientation only (no derivatives), same curve as at(t).q to rounding.
+  [[nodiscard]] Eigen::Quaterniond orientation(double t) const noexcept;
+  // Orientation of segment n at its own parameter u in [0, 1].
+  [[nodiscard]] Eigen::Quaterniond segment_orientation(std::size_t n, double u) const noexcept;
+
+ private:
+  // One segment's four control points and the level-1 chords p_i^-1 p_{i+1} = exp(v_i) that the
+  // fixed control points allow to precompute.
+  struct Segment {
+    Eigen::Quaterniond p[4];
+    Eigen::Vector3d v[3];   // log(p_i^-1 p_{i+1}) on the shortest arc [rad/2]
+    double angle[3];        // |v_i| [rad/2]
+  };
+  [[nodiscard]] State eval(std::size_t n, double u, Frame frame) const noexcept;
+
+  Method method_;
+  std::vector<double> times_;
+  std::vector<Eigen::Quaterniond> q_;
+  std::vector<Segment> seg_;
+};
 
 }  // namespace rotrax

@@ -1,0 +1,33 @@
+#include "rotrax/config/job.hpp"
+
+#include "backend_registry.hpp"
+#include "sections.hpp"
+#include "yaml_util.hpp"
+
+namespace rotrax {
+
+JobConfig load_job(const std::filesystem::path& path) {
+  const config::YamlFile yaml = config::load_yaml_file(path);
+  const YAML::Node& root = yaml.root;
+  const std::string& file = yaml.name;
+  config::check_keys(root, file, "", {"trajectory", "mount", "backend", "controller"});
+
+  JobConfig job;
+  job.path = path;
+  config::parse_trajectory(config::required(root, file, "", "trajectory"), file, path, job);
+  if (const YAML::Node mount = root["mount"]; mount.IsDefined()) job.mount = config::parse_mount(mount, file);
+  job.stream = job.mount ? hal::CommandKind::joints : hal::CommandKind::euler;
+
+  if (const YAML::Node backend = root["backend"]; backend.IsDefined()) {
+    job.make_backend = config::parse_backend(backend, file);
+    job.backend_type = config::as_string(config::required(backend, file, "backend", "type"), file, "backend.type");
+  } else {
+    YAML::Node sim;
+    sim["type"] = "sim";
+    job.make_backend = config::parse_backend(sim, file);
+    job.backend_type = "sim";
+  }
+  return job;
+}
+
+}  // namespace rotrax

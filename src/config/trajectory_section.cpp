@@ -1,0 +1,236 @@
+// The `trajectory:` section: method, rate, Euler convention, limits and one waypoint source.
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <string_view>
+
+#include "rotrax/math/euler.hpp"
+#include "rotrax/math/rotation.hpp"
+#include "rotrax/plan/amc.hpp"
+#include "sections.hpp"
+#include "yaml_util.hpp"
+
+namespace rotrax::config {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+std::string origin_of(const YAML::Node& node, const std::string& file) { return location(node, file); }
+
+// w,x,y,z -> unit quaternion; a (near) zero quaternion has no orientation.
+Eigen::Quaterniond unit_quaternion(const YAML::Node& node, const std::string& file, const std::string& key) {
+  const auto v = as_doubles(node, file, key + " (w, x, y, z)", 4);
+  const Eigen::Quaterniond q(v[0], v[1], v[2], v[3]);
+  const double n = q.norm();
+  if (!(n > 1e-12)) fail(node, file, key, "expected a non-zero quaternion [w, x, y, z], got a zero quaternion");
+  return Eigen::Quaterniond(q.coeffs() / n);
+}
+
+EulerConvention convention(const YAML::Node& node, const std::string& file, const std::string& key) {
+  const std::string text = as_string(node, file, key);
+  const auto c = EulerConvention::parse(text);
+  if (!c) {
+    fail(node, file, key,
+         "expected an Euler convention (xyz .. zyz static, XYZ .. ZYZ rotating, or e.g. 'ZYX rotating'), got '" +
+             text + "'");
+  }
+  return *c;
+}
+
+Eigen::Quaterniond euler_waypoint(const YAML::Node& node, const std::string& file, const std::string& key) {
+  check_keys(node, file, key, {"seq", "angles", "degrees"});
+  const EulerConvention c = convention(required(node, file, key, "seq"), file, key + ".seq");
+  const auto a = as_doubles(required(node, file, key, "angles"), file, key + ".angles", 3);
+  const bool degrees = optional_bool(node, file, key, "degrees").value_or(false);
+  const double k = degrees ? kPi / 180.0 : 1.0;
+  return from_euler(Eigen::Vector3d(a[0] * k, a[1] * k, a[2] * k), c);
+}
+
+Waypoint list_waypoint(const YAML::Node& node, const std::string& file, const std::string& key) {
+  check_keys(node, file, key, {"t", "quat", "euler", "rotvec"});
+  Waypoint w;
+  w.origin = origin_of(node, file);
+  w.t = optional_double(node, file, key, "t");
+  int forms = 0;
+  for (const char* f : {"quat", "euler", "rotvec"}) forms += node[f].IsDefined() ? 1 : 0;
+  if (forms != 1) {
+    fail(node, file, key,
+         std::string("expected exactly one of quat, euler, rotvec, got ") + (forms == 0 ? "none" : "several"));
+  }
+  if (const YAML::Node q = node["quat"]; q.IsDefined()) {
+    w.q = unit_quaternion(q, file, key + ".quat");
+  } else if (const YAML::Node e = node["euler"]; e.IsDefined()) {
+    w.q = euler_waypoint(e, file, key + ".euler");
+  } else {
+    const auto v = as_doubles(node["rotvec"], file, key + ".rotvec", 3);
+    w.q = from_rotvec(Eigen::Vector3d(v[0], v[1], v[2]));
+  }
+  return w;
+}
+
+// One finite number from a CSV field; throws at its column.
+double csv_number(std::string_view field, const std::string& where, std::size_t column) {
+  while (!field.empty() && (field.front() == ' ' || field.front() == '\t')) {
+    field.remove_prefix(1);
+    ++column;
+  }
+  while (!field.empty() && (field.back() == ' ' || field.back() == '\t' || field.back() == '\r')) {
+    field.remove_suffix(1);
+  }
+  if (!field.empty() && field.front() == '+') field.remove_prefix(1);
+  double v = 0.0;
+  const auto r = std::from_chars(field.data(), field.data() + field.size(), v);
+  if (r.ec != std::errc() || r.ptr != field.data() + field.size() || !std::isfinite(v)) {
+    throw ConfigError(where + ":" + std::to_string(column) + ": expected a finite number, got '" +
+                      std::string(field) + "'");
+  }
+  return v;
+}
+
+// t,qw,qx,qy,qz per line; an optional header line "t,qw,qx,qy,qz"; '#' comments and blank lines.
+std::vector<Waypoint> csv_waypoints(const std::filesystem::path& path, const YAML::Node& node,
+                                    const std::string& file) {
+  std::ifstream in(path);
+  if (!in) fail(node, file, "trajectory.waypoints_file", "cannot open '" + path.string() + "'");
+  std::vector<Waypoint> out;
+  std::string line;
+  std::size_t line_no = 0;
+  while (std::getline(in, line)) {
+    ++line_no;
+    const std::string where = path.string() + ":" + std::to_string(line_no);
+    std::string_view text(line);
+    if (const auto hash = text.find('#'); hash != std::string_view::npos) text = text.substr(0, hash);
+    if (text.find_first_not_of(" \t\r") == std::string_view::npos) continue;
+    if (out.empty() && text.find_first_of("tq") != std::string_view::npos &&
+        text.find_first_of("0123456789") == std::string_view::npos) {
+      continue;  // header
+    }
+    double v[5];
+    std::size_t start = 0;
+    std::size_t count = 0;
+    while (true) {
+      const auto comma = text.find(',', start);
+      const auto field = text.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start);
+      if (count == 5) throw ConfigError(where + ":" + std::to_string(start + 1) + ": expected 5 values (t,qw,qx,qy,qz), got more");
+      v[count++] = csv_number(field, where, start + 1);
+      if (comma == std::string_view::npos) break;
+      start = comma + 1;
+    }
+    if (count != 5) {
+      throw ConfigError(where + ":1: expected 5 values (t,qw,qx,qy,qz), got " + std::to_string(count));
+    }
+    const Eigen::Quaterniond q(v[1], v[2], v[3], v[4]);
+    if (!(q.norm() > 1e-12)) throw ConfigError(where + ":1: zero quaternion (expected a non-zero w,x,y,z)");
+    Waypoint w;
+    w.t = v[0];
+    w.q = Eigen::Quaterniond(q.coeffs() / q.norm());
+    w.origin = where;
+    out.push_back(std::move(w));
+  }
+  return out;
+}
+
+std::vector<Waypoint> amc_waypoints(const YAML::Node& node, const std::string& file,
+                                    const std::filesystem::path& config_file) {
+  const std::string key = "trajectory.waypoints_amc";
+  check_keys(node, file, key, {"file", "bone", "every", "fps", "first", "count"});
+  AmcSelection sel;
+  const auto path = resolve_path(config_file, required_string(node, file, key, "file"));
+  sel.bone = optional_string(node, file, key, "bone").value_or("root");
+  if (const auto every = optional_int(node, file, key, "every")) {
+    if (*every < 1) fail(node["every"], file, key + ".every", "expected an integer >= 1, got " + std::to_string(*every));
+    sel.every = static_cast<std::size_t>(*every);
+  }
+  if (const auto fps = optional_double(node, file, key, "fps")) sel.fps = require_positive(*fps, node["fps"], file, key + ".fps");
+  if (const auto first = optional_int(node, file, key, "first")) {
+    if (*first < 0) fail(node["first"], file, key + ".first", "expected an integer >= 0, got " + std::to_string(*first));
+    sel.first = static_cast<std::size_t>(*first);
+  }
+  if (const auto count = optional_int(node, file, key, "count")) {
+    if (*count < 2) fail(node["count"], file, key + ".count", "expected an integer >= 2, got " + std::to_string(*count));
+    sel.count = static_cast<std::size_t>(*count);
+  }
+  try {
+    return read_amc_waypoints(path, sel);
+  } catch (const AmcError& e) {
+    fail(node, file, key, e.what());
+  }
+}
+
+Limits parse_limits(const YAML::Node& node, const std::string& file) {
+  const std::string key = "trajectory.limits";
+  check_keys(node, file, key, {"max_angular_velocity", "max_angular_acceleration", "enforce"});
+  Limits l;
+  if (const auto v = optional_double(node, file, key, "max_angular_velocity")) {
+    l.max_angular_velocity = require_positive(*v, node["max_angular_velocity"], file, key + ".max_angular_velocity");
+  }
+  if (const auto a = optional_double(node, file, key, "max_angular_acceleration")) {
+    l.max_angular_acceleration =
+        require_positive(*a, node["max_angular_acceleration"], file, key + ".max_angular_acceleration");
+  }
+  if (const auto e = optional_string(node, file, key, "enforce")) {
+    if (*e == "error") {
+      l.enforce = Limits::Enforce::error;
+    } else if (*e == "stretch") {
+      l.enforce = Limits::Enforce::stretch;
+    } else {
+      fail(node["enforce"], file, key + ".enforce", "expected error or stretch, got '" + *e + "'");
+    }
+  }
+  return l;
+}
+
+}  // namespace
+
+void parse_trajectory(const YAML::Node& node, const std::string& file, const std::filesystem::path& config_file,
+                      JobConfig& job) {
+  const std::string key = "trajectory";
+  check_keys(node, file, key,
+             {"method", "rate_hz", "euler", "limits", "waypoints", "waypoints_file", "waypoints_amc"});
+  if (const auto m = optional_string(node, file, key, "method")) {
+    if (*m == "bezier") {
+      job.plan.method = Method::bezier;
+    } else if (*m == "slerp") {
+      job.plan.method = Method::slerp;
+    } else {
+      fail(node["method"], file, "trajectory.method", "expected bezier or slerp, got '" + *m + "'");
+    }
+  }
+  if (const auto r = optional_double(node, file, key, "rate_hz")) {
+    job.rate_hz = require_positive(*r, node["rate_hz"], file, "trajectory.rate_hz");
+  }
+  if (const YAML::Node e = node["euler"]; e.IsDefined()) job.euler = convention(e, file, "trajectory.euler");
+  if (const YAML::Node l = node["limits"]; l.IsDefined()) job.plan.limits = parse_limits(l, file);
+
+  int sources = 0;
+  for (const char* s : {"waypoints", "waypoints_file", "waypoints_amc"}) sources += node[s].IsDefined() ? 1 : 0;
+  if (sources != 1) {
+    fail(node, file, key,
+         std::string("expected exactly one of waypoints, waypoints_file, waypoints_amc, got ") +
+             (sources == 0 ? "none" : "several"));
+  }
+  if (const YAML::Node list = node["waypoints"]; list.IsDefined()) {
+    require_sequence(list, file, "trajectory.waypoints");
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      job.plan.waypoints.push_back(list_waypoint(list[i], file, "trajectory.waypoints[" + std::to_string(i) + "]"));
+    }
+    std::size_t timed = 0;
+    for (const auto& w : job.plan.waypoints) timed += w.t ? 1 : 0;
+    if (timed != 0 && timed != job.plan.waypoints.size()) {
+      fail(list, file, "trajectory.waypoints",
+           "either every waypoint has a time t or none has (" + std::to_string(timed) + " of " +
+               std::to_string(job.plan.waypoints.size()) + " have one)");
+    }
+  } else if (const YAML::Node csv = node["waypoints_file"]; csv.IsDefined()) {
+    job.plan.waypoints =
+        csv_waypoints(resolve_path(config_file, as_string(csv, file, "trajectory.waypoints_file")), csv, file);
+  } else {
+    job.plan.waypoints = amc_waypoints(node["waypoints_amc"], file, config_file);
+  }
+  if (job.plan.waypoints.size() < 2) {
+    fail(node, file, key,
+         "expected at least 2 waypoints, got " + std::to_string(job.plan.waypoints.size()));
+  }
+}
+
+}  // namespace rotrax::config
