@@ -1,0 +1,119 @@
+// The fixed-rate control loop, generic over hal::Backend.
+//
+// Timeline: cycle c wakes at the absolute deadline T0 + c * period (Clock::sleep_until), then
+//   1. reads feedback (fresh = read ok, Feedback::fresh, and a stamp that moved, or stamp 0);
+//   2. checks it against the command due now (the one written at cycle c - 1): path tolerance
+//      per axis, the watchdog (watchdog_cycles in a row without fresh feedback), read errors;
+//      after the plan's end, the goal tolerance within goal_time;
+//   3. samples the setpoint for the NEXT tick, plan time min((c + 1) * speed / rate_hz, duration)
+//      (one-cycle look-ahead: a command takes effect over the coming period, as in ros2_control's
+//      joint_trajectory_controller);
+//   4. writes it.
+// Overrun policy: when a cycle ends after the next deadline, the loop does not catch up by
+// streaming the missed ticks; it skips to the tick whose period it is in (counted in
+// LoopStats::overruns and skipped_ticks) and samples from there, so a drive never receives a
+// burst of stale setpoints.
+// Safety: activation seeds the held command from the first fresh feedback and refuses to start
+// when that is further than start_tolerance from the plan start (nothing is written). A fault or a
+// first SIGINT/SIGTERM (stop request) starts a controlled stop (StopPolicy: hold, or decelerate at
+// stop_deceleration), then stop() and deactivate(); a backend that is gone, a failed write or a
+// second stop request go straight to stop(). run() always ends with the backend deactivated.
+// Per cycle nothing allocates, locks or logs: buffers are sized in the constructor; the optional
+// log goes through a LogRing.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "rotrax/control/clock.hpp"
+#include "rotrax/control/controller_config.hpp"
+#include "rotrax/control/log_ring.hpp"
+#include "rotrax/control/run_report.hpp"
+#include "rotrax/control/setpoint.hpp"
+#include "rotrax/hal/backend.hpp"
+#include "rotrax/math/euler.hpp"
+
+namespace rotrax {
+
+// What the loop samples: a plan of known duration, evaluated at any plan time. The Sampler is
+// adapted by SamplerSource (control/sampler_source.hpp); tests may supply their own.
+class SetpointSource {
+ public:
+  virtual ~SetpointSource() = default;
+  [[nodiscard]] virtual double duration() const noexcept = 0;  // [s]
+  // t in [0, duration]; previous: the preceding setpoint, for continuity (nullptr at the start).
+  [[nodiscard]] virtual Setpoint at(double t, const Setpoint* previous) const noexcept = 0;
+};
+
+struct LoopSetup {
+  hal::CommandKind stream = hal::CommandKind::joints;
+  std::vector<std::string> axis_names;  // joints, or "e1", "e2", "e3"
+  EulerConvention euler{};              // of Setpoint::euler (to keep q consistent while stopping)
+  double rate_hz = 1000.0;              // [Hz]
+  double speed = 1.0;                   // plan time advances `speed` times as fast as loop time; > 0
+  ControllerConfig controller;
+  LogRing* log = nullptr;                          // optional per-cycle log
+  const std::atomic<int>* stop_requests = nullptr;  // optional: >= 1 controlled stop, >= 2 at once
+};
+
+// Updated every cycle for a display thread (relaxed atomics).
+struct LoopProgress {
+  std::atomic<std::uint64_t> cycle{0};
+  std::atomic<double> plan_time{0.0};   // [s]
+  std::atomic<double> error{0.0};       // [rad] largest |error| over the axes, this cycle
+  std::atomic<std::uint64_t> overruns{0};
+  std::atomic<bool> running{false};
+};
+
+class ControlLoop {
+ public:
+  // Validates the setup (std::invalid_argument), sizes every buffer and configures the backend
+  // (hal::BackendError). Keeps references to source, backend and clock.
+  ControlLoop(const SetpointSource& source, hal::Backend& backend, Clock& clock, LoopSetup setup);
+
+  // activate() .. deactivate(): never throws; the report says how and why it ended.
+  [[nodiscard]] RunReport run();
+
+  [[nodiscard]] const LoopProgress& progress() const noexcept { return progress_; }
+  [[nodiscard]] const LoopSetup& setup() const noexcept { return setup_; }
+
+ private:
+  enum class Next : std::uint8_t { keep_going, done, fault, immediate };
+
+  [[nodiscard]] double axis_value(const Setpoint& sp, std::size_t i) const noexcept;
+  void set_axis(Setpoint& sp, std::size_t i, double value, double velocity) const noexcept;
+  [[nodiscard]] double plan_time(std::uint64_t cycle) const noexcept;
+  [[nodiscard]] int stop_requests() const noexcept;
+  bool read_feedback() noexcept;  // updates feedback_, status_, fresh_; returns fresh_
+  void log(std::uint64_t cycle, double time, LoopPhase phase, const Setpoint& due) noexcept;
+  void fault(StopReason reason, hal::Status status, int axis, double value, double limit) noexcept;
+  void controlled_stop() noexcept;  // ends with stop(); at once on a new stop request or a failed write
+  void finish() noexcept;
+
+  const SetpointSource& source_;
+  hal::Backend& backend_;
+  Clock& clock_;
+  LoopSetup setup_;
+  std::size_t axes_;
+  std::int64_t period_ns_;
+  double period_s_;
+  std::uint64_t end_cycle_;  // first cycle whose due command is the plan's end
+  LoopProgress progress_;
+  RunReport report_;
+
+  // Cycle state (sized here, touched in run()).
+  hal::Feedback feedback_{};
+  hal::Status status_ = hal::Status::ok;
+  bool fresh_ = false;
+  std::int64_t last_stamp_ = 0;
+  std::int64_t t0_ns_ = 0;
+  std::int64_t deadline_ns_ = 0;
+  std::uint64_t cycle_ = 0;
+  Setpoint due_{};       // command for the current cycle (written one cycle earlier)
+  Setpoint previous_{};  // command before that (Euler rates while stopping)
+  std::array<double, kMaxAxes> error_{};
+};
+
+}  // namespace rotrax

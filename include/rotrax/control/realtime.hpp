@@ -1,0 +1,27 @@
+// Optional real-time setup of the calling thread: SCHED_FIFO priority, mlockall, CPU affinity.
+// Each step that the process may not take is reported once as a notice; the run goes on.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace rotrax {
+
+struct RealtimeOptions {
+  bool enabled = false;      // ask for any of the below at all
+  int priority = 80;         // SCHED_FIFO priority, 1..99
+  bool lock_memory = true;   // mlockall(MCL_CURRENT | MCL_FUTURE)
+  int cpu = -1;              // pin to this CPU; -1 = leave the affinity alone
+};
+
+struct RealtimeResult {
+  bool fifo = false;    // SCHED_FIFO granted
+  bool locked = false;  // memory locked
+  bool pinned = false;  // affinity set
+  std::vector<std::string> notices;  // one line per refused step, e.g. "SCHED_FIFO 80 not permitted (...)"
+};
+
+// Not real-time; call once on the loop thread before the first cycle.
+[[nodiscard]] RealtimeResult apply_realtime(const RealtimeOptions& options);
+
+}  // namespace rotrax

@@ -1,0 +1,72 @@
+// How one run of the control loop ended, with its statistics: filled by ControlLoop::run().
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include "rotrax/control/realtime.hpp"
+#include "rotrax/control/setpoint.hpp"
+#include "rotrax/control/stats.hpp"
+#include "rotrax/hal/status.hpp"
+
+namespace rotrax {
+
+enum class Outcome : std::uint8_t {
+  completed,    // the plan ran to its end and settled within the goal tolerance
+  aborted,      // a fault stopped the motion (see StopReason)
+  interrupted,  // SIGINT / SIGTERM
+  refused,      // never moved: activation failed, no feedback, or the start is too far from the plan
+};
+
+enum class StopReason : std::uint8_t {
+  none,
+  path_tolerance,       // |command - measured| above the path tolerance of an axis
+  goal_tolerance,       // not within the goal tolerance goal_time after the plan's end
+  watchdog,             // watchdog_cycles in a row without fresh feedback
+  read_error,           // read() reported a failure
+  write_error,          // write() reported a failure
+  activation_failed,    // activate() threw
+  no_initial_feedback,  // no fresh feedback within activation_cycles of activate()
+  start_mismatch,       // the measured start is further than start_tolerance from the plan start
+  signal,               // first SIGINT / SIGTERM: controlled stop
+  second_signal,        // another signal during the controlled stop: stopped at once
+};
+
+enum class StopAction : std::uint8_t {
+  none,         // completed, or never moved
+  held,         // streamed the last command with zero velocity, then stop()
+  decelerated,  // ramped the command to standstill within the limits, then stop()
+  immediate,    // stop() at once (backend gone, write failed, or a second signal)
+};
+
+[[nodiscard]] std::string_view to_string(Outcome o) noexcept;
+[[nodiscard]] std::string_view to_string(StopReason r) noexcept;
+[[nodiscard]] std::string_view to_string(StopAction a) noexcept;
+
+struct RunReport {
+  Outcome outcome = Outcome::refused;
+  StopReason reason = StopReason::none;
+  StopAction action = StopAction::none;
+  std::string message;                    // one line a user can act on
+  hal::Status backend_status = hal::Status::ok;  // the failing call's status (read/write errors)
+  int axis = -1;                          // the axis that tripped a tolerance, else -1
+  double value = 0.0;                     // [rad] its error
+  double limit = 0.0;                     // [rad] its tolerance
+  std::uint64_t stop_cycle = 0;           // cycle at which the fault / signal was seen
+  double stop_time = 0.0;                 // [s] loop time of that cycle
+  double plan_time = 0.0;                 // [s] plan time commanded at that cycle
+  double plan_duration = 0.0;             // [s] of the whole plan (before --speed)
+  double run_time = 0.0;                  // [s] loop time from the first cycle to deactivate
+  std::vector<std::string> axis_names;
+  std::array<double, kMaxAxes> final_command{};   // [rad] last streamed command
+  std::array<double, kMaxAxes> final_position{};  // [rad] last fresh measurement
+  LoopStats stats;
+  RealtimeResult realtime;
+  std::vector<std::pair<std::string, double>> counters;  // the backend's
+};
+
+}  // namespace rotrax

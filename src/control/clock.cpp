@@ -1,0 +1,27 @@
+#include "rotrax/control/clock.hpp"
+
+#include <cerrno>
+#include <ctime>
+
+namespace rotrax {
+
+namespace {
+constexpr std::int64_t kNsPerS = 1'000'000'000;
+}
+
+std::int64_t MonotonicClock::now_ns() noexcept {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * kNsPerS + ts.tv_nsec;
+}
+
+void MonotonicClock::sleep_until(std::int64_t deadline_ns) noexcept {
+  timespec ts{};
+  ts.tv_sec = static_cast<time_t>(deadline_ns / kNsPerS);
+  ts.tv_nsec = static_cast<long>(deadline_ns % kNsPerS);
+  // An absolute deadline: a signal (EINTR) resumes the same sleep, there is no drift to correct.
+  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+  }
+}
+
+}  // namespace rotrax

@@ -1,0 +1,429 @@
+#include "rotrax/control/loop.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <exception>
+#include <sstream>
+#include <stdexcept>
+
+namespace rotrax {
+
+namespace {
+
+constexpr std::int64_t kNsPerS = 1'000'000'000;
+
+bool hard_error(hal::Status s) noexcept {
+  return s != hal::Status::ok && s != hal::Status::no_data && s != hal::Status::timeout;
+}
+// Nothing can be streamed any more: go straight to stop().
+bool gone(hal::Status s) noexcept { return s == hal::Status::disconnected || s == hal::Status::not_active; }
+
+void require(bool ok, const std::string& what) {
+  if (!ok) throw std::invalid_argument("control loop: " + what);
+}
+
+}  // namespace
+
+std::string_view to_string(Outcome o) noexcept {
+  switch (o) {
+    case Outcome::completed: return "completed";
+    case Outcome::aborted: return "aborted";
+    case Outcome::interrupted: return "interrupted";
+    case Outcome::refused: return "refused";
+  }
+  return "unknown";
+}
+
+std::string_view to_string(StopReason r) noexcept {
+  switch (r) {
+    case StopReason::none: return "none";
+    case StopReason::path_tolerance: return "path_tolerance";
+    case StopReason::goal_tolerance: return "goal_tolerance";
+    case StopReason::watchdog: return "watchdog";
+    case StopReason::read_error: return "read_error";
+    case StopReason::write_error: return "write_error";
+    case StopReason::activation_failed: return "activation_failed";
+    case StopReason::no_initial_feedback: return "no_initial_feedback";
+    case StopReason::start_mismatch: return "start_mismatch";
+    case StopReason::signal: return "signal";
+    case StopReason::second_signal: return "second_signal";
+  }
+  return "unknown";
+}
+
+std::string_view to_string(StopAction a) noexcept {
+  switch (a) {
+    case StopAction::none: return "none";
+    case StopAction::held: return "held";
+    case StopAction::decelerated: return "decelerated";
+    case StopAction::immediate: return "immediate";
+  }
+  return "unknown";
+}
+
+ControlLoop::ControlLoop(const SetpointSource& source, hal::Backend& backend, Clock& clock, LoopSetup setup)
+    : source_(source), backend_(backend), clock_(clock), setup_(std::move(setup)), axes_(setup_.axis_names.size()) {
+  const auto& c = setup_.controller;
+  require(std::isfinite(setup_.rate_hz) && setup_.rate_hz > 0.0, "rate_hz must be > 0");
+  require(std::isfinite(setup_.speed) && setup_.speed > 0.0, "speed must be > 0");
+  require(axes_ >= 1 && axes_ <= kMaxAxes, "1 to " + std::to_string(kMaxAxes) + " axes expected, got " +
+                                               std::to_string(axes_));
+  require(setup_.stream == hal::CommandKind::joints || axes_ == 3, "Euler / quaternion streams have 3 axes");
+  require(c.watchdog_cycles >= 1, "watchdog_cycles must be >= 1");
+  require(std::isfinite(c.goal_time) && c.goal_time >= 0.0, "goal_time must be >= 0");
+  require(std::isfinite(c.stop_deceleration) && c.stop_deceleration > 0.0, "stop_deceleration must be > 0");
+  require(std::isfinite(c.stop_hold_time) && c.stop_hold_time >= 0.0, "stop_hold_time must be >= 0");
+  for (std::size_t i = 0; i < axes_; ++i) {
+    require(std::isfinite(c.path_tolerance[i]) && c.path_tolerance[i] >= 0.0, "path tolerance must be >= 0");
+    require(std::isfinite(c.goal_tolerance[i]) && c.goal_tolerance[i] > 0.0, "goal tolerance must be > 0");
+    require(std::isfinite(c.start_tolerance[i]) && c.start_tolerance[i] > 0.0, "start tolerance must be > 0");
+  }
+  const double duration = source_.duration();
+  require(std::isfinite(duration) && duration >= 0.0, "the plan's duration must be finite and >= 0");
+  if (!backend_.accepts(setup_.stream)) {
+    throw hal::BackendError("backend '" + std::string(backend_.type()) + "' cannot stream " +
+                            std::string(hal::to_string(setup_.stream)) + " setpoints");
+  }
+
+  period_s_ = 1.0 / setup_.rate_hz;
+  period_ns_ = std::max<std::int64_t>(1, std::llround(1e9 / setup_.rate_hz));
+  // The first cycle whose plan time reaches the end: ceil(duration * rate / speed), with a
+  // relative guard so that an exact multiple does not round up by one ulp.
+  const double cycles = duration * setup_.rate_hz / setup_.speed;
+  end_cycle_ = static_cast<std::uint64_t>(std::ceil(cycles * (1.0 - 1e-12)));
+
+  backend_.configure(hal::BackendSetup{setup_.stream, setup_.axis_names, period_s_});
+
+  report_.axis_names = setup_.axis_names;
+  report_.plan_duration = duration;
+  report_.stats.tracking.axes = axes_;
+}
+
+double ControlLoop::axis_value(const Setpoint& sp, std::size_t i) const noexcept {
+  return setup_.stream == hal::CommandKind::joints ? sp.joint_pos[i] : sp.euler[static_cast<Eigen::Index>(i)];
+}
+
+void ControlLoop::set_axis(Setpoint& sp, std::size_t i, double value, double velocity) const noexcept {
+  if (setup_.stream == hal::CommandKind::joints) {
+    sp.joint_pos[i] = value;
+    sp.joint_vel[i] = velocity;
+  } else {
+    sp.euler[static_cast<Eigen::Index>(i)] = value;
+  }
+}
+
+double ControlLoop::plan_time(std::uint64_t cycle) const noexcept {
+  const double duration = report_.plan_duration;
+  if (cycle >= end_cycle_) return duration;
+  return std::min(static_cast<double>(cycle) * setup_.speed / setup_.rate_hz, duration);
+}
+
+int ControlLoop::stop_requests() const noexcept {
+  return setup_.stop_requests ? setup_.stop_requests->load(std::memory_order_relaxed) : 0;
+}
+
+bool ControlLoop::read_feedback() noexcept {
+  status_ = backend_.read(feedback_);
+  fresh_ = status_ == hal::Status::ok && feedback_.fresh &&
+           (feedback_.stamp_ns == 0 || feedback_.stamp_ns != last_stamp_);
+  if (fresh_) {
+    last_stamp_ = feedback_.stamp_ns;
+    for (std::size_t i = 0; i < axes_; ++i) report_.final_position[i] = feedback_.position[i];
+  }
+  return fresh_;
+}
+
+void ControlLoop::log(std::uint64_t cycle, double time, LoopPhase phase, const Setpoint& due) noexcept {
+  if (setup_.log == nullptr) return;
+  LogRecord r;
+  r.cycle = cycle;
+  r.time = time;
+  r.phase = phase;
+  r.fresh = fresh_;
+  r.axes = static_cast<std::uint8_t>(axes_);
+  r.setpoint = due;
+  for (std::size_t i = 0; i < axes_; ++i) {
+    r.command[i] = axis_value(due, i);
+    r.position[i] = report_.final_position[i];
+    r.velocity[i] = feedback_.velocity[i];
+    r.error[i] = r.command[i] - r.position[i];
+  }
+  setup_.log->push(r);
+}
+
+void ControlLoop::fault(StopReason reason, hal::Status status, int axis, double value, double limit) noexcept {
+  if (report_.reason != StopReason::none) return;  // the first cause is the one reported
+  report_.reason = reason;
+  report_.backend_status = status;
+  report_.axis = axis;
+  report_.value = value;
+  report_.limit = limit;
+  report_.stop_cycle = cycle_;
+  report_.stop_time = static_cast<double>(cycle_) * period_s_;
+  report_.plan_time = due_.t;
+}
+
+RunReport ControlLoop::run() {
+  const auto& c = setup_.controller;
+  report_.realtime = apply_realtime(c.realtime);
+  progress_.running.store(true, std::memory_order_relaxed);
+
+  try {
+    backend_.activate();
+  } catch (const std::exception& e) {
+    fault(StopReason::activation_failed, hal::Status::ok, -1, 0.0, 0.0);
+    report_.message = e.what();
+    backend_.deactivate();
+    finish();
+    return report_;
+  }
+
+  // First fresh feedback: poll once per period for at most activation_cycles periods.
+  deadline_ns_ = clock_.now_ns();
+  bool seeded = read_feedback();
+  for (std::uint32_t i = 0; !seeded && i < c.activation_cycles && !hard_error(status_) && stop_requests() == 0;
+       ++i) {
+    deadline_ns_ += period_ns_;
+    clock_.sleep_until(deadline_ns_);
+    seeded = read_feedback();
+  }
+  due_ = source_.at(0.0, nullptr);
+  if (!seeded) {
+    if (stop_requests() > 0) {
+      fault(StopReason::signal, status_, -1, 0.0, 0.0);
+    } else {
+      fault(hard_error(status_) ? StopReason::read_error : StopReason::no_initial_feedback, status_, -1, 0.0, 0.0);
+    }
+    backend_.stop();
+    backend_.deactivate();
+    finish();
+    return report_;
+  }
+  // Seed: the command held so far is the measured position. Refuse a start too far from the plan.
+  for (std::size_t i = 0; i < axes_; ++i) {
+    report_.final_command[i] = feedback_.position[i];
+    const double e = axis_value(due_, i) - feedback_.position[i];
+    if (std::abs(e) > c.start_tolerance[i]) {
+      fault(StopReason::start_mismatch, hal::Status::ok, static_cast<int>(i), e, c.start_tolerance[i]);
+      backend_.stop();
+      backend_.deactivate();
+      finish();
+      return report_;
+    }
+  }
+  previous_ = due_;
+
+  t0_ns_ = deadline_ns_ + period_ns_;
+  const auto goal_cycles = static_cast<std::uint64_t>(std::ceil(c.goal_time * setup_.rate_hz / setup_.speed));
+  std::uint32_t stale_run = 0;
+  Next next = Next::keep_going;
+  for (cycle_ = 0; next == Next::keep_going;) {
+    const std::int64_t deadline = t0_ns_ + static_cast<std::int64_t>(cycle_) * period_ns_;
+    clock_.sleep_until(deadline);
+    const std::int64_t wake = clock_.now_ns();
+    auto& stats = report_.stats;
+    stats.wake_latency.record(wake - deadline);
+    ++stats.cycles;
+    const double time = static_cast<double>(cycle_) * period_s_;
+    const LoopPhase phase = cycle_ < end_cycle_ ? LoopPhase::motion : LoopPhase::goal;
+
+    const int requests = stop_requests();
+    read_feedback();
+    double worst = 0.0;
+    if (requests > 0) {
+      fault(requests >= 2 ? StopReason::second_signal : StopReason::signal, hal::Status::ok, -1, 0.0, 0.0);
+      next = requests >= 2 ? Next::immediate : Next::fault;
+    } else if (hard_error(status_)) {
+      fault(StopReason::read_error, status_, -1, 0.0, 0.0);
+      next = gone(status_) ? Next::immediate : Next::fault;
+    } else if (!fresh_) {
+      ++stats.stale_feedback;
+      if (++stale_run >= c.watchdog_cycles) {
+        fault(StopReason::watchdog, status_, -1, static_cast<double>(stale_run), static_cast<double>(c.watchdog_cycles));
+        next = Next::fault;
+      }
+    } else {
+      stale_run = 0;
+      bool settled = true;
+      for (std::size_t i = 0; i < axes_; ++i) {
+        error_[i] = axis_value(due_, i) - feedback_.position[i];
+        const double e = std::abs(error_[i]);
+        worst = std::max(worst, e);
+        if (c.path_tolerance[i] > 0.0 && e > c.path_tolerance[i] && next == Next::keep_going) {
+          fault(StopReason::path_tolerance, hal::Status::ok, static_cast<int>(i), error_[i], c.path_tolerance[i]);
+          next = Next::fault;
+        }
+        settled = settled && e <= c.goal_tolerance[i];
+      }
+      stats.tracking.record(error_);
+      if (next == Next::keep_going && phase == LoopPhase::goal && settled) next = Next::done;
+    }
+    if (next == Next::keep_going && phase == LoopPhase::goal && cycle_ - end_cycle_ >= goal_cycles) {
+      int axis = 0;
+      for (std::size_t i = 0; i < axes_; ++i) {
+        if (std::abs(error_[i]) - c.goal_tolerance[i] > std::abs(error_[axis]) - c.goal_tolerance[axis]) {
+          axis = static_cast<int>(i);
+        }
+      }
+      fault(StopReason::goal_tolerance, status_, axis, error_[axis], c.goal_tolerance[axis]);
+      next = Next::fault;
+    }
+    log(cycle_, time, phase, due_);
+    progress_.cycle.store(cycle_, std::memory_order_relaxed);
+    progress_.plan_time.store(due_.t, std::memory_order_relaxed);
+    progress_.error.store(worst, std::memory_order_relaxed);
+    if (next != Next::keep_going) break;
+
+    const Setpoint sp = source_.at(plan_time(cycle_ + 1), &due_);
+    const hal::Status written = backend_.write(sp);
+    if (written != hal::Status::ok) {
+      fault(StopReason::write_error, written, -1, 0.0, 0.0);
+      next = Next::immediate;
+      break;
+    }
+    previous_ = due_;
+    due_ = sp;
+    for (std::size_t i = 0; i < axes_; ++i) report_.final_command[i] = axis_value(due_, i);
+    stats.compute.record(clock_.now_ns() - wake);
+
+    // Overrun policy: if the next deadline has passed, resume at the tick we are in, skipping the
+    // missed ones (their setpoints are never streamed).
+    ++cycle_;
+    const std::int64_t now = clock_.now_ns();
+    if (now > t0_ns_ + static_cast<std::int64_t>(cycle_) * period_ns_) {
+      ++stats.overruns;
+      const auto current = static_cast<std::uint64_t>((now - t0_ns_) / period_ns_);
+      stats.skipped_ticks += current - cycle_;
+      cycle_ = current;
+      progress_.overruns.store(stats.overruns, std::memory_order_relaxed);
+    }
+  }
+
+  if (next == Next::fault) {
+    controlled_stop();
+  } else {
+    if (next == Next::immediate) report_.action = StopAction::immediate;
+    backend_.stop();
+  }
+  backend_.deactivate();
+  finish();
+  return report_;
+}
+
+void ControlLoop::controlled_stop() noexcept {
+  const auto& c = setup_.controller;
+  const bool decelerate = c.stop_policy == StopPolicy::decelerate && setup_.stream != hal::CommandKind::quaternion;
+  report_.action = decelerate ? StopAction::decelerated : StopAction::held;
+  const int requests_at_start = stop_requests();
+
+  // Commanded velocity per axis [rad/s] at the moment of the stop.
+  std::array<double, kMaxAxes> position{};
+  std::array<double, kMaxAxes> velocity{};
+  for (std::size_t i = 0; i < axes_; ++i) {
+    position[i] = axis_value(due_, i);
+    if (decelerate) {
+      velocity[i] = setup_.stream == hal::CommandKind::joints
+                        ? due_.joint_vel[i]
+                        : (axis_value(due_, i) - axis_value(previous_, i)) / period_s_;
+    }
+  }
+  Setpoint command = due_;
+  command.omega.setZero();
+  command.alpha.setZero();
+  const double dv = c.stop_deceleration * period_s_;  // [rad/s] per cycle
+  const auto hold_cycles = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::ceil(c.stop_hold_time * setup_.rate_hz)));
+  std::uint64_t held = 0;
+  while (held < hold_cycles) {
+    ++cycle_;
+    const std::int64_t deadline = t0_ns_ + static_cast<std::int64_t>(cycle_) * period_ns_;
+    clock_.sleep_until(deadline);
+    const std::int64_t wake = clock_.now_ns();
+    report_.stats.wake_latency.record(wake - deadline);
+    ++report_.stats.cycles;
+    if (stop_requests() > requests_at_start) {
+      report_.action = StopAction::immediate;
+      backend_.stop();
+      return;
+    }
+    read_feedback();
+    log(cycle_, static_cast<double>(cycle_) * period_s_, LoopPhase::stop, due_);
+
+    bool moving = false;
+    for (std::size_t i = 0; i < axes_; ++i) {
+      // Constant deceleration toward zero velocity; trapezoidal position update (exact for it).
+      const double v = velocity[i];
+      const double v_new = v > 0.0 ? std::max(v - dv, 0.0) : std::min(v + dv, 0.0);
+      position[i] += 0.5 * (v + v_new) * period_s_;
+      velocity[i] = v_new;
+      moving = moving || v_new != 0.0;
+      set_axis(command, i, position[i], v_new);
+    }
+    if (setup_.stream == hal::CommandKind::euler) command.q = from_euler(command.euler, setup_.euler);
+    const hal::Status written = backend_.write(command);
+    if (written != hal::Status::ok) {
+      report_.action = StopAction::immediate;
+      backend_.stop();
+      return;
+    }
+    previous_ = due_;
+    due_ = command;
+    for (std::size_t i = 0; i < axes_; ++i) report_.final_command[i] = position[i];
+    if (!moving) ++held;
+  }
+  backend_.stop();
+}
+
+void ControlLoop::finish() noexcept {
+  progress_.running.store(false, std::memory_order_relaxed);
+  auto& r = report_;
+  r.run_time = static_cast<double>(r.stats.cycles) * period_s_;
+  if (setup_.log) r.stats.log_dropped = setup_.log->dropped();
+  switch (r.reason) {
+    case StopReason::none: r.outcome = Outcome::completed; break;
+    case StopReason::signal:
+    case StopReason::second_signal: r.outcome = Outcome::interrupted; break;
+    case StopReason::activation_failed:
+    case StopReason::no_initial_feedback:
+    case StopReason::start_mismatch: r.outcome = Outcome::refused; break;
+    default: r.outcome = Outcome::aborted; break;
+  }
+  try {
+    r.counters = backend_.counters();
+    const std::string axis = r.axis >= 0 ? r.axis_names[static_cast<std::size_t>(r.axis)] : std::string();
+    std::ostringstream m;
+    m.precision(4);
+    switch (r.reason) {
+      case StopReason::none: m << "plan completed and settled within the goal tolerance"; break;
+      case StopReason::path_tolerance:
+        m << "axis " << axis << ": tracking error " << r.value << " rad exceeds the path tolerance " << r.limit
+          << " rad at t = " << r.plan_time << " s";
+        break;
+      case StopReason::goal_tolerance:
+        m << "axis " << axis << ": error " << r.value << " rad still above the goal tolerance " << r.limit
+          << " rad " << setup_.controller.goal_time << " s after the plan's end";
+        break;
+      case StopReason::watchdog:
+        m << "no fresh feedback for " << setup_.controller.watchdog_cycles << " cycles (last read: "
+          << hal::to_string(r.backend_status) << ")";
+        break;
+      case StopReason::read_error: m << "backend read failed: " << hal::to_string(r.backend_status); break;
+      case StopReason::write_error: m << "backend write failed: " << hal::to_string(r.backend_status); break;
+      case StopReason::activation_failed: m << "activation failed: " << r.message; break;
+      case StopReason::no_initial_feedback:
+        m << "no feedback within " << setup_.controller.activation_cycles << " cycles of activation";
+        break;
+      case StopReason::start_mismatch:
+        m << "axis " << axis << ": measured start is " << r.value << " rad from the plan start (tolerance "
+          << r.limit << " rad); nothing was commanded";
+        break;
+      case StopReason::signal: m << "stop requested (SIGINT/SIGTERM)"; break;
+      case StopReason::second_signal: m << "second stop request: stopped at once"; break;
+    }
+    if (r.reason != StopReason::none && r.action != StopAction::none) m << "; stop: " << to_string(r.action);
+    r.message = m.str();
+  } catch (...) {
+    // Out of memory while describing the end of the run: the enums still say what happened.
+  }
+}
+
+}  // namespace rotrax

@@ -1,0 +1,50 @@
+#include "rotrax/control/realtime.hpp"
+
+#include <pthread.h>
+#include <sched.h>
+#include <sys/mman.h>
+
+#include <cerrno>
+#include <cstring>
+
+namespace rotrax {
+
+namespace {
+std::string reason(int err) { return std::string(std::strerror(err)) + "; running on without it"; }
+}  // namespace
+
+RealtimeResult apply_realtime(const RealtimeOptions& options) {
+  RealtimeResult result;
+  if (!options.enabled) return result;
+
+  if (options.lock_memory) {
+    if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0) {
+      result.locked = true;
+    } else {
+      result.notices.push_back("mlockall not permitted: " + reason(errno));
+    }
+  }
+  if (options.cpu >= 0) {
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    CPU_SET(static_cast<unsigned>(options.cpu), &set);
+    const int err = pthread_setaffinity_np(pthread_self(), sizeof(set), &set);
+    if (err == 0) {
+      result.pinned = true;
+    } else {
+      result.notices.push_back("CPU affinity " + std::to_string(options.cpu) + " refused: " + reason(err));
+    }
+  }
+  sched_param param{};
+  param.sched_priority = options.priority;
+  const int err = pthread_setschedparam(pthread_self(), SCHED_FIFO, &param);
+  if (err == 0) {
+    result.fifo = true;
+  } else {
+    result.notices.push_back("SCHED_FIFO priority " + std::to_string(options.priority) + " not permitted: " +
+                             reason(err));
+  }
+  return result;
+}
+
+}  // namespace rotrax
