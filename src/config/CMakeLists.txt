@@ -4,6 +4,8 @@ add_library(rotrax::config ALIAS rotrax_config)
 set_target_properties(rotrax_config PROPERTIES EXPORT_NAME config)
 target_sources(rotrax_config PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/backend_registry.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/backend_sim.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/controller_section.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/yaml_util.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/job.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/trajectory_section.cpp

@@ -1,13 +1,18 @@
 #include "backend_registry.hpp"
 
 #include "rotrax/config/job.hpp"
+#include "yaml_util.hpp"
 
 namespace rotrax::config {
 
 BackendFactory parse_backend(const YAML::Node& backend, const std::string& file) {
-  const auto mark = backend.Mark();
-  throw ConfigError(file + ":" + std::to_string(mark.line + 1) + ":" + std::to_string(mark.column + 1) +
-                    ": no backend types are built yet");
+  require_map(backend, file, "backend");
+  const YAML::Node type_node = required(backend, file, "backend", "type");
+  const std::string type = as_string(type_node, file, "backend.type");
+  // One branch per backend type, each with its name in `allowed` (drivers under their option).
+  std::string allowed = "sim";
+  if (type == "sim") return parse_sim_backend(backend, file);
+  fail(type_node, file, "backend.type", "unknown backend type '" + type + "' (allowed: " + allowed + ")");
 }
 
 }  // namespace rotrax::config

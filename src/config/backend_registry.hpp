@@ -17,4 +17,7 @@ using BackendFactory = std::function<std::unique_ptr<hal::Backend>()>;
 // Throws ConfigError naming file:line:column for unknown types and bad keys.
 [[nodiscard]] BackendFactory parse_backend(const YAML::Node& backend, const std::string& file);
 
+// One parser per type (backend_<type>.cpp), given the whole `backend:` mapping.
+[[nodiscard]] BackendFactory parse_sim_backend(const YAML::Node& backend, const std::string& file);
+
 }  // namespace rotrax::config

@@ -1,6 +1,7 @@
 #include "rotrax/config/job.hpp"
 
 #include "backend_registry.hpp"
+#include "controller_section.hpp"
 #include "sections.hpp"
 #include "yaml_util.hpp"
 
@@ -17,6 +18,8 @@ JobConfig load_job(const std::filesystem::path& path) {
   config::parse_trajectory(config::required(root, file, "", "trajectory"), file, path, job);
   if (const YAML::Node mount = root["mount"]; mount.IsDefined()) job.mount = config::parse_mount(mount, file);
   job.stream = job.mount ? hal::CommandKind::joints : hal::CommandKind::euler;
+  if (root["backend"].IsMap() && root["backend"]["stream"].IsDefined()) job.stream = config::parse_stream(root["backend"], file, job);
+  job.controller = config::parse_controller(root["controller"], file, streamed_axis_names(job));
 
   if (const YAML::Node backend = root["backend"]; backend.IsDefined()) {
     job.make_backend = config::parse_backend(backend, file);

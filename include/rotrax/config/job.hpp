@@ -8,7 +8,9 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
+#include "rotrax/control/controller_config.hpp"
 #include "rotrax/control/mount.hpp"
 #include "rotrax/hal/backend.hpp"
 #include "rotrax/math/euler.hpp"
@@ -33,6 +35,9 @@ struct JobConfig {
   // mount: (optional)
   std::optional<Mount> mount;
 
+  // controller: (optional; defaults in ControllerConfig)
+  ControllerConfig controller;
+
   // backend:
   std::string backend_type = "sim";
   hal::CommandKind stream = hal::CommandKind::joints;   // joints with a mount, else euler
@@ -42,5 +47,8 @@ struct JobConfig {
 
 // Throws ConfigError.
 [[nodiscard]] JobConfig load_job(const std::filesystem::path& path);
+
+// The streamed axes: the mount's joint names for CommandKind::joints, else "e1", "e2", "e3".
+[[nodiscard]] std::vector<std::string> streamed_axis_names(const JobConfig& job);
 
 }  // namespace rotrax
