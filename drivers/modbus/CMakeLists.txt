@@ -1,3 +1,15 @@
-# rotrax::modbus (placeholder until the Modbus driver lands: issue 6)
-add_library(rotrax_modbus INTERFACE)
+# rotrax::modbus: register-map codec (pure functions) and the libmodbus backend (TCP and RTU).
+add_library(rotrax_modbus
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/register_map.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/errors.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/backend.cpp
+)
 add_library(rotrax::modbus ALIAS rotrax_modbus)
+set_target_properties(rotrax_modbus PROPERTIES EXPORT_NAME modbus POSITION_INDEPENDENT_CODE ON)
+target_include_directories(rotrax_modbus PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(rotrax_modbus PUBLIC rotrax::core PRIVATE PkgConfig::LIBMODBUS)
+install(TARGETS rotrax_modbus EXPORT rotraxTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/include/rotrax/modbus DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/rotrax)

@@ -1,1 +1,4 @@
-# tests for modbus: rotrax_add_test(...) lines
+# Modbus: codec units, the backend against the simulated gimbal (TCP loopback, RTU over a pty),
+# the control loop over Modbus, and peers written by others (pymodbus, label `peer`).
+rotrax_add_test(rotrax_modbus_register_map_test SOURCES register_map_test.cpp LIBS rotrax::modbus PkgConfig::LIBMODBUS)
+rotrax_add_test(rotrax_modbus_errors_test SOURCES errors_test.cpp LIBS rotrax::modbus PkgConfig::LIBMODBUS)
