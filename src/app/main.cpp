@@ -9,6 +9,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   int exit_code = 0;
   // Register subcommands here (one line each, defined in cmd_<name>.cpp).
+  rotrax::app::add_convert_command(app, exit_code);
 
   try {
     app.parse(argc, argv);
