@@ -67,6 +67,7 @@ class Trajectory {
   std::vector<double> times_;
   std::vector<Eigen::Quaterniond> q_;
   std::vector<Segment> seg_;
+  std::vector<double> sign_;  // +-1 per segment: keeps at(t).q sign continuous across knots
 };
 
 }  // namespace rotrax

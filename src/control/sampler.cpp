@@ -1,0 +1,159 @@
+// Fixed-rate sampling (see sampler.hpp). Tick k is at k / rate_hz, computed by one division (no
+// accumulated sum), for all k with k / rate_hz < duration; one more tick lands on the duration.
+#include "rotrax/control/sampler.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+
+#include "rotrax/plan/plan.hpp"
+
+namespace rotrax {
+
+Sampler::Sampler(const Trajectory& trajectory, SamplerOptions options)
+    : trajectory_(trajectory), options_(std::move(options)) {
+  const double rate = options_.rate_hz;
+  if (!std::isfinite(rate) || !(rate > 0.0)) throw std::invalid_argument("the sampling rate must be finite and > 0");
+  if (options_.mount) {
+    if (options_.mount->joints.size() > kMaxAxes) throw std::invalid_argument("too many joints for a setpoint");
+    joints_.emplace(*options_.mount);
+  }
+  // Smallest m with m / rate >= duration: ticks 0 .. m-1 lie strictly before the duration.
+  const double d = trajectory_.duration();
+  const double guess = std::ceil(d * rate);
+  if (!(guess < 1e15)) throw std::invalid_argument("too many ticks at this rate");
+  auto m = static_cast<std::size_t>(guess);
+  while (m > 0 && static_cast<double>(m - 1) / rate >= d) --m;
+  while (static_cast<double>(m) / rate < d) ++m;
+  ticks_ = m;
+}
+
+double Sampler::tick_time(std::size_t k) const noexcept {
+  if (k >= ticks_) return trajectory_.duration();
+  return static_cast<double>(k) / options_.rate_hz;
+}
+
+Setpoint Sampler::at(double t, const Setpoint* previous) const noexcept {
+  const double d = trajectory_.duration();
+  const double tc = t > d ? d : (t > 0.0 ? t : 0.0);  // NaN -> 0
+  const State s = trajectory_.at(tc);
+  Setpoint sp;
+  sp.t = tc;
+  sp.q = s.q;
+  if (previous != nullptr && previous->q.dot(sp.q) < 0.0) sp.q.coeffs() = -sp.q.coeffs();
+  sp.omega = s.omega;
+  sp.alpha = s.alpha;
+  const EulerAngles e = previous != nullptr ? to_euler(sp.q, options_.euler, previous->euler)
+                                            : to_euler(sp.q, options_.euler);
+  sp.euler = e.angles;
+  sp.gimbal_lock = e.gimbal_lock || singularity_distance(e.angles[1], options_.euler) < kGimbalLockMargin;
+  if (joints_) {
+    const std::size_t n = joints_->size();
+    const double* prev = previous != nullptr && previous->joint_count == n ? previous->joint_pos.data() : nullptr;
+    const JointSolution j = joints_->solve(sp.q, sp.omega, prev);
+    sp.joint_count = static_cast<std::uint8_t>(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      sp.joint_pos[i] = j.pos[i];
+      sp.joint_vel[i] = j.vel[i];
+    }
+    sp.gimbal_lock = sp.gimbal_lock || j.gimbal_lock;
+  }
+  return sp;
+}
+
+SampleSurvey survey(const Sampler& sampler) {
+  SampleSurvey r;
+  r.duration = sampler.trajectory().duration();
+  r.ticks = sampler.tick_count();
+  r.euler_singularity = r.joint_singularity = 10.0;
+  const auto& joints = sampler.joints();
+  if (joints) {
+    for (const JointSpec& j : joints->mount().joints) {
+      JointSurvey js;
+      js.name = j.name;
+      js.limit_min = j.min;
+      js.limit_max = j.max;
+      js.limit_vel = j.max_velocity;
+      js.min_pos = 1e300;
+      js.max_pos = -1e300;
+      r.joints.push_back(js);
+    }
+  }
+  Setpoint prev;
+  for (std::size_t k = 0; k < r.ticks; ++k) {
+    const Setpoint sp = sampler.tick(k, k == 0 ? nullptr : &prev);
+    const double t = sp.t;
+    if (const double w = sp.omega.norm(); w > r.peak_omega) {
+      r.peak_omega = w;
+      r.t_peak_omega = t;
+    }
+    if (const double a = sp.alpha.norm(); a > r.peak_alpha) {
+      r.peak_alpha = a;
+      r.t_peak_alpha = t;
+    }
+    if (const double s = singularity_distance(sp.euler[1], sampler.options().euler); s < r.euler_singularity) {
+      r.euler_singularity = s;
+      r.t_euler_singularity = t;
+    }
+    if (sp.gimbal_lock) {
+      if (r.gimbal_lock_ticks == 0) r.first_gimbal_lock_t = t;
+      ++r.gimbal_lock_ticks;
+    }
+    if (joints) {
+      const JointSolution sol = joints->solve(sp.q, sp.omega, k == 0 ? nullptr : prev.joint_pos.data());
+      if (sol.singularity < r.joint_singularity) {
+        r.joint_singularity = sol.singularity;
+        r.t_joint_singularity = t;
+      }
+      if (sol.residual > r.max_residual) {
+        r.max_residual = sol.residual;
+        r.t_max_residual = t;
+      }
+      for (std::size_t i = 0; i < r.joints.size(); ++i) {
+        JointSurvey& js = r.joints[i];
+        const double p = sp.joint_pos[i];
+        if (p < js.min_pos) {
+          js.min_pos = p;
+          js.t_min = t;
+        }
+        if (p > js.max_pos) {
+          js.max_pos = p;
+          js.t_max = t;
+        }
+        if (!sol.gimbal_lock && std::abs(sp.joint_vel[i]) > js.peak_vel) {
+          js.peak_vel = std::abs(sp.joint_vel[i]);
+          js.t_peak_vel = t;
+        }
+      }
+    }
+    prev = sp;
+  }
+  return r;
+}
+
+void validate_joints(const SampleSurvey& s) {
+  const auto num = [](double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.6g", v);
+    return std::string(buf);
+  };
+  for (const JointSurvey& j : s.joints) {
+    if (j.min_pos < j.limit_min) {
+      throw PlanError("joint '" + j.name + "' would leave its limits: position " + num(j.min_pos) + " rad at t = " +
+                      num(j.t_min) + " s is below min " + num(j.limit_min) + " rad");
+    }
+    if (j.max_pos > j.limit_max) {
+      throw PlanError("joint '" + j.name + "' would leave its limits: position " + num(j.max_pos) + " rad at t = " +
+                      num(j.t_max) + " s is above max " + num(j.limit_max) + " rad");
+    }
+    if (j.limit_vel > 0.0 && j.peak_vel > j.limit_vel) {
+      throw PlanError("joint '" + j.name + "' would exceed its velocity limit: " + num(j.peak_vel) + " rad/s at t = " +
+                      num(j.t_peak_vel) + " s, max_velocity " + num(j.limit_vel) + " rad/s");
+    }
+  }
+}
+
+void validate_joints(const Sampler& sampler) { validate_joints(survey(sampler)); }
+
+}  // namespace rotrax

@@ -1,0 +1,79 @@
+// Second-order forward-mode dual numbers ("jets": value, first and second derivative in one
+// variable) and the quaternion operations the spline needs, evaluated on them. Private to src/plan.
+// Invariant of a Jet x: x.d = dx/du, x.dd = d2x/du2 of the same function x(u).
+#pragma once
+
+#include <cmath>
+
+namespace rotrax::plan_detail {
+
+struct Jet {
+  double v = 0.0, d = 0.0, dd = 0.0;
+};
+
+inline Jet operator+(Jet a, Jet b) noexcept { return {a.v + b.v, a.d + b.d, a.dd + b.dd}; }
+inline Jet operator-(Jet a, Jet b) noexcept { return {a.v - b.v, a.d - b.d, a.dd - b.dd}; }
+inline Jet operator-(Jet a) noexcept { return {-a.v, -a.d, -a.dd}; }
+// Leibniz: (ab)'' = a'' b + 2 a' b' + a b''.
+inline Jet operator*(Jet a, Jet b) noexcept {
+  return {a.v * b.v, a.d * b.v + a.v * b.d, a.dd * b.v + 2.0 * a.d * b.d + a.v * b.dd};
+}
+inline Jet operator*(double k, Jet a) noexcept { return {k * a.v, k * a.d, k * a.dd}; }
+// q = a / b: q' = (a' - q b') / b, q'' = (a'' - 2 q' b' - q b'') / b.
+inline Jet operator/(Jet a, Jet b) noexcept {
+  const double q = a.v / b.v;
+  const double q1 = (a.d - q * b.d) / b.v;
+  return {q, q1, (a.dd - 2.0 * q1 * b.d - q * b.dd) / b.v};
+}
+// f(x(u)) from f(x), f'(x), f''(x): chain rule to second order.
+inline Jet chain(double f, double f1, double f2, Jet x) noexcept {
+  return {f, f1 * x.d, f2 * x.d * x.d + f1 * x.dd};
+}
+// sqrt, for x.v > 0: f' = 1/(2 sqrt x), f'' = -1/(4 x sqrt x).
+inline Jet sqrt(Jet x) noexcept {
+  const double r = std::sqrt(x.v);
+  return chain(r, 0.5 / r, -0.25 / (x.v * r), x);
+}
+// atan2(y, x), for (x, y) != 0: theta' = (x y' - y x') / rho with rho = x^2 + y^2;
+// theta'' = ((x y'' - y x'') rho - (x y' - y x') rho') / rho^2, rho' = 2 (x x' + y y').
+inline Jet atan2(Jet y, Jet x) noexcept {
+  const double rho = x.v * x.v + y.v * y.v;
+  const double n1 = x.v * y.d - y.v * x.d;
+  const double n2 = x.v * y.dd - y.v * x.dd;
+  const double rho1 = 2.0 * (x.v * x.d + y.v * y.d);
+  return {std::atan2(y.v, x.v), n1 / rho, (n2 * rho - n1 * rho1) / (rho * rho)};
+}
+
+// Hamilton quaternion with plain components (w, x, y, z).
+struct Quat {
+  double w = 1.0, x = 0.0, y = 0.0, z = 0.0;
+};
+
+inline Quat operator*(const Quat& a, const Quat& b) noexcept {
+  return {a.w * b.w - a.x * b.x - a.y * b.y - a.z * b.z, a.w * b.x + a.x * b.w + a.y * b.z - a.z * b.y,
+          a.w * b.y - a.x * b.z + a.y * b.w + a.z * b.x, a.w * b.z + a.x * b.y - a.y * b.x + a.z * b.w};
+}
+inline Quat operator+(const Quat& a, const Quat& b) noexcept { return {a.w + b.w, a.x + b.x, a.y + b.y, a.z + b.z}; }
+inline Quat operator*(double k, const Quat& a) noexcept { return {k * a.w, k * a.x, k * a.y, k * a.z}; }
+inline Quat conj(const Quat& a) noexcept { return {a.w, -a.x, -a.y, -a.z}; }
+inline double dot(const Quat& a, const Quat& b) noexcept { return a.w * b.w + a.x * b.x + a.y * b.y + a.z * b.z; }
+
+// A quaternion-valued function of u with its first two derivatives.
+struct QuatJet {
+  Quat v, d, dd;
+};
+
+inline QuatJet operator*(const QuatJet& a, const QuatJet& b) noexcept {
+  return {a.v * b.v, a.d * b.v + a.v * b.d, a.dd * b.v + 2.0 * (a.d * b.d) + a.v * b.dd};
+}
+inline QuatJet conj(const QuatJet& a) noexcept { return {conj(a.v), conj(a.d), conj(a.dd)}; }
+inline QuatJet negate(const QuatJet& a) noexcept { return {-1.0 * a.v, -1.0 * a.d, -1.0 * a.dd}; }
+inline Jet w_of(const QuatJet& q) noexcept { return {q.v.w, q.d.w, q.dd.w}; }
+inline Jet x_of(const QuatJet& q) noexcept { return {q.v.x, q.d.x, q.dd.x}; }
+inline Jet y_of(const QuatJet& q) noexcept { return {q.v.y, q.d.y, q.dd.y}; }
+inline Jet z_of(const QuatJet& q) noexcept { return {q.v.z, q.d.z, q.dd.z}; }
+inline QuatJet make(Jet w, Jet x, Jet y, Jet z) noexcept {
+  return {{w.v, x.v, y.v, z.v}, {w.d, x.d, y.d, z.d}, {w.dd, x.dd, y.dd, z.dd}};
+}
+
+}  // namespace rotrax::plan_detail

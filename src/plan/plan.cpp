@@ -1,0 +1,184 @@
+// Planning: validate the request once, time the segments, build the spline, then check the
+// sampled curve against the limits and stretch time until it complies (or refuse given times).
+// Timing: without times, h_n = max(theta_n / w_max, 2 sqrt(theta_n / a_max)) (the rest-to-rest
+// bang-bang time for a_max), then per-segment stretching by r_n = max(peak_w / w_max,
+// sqrt(peak_a / a_max)); if that has not converged after a few rounds, all durations are scaled
+// by the largest r, which is exact: scaling every h by k keeps the shape in u (k_a, k_b depend on
+// ratios of durations only) and divides omega by k and alpha by k^2.
+#include "rotrax/plan/plan.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "rotrax/math/rotation.hpp"
+
+namespace rotrax {
+namespace {
+
+constexpr std::size_t kSamplesPerSegment = 32;  // the check samples u = k / 32, k = 0..32
+constexpr int kStretchRounds = 8;
+constexpr double kAntipodal = 1e-12;  // |q_n . q_{n+1}| below this: 180 degrees apart
+
+std::string num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
+std::string prefix(const Waypoint& w) { return w.origin.empty() ? std::string() : w.origin + ": "; }
+
+struct Peak {
+  double omega = 0.0, t_omega = 0.0;  // [rad/s], [s]
+  double alpha = 0.0, t_alpha = 0.0;  // [rad/s^2], [s]
+};
+
+Peak segment_peak(const Trajectory& tr, std::size_t n) {
+  const auto& kt = tr.knot_times();
+  const double h = kt[n + 1] - kt[n];
+  Peak p;
+  for (std::size_t k = 0; k <= kSamplesPerSegment; ++k) {
+    // The end sample of a segment is taken from its own curve (u = 1), not the next one.
+    const double t = k == kSamplesPerSegment ? std::nextafter(kt[n + 1], kt[n]) : kt[n] + h * static_cast<double>(k) / kSamplesPerSegment;
+    const State s = tr.at(t);
+    const double w = s.omega.norm(), a = s.alpha.norm();
+    if (w > p.omega) {
+      p.omega = w;
+      p.t_omega = t;
+    }
+    if (a > p.alpha) {
+      p.alpha = a;
+      p.t_alpha = t;
+    }
+  }
+  return p;
+}
+
+// Ratio of the segment's peaks to the limits (> 1: too fast). slerp: velocity only, its
+// acceleration is zero inside segments and unbounded at waypoints.
+double ratio(const Peak& p, const Limits& l, Method m) {
+  double r = 0.0;
+  if (l.max_angular_velocity > 0.0) r = std::max(r, p.omega / l.max_angular_velocity);
+  if (l.max_angular_acceleration > 0.0 && m == Method::bezier) {
+    r = std::max(r, std::sqrt(p.alpha / l.max_angular_acceleration));
+  }
+  return r;
+}
+
+std::vector<double> times_from(double t0, const std::vector<double>& h) {
+  std::vector<double> t(h.size() + 1);
+  t[0] = t0;
+  for (std::size_t i = 0; i < h.size(); ++i) t[i + 1] = t[i] + h[i];
+  return t;
+}
+
+// Stretches durations until every segment's sampled peaks are within the limits.
+Trajectory stretch(const std::vector<Eigen::Quaterniond>& q, std::vector<double> h, Method m, const Limits& l) {
+  for (int round = 0;; ++round) {
+    Trajectory tr(m, q, times_from(0.0, h));
+    double worst = 0.0;
+    std::vector<double> r(h.size());
+    for (std::size_t n = 0; n < h.size(); ++n) {
+      r[n] = ratio(segment_peak(tr, n), l, m);
+      worst = std::max(worst, r[n]);
+    }
+    if (worst <= 1.0) return tr;
+    if (round == kStretchRounds) {
+      for (double& d : h) d *= worst * (1.0 + 1e-12);
+      return Trajectory(m, q, times_from(0.0, h));
+    }
+    for (std::size_t n = 0; n < h.size(); ++n) {
+      if (r[n] > 1.0) h[n] *= r[n] * 1.01;
+    }
+  }
+}
+
+}  // namespace
+
+Trajectory plan(const PlanRequest& request) {
+  const auto& wp = request.waypoints;
+  if (wp.size() < 2) {
+    throw PlanError("a trajectory needs at least 2 waypoints, got " + std::to_string(wp.size()));
+  }
+  const Limits& l = request.limits;
+  if (!std::isfinite(l.max_angular_velocity) || l.max_angular_velocity < 0.0 ||
+      !std::isfinite(l.max_angular_acceleration) || l.max_angular_acceleration < 0.0) {
+    throw PlanError("limits must be finite and >= 0 (0 = no limit)");
+  }
+  std::vector<Eigen::Quaterniond> q(wp.size());
+  for (std::size_t i = 0; i < wp.size(); ++i) {
+    const double n = wp[i].q.norm();
+    if (!std::isfinite(n) || !(n > 1e-12)) {
+      throw PlanError(prefix(wp[i]) + "waypoint " + std::to_string(i) + ": expected a finite non-zero quaternion");
+    }
+    q[i] = Eigen::Quaterniond(wp[i].q.coeffs() / n);
+    if (i > 0 && std::abs(q[i - 1].dot(q[i])) < kAntipodal) {
+      throw PlanError(prefix(wp[i]) + "waypoints " + std::to_string(i - 1) + " and " + std::to_string(i) +
+                      " are 180 degrees apart: the path between them is ambiguous (any axis is a shortest one); "
+                      "add a waypoint in between");
+    }
+  }
+  std::size_t timed = 0;
+  for (const auto& w : wp) timed += w.t ? 1 : 0;
+  if (timed != 0 && timed != wp.size()) {
+    throw PlanError("either every waypoint has a time or none has (" + std::to_string(timed) + " of " +
+                    std::to_string(wp.size()) + " have one)");
+  }
+  const bool limited = l.max_angular_velocity > 0.0 || l.max_angular_acceleration > 0.0;
+  const std::size_t segments = wp.size() - 1;
+
+  if (timed == 0) {
+    if (!limited) {
+      throw PlanError("the waypoints have no times and there are no limits to derive them from "
+                      "(give t for every waypoint, or limits.max_angular_velocity / max_angular_acceleration)");
+    }
+    std::vector<double> h(segments);
+    for (std::size_t n = 0; n < segments; ++n) {
+      const double theta = angular_distance(q[n], q[n + 1]);  // [rad]
+      if (theta < 1e-15) {
+        throw PlanError(prefix(wp[n + 1]) + "waypoint " + std::to_string(n + 1) +
+                        " repeats the previous one (a hold), which needs times: give t for every waypoint");
+      }
+      double d = 0.0;
+      if (l.max_angular_velocity > 0.0) d = std::max(d, theta / l.max_angular_velocity);
+      if (l.max_angular_acceleration > 0.0) d = std::max(d, 2.0 * std::sqrt(theta / l.max_angular_acceleration));
+      h[n] = d;
+    }
+    return stretch(q, std::move(h), request.method, l);
+  }
+
+  std::vector<double> t(wp.size());
+  for (std::size_t i = 0; i < wp.size(); ++i) {
+    t[i] = *wp[i].t;
+    if (!std::isfinite(t[i])) throw PlanError(prefix(wp[i]) + "waypoint " + std::to_string(i) + ": time is not finite");
+    if (i > 0 && !(t[i] > t[i - 1])) {
+      throw PlanError(prefix(wp[i]) + "waypoint " + std::to_string(i) + ": times must be strictly increasing, got " +
+                      num(t[i]) + " s after " + num(t[i - 1]) + " s");
+    }
+  }
+  Trajectory tr(request.method, q, t);
+  if (!limited) return tr;
+  for (std::size_t n = 0; n < segments; ++n) {
+    const Peak p = segment_peak(tr, n);
+    if (ratio(p, l, request.method) <= 1.0) continue;
+    if (l.enforce == Limits::Enforce::stretch) {
+      std::vector<double> h(segments);
+      for (std::size_t k = 0; k < segments; ++k) h[k] = t[k + 1] - t[k];
+      return stretch(q, std::move(h), request.method, l);
+    }
+    const double t0 = tr.knot_times()[n], t1 = tr.knot_times()[n + 1];
+    const bool by_velocity = l.max_angular_velocity > 0.0 && p.omega > l.max_angular_velocity;
+    const std::string what =
+        by_velocity ? "peak angular velocity " + num(p.omega) + " rad/s at t = " + num(p.t_omega) +
+                          " s exceeds limits.max_angular_velocity = " + num(l.max_angular_velocity) + " rad/s"
+                    : "peak angular acceleration " + num(p.alpha) + " rad/s^2 at t = " + num(p.t_alpha) +
+                          " s exceeds limits.max_angular_acceleration = " + num(l.max_angular_acceleration) +
+                          " rad/s^2";
+    throw PlanError(prefix(wp[n]) + "segment " + std::to_string(n) + " (waypoints " + std::to_string(n) + " -> " +
+                    std::to_string(n + 1) + ", t = " + num(t0) + " .. " + num(t1) + " s): " + what +
+                    "; give it more time or set limits.enforce: stretch");
+  }
+  return tr;
+}
+
+}  // namespace rotrax

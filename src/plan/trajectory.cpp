@@ -1,0 +1,279 @@
+// Quaternion Bezier (Shoemake 1985) and piecewise slerp with analytic derivatives.
+// Control points (tests/data/README.md, the lecture's formulas, shortest-path slerp S):
+//   interior  a_bar = S(S(q_{n-1}, q_n, 2), q_{n+1}, 1/2), a_n = S(q_n, a_bar, k_a / 3), b_n = S(q_n, a_bar, -k_b / 3)
+//   ends      a_0 = S(q_0, S(q_2, q_1, 2), 1/3),  b_N = S(q_N, S(q_{N-2}, q_{N-1}, 2), 1/3)
+// with k_a = 2 h_n / (h_{n-1} + h_n), k_b = 2 h_{n-1} / (h_{n-1} + h_n) for segment durations h [s]:
+// both are exactly 1 for equal durations (the lecture's construction). The derivative of a
+// segment at its ends is 3 log(q_n^-1 a_n) / h_n and 3 log(b_{n+1}^-1 q_{n+1}) / h_n (body frame);
+// with a_n = q_n exp(k_a T/3), b_n = q_n exp(-k_b T/3), T = log(q_n^-1 a_bar), both sides of q_n
+// give the velocity 2 T / (h_{n-1} + h_n): omega is continuous at interior waypoints.
+// Holds (q_n = q_{n+1}): the segment is constant and the velocity at both its ends is zero.
+// Evaluation: De Casteljau of six slerps, each S(a, b, u) = a exp(u log(a^* b')), on jets
+// (value, d/du, d2/du2): omega = vec(2 dq/dt q^*), alpha = vec(2 d2q/dt2 q^*) in the world frame
+// (q^* on the left for the body frame), since d/dt (2 q' q^*) = 2 q'' q^* + 2 |q'|^2 and the last
+// term is real.
+#include "rotrax/plan/trajectory.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+#include "jet.hpp"
+#include "rotrax/math/rotation.hpp"
+#include "rotrax/math/slerp.hpp"
+
+namespace rotrax {
+namespace {
+
+using plan_detail::Jet;
+using plan_detail::Quat;
+using plan_detail::QuatJet;
+
+constexpr double kHold = 1e-15;  // [rad] waypoints closer than this are a repeated waypoint (hold)
+
+Quat to_quat(const Eigen::Quaterniond& q) noexcept { return {q.w(), q.x(), q.y(), q.z()}; }
+Eigen::Quaterniond to_eigen(const Quat& q) noexcept { return Eigen::Quaterniond(q.w, q.x, q.y, q.z); }
+
+// sin(x) / x; Taylor 1 - x^2/6 + x^4/120 below 1e-4 (next term x^6/5040 < 1e-27).
+double sinc(double x) noexcept {
+  if (std::abs(x) < 1e-4) {
+    const double x2 = x * x;
+    return 1.0 - x2 / 6.0 * (1.0 - x2 / 20.0);
+  }
+  return std::sin(x) / x;
+}
+
+// Coefficients of h(s) = asin(sqrt s) / sqrt s = sum c_k s^k, c_k = c_{k-1} (2k-1)^2 / (2k (2k+1)).
+constexpr std::array<double, 12> asin_series() {
+  std::array<double, 12> c{};
+  c[0] = 1.0;
+  for (int k = 1; k < 12; ++k) c[k] = c[k - 1] * (2.0 * k - 1) * (2.0 * k - 1) / (2.0 * k * (2.0 * k + 1));
+  return c;
+}
+// (-1)^k / (2k)! and (-1)^k / (2k+1)!: C(s) = cos(sqrt s), S(s) = sin(sqrt s) / sqrt s.
+constexpr std::array<double, 11> cos_series() {
+  std::array<double, 11> c{};
+  c[0] = 1.0;
+  for (int k = 1; k < 11; ++k) c[k] = -c[k - 1] / ((2.0 * k - 1) * (2.0 * k));
+  return c;
+}
+constexpr std::array<double, 11> sinc_series() {
+  std::array<double, 11> c{};
+  c[0] = 1.0;
+  for (int k = 1; k < 11; ++k) c[k] = -c[k - 1] / ((2.0 * k) * (2.0 * k + 1));
+  return c;
+}
+constexpr auto kAsin = asin_series();
+constexpr auto kCos = cos_series();
+constexpr auto kSinc = sinc_series();
+
+// f, f', f'' of a power series at s (Horner on the three sums).
+template <std::size_t N>
+Jet series(const std::array<double, N>& c, Jet s) noexcept {
+  double f = c[N - 1], f1 = 0.0, f2 = 0.0;
+  for (std::size_t k = N - 1; k-- > 0;) {
+    f2 = f2 * s.v + 2.0 * f1;
+    f1 = f1 * s.v + f;
+    f = f * s.v + c[k];
+  }
+  return plan_detail::chain(f, f1, f2, s);
+}
+
+// log of a unit quaternion jet d with d.w >= 0: g(d) vec(d), g = phi / sin(phi), phi = atan2(|vec d|, w).
+// For s = |vec d|^2 < 0.01: g = h(s) (since w = sqrt(1 - s) >= 0; 12 terms, error < 1e-22);
+// otherwise g = atan2(r, w) / r with r = sqrt(s) >= 0.1 (no cancellation).
+void log_jet(const QuatJet& d, Jet out[3]) noexcept {
+  const Jet x = plan_detail::x_of(d), y = plan_detail::y_of(d), z = plan_detail::z_of(d);
+  const Jet s = x * x + y * y + z * z;
+  Jet g;
+  if (s.v < 0.01) {
+    g = series(kAsin, s);
+  } else {
+    const Jet r = plan_detail::sqrt(s);
+    g = plan_detail::atan2(r, plan_detail::w_of(d)) / r;
+  }
+  out[0] = g * x;
+  out[1] = g * y;
+  out[2] = g * z;
+}
+
+// exp of a pure-vector jet v: (C(s), S(s) v) with s = |v|^2. Series below s = 0.25 (11 terms,
+// error < 1e-22); above, C = cos t, S = sin t / t (t = sqrt s) with
+// C' = -S/2, S' = (C - S) / (2s), C'' = -S'/2, S'' = (C' - 3 S') / (2s) (no cancellation for s >= 0.25).
+QuatJet exp_jet(const Jet v[3]) noexcept {
+  const Jet s = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
+  Jet c, k;
+  if (s.v < 0.25) {
+    c = series(kCos, s);
+    k = series(kSinc, s);
+  } else {
+    const double t = std::sqrt(s.v);
+    const double cs = std::cos(t), sn = std::sin(t) / t;
+    const double c1 = -0.5 * sn, s1 = (cs - sn) / (2.0 * s.v);
+    c = plan_detail::chain(cs, c1, -0.5 * s1, s);
+    k = plan_detail::chain(sn, s1, (c1 - 3.0 * s1) / (2.0 * s.v), s);
+  }
+  return plan_detail::make(c, k * v[0], k * v[1], k * v[2]);
+}
+
+// Shortest-path slerp of two jets at u: a exp(u log(a^* b')), u the variable (du/du = 1).
+QuatJet slerp_jet(const QuatJet& a, QuatJet b, double u) noexcept {
+  if (plan_detail::dot(a.v, b.v) < 0.0) b = plan_detail::negate(b);
+  Jet lv[3];
+  log_jet(plan_detail::conj(a) * b, lv);
+  const Jet uu{u, 1.0, 0.0};
+  const Jet w[3] = {uu * lv[0], uu * lv[1], uu * lv[2]};
+  return a * exp_jet(w);
+}
+
+// Shortest-path slerp of plain quaternions with weights: theta = 2 atan2(|b'-a|, |b'+a|) (accurate
+// at both ends), S(a, b, u) = w0 a + w1 b' with w1 = sin(u theta)/sin(theta) = u sinc(u theta)/sinc(theta),
+// w0 = sin((1-u) theta)/sin(theta) = cos(u theta) - cos(theta) w1.
+Quat slerp_plain(const Quat& a, Quat b, double u) noexcept {
+  double c = plan_detail::dot(a, b);
+  if (c < 0.0) {
+    b = -1.0 * b;
+    c = -c;
+  }
+  const Quat diff{b.w - a.w, b.x - a.x, b.y - a.y, b.z - a.z};
+  const Quat sum = a + b;
+  const double theta = 2.0 * std::atan2(std::sqrt(plan_detail::dot(diff, diff)), std::sqrt(plan_detail::dot(sum, sum)));
+  const double ut = u * theta;
+  const double w1 = u * sinc(ut) / sinc(theta);
+  const double w0 = std::cos(ut) - c * w1;
+  return w0 * a + w1 * b;
+}
+
+// Level-1 slerp with a fixed chord: p exp(u v), angle = |v| [rad/2].
+Quat chord(const Quat& p, const Eigen::Vector3d& v, double angle, double u) noexcept {
+  const double k = u * sinc(u * angle);
+  return p * Quat{std::cos(u * angle), k * v.x(), k * v.y(), k * v.z()};
+}
+
+}  // namespace
+
+Trajectory::Trajectory(Method method, std::vector<Eigen::Quaterniond> waypoints, std::vector<double> times)
+    : method_(method), times_(std::move(times)), q_(std::move(waypoints)) {
+  const std::size_t n_seg = q_.size() - 1;
+  const double t0 = times_.front();
+  for (double& t : times_) t -= t0;
+  for (auto& q : q_) q.normalize();
+  for (std::size_t i = 1; i < q_.size(); ++i) {
+    if (q_[i - 1].dot(q_[i]) < 0.0) q_[i].coeffs() = -q_[i].coeffs();
+  }
+  std::vector<bool> hold(n_seg);
+  for (std::size_t i = 0; i < n_seg; ++i) hold[i] = angular_distance(q_[i], q_[i + 1]) < kHold;
+
+  // a[n] for n = 0..N-1, b[n] for n = 1..N.
+  const std::size_t last = n_seg;
+  std::vector<Eigen::Quaterniond> a(q_.size()), b(q_.size());
+  if (method_ == Method::slerp || n_seg == 1) {
+    for (std::size_t n = 0; n < n_seg; ++n) {
+      a[n] = slerp(q_[n], q_[n + 1], 1.0 / 3.0);
+      b[n + 1] = slerp(q_[n], q_[n + 1], 2.0 / 3.0);
+    }
+  } else {
+    a[0] = hold[0] ? q_[0] : slerp(q_[0], slerp(q_[2], q_[1], 2.0), 1.0 / 3.0);
+    b[last] = hold[last - 1] ? q_[last] : slerp(q_[last], slerp(q_[last - 2], q_[last - 1], 2.0), 1.0 / 3.0);
+    for (std::size_t n = 1; n < last; ++n) {
+      if (hold[n - 1] || hold[n]) {
+        a[n] = b[n] = q_[n];
+        continue;
+      }
+      const double h_in = times_[n] - times_[n - 1];
+      const double h_out = times_[n + 1] - times_[n];
+      const double k_a = 2.0 * h_out / (h_in + h_out);
+      const double k_b = 2.0 * h_in / (h_in + h_out);
+      const Eigen::Quaterniond a_bar = slerp(slerp(q_[n - 1], q_[n], 2.0), q_[n + 1], 0.5);
+      a[n] = slerp(q_[n], a_bar, k_a / 3.0);
+      b[n] = slerp(q_[n], a_bar, -k_b / 3.0);
+    }
+  }
+  seg_.resize(n_seg);
+  for (std::size_t n = 0; n < n_seg; ++n) {
+    Segment& s = seg_[n];
+    s.p[0] = q_[n];
+    s.p[1] = a[n];
+    s.p[2] = b[n + 1];
+    s.p[3] = q_[n + 1];
+    for (int i = 0; i < 3; ++i) {
+      const Eigen::Quaterniond d = s.p[i].conjugate() * s.p[i + 1];
+      s.v[i] = rotrax::log(d.w() < 0.0 ? Eigen::Quaterniond(-d.coeffs()) : d);
+      s.angle[i] = s.v[i].norm();
+    }
+  }
+  // Sign continuity across knots: segment n starts at sign_[n] q_n; its De Casteljau end may be -q_{n+1}.
+  sign_.resize(n_seg);
+  double sign = 1.0;
+  for (std::size_t n = 0; n < n_seg; ++n) {
+    sign_[n] = sign;
+    if (segment_orientation(n, 1.0).dot(q_[n + 1]) < 0.0) sign = -sign;
+  }
+}
+
+std::size_t Trajectory::segment_at(double t) const noexcept {
+  const auto it = std::upper_bound(times_.begin() + 1, times_.end() - 1, t);
+  return static_cast<std::size_t>(it - times_.begin()) - 1;
+}
+
+Eigen::Quaterniond Trajectory::segment_orientation(std::size_t n, double u) const noexcept {
+  const Segment& s = seg_[n];
+  const Quat p0 = to_quat(s.p[0]), p1 = to_quat(s.p[1]), p2 = to_quat(s.p[2]);
+  const Quat r0 = chord(p0, s.v[0], s.angle[0], u);
+  if (method_ == Method::slerp) return to_eigen(r0);
+  const Quat r1 = chord(p1, s.v[1], s.angle[1], u);
+  const Quat r2 = chord(p2, s.v[2], s.angle[2], u);
+  return to_eigen(slerp_plain(slerp_plain(r0, r1, u), slerp_plain(r1, r2, u), u));
+}
+
+Eigen::Quaterniond Trajectory::orientation(double t) const noexcept {
+  if (!(t > 0.0)) return q_.front();
+  if (t >= duration()) return Eigen::Quaterniond(sign_.back() * segment_orientation(seg_.size() - 1, 1.0).coeffs());
+  const std::size_t n = segment_at(t);
+  const double u = (t - times_[n]) / (times_[n + 1] - times_[n]);
+  return Eigen::Quaterniond(sign_[n] * segment_orientation(n, u).coeffs());
+}
+
+State Trajectory::eval(std::size_t n, double u, Frame frame) const noexcept {
+  const Segment& s = seg_[n];
+  const double h = times_[n + 1] - times_[n];  // [s]
+  // Level 1: r_i = p_i exp(u v_i) with fixed v_i: r' = r v_i, r'' = r v_i v_i = -|v_i|^2 r.
+  QuatJet r[3];
+  const int levels = method_ == Method::slerp ? 1 : 3;
+  for (int i = 0; i < levels; ++i) {
+    const Quat val = chord(to_quat(s.p[i]), s.v[i], s.angle[i], u);
+    const Quat vq{0.0, s.v[i].x(), s.v[i].y(), s.v[i].z()};
+    r[i] = {val, val * vq, -(s.angle[i] * s.angle[i]) * val};
+  }
+  QuatJet q = r[0];
+  if (method_ == Method::bezier) q = slerp_jet(slerp_jet(r[0], r[1], u), slerp_jet(r[1], r[2], u), u);
+  const double sg = sign_[n];
+  const Quat qv = sg * q.v;
+  const Quat q1 = (sg / h) * q.d;         // dq/dt [1/s]
+  const Quat q2 = (sg / (h * h)) * q.dd;  // d2q/dt2 [1/s^2]
+  const Quat w = frame == Frame::world ? q1 * plan_detail::conj(qv) : plan_detail::conj(qv) * q1;
+  const Quat a = frame == Frame::world ? q2 * plan_detail::conj(qv) : plan_detail::conj(qv) * q2;
+  State st;
+  st.q = to_eigen(qv);
+  st.omega = Eigen::Vector3d(2.0 * w.x, 2.0 * w.y, 2.0 * w.z);
+  st.alpha = Eigen::Vector3d(2.0 * a.x, 2.0 * a.y, 2.0 * a.z);
+  return st;
+}
+
+State Trajectory::at(double t, Frame frame) const noexcept {
+  if (!(t >= 0.0)) {
+    State st;
+    st.q = q_.front();
+    return st;
+  }
+  if (t > duration()) {
+    State st;
+    st.q = orientation(duration());
+    return st;
+  }
+  const std::size_t n = segment_at(t);
+  const double u = std::min(1.0, (t - times_[n]) / (times_[n + 1] - times_[n]));
+  return eval(n, u, frame);
+}
+
+}  // namespace rotrax
