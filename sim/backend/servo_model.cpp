@@ -63,9 +63,13 @@ void ServoModel::set_speed_factor(double factor) noexcept { speed_factor_ = std:
 void ServoModel::step(double dt) noexcept {
   if (!(dt > 0.0) || !std::isfinite(dt)) return;
   const double wc = 2.0 * std::numbers::pi * params_.bandwidth_hz;  // [rad/s]
+  const double error = target_ - velocity_ff_ * dt - position_;     // [rad] against r0
   // Exact step of de/dt = -wc e: e shrinks by exp(-wc dt), i.e. moves e (1 - exp(-wc dt)) in dt.
-  const double v_loop = (target_ - position_) * (-std::expm1(-wc * dt)) / dt;
-  const double v_cmd = clamp_abs(velocity_ff_ + v_loop, params_.max_velocity) * speed_factor_;
+  double v_cmd = clamp_abs(velocity_ff_ + error * (-std::expm1(-wc * dt)) / dt, params_.max_velocity);
+  if (speed_factor_ < 1.0) {
+    const double cap = speed_factor_ * std::abs(velocity_ff_);
+    v_cmd = std::clamp(v_cmd, -cap, cap);
+  }
   double v_new = v_cmd;
   if (params_.lag_s > 0.0) v_new = velocity_ + (v_cmd - velocity_) * (-std::expm1(-dt / params_.lag_s));
   if (params_.max_acceleration > 0.0) {
@@ -73,7 +77,7 @@ void ServoModel::step(double dt) noexcept {
   }
   v_new = clamp_abs(v_new, params_.max_velocity);
   if (speed_factor_ == 0.0) v_new = 0.0;  // stuck: the axis is blocked, not decelerating
-  position_ += 0.5 * (velocity_ + v_new) * dt;
+  position_ += v_new * dt;
   velocity_ = v_new;
   measure();
 }

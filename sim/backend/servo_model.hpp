@@ -2,14 +2,18 @@
 // first-order velocity lag, velocity and acceleration limits, encoder quantization and seeded
 // Gaussian measurement noise. Stepped with an explicit dt; allocation-free and deterministic.
 //
-// Dynamics per step (dt [s]), with e = target - position:
+// Dynamics per step (dt [s]). A command is where the axis should be at the end of the coming
+// step, moving at v_ff, so the reference at the start of the step is r0 = target - v_ff dt (the
+// drive interpolates between setpoints, like CiA 402 cyclic synchronous position):
+//   e = r0 - position
 //   v_cmd = v_ff + e * (1 - exp(-wc dt)) / dt      wc = 2 pi bandwidth_hz [rad/s]
 //     (the exact step of the first-order loop de/dt = -wc e, so it is stable for any dt; for
 //      wc dt << 1 it is the familiar v_cmd = v_ff + wc e)
-//   v_cmd clamped to +-max_velocity, then scaled by the speed factor (1 healthy, 0 stuck)
+//   v_cmd clamped to +-max_velocity; with a speed factor f < 1 (a fault) also to +-f |v_ff|
 //   v_new = v + (v_cmd - v) (1 - exp(-dt / lag_s))  (exact first-order lag; lag_s = 0: v_new = v_cmd)
 //   |v_new - v| <= max_acceleration dt,  |v_new| <= max_velocity
-//   position += (v + v_new) dt / 2              (trapezoid: exact for constant acceleration)
+//   position += v_new dt   (the velocity reached is held over the step; with lag_s = 0 and no
+//                           limit active a ramp with matching v_ff is followed exactly)
 // Measurement after the step: round(position / encoder_resolution) * encoder_resolution plus
 // N(0, noise_stddev^2) drawn from a seeded std::mt19937_64 (Box-Muller, fully specified, so the
 // same seed gives the same stream on every platform). Measured velocity is the true velocity
@@ -48,7 +52,8 @@ class ServoModel {
   // Holds the current true position with zero feed-forward (decelerates within the limits).
   void hold() noexcept;
 
-  // Fault hook: 1 healthy, in (0, 1) slowed, 0 stuck (the axis stops moving at once).
+  // Fault hook: 1 healthy; in (0, 1) slowed (|velocity| at most factor * |v_ff|, so the following
+  // error grows with the motion); 0 stuck (the axis stops moving at once).
   void set_speed_factor(double factor) noexcept;
 
   // Advances the model by dt [s] (> 0; other values leave it unchanged) and takes a measurement.
