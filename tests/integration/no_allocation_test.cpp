@@ -1,0 +1,96 @@
+// Nothing allocates in the control loop: global operator new is replaced by a counting one, and
+// the count is sampled at every write() from the first to the last cycle (motion, goal and stop
+// phases, with the per-cycle log enabled).
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+#include "../control/test_sources.hpp"
+#include "backend/sim_backend.hpp"
+#include "rotrax/control/loop.hpp"
+
+namespace {
+std::atomic<std::size_t> g_allocations{0};
+}  // namespace
+
+void* operator new(std::size_t size) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t size) { return operator new(size); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+
+namespace rotrax {
+namespace {
+
+struct Counted {
+  std::size_t first = 0;
+  std::size_t last = 0;
+  std::size_t writes = 0;
+};
+
+Counted run_counting(LoopSetup setup, const std::vector<sim::Fault>& faults, int stop_at_write) {
+  const testing::RampSource source(2, 1.0, 0.0, 1.0);
+  sim::SimConfig config;
+  config.faults = faults;
+  config.servo.noise_stddev = 1e-5;
+  sim::SimBackend sim(config);
+  testing::WatchBackend watch(sim);
+  ManualClock clock;
+  LogRing ring(8192);
+  std::atomic<int> requests{0};
+  setup.log = &ring;
+  setup.stop_requests = &requests;
+  Counted c;
+  watch.on_write = [&](std::size_t n, const Setpoint&) {
+    const std::size_t now = g_allocations.load(std::memory_order_relaxed);
+    if (n == 0) c.first = now;
+    c.last = now;
+    c.writes = n + 1;
+    if (static_cast<int>(n) == stop_at_write) requests = 1;
+  };
+  ControlLoop loop(source, watch, clock, std::move(setup));
+  const RunReport r = loop.run();
+  EXPECT_NE(r.outcome, Outcome::refused) << r.message;
+  return c;
+}
+
+TEST(NoAllocation, loop_cycles_do_not_allocate_through_motion_and_goal) {
+  const Counted c = run_counting(testing::joint_setup(2), {}, -1);
+  EXPECT_GE(c.writes, 1000U);
+  EXPECT_EQ(c.last - c.first, 0U);
+}
+
+TEST(NoAllocation, controlled_stop_does_not_allocate) {
+  LoopSetup setup = testing::joint_setup(2);
+  setup.controller.stop_policy = StopPolicy::decelerate;
+  const Counted c = run_counting(setup, {}, 400);
+  EXPECT_GT(c.writes, 440U);
+  EXPECT_EQ(c.last - c.first, 0U);
+}
+
+TEST(NoAllocation, faults_and_watchdog_do_not_allocate) {
+  const Counted c = run_counting(testing::joint_setup(2),
+                                 {sim::Fault{.kind = sim::FaultKind::feedback_delayed, .at_cycle = 100, .cycles = 100,
+                                             .delay_cycles = 5},
+                                  sim::Fault{.kind = sim::FaultKind::feedback_frozen, .at_cycle = 300}},
+                                 -1);
+  EXPECT_GT(c.writes, 320U);
+  EXPECT_EQ(c.last - c.first, 0U);
+}
+
+TEST(NoAllocation, the_counter_sees_allocations) {
+  const std::size_t before = g_allocations.load();
+  auto* p = new std::vector<int>(10);
+  delete p;
+  EXPECT_GE(g_allocations.load() - before, 2U);
+}
+
+}  // namespace
+}  // namespace rotrax
