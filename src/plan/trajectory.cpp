@@ -197,7 +197,9 @@ Trajectory::Trajectory(Method method, std::vector<Eigen::Quaterniond> waypoints,
     s.p[2] = b[n + 1];
     s.p[3] = q_[n + 1];
     for (int i = 0; i < 3; ++i) {
-      const Eigen::Quaterniond d = s.p[i].conjugate() * s.p[i + 1];
+      // slerp: the one chord q_n -> q_{n+1} (the control points only describe it).
+      const Eigen::Quaterniond& to = method_ == Method::slerp && i == 0 ? s.p[3] : s.p[i + 1];
+      const Eigen::Quaterniond d = s.p[i].conjugate() * to;
       s.v[i] = rotrax::log(d.w() < 0.0 ? Eigen::Quaterniond(-d.coeffs()) : d);
       s.angle[i] = s.v[i].norm();
     }

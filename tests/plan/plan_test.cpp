@@ -1,0 +1,142 @@
+// plan(): validation messages and timing under limits.
+#include <cmath>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "reference_data.hpp"
+#include "rotrax/math/rotation.hpp"
+#include "rotrax/plan/plan.hpp"
+
+namespace rotrax {
+namespace {
+
+using ::testing::HasSubstr;
+
+PlanRequest request(const std::vector<Eigen::Quaterniond>& q, bool timed) {
+  PlanRequest r;
+  for (std::size_t i = 0; i < q.size(); ++i) {
+    Waypoint w;
+    w.q = q[i];
+    if (timed) w.t = static_cast<double>(i);
+    w.origin = "job.yaml:" + std::to_string(10 + i) + ":7";
+    r.waypoints.push_back(w);
+  }
+  return r;
+}
+
+std::string plan_error(const PlanRequest& r) {
+  try {
+    (void)plan(r);
+  } catch (const PlanError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+// Peaks of |omega| and |alpha| over a dense grid (1e4 samples per segment).
+std::pair<double, double> dense_peaks(const Trajectory& tr) {
+  double w = 0.0, a = 0.0;
+  const std::size_t n = 10000 * tr.segment_count();
+  for (std::size_t k = 0; k <= n; ++k) {
+    const State s = tr.at(tr.duration() * static_cast<double>(k) / static_cast<double>(n));
+    w = std::max(w, s.omega.norm());
+    a = std::max(a, s.alpha.norm());
+  }
+  return {w, a};
+}
+
+TEST(PlanValidation, fewer_than_two_waypoints_are_refused) {
+  EXPECT_THAT(plan_error(request({Eigen::Quaterniond::Identity()}, true)), HasSubstr("at least 2 waypoints"));
+}
+
+TEST(PlanValidation, zero_and_nan_quaternions_are_refused_naming_the_waypoint) {
+  auto r = request(test::reference_waypoints(0), true);
+  r.waypoints[2].q = Eigen::Quaterniond(0, 0, 0, 0);
+  EXPECT_THAT(plan_error(r), HasSubstr("job.yaml:12:7: waypoint 2"));
+  r.waypoints[2].q = Eigen::Quaterniond(std::nan(""), 0, 0, 0);
+  EXPECT_THAT(plan_error(r), HasSubstr("non-zero quaternion"));
+}
+
+TEST(PlanValidation, times_must_increase_strictly) {
+  auto r = request(test::reference_waypoints(0), true);
+  r.waypoints[3].t = 2.0;
+  EXPECT_THAT(plan_error(r), HasSubstr("job.yaml:13:7: waypoint 3: times must be strictly increasing"));
+}
+
+TEST(PlanValidation, mixed_times_are_refused) {
+  auto r = request(test::reference_waypoints(0), true);
+  r.waypoints[3].t.reset();
+  EXPECT_THAT(plan_error(r), HasSubstr("either every waypoint has a time or none"));
+}
+
+TEST(PlanValidation, consecutive_waypoints_180_degrees_apart_are_refused) {
+  const Eigen::Quaterniond a = from_rotvec(Eigen::Vector3d(0.2, 0.1, 0.0));
+  const Eigen::Quaterniond b = a * from_rotvec(Eigen::Vector3d(0.0, 0.0, M_PI));
+  const auto msg = plan_error(request({Eigen::Quaterniond::Identity(), a, b}, true));
+  EXPECT_THAT(msg, HasSubstr("job.yaml:12:7: waypoints 1 and 2 are 180 degrees apart"));
+  EXPECT_THAT(msg, HasSubstr("ambiguous"));
+  // Just short of 180 degrees is a valid (if fast) path.
+  const Eigen::Quaterniond c = a * from_rotvec(Eigen::Vector3d(0.0, 0.0, M_PI - 1e-6));
+  EXPECT_NO_THROW((void)plan(request({Eigen::Quaterniond::Identity(), a, c}, true)));
+}
+
+TEST(PlanValidation, no_times_and_no_limits_is_refused) {
+  EXPECT_THAT(plan_error(request(test::reference_waypoints(0), false)), HasSubstr("no limits to derive them"));
+}
+
+TEST(PlanTiming, derived_durations_respect_the_limits) {
+  for (Method m : {Method::bezier, Method::slerp}) {
+    for (int seq = 0; seq < 3; ++seq) {
+      auto r = request(test::reference_waypoints(seq), false);
+      r.method = m;
+      r.limits.max_angular_velocity = 2.0;
+      r.limits.max_angular_acceleration = 8.0;
+      const Trajectory tr = plan(r);
+      const auto [w, a] = dense_peaks(tr);
+      // The planner checks 33 samples per segment; between them the peak may exceed by a little.
+      EXPECT_LT(w, 2.0 * 1.01) << seq;
+      EXPECT_GT(w, 2.0 * 0.5) << seq;  // not needlessly slow
+      if (m == Method::bezier) EXPECT_LT(a, 8.0 * 1.01) << seq;
+    }
+  }
+}
+
+TEST(PlanTiming, given_times_that_break_a_limit_name_the_segment_and_peak) {
+  auto r = request(test::reference_waypoints(1), true);
+  r.limits.max_angular_velocity = 1.0;
+  const auto msg = plan_error(r);
+  EXPECT_THAT(msg, HasSubstr("segment "));
+  EXPECT_THAT(msg, HasSubstr("peak angular velocity"));
+  EXPECT_THAT(msg, HasSubstr("limits.enforce: stretch"));
+}
+
+TEST(PlanTiming, stretch_slows_given_times_until_the_limits_hold) {
+  auto r = request(test::reference_waypoints(1), true);
+  r.limits.max_angular_velocity = 1.0;
+  r.limits.max_angular_acceleration = 3.0;
+  r.limits.enforce = Limits::Enforce::stretch;
+  const Trajectory tr = plan(r);
+  EXPECT_GT(tr.duration(), 7.0);
+  const auto [w, a] = dense_peaks(tr);
+  EXPECT_LT(w, 1.01);
+  EXPECT_LT(a, 3.0 * 1.01);
+}
+
+TEST(PlanTiming, given_times_within_the_limits_are_kept) {
+  auto r = request(test::reference_waypoints(0), true);
+  r.limits.max_angular_velocity = 100.0;
+  const Trajectory tr = plan(r);
+  for (std::size_t i = 0; i < tr.knot_times().size(); ++i) EXPECT_EQ(tr.knot_times()[i], static_cast<double>(i));
+}
+
+TEST(PlanTiming, hold_without_times_is_refused) {
+  auto q = test::reference_waypoints(0);
+  q.insert(q.begin() + 2, q[2]);
+  auto r = request(q, false);
+  r.limits.max_angular_velocity = 1.0;
+  EXPECT_THAT(plan_error(r), HasSubstr("a hold"));
+}
+
+}  // namespace
+}  // namespace rotrax
