@@ -2,3 +2,4 @@
 # the control loop over Modbus, and peers written by others (pymodbus, label `peer`).
 rotrax_add_test(rotrax_modbus_register_map_test SOURCES register_map_test.cpp LIBS rotrax::modbus PkgConfig::LIBMODBUS)
 rotrax_add_test(rotrax_modbus_errors_test SOURCES errors_test.cpp LIBS rotrax::modbus PkgConfig::LIBMODBUS)
+rotrax_add_test(rotrax_modbus_backend_tcp_test SOURCES backend_tcp_test.cpp LIBS rotrax::modbus rotrax::sim_modbus PkgConfig::LIBMODBUS)

@@ -165,6 +165,20 @@ void ModbusBackend::close_link() noexcept {
   }
 }
 
+bool ModbusBackend::resync() noexcept {
+  if (cfg_.transport == Transport::rtu) {
+    modbus_flush(ctx_->mb);  // RTU has no transaction ids: drop what arrived, a late tail fails its CRC
+    return true;
+  }
+  // A TCP reply may still be in flight after a timeout or a mismatched reply; flushing races with
+  // it and would shift every later reply by one. A fresh connection leaves it behind.
+  ++counts_.resyncs;
+  modbus_close(ctx_->mb);
+  if (modbus_connect(ctx_->mb) == 0) return true;
+  link_ = Link::down;
+  return false;
+}
+
 hal::Status ModbusBackend::fail(int errnum, const char* op) noexcept {
   hal::Status s = classify_error(errnum);
   std::uint32_t fault = 0;
@@ -175,21 +189,23 @@ hal::Status ModbusBackend::fail(int errnum, const char* op) noexcept {
       break;
     case hal::Status::timeout:
       ++counts_.timeouts;
-      modbus_flush(ctx_->mb);  // a late reply must not be taken for the next one
       if (++timeout_run_ >= cfg_.timeouts_before_disconnect && cfg_.timeouts_before_disconnect > 0) {
+        s = hal::Status::disconnected;
+      } else if (!resync()) {
         s = hal::Status::disconnected;
       }
       break;
     case hal::Status::comm_error:
       if (errnum == EMBBADCRC) ++counts_.crc_errors;
       ++counts_.comm_errors;
-      modbus_flush(ctx_->mb);
+      if (!resync()) s = hal::Status::disconnected;
       break;
     default: break;
   }
   if (s == hal::Status::disconnected) {
     ++counts_.disconnects;
     close_link();
+    link_ = Link::down;
     timeout_run_ = 0;
     backoff_s_ = cfg_.reconnect_initial_s;
     next_reconnect_ns_ = now_ns() + static_cast<std::int64_t>(backoff_s_ * 1e9);
@@ -534,6 +550,7 @@ std::vector<std::pair<std::string, double>> ModbusBackend::counters() const {
           {"frozen", counts_.frozen},
           {"saturations", counts_.saturations},
           {"dropped_while_down", counts_.dropped_while_down},
+          {"resyncs", counts_.resyncs},
           {"max_transaction_us", counts_.max_transaction_us},
           {"response_timeout_us", response_timeout_s_ * 1e6}};
 }

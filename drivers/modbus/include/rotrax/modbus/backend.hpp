@@ -102,6 +102,7 @@ class ModbusBackend final : public hal::Backend {
   [[nodiscard]] hal::Status transact_write(bool with_read) noexcept;
   [[nodiscard]] hal::Status transact_read() noexcept;
   [[nodiscard]] hal::Status fail(int errnum, const char* op) noexcept;
+  [[nodiscard]] bool resync() noexcept;  // after a timeout or bad reply; false: the link is gone
   [[nodiscard]] hal::Status absorb_feedback() noexcept;  // decode + device checks
   [[nodiscard]] hal::Status try_reconnect() noexcept;
   [[nodiscard]] bool riding_through() const noexcept;
@@ -141,7 +142,8 @@ class ModbusBackend final : public hal::Backend {
   struct Counts {
     double cycles_written = 0, feedback_reads = 0, timeouts = 0, crc_errors = 0, exceptions = 0,
            comm_errors = 0, disconnects = 0, reconnects = 0, reconnect_attempts = 0, stalls = 0,
-           frozen = 0, saturations = 0, dropped_while_down = 0, max_transaction_us = 0;
+           frozen = 0, saturations = 0, dropped_while_down = 0, resyncs = 0,
+           max_transaction_us = 0;
   } counts_;
 };
 
