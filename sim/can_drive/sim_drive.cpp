@@ -1,0 +1,337 @@
+#include "sim_drive.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+
+namespace rotrax::sim {
+namespace {
+
+using namespace can::canopen;
+using can::cia402::State;
+
+constexpr std::uint32_t key(std::uint16_t index, std::uint8_t sub) noexcept {
+  return (static_cast<std::uint32_t>(index) << 8) | sub;
+}
+constexpr std::int64_t kBootDelayNs = 2'000'000;  // [ns] from reset to the boot-up message
+
+}  // namespace
+
+std::optional<DriveFault> parse_drive_fault(std::string_view n) noexcept {
+  if (n == "heartbeat_loss") return DriveFault::heartbeat_loss;
+  if (n == "emcy") return DriveFault::emcy;
+  if (n == "fault") return DriveFault::fault;
+  if (n == "following_error") return DriveFault::following_error;
+  if (n == "reboot") return DriveFault::reboot;
+  return std::nullopt;
+}
+
+SimDrive::SimDrive(const SimDriveOptions& options, std::int64_t power_on_ns)
+    : options_(options), servo_(options.servo) {
+  servo_.reset(options_.initial_position);
+  power_on(power_on_ns);
+}
+
+double SimDrive::counts_per_rad() const noexcept { return options_.counts_per_rev / (2.0 * M_PI); }
+
+void SimDrive::power_on(std::int64_t now_ns) {
+  // The object dictionary after a reset: predefined connection set, PDOs as rotrax would map them
+  // except that every PDO starts disabled (COB-ID bit 31), as many drives ship.
+  const std::uint8_t n = options_.node;
+  od_.clear();
+  auto add = [&](std::uint16_t index, std::uint8_t sub, std::int64_t value, std::uint8_t size, bool is_signed = false,
+                 bool writable = true) { od_[key(index, sub)] = Entry{value, size, is_signed, writable}; };
+  add(0x1000, 0, 0x00020192, 4, false, false);  // device type: CiA 402 servo drive
+  add(0x1017, 0, options_.heartbeat_ms, 2);
+  for (int p = 0; p < 2; ++p) {
+    const auto i = static_cast<std::uint16_t>(p);
+    add(0x1400 + i, 1, 0x80000000LL | rpdo_id(p + 1, n), 4);
+    add(0x1400 + i, 2, 255, 1);
+    add(0x1800 + i, 1, 0x80000000LL | tpdo_id(p + 1, n), 4);
+    add(0x1800 + i, 2, 255, 1);
+    add(0x1600 + i, 0, 0, 1);
+    add(0x1A00 + i, 0, 0, 1);
+    for (std::uint8_t s = 1; s <= 4; ++s) {
+      add(0x1600 + i, s, 0, 4);
+      add(0x1A00 + i, s, 0, 4);
+    }
+  }
+  add(0x6040, 0, 0, 2);
+  add(0x6041, 0, 0, 2, false, false);
+  add(0x6060, 0, 0, 1, true);
+  add(0x6061, 0, 0, 1, true, false);
+  add(0x6064, 0, 0, 4, true, false);
+  add(0x606C, 0, 0, 4, true, false);
+  add(0x6065, 0, 0, 4);                // following error window [counts], 0 = off
+  add(0x607A, 0, 0, 4, true);
+  add(0x607D, 1, std::numeric_limits<std::int32_t>::min(), 4, true);
+  add(0x607D, 2, std::numeric_limits<std::int32_t>::max(), 4, true);
+  add(0x60B1, 0, 0, 4, true);
+  add(0x60C2, 1, 1, 1);
+  add(0x60C2, 2, -3, 1, true);
+  nmt_ = NmtState::pre_operational;
+  state_ = State::switch_on_disabled;
+  controlword_ = can::cia402::kNoCommand;
+  following_error_ = false;
+  silent_ = false;
+  servo_.hold();
+  set(0x6064, 0, std::llround(servo_.measured_position() * counts_per_rad()));
+  set(0x607A, 0, get(0x6064));
+  boot_at_ns_ = options_.no_boot_up ? std::numeric_limits<std::int64_t>::max() : now_ns + kBootDelayNs;
+  next_heartbeat_ns_ = std::numeric_limits<std::int64_t>::max();
+}
+
+std::int64_t SimDrive::get(std::uint16_t index, std::uint8_t sub) const { return od_.at(key(index, sub)).value; }
+void SimDrive::set(std::uint16_t index, std::uint8_t sub, std::int64_t value) { od_.at(key(index, sub)).value = value; }
+
+std::int32_t SimDrive::target_counts() const noexcept { return static_cast<std::int32_t>(od_.at(key(0x607A, 0)).value); }
+std::int32_t SimDrive::position_counts() const noexcept { return static_cast<std::int32_t>(od_.at(key(0x6064, 0)).value); }
+
+std::uint16_t SimDrive::statusword() const noexcept {
+  std::uint16_t sw = can::cia402::encode(state_) | can::cia402::kRemoteBit;
+  if (following_error_) sw |= can::cia402::kFollowingErrorBit;
+  return sw;
+}
+
+std::int64_t SimDrive::next_event_ns() const noexcept { return std::min(boot_at_ns_, next_heartbeat_ns_); }
+
+void SimDrive::on_time(std::int64_t now_ns, std::vector<can::Frame>& out) {
+  if (now_ns >= boot_at_ns_) {
+    boot_at_ns_ = std::numeric_limits<std::int64_t>::max();
+    out.push_back(heartbeat(options_.node, NmtState::boot_up));
+    const std::int64_t hb = get(0x1017);
+    next_heartbeat_ns_ = hb > 0 ? now_ns + hb * 1'000'000 : std::numeric_limits<std::int64_t>::max();
+  }
+  if (now_ns >= next_heartbeat_ns_) {
+    if (!silent_) out.push_back(heartbeat(options_.node, nmt_));
+    const std::int64_t hb = get(0x1017);
+    // Keep the schedule (no drift); if time jumped, resume from now.
+    next_heartbeat_ns_ = hb > 0 ? std::max(next_heartbeat_ns_ + hb * 1'000'000, now_ns + 1)
+                                : std::numeric_limits<std::int64_t>::max();
+  }
+}
+
+void SimDrive::inject(DriveFault fault, std::int64_t now_ns, std::vector<can::Frame>& out) {
+  switch (fault) {
+    case DriveFault::heartbeat_loss: silent_ = true; return;
+    case DriveFault::emcy: enter_fault(0x2310, out); return;
+    case DriveFault::fault: enter_fault(0, out); return;
+    case DriveFault::following_error:
+      following_error_ = true;
+      enter_fault(0, out);
+      return;
+    case DriveFault::reboot:
+      power_on(now_ns);
+      boot_at_ns_ = now_ns;  // the boot-up message right away
+      on_time(now_ns, out);
+      return;
+  }
+}
+
+void SimDrive::enter_fault(std::uint16_t emcy_code, std::vector<can::Frame>& out) {
+  state_ = State::fault;
+  servo_.hold();
+  if (emcy_code != 0) {
+    Emcy e;
+    e.node = options_.node;
+    e.code = emcy_code;
+    e.error_register = 0x03;  // generic + current
+    out.push_back(emcy(e));
+  }
+}
+
+void SimDrive::on_frame(const can::Frame& f, std::int64_t now_ns, std::vector<can::Frame>& out) {
+  if (silent_ || f.error) return;
+  const std::uint8_t n = options_.node;
+  if (const auto cmd = decode_nmt(f)) {
+    if (cmd->node != 0 && cmd->node != n) return;
+    switch (cmd->command) {
+      case NmtCommand::start: nmt_ = NmtState::operational; break;
+      case NmtCommand::stop: nmt_ = NmtState::stopped; break;
+      case NmtCommand::enter_pre_operational: nmt_ = NmtState::pre_operational; break;
+      case NmtCommand::reset_node:
+      case NmtCommand::reset_communication: power_on(now_ns); break;
+    }
+    return;
+  }
+  if (boot_at_ns_ != std::numeric_limits<std::int64_t>::max()) return;  // still booting
+  if (f.id == sdo_request_id(n)) {
+    if (nmt_ == NmtState::stopped || options_.sdo_silent) return;
+    if (const auto m = decode_sdo(f)) {
+      handle_sdo(*m, out);
+    } else {
+      out.push_back(sdo_abort(n, {static_cast<std::uint16_t>(f.data[1] | (f.data[2] << 8)), f.data[3]},
+                              abort_code::bad_command, true));
+    }
+    return;
+  }
+  if (nmt_ != NmtState::operational) return;
+  if (is_sync(f)) {
+    handle_sync(out);
+    return;
+  }
+  for (int p = 1; p <= 2; ++p) {
+    const std::int64_t cob = get(static_cast<std::uint16_t>(0x1400 + p - 1), 1);
+    if (!(cob & 0x80000000LL) && f.id == static_cast<std::uint32_t>(cob & 0x7FF)) handle_rpdo(p, f);
+  }
+}
+
+void SimDrive::handle_sdo(const SdoMessage& m, std::vector<can::Frame>& out) {
+  const std::uint8_t n = options_.node;
+  if (m.kind == SdoKind::abort) return;
+  if (options_.abort_index && *options_.abort_index == m.at.index) {
+    out.push_back(sdo_abort(n, m.at, abort_code::device_state, true));
+    return;
+  }
+  const auto it = od_.find(key(m.at.index, m.at.sub));
+  if (it == od_.end()) {
+    const bool index_known = od_.lower_bound(key(m.at.index, 0)) != od_.end() &&
+                             (od_.lower_bound(key(m.at.index, 0))->first >> 8) == m.at.index;
+    out.push_back(sdo_abort(n, m.at, index_known ? abort_code::no_sub_index : abort_code::no_object, true));
+    return;
+  }
+  Entry& e = it->second;
+  if (m.kind == SdoKind::upload) {
+    out.push_back(sdo_upload_reply(n, m.at, static_cast<std::uint32_t>(e.value), e.size));
+    return;
+  }
+  if (m.kind != SdoKind::download) return;
+  if (!e.writable) {
+    out.push_back(sdo_abort(n, m.at, abort_code::read_only, true));
+    return;
+  }
+  if (m.size != e.size) {
+    out.push_back(sdo_abort(n, m.at, abort_code::length_mismatch, true));
+    return;
+  }
+  std::int64_t v = m.value;
+  if (e.is_signed && e.size < 8 && (m.value >> (8 * e.size - 1)) & 1u) v -= std::int64_t{1} << (8 * e.size);
+  const bool mapping = (m.at.index >= 0x1600 && m.at.index <= 0x1601) || (m.at.index >= 0x1A00 && m.at.index <= 0x1A01);
+  if (m.at.index == 0x6060) {
+    if (options_.refuse_mode || v != 8) {
+      out.push_back(sdo_abort(n, m.at, abort_code::value_range, true));
+      return;
+    }
+    set(0x6061, 0, v);
+  } else if (mapping && m.at.sub >= 1) {
+    // Only the objects this drive can move through PDOs.
+    const auto obj = static_cast<std::uint16_t>(m.value >> 16);
+    const bool rx = m.at.index < 0x1A00;
+    const bool ok = rx ? (obj == 0x6040 || obj == 0x607A || obj == 0x60B1) : (obj == 0x6041 || obj == 0x6064 || obj == 0x606C);
+    if (!ok) {
+      out.push_back(sdo_abort(n, m.at, abort_code::cannot_map, true));
+      return;
+    }
+  } else if (mapping && m.at.sub == 0) {
+    // Total mapped length must fit 8 bytes.
+    int bits = 0;
+    for (std::uint8_t s = 1; s <= v && s <= 4; ++s) bits += static_cast<int>(get(m.at.index, s) & 0xFF);
+    if (v > 4 || bits > 64) {
+      out.push_back(sdo_abort(n, m.at, abort_code::pdo_too_long, true));
+      return;
+    }
+  }
+  e.value = v;
+  out.push_back(sdo_download_ack(n, m.at));
+}
+
+void SimDrive::handle_rpdo(int p, const can::Frame& f) {
+  // Unpack by the mapping (little-endian, byte-aligned entries).
+  const auto map = static_cast<std::uint16_t>(0x1600 + p - 1);
+  std::size_t at = 0;
+  const std::int64_t count = get(map, 0);
+  for (std::uint8_t s = 1; s <= count; ++s) {
+    const auto entry = static_cast<std::uint32_t>(get(map, s));
+    const std::size_t bytes = (entry & 0xFF) / 8;
+    if (at + bytes > f.len) return;  // too short for the mapping: ignored, as drives do
+    std::uint64_t raw = 0;
+    for (std::size_t b = 0; b < bytes; ++b) raw |= static_cast<std::uint64_t>(f.data[at + b]) << (8 * b);
+    at += bytes;
+    Entry& e = od_.at(key(static_cast<std::uint16_t>(entry >> 16), static_cast<std::uint8_t>(entry >> 8)));
+    std::int64_t v = static_cast<std::int64_t>(raw);
+    if (e.is_signed && bytes < 8 && (raw >> (8 * bytes - 1)) & 1u) v -= std::int64_t{1} << (8 * bytes);
+    e.value = v;  // applied at the next SYNC (synchronous RPDO)
+  }
+}
+
+void SimDrive::handle_sync(std::vector<can::Frame>& out) {
+  ++syncs_;
+  // The controlword received since the last SYNC takes effect now.
+  const auto cw = static_cast<std::uint16_t>(get(0x6040));
+  const State before = state_;
+  state_ = can::cia402::transition(state_, cw, controlword_);
+  if (state_ != before) cw_history_.push_back(cw);
+  controlword_ = cw;
+  const double dt = static_cast<double>(get(0x60C2, 1)) * std::pow(10.0, static_cast<double>(get(0x60C2, 2)));  // [s]
+  if (state_ == State::operation_enabled && before != State::operation_enabled) {
+    servo_.hold();
+  }
+  if (state_ == State::operation_enabled) {
+    const double lo = static_cast<double>(get(0x607D, 1));
+    const double hi = static_cast<double>(get(0x607D, 2));
+    const double target = std::clamp(static_cast<double>(get(0x607A)), lo, hi);
+    const double vff = static_cast<double>(get(0x60B1)) / counts_per_rad();
+    servo_.command(target / counts_per_rad(), vff);
+  } else {
+    servo_.hold();
+  }
+  servo_.step(dt);
+  set(0x6064, 0, std::llround(servo_.measured_position() * counts_per_rad()));
+  set(0x606C, 0, std::llround(servo_.measured_velocity() * counts_per_rad()));
+  const std::int64_t window = get(0x6065);
+  if (window > 0 && state_ == State::operation_enabled && std::llabs(get(0x607A) - get(0x6064)) > window) {
+    following_error_ = true;
+    enter_fault(0x8611, out);
+  }
+  set(0x6041, 0, statusword());
+  for (int p = 1; p <= 2; ++p) send_tpdo(p, out);
+}
+
+void SimDrive::send_tpdo(int p, std::vector<can::Frame>& out) {
+  const auto comm = static_cast<std::uint16_t>(0x1800 + p - 1);
+  const std::int64_t cob = get(comm, 1);
+  if (cob & 0x80000000LL) return;
+  const auto map = static_cast<std::uint16_t>(0x1A00 + p - 1);
+  can::Frame f;
+  f.id = static_cast<std::uint32_t>(cob & 0x7FF);
+  std::size_t at = 0;
+  for (std::uint8_t s = 1; s <= get(map, 0); ++s) {
+    const auto entry = static_cast<std::uint32_t>(get(map, s));
+    const std::size_t bytes = (entry & 0xFF) / 8;
+    const auto raw = static_cast<std::uint64_t>(get(static_cast<std::uint16_t>(entry >> 16), static_cast<std::uint8_t>(entry >> 8)));
+    for (std::size_t b = 0; b < bytes && at < 8; ++b) f.data[at++] = static_cast<std::uint8_t>(raw >> (8 * b));
+  }
+  f.len = static_cast<std::uint8_t>(at);
+  out.push_back(f);
+}
+
+VirtualSimDrive::VirtualSimDrive(can::VirtualBus& bus, const SimDriveOptions& options)
+    : bus_(bus), drive_(options, bus.now_ns()) {
+  out_.reserve(16);
+  bus_.attach(*this);
+}
+
+VirtualSimDrive::~VirtualSimDrive() { bus_.detach(*this); }
+
+void VirtualSimDrive::flush(can::VirtualBus& bus) {
+  // Sending reaches the other nodes (queued by the bus while it is delivering), never this one.
+  for (std::size_t i = 0; i < out_.size(); ++i) bus.send_from(this, out_[i]);
+  out_.clear();
+}
+
+void VirtualSimDrive::on_frame(const can::Frame& frame, can::VirtualBus& bus) {
+  drive_.on_frame(frame, bus.now_ns(), out_);
+  flush(bus);
+}
+
+void VirtualSimDrive::on_time(std::int64_t now_ns, can::VirtualBus& bus) {
+  drive_.on_time(now_ns, out_);
+  flush(bus);
+}
+
+void VirtualSimDrive::inject(DriveFault fault) {
+  drive_.inject(fault, bus_.now_ns(), out_);
+  flush(bus_);
+}
+
+}  // namespace rotrax::sim

@@ -1,0 +1,120 @@
+// A simulated CiA 402 drive (one axis) speaking CANopen: boot-up message, heartbeat producer, an
+// expedited SDO server for the objects rotrax configures, PDO mapping, the CiA 402 state machine,
+// cyclic synchronous position with targets taking effect at SYNC, and the servo model of the
+// simulated backend. Faults on command. Transport-free: frames to send are appended to `out`.
+#pragma once
+
+#include <cstdint>
+#include <limits>
+#include <map>
+#include <optional>
+#include <string_view>
+#include <vector>
+
+#include "backend/servo_model.hpp"
+#include "rotrax/can/canopen.hpp"
+#include "rotrax/can/cia402.hpp"
+#include "rotrax/can/frame.hpp"
+#include "rotrax/can/virtual_bus.hpp"
+
+namespace rotrax::sim {
+
+enum class DriveFault : std::uint8_t {
+  heartbeat_loss,   // goes silent: no heartbeat, no PDO, no SDO (a dead or unplugged node)
+  emcy,             // EMCY 0x2310 (continuous over-current), then fault
+  fault,            // fault state without an EMCY
+  following_error,  // statusword bit 13, then fault
+  reboot,           // resets itself: boot-up message, pre-operational, switch on disabled
+};
+// "heartbeat_loss", "emcy", "fault", "following_error", "reboot"; nullopt for others.
+[[nodiscard]] std::optional<DriveFault> parse_drive_fault(std::string_view name) noexcept;
+
+struct SimDriveOptions {
+  std::uint8_t node = 1;
+  double counts_per_rev = 4096.0;   // [counts/rev]
+  double initial_position = 0.0;    // [rad]
+  ServoParams servo{};
+  std::uint16_t heartbeat_ms = 100;  // 0x1017 at power-on
+  // Faults present from power-on.
+  bool refuse_mode = false;          // SDO write 0x6060 = 8 is aborted (0x06090030)
+  std::optional<std::uint16_t> abort_index;  // every SDO on this index is aborted (0x08000022)
+  bool sdo_silent = false;           // never answers SDOs (the client times out)
+  bool no_boot_up = false;           // never sends a boot-up message
+};
+
+class SimDrive {
+ public:
+  SimDrive(const SimDriveOptions& options, std::int64_t power_on_ns);
+
+  void on_frame(const can::Frame& f, std::int64_t now_ns, std::vector<can::Frame>& out);
+  [[nodiscard]] std::int64_t next_event_ns() const noexcept;
+  void on_time(std::int64_t now_ns, std::vector<can::Frame>& out);
+
+  // Fault on command (takes effect at once).
+  void inject(DriveFault fault, std::int64_t now_ns, std::vector<can::Frame>& out);
+
+  [[nodiscard]] std::uint8_t node() const noexcept { return options_.node; }
+  [[nodiscard]] can::cia402::State state() const noexcept { return state_; }
+  [[nodiscard]] can::canopen::NmtState nmt_state() const noexcept { return nmt_; }
+  [[nodiscard]] std::int32_t target_counts() const noexcept;
+  [[nodiscard]] std::int32_t position_counts() const noexcept;
+  [[nodiscard]] std::uint16_t statusword() const noexcept;
+  [[nodiscard]] std::uint64_t syncs() const noexcept { return syncs_; }
+  [[nodiscard]] std::uint16_t last_controlword() const noexcept { return controlword_; }
+  // Controlwords that changed the state, in order (for tests of the enable sequence).
+  [[nodiscard]] const std::vector<std::uint16_t>& controlword_history() const noexcept { return cw_history_; }
+
+ private:
+  struct Entry {
+    std::int64_t value = 0;
+    std::uint8_t size = 4;
+    bool is_signed = false;
+    bool writable = true;
+  };
+  void power_on(std::int64_t now_ns);
+  void handle_sdo(const can::canopen::SdoMessage& m, std::vector<can::Frame>& out);
+  void handle_rpdo(int n, const can::Frame& f);
+  void handle_sync(std::vector<can::Frame>& out);
+  void send_tpdo(int n, std::vector<can::Frame>& out);
+  void enter_fault(std::uint16_t emcy_code, std::vector<can::Frame>& out);
+  [[nodiscard]] std::int64_t get(std::uint16_t index, std::uint8_t sub = 0) const;
+  void set(std::uint16_t index, std::uint8_t sub, std::int64_t value);
+  [[nodiscard]] double counts_per_rad() const noexcept;
+
+  SimDriveOptions options_;
+  ServoModel servo_;
+  std::map<std::uint32_t, Entry> od_;  // (index << 8 | sub) -> entry
+  can::canopen::NmtState nmt_ = can::canopen::NmtState::pre_operational;
+  can::cia402::State state_ = can::cia402::State::switch_on_disabled;
+  std::uint16_t controlword_ = can::cia402::kNoCommand;
+  std::vector<std::uint16_t> cw_history_;
+  bool following_error_ = false;
+  bool silent_ = false;
+  std::int64_t boot_at_ns_ = std::numeric_limits<std::int64_t>::max();
+  std::int64_t next_heartbeat_ns_ = std::numeric_limits<std::int64_t>::max();
+  std::uint64_t syncs_ = 0;
+};
+
+// The drive as a node of an in-process VirtualBus.
+class VirtualSimDrive final : public can::VirtualNode {
+ public:
+  VirtualSimDrive(can::VirtualBus& bus, const SimDriveOptions& options);
+  ~VirtualSimDrive() override;
+  VirtualSimDrive(const VirtualSimDrive&) = delete;
+  VirtualSimDrive& operator=(const VirtualSimDrive&) = delete;
+
+  void on_frame(const can::Frame& frame, can::VirtualBus& bus) override;
+  [[nodiscard]] std::int64_t next_event_ns() const noexcept override { return drive_.next_event_ns(); }
+  void on_time(std::int64_t now_ns, can::VirtualBus& bus) override;
+  void inject(DriveFault fault);
+
+  [[nodiscard]] SimDrive& drive() noexcept { return drive_; }
+
+ private:
+  void flush(can::VirtualBus& bus);
+  can::VirtualBus& bus_;
+  SimDrive drive_;
+  std::vector<can::Frame> out_;
+};
+
+}  // namespace rotrax::sim
