@@ -114,9 +114,8 @@ void ModbusBackend::configure(const hal::BackendSetup& setup) {
               rtu_silent_interval(cfg_.serial) * 1e3) +
           fmt(", turnaround %.4g ms", cfg_.turnaround_s * 1e3) + fmt(") takes %.4g ms but the period is %.4g ms", t * 1e3,
                                                                     setup.period_s * 1e3) +
-          fmt("; the highest rate on this link is %.4g Hz (lower trajectory.rate_hz, raise the baud rate, or use "
-              "write_and_read)",
-              1.0 / t));
+          fmt("; the highest rate on this link is %.4g Hz (lower trajectory.rate_hz or raise the baud rate", 1.0 / t) +
+          (cfg_.write_and_read ? ")" : ", or use write_and_read (FC23) if the device supports it)"));
     }
   }
   response_timeout_s_ = cfg_.response_timeout_s > 0.0 ? cfg_.response_timeout_s : 0.8 * setup.period_s / k;
