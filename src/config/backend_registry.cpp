@@ -12,6 +12,10 @@ BackendFactory parse_backend(const YAML::Node& backend, const std::string& file)
   // One branch per backend type, each with its name in `allowed` (drivers under their option).
   std::string allowed = "sim";
   if (type == "sim") return parse_sim_backend(backend, file);
+#if ROTRAX_WITH_MODBUS
+  allowed += ", modbus";
+  if (type == "modbus") return parse_modbus_backend(backend, file);
+#endif
   fail(type_node, file, "backend.type", "unknown backend type '" + type + "' (allowed: " + allowed + ")");
 }
 

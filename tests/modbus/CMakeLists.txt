@@ -4,3 +4,4 @@ rotrax_add_test(rotrax_modbus_register_map_test SOURCES register_map_test.cpp LI
 rotrax_add_test(rotrax_modbus_errors_test SOURCES errors_test.cpp LIBS rotrax::modbus PkgConfig::LIBMODBUS)
 rotrax_add_test(rotrax_modbus_backend_tcp_test SOURCES backend_tcp_test.cpp LIBS rotrax::modbus rotrax::sim_modbus PkgConfig::LIBMODBUS)
 rotrax_add_test(rotrax_modbus_backend_rtu_test SOURCES backend_rtu_test.cpp LIBS rotrax::modbus rotrax::sim_modbus PkgConfig::LIBMODBUS)
+rotrax_add_test(rotrax_modbus_config_test SOURCES config_test.cpp LIBS rotrax::config rotrax::modbus)
