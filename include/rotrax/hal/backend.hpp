@@ -14,6 +14,10 @@
 #include "rotrax/control/setpoint.hpp"
 #include "rotrax/hal/status.hpp"
 
+namespace rotrax {
+class Clock;  // control/clock.hpp
+}  // namespace rotrax
+
 namespace rotrax::hal {
 
 // What a backend streams to its device.
@@ -46,6 +50,8 @@ struct BackendSetup {
   CommandKind stream = CommandKind::joints;
   std::vector<std::string> axis_names;  // joints, or the three Euler axes ("e1", "e2", "e3")
   double period_s = 1e-3;               // [s] control period
+  Clock* clock = nullptr;               // the loop's clock (set by ControlLoop); lets a simulated
+                                        // backend follow the same time, real or manual
 };
 
 // Thrown by configure()/activate() with a message a user can act on.
@@ -82,6 +88,8 @@ class Backend {
 
   // Backend-specific counters for the run report, as (name, value) pairs. Not real-time.
   [[nodiscard]] virtual std::vector<std::pair<std::string, double>> counters() const { return {}; }
+  // What the last failing cyclic call ran into, in words (for the run report), or empty. Not real-time.
+  [[nodiscard]] virtual std::string last_error() const { return {}; }
 };
 
 }  // namespace rotrax::hal

@@ -82,7 +82,7 @@ class ModbusBackend final : public hal::Backend {
 
   // What went wrong last (not real-time): "modbus exception 0x02 illegal data address (FC16
   // write of 16 registers at 0)", "timeout", ... Empty when nothing did.
-  [[nodiscard]] std::string last_error() const;
+  [[nodiscard]] std::string last_error() const override;
   // The device state of the last successful feedback (for tests and reports).
   [[nodiscard]] const DeviceState& device_state() const noexcept { return state_; }
   [[nodiscard]] double response_timeout_s() const noexcept { return response_timeout_s_; }
