@@ -42,10 +42,13 @@ int main(int argc, char** argv) {
   app.add_option("--position", o.initial_position, "initial position [rad]")->capture_default_str();
   app.add_option("--bandwidth", o.servo.bandwidth_hz, "servo position-loop bandwidth [Hz]")->check(CLI::PositiveNumber)->capture_default_str();
   app.add_option("--heartbeat-ms", o.heartbeat_ms, "heartbeat producer time before the master sets 0x1017 [ms]")->capture_default_str();
+  app.add_option("--sync-timeout-ms", o.sync_timeout_ms, "fault when enabled and no SYNC for this long (0 = off)")->capture_default_str();
   app.add_flag("--refuse-mode", o.refuse_mode, "abort the SDO write of mode 8 (CSP)");
   app.add_option("--abort-index", abort_index, "abort every SDO on this object index (e.g. 0x1017)");
   app.add_flag("--sdo-silent", o.sdo_silent, "never answer SDO requests");
   app.add_flag("--no-boot-up", o.no_boot_up, "never send the boot-up message");
+  app.add_flag("--boot-in-fault", o.boot_in_fault, "come out of every reset in the fault state");
+  app.add_flag("--stuck-fault", o.stuck_fault, "a fault reset does not clear a fault");
   app.add_option("--fault", faults,
                  "KIND@SECONDS after reaching operation enabled; KIND = heartbeat_loss, emcy, fault, following_error, reboot");
   app.add_option("--duration", duration, "exit after this many seconds (0 = run until SIGINT/SIGTERM)");

@@ -70,10 +70,11 @@ void SimDrive::power_on(std::int64_t now_ns) {
   add(0x60C2, 1, 1, 1);
   add(0x60C2, 2, -3, 1, true);
   nmt_ = NmtState::pre_operational;
-  state_ = State::switch_on_disabled;
+  state_ = options_.boot_in_fault ? State::fault : State::switch_on_disabled;
   controlword_ = can::cia402::kNoCommand;
   following_error_ = false;
   silent_ = false;
+  sync_deadline_ns_ = std::numeric_limits<std::int64_t>::max();
   servo_.hold();
   set(0x6064, 0, std::llround(servo_.measured_position() * counts_per_rad()));
   set(0x607A, 0, get(0x6064));
@@ -93,9 +94,16 @@ std::uint16_t SimDrive::statusword() const noexcept {
   return sw;
 }
 
-std::int64_t SimDrive::next_event_ns() const noexcept { return std::min(boot_at_ns_, next_heartbeat_ns_); }
+std::int64_t SimDrive::next_event_ns() const noexcept {
+  return std::min({boot_at_ns_, next_heartbeat_ns_, sync_deadline_ns_});
+}
 
 void SimDrive::on_time(std::int64_t now_ns, std::vector<can::Frame>& out) {
+  now_ns_ = now_ns;
+  if (now_ns >= sync_deadline_ns_) {
+    sync_deadline_ns_ = std::numeric_limits<std::int64_t>::max();
+    if (state_ == State::operation_enabled && !silent_) enter_fault(0x8130, out);
+  }
   if (now_ns >= boot_at_ns_) {
     boot_at_ns_ = std::numeric_limits<std::int64_t>::max();
     out.push_back(heartbeat(options_.node, NmtState::boot_up));
@@ -141,6 +149,7 @@ void SimDrive::enter_fault(std::uint16_t emcy_code, std::vector<can::Frame>& out
 }
 
 void SimDrive::on_frame(const can::Frame& f, std::int64_t now_ns, std::vector<can::Frame>& out) {
+  now_ns_ = now_ns;
   if (silent_ || f.error) return;
   const std::uint8_t n = options_.node;
   if (const auto cmd = decode_nmt(f)) {
@@ -259,7 +268,7 @@ void SimDrive::handle_sync(std::vector<can::Frame>& out) {
   // The controlword received since the last SYNC takes effect now.
   const auto cw = static_cast<std::uint16_t>(get(0x6040));
   const State before = state_;
-  state_ = can::cia402::transition(state_, cw, controlword_);
+  if (!(state_ == State::fault && options_.stuck_fault)) state_ = can::cia402::transition(state_, cw, controlword_);
   if (state_ != before) cw_history_.push_back(cw);
   controlword_ = cw;
   const double dt = static_cast<double>(get(0x60C2, 1)) * std::pow(10.0, static_cast<double>(get(0x60C2, 2)));  // [s]
@@ -284,6 +293,9 @@ void SimDrive::handle_sync(std::vector<can::Frame>& out) {
     enter_fault(0x8611, out);
   }
   set(0x6041, 0, statusword());
+  sync_deadline_ns_ = state_ == State::operation_enabled && options_.sync_timeout_ms > 0
+                          ? now_ns_ + std::int64_t{options_.sync_timeout_ms} * 1'000'000
+                          : std::numeric_limits<std::int64_t>::max();
   for (int p = 1; p <= 2; ++p) send_tpdo(p, out);
 }
 

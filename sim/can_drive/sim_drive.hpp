@@ -35,11 +35,16 @@ struct SimDriveOptions {
   double initial_position = 0.0;    // [rad]
   ServoParams servo{};
   std::uint16_t heartbeat_ms = 100;  // 0x1017 at power-on
+  // Communication watchdog: operation enabled and no SYNC for this long -> fault with EMCY 0x8130
+  // (as drives do on a lost master: CiA 402 0x6007 abort connection option). 0 = off.
+  std::uint16_t sync_timeout_ms = 100;
   // Faults present from power-on.
   bool refuse_mode = false;          // SDO write 0x6060 = 8 is aborted (0x06090030)
   std::optional<std::uint16_t> abort_index;  // every SDO on this index is aborted (0x08000022)
   bool sdo_silent = false;           // never answers SDOs (the client times out)
   bool no_boot_up = false;           // never sends a boot-up message
+  bool boot_in_fault = false;        // comes out of every reset in the fault state
+  bool stuck_fault = false;          // a fault reset does not clear the fault
 };
 
 class SimDrive {
@@ -92,6 +97,8 @@ class SimDrive {
   bool silent_ = false;
   std::int64_t boot_at_ns_ = std::numeric_limits<std::int64_t>::max();
   std::int64_t next_heartbeat_ns_ = std::numeric_limits<std::int64_t>::max();
+  std::int64_t sync_deadline_ns_ = std::numeric_limits<std::int64_t>::max();
+  std::int64_t now_ns_ = 0;
   std::uint64_t syncs_ = 0;
 };
 

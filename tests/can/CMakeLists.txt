@@ -1,5 +1,14 @@
 # CAN tests: codec and in-process bus unit tests (label unit), real SocketCAN runs (label vm).
+rotrax_add_test(canopen_codec_test SOURCES canopen_codec_test.cpp LIBS rotrax::can)
+rotrax_add_test(cia402_test SOURCES cia402_test.cpp LIBS rotrax::can)
+rotrax_add_test(candump_log_test SOURCES candump_log_test.cpp LIBS rotrax::can)
+rotrax_add_test(bus_load_test SOURCES bus_load_test.cpp LIBS rotrax::can)
+rotrax_add_test(raw_profile_test SOURCES raw_profile_test.cpp LIBS rotrax::can)
+rotrax_add_test(virtual_bus_test SOURCES virtual_bus_test.cpp LIBS rotrax::can)
+rotrax_add_test(socketcan_test SOURCES socketcan_test.cpp LIBS rotrax::can)
 rotrax_add_test(can_backend_test SOURCES can_backend_test.cpp LIBS rotrax::can rotrax::sim_can_drive)
+rotrax_add_test(can_backend_faults_test SOURCES can_backend_faults_test.cpp LIBS rotrax::can rotrax::sim_can_drive)
+rotrax_add_test(can_backend_alloc_test SOURCES can_backend_alloc_test.cpp LIBS rotrax::can rotrax::sim_can_drive)
 
 find_program(ROTRAX_CANSEND cansend REQUIRED)
 rotrax_add_vm_test(can_vm_loopback SUITE ${CMAKE_CURRENT_SOURCE_DIR}/vm_loopback.sh

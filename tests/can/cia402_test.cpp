@@ -1,0 +1,86 @@
+// CiA 402 state machine: statusword decoding (masks of CiA 402 table 30), the master's enable
+// sequence and the drive's transitions.
+#include "rotrax/can/cia402.hpp"
+
+#include <vector>
+
+#include <gtest/gtest.h>
+
+namespace rotrax::can::cia402 {
+namespace {
+
+TEST(Cia402, statusword_decodes_with_the_table_masks) {
+  EXPECT_EQ(decode(0x0040), State::switch_on_disabled);
+  EXPECT_EQ(decode(0x0021), State::ready_to_switch_on);
+  EXPECT_EQ(decode(0x0023), State::switched_on);
+  EXPECT_EQ(decode(0x0027), State::operation_enabled);
+  EXPECT_EQ(decode(0x0007), State::quick_stop_active);
+  EXPECT_EQ(decode(0x0008), State::fault);
+  EXPECT_EQ(decode(0x000F), State::fault_reaction_active);
+  EXPECT_EQ(decode(0x0000), State::not_ready_to_switch_on);
+  // Bits outside the mask (remote, target reached, following error, warning) do not change it.
+  EXPECT_EQ(decode(0x0027 | kRemoteBit | kTargetReachedBit | kFollowingErrorBit | kWarningBit), State::operation_enabled);
+  // Fault with the quick-stop bit set is still fault (mask 0x4F).
+  EXPECT_EQ(decode(0x0028), State::fault);
+  for (State s : {State::switch_on_disabled, State::ready_to_switch_on, State::switched_on, State::operation_enabled,
+                  State::quick_stop_active, State::fault, State::fault_reaction_active}) {
+    EXPECT_EQ(decode(encode(s)), s) << to_string(s);
+  }
+}
+
+// Walks a drive (transition) with the master's commands (next_enable_command), one SYNC each.
+std::vector<std::uint16_t> walk(State start, int cycles, State& end) {
+  std::vector<std::uint16_t> sent;
+  State s = start;
+  std::uint16_t master_prev = kNoCommand;
+  std::uint16_t drive_prev = kNoCommand;
+  for (int i = 0; i < cycles && !(s == State::operation_enabled && master_prev == kEnableOperation); ++i) {
+    const std::uint16_t cw = next_enable_command(s, master_prev);
+    sent.push_back(cw);
+    s = transition(s, cw, drive_prev);
+    drive_prev = cw;
+    master_prev = cw;
+  }
+  end = s;
+  return sent;
+}
+
+TEST(Cia402, enable_sequence_from_switch_on_disabled_is_shutdown_switch_on_enable) {
+  State end{};
+  const auto sent = walk(State::switch_on_disabled, 10, end);
+  EXPECT_EQ(end, State::operation_enabled);
+  EXPECT_EQ(sent, (std::vector<std::uint16_t>{kShutdown, kSwitchOn, kEnableOperation}));
+}
+
+TEST(Cia402, fault_reset_sends_bit_7_clear_first_then_the_rising_edge) {
+  State end{};
+  const auto sent = walk(State::fault, 10, end);
+  EXPECT_EQ(end, State::operation_enabled);
+  EXPECT_EQ(sent, (std::vector<std::uint16_t>{kDisableVoltage, kFaultReset, kShutdown, kSwitchOn, kEnableOperation}));
+}
+
+TEST(Cia402, fault_reset_held_high_does_not_reset_twice) {
+  // The drive resets on the edge only: 0x0080 after 0x0080 leaves a (new) fault in place.
+  EXPECT_EQ(transition(State::fault, kFaultReset, kDisableVoltage), State::switch_on_disabled);
+  EXPECT_EQ(transition(State::fault, kFaultReset, kFaultReset), State::fault);
+}
+
+TEST(Cia402, quick_stop_and_disable_voltage_leave_operation_enabled) {
+  EXPECT_EQ(transition(State::operation_enabled, kQuickStop, kEnableOperation), State::quick_stop_active);
+  EXPECT_EQ(transition(State::quick_stop_active, kDisableVoltage, kQuickStop), State::switch_on_disabled);
+  EXPECT_EQ(transition(State::operation_enabled, kDisableVoltage, kEnableOperation), State::switch_on_disabled);
+  EXPECT_EQ(transition(State::operation_enabled, kShutdown, kEnableOperation), State::ready_to_switch_on);
+  EXPECT_EQ(transition(State::operation_enabled, kSwitchOn, kEnableOperation), State::switched_on);
+  // Enable operation cannot skip switch on.
+  EXPECT_EQ(transition(State::switch_on_disabled, kEnableOperation, kNoCommand), State::switch_on_disabled);
+}
+
+TEST(Cia402, master_leaves_quick_stop_through_disable_voltage) {
+  State end{};
+  const auto sent = walk(State::quick_stop_active, 10, end);
+  EXPECT_EQ(end, State::operation_enabled);
+  EXPECT_EQ(sent.front(), kDisableVoltage);
+}
+
+}  // namespace
+}  // namespace rotrax::can::cia402
