@@ -10,6 +10,8 @@ target_compile_features(rotrax_text_io PUBLIC cxx_std_20)
 add_executable(rotrax
   ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/cmd_convert.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/cmd_plan.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/cmd_check.cpp
 )
 target_link_libraries(rotrax PRIVATE rotrax::core rotrax::config rotrax_text_io CLI11::CLI11)
 install(TARGETS rotrax RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

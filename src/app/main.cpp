@@ -10,6 +10,8 @@ int main(int argc, char** argv) {
   int exit_code = 0;
   // Register subcommands here (one line each, defined in cmd_<name>.cpp).
   rotrax::app::add_convert_command(app, exit_code);
+  rotrax::app::add_plan_command(app, exit_code);
+  rotrax::app::add_check_command(app, exit_code);
 
   try {
     app.parse(argc, argv);

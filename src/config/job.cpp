@@ -18,7 +18,10 @@ JobConfig load_job(const std::filesystem::path& path) {
   config::parse_trajectory(config::required(root, file, "", "trajectory"), file, path, job);
   if (const YAML::Node mount = root["mount"]; mount.IsDefined()) job.mount = config::parse_mount(mount, file);
   job.stream = job.mount ? hal::CommandKind::joints : hal::CommandKind::euler;
-  if (root["backend"].IsMap() && root["backend"]["stream"].IsDefined()) job.stream = config::parse_stream(root["backend"], file, job);
+  // (A missing key is an invalid node in yaml-cpp: IsDefined() first, IsMap() would throw.)
+  if (const YAML::Node b = root["backend"]; b.IsDefined() && b.IsMap() && b["stream"].IsDefined()) {
+    job.stream = config::parse_stream(b, file, job);
+  }
   job.controller = config::parse_controller(root["controller"], file, streamed_axis_names(job));
 
   if (const YAML::Node backend = root["backend"]; backend.IsDefined()) {

@@ -1,0 +1,105 @@
+// `rotrax check CONFIG.yaml`: validates a job and prints what sampling it at its rate shows:
+// duration, segments, peak omega and alpha against the limits, joint ranges against their
+// limits, gimbal-lock proximity. Exit status 0 when the job would run, 2 otherwise.
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <numbers>
+#include <string>
+
+#include "commands.hpp"
+#include "rotrax/config/job.hpp"
+#include "rotrax/control/sampler.hpp"
+#include "rotrax/plan/plan.hpp"
+
+namespace rotrax::app {
+namespace {
+
+std::string num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
+std::string deg(double rad) { return num(rad * 180.0 / std::numbers::pi) + " deg"; }
+
+// "limit L unit, margin M%" or "no limit".
+std::string against(double peak, double limit, const char* unit) {
+  if (!(limit > 0.0)) return "no limit";
+  return "limit " + num(limit) + " " + unit + ", margin " + num(100.0 * (limit - peak) / limit) + "%";
+}
+
+void print(std::ostream& out, const JobConfig& job, const Trajectory& tr, const SampleSurvey& s) {
+  const Limits& l = job.plan.limits;
+  out << "config: " << job.path.string() << '\n';
+  out << "method: " << (tr.method() == Method::bezier ? "bezier" : "slerp") << ", waypoints "
+      << tr.waypoints().size() << ", segments " << tr.segment_count() << '\n';
+  out << "duration: " << num(s.duration) << " s, rate " << num(job.rate_hz) << " Hz, " << s.ticks << " ticks\n";
+  out << "peak angular velocity: " << num(s.peak_omega) << " rad/s at t = " << num(s.t_peak_omega) << " s ("
+      << against(s.peak_omega, l.max_angular_velocity, "rad/s") << ")\n";
+  out << "peak angular acceleration: " << num(s.peak_alpha) << " rad/s^2 at t = " << num(s.t_peak_alpha) << " s ("
+      << (tr.method() == Method::slerp ? std::string("slerp: unbounded at waypoints, zero between")
+                                       : against(s.peak_alpha, l.max_angular_acceleration, "rad/s^2"))
+      << ")\n";
+  out << "euler " << job.euler.name() << ": closest to gimbal lock " << num(s.euler_singularity) << " rad ("
+      << deg(s.euler_singularity) << ") at t = " << num(s.t_euler_singularity) << " s\n";
+  if (!s.joints.empty()) {
+    out << "joints (" << s.joints.size() << "-axis mount): closest to gimbal lock " << num(s.joint_singularity)
+        << " rad (" << deg(s.joint_singularity) << ") at t = " << num(s.t_joint_singularity) << " s\n";
+    for (const JointSurvey& j : s.joints) {
+      out << "  " << j.name << ": range [" << num(j.min_pos) << ", " << num(j.max_pos) << "] rad (t = "
+          << num(j.t_min) << ", " << num(j.t_max) << " s), limits [" << num(j.limit_min) << ", " << num(j.limit_max)
+          << "], margins " << num(j.min_pos - j.limit_min) << " / " << num(j.limit_max - j.max_pos)
+          << " rad; peak velocity " << num(j.peak_vel) << " rad/s at t = " << num(j.t_peak_vel) << " s ("
+          << against(j.peak_vel, j.limit_vel, "rad/s") << ")\n";
+    }
+    if (s.joints.size() == 2) {
+      out << "  pan-tilt residual (dropped rotation about the third axis): max " << num(s.max_residual) << " rad ("
+          << deg(s.max_residual) << ") at t = " << num(s.t_max_residual) << " s\n";
+    }
+  }
+  if (s.gimbal_lock_ticks > 0) {
+    out << "gimbal lock: " << s.gimbal_lock_ticks << " ticks flagged (rates damped and clamped), first at t = "
+        << num(s.first_gimbal_lock_t) << " s\n";
+  } else {
+    out << "gimbal lock: no tick within " << num(kGimbalLockMargin) << " rad of a singularity\n";
+  }
+}
+
+int run_check(const std::string& config) {
+  try {
+    const JobConfig job = load_job(config);
+    const Trajectory tr = plan(job.plan);
+    SamplerOptions so;
+    so.rate_hz = job.rate_hz;
+    so.euler = job.euler;
+    so.mount = job.mount;
+    const Sampler sampler(tr, so);
+    const SampleSurvey s = survey(sampler);
+    print(std::cout, job, tr, s);
+    try {
+      validate_joints(s);
+    } catch (const PlanError& e) {
+      std::cout << "result: refused\n" << std::flush;
+      std::cerr << "rotrax check: " << e.what() << '\n';
+      return 2;
+    }
+    std::cout << "result: ok\n";
+    return 0;
+  } catch (const std::exception& e) {
+    std::cerr << "rotrax check: " << e.what() << '\n';
+    return 2;
+  }
+}
+
+}  // namespace
+
+void add_check_command(CLI::App& app, int& exit_code) {
+  auto config = std::make_shared<std::string>();
+  CLI::App* cmd = app.add_subcommand("check", "Validate a job and print its peaks, margins and joint ranges");
+  cmd->add_option("config", *config, "job file (YAML)")->required();
+  cmd->callback([config, &exit_code] { exit_code = run_check(*config); });
+}
+
+}  // namespace rotrax::app
