@@ -6,7 +6,7 @@ set -euo pipefail
 ROTRAX_BUILD_PACKAGES=(
   build-essential cmake ninja-build pkg-config
   libeigen3-dev libyaml-cpp-dev libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev
-  libmodbus-dev
+  libmodbus-dev nlohmann-json3-dev
 )
 ROTRAX_TEST_PACKAGES=(
   python3 python3-scipy python3-pymodbus python3-can can-utils gnuplot-nox

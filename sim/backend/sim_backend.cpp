@@ -4,6 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "rotrax/control/clock.hpp"
+
 namespace rotrax::sim {
 
 std::string_view to_string(FaultKind k) noexcept {
@@ -104,6 +106,7 @@ void SimBackend::activate() {
   std::fill(history_.begin(), history_.end(), now);
   enabled_ = true;
   stopped_ = false;
+  if (setup_.clock) stepped_to_ns_ = setup_.clock->now_ns();
 }
 
 bool SimBackend::any_active(FaultKind kind) const noexcept {
@@ -175,6 +178,17 @@ hal::Status SimBackend::write(const Setpoint& sp) noexcept {
     if (f.kind == FaultKind::write_failure && f.active(cycle_)) result = f.status;
   }
   const double dt = setup_.period_s;
+  if (setup_.clock) {
+    // Whole periods that passed beyond the one simulated at the previous write: the axes kept
+    // following the previous command meanwhile (bounded to 10 s of catch-up).
+    const std::int64_t now = setup_.clock->now_ns();
+    const std::int64_t behind = std::min<std::int64_t>((now - stepped_to_ns_) / period_ns_,
+                                                       std::llround(10.0 / dt));
+    for (std::int64_t k = 0; k < behind; ++k) {
+      for (auto& servo : servos_) servo.step(dt);
+    }
+    stepped_to_ns_ = std::max(stepped_to_ns_, now) + period_ns_;
+  }
   for (std::size_t i = 0; i < axes_; ++i) {
     double factor = 1.0;
     for (const auto& f : config_.faults) {

@@ -1,6 +1,9 @@
 // The simulated backend: one ServoModel per streamed axis (joints, or the three Euler angles),
-// stepped by one control period per write(), with faults injected by cycle from the config or a
-// test. Time is simulated: the sim's cycle is the number of write() calls since activate().
+// with faults injected by cycle from the config or a test. A write() at time T commands the axes
+// for the coming period and steps them to T + period. With the loop's clock (BackendSetup::clock)
+// the axes first catch up, under the previous command, on whole periods that passed since the
+// last write (an overrun); without one, every write is exactly one period. The sim's cycle, which
+// faults refer to, is the number of write() calls since activate().
 #pragma once
 
 #include <array>
@@ -94,6 +97,7 @@ class SimBackend final : public hal::Backend {
   Sample frozen_{};
   bool frozen_taken_ = false;
   std::int64_t last_read_stamp_ = -1;
+  std::int64_t stepped_to_ns_ = 0;  // clock time the axes have been simulated up to
 
   // counters
   std::uint64_t reads_ = 0;

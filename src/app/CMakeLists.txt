@@ -12,6 +12,9 @@ add_executable(rotrax
   ${CMAKE_CURRENT_SOURCE_DIR}/cmd_convert.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/cmd_plan.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/cmd_check.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/cmd_run.cpp
 )
 target_link_libraries(rotrax PRIVATE rotrax::core rotrax::config rotrax_text_io CLI11::CLI11)
+find_package(nlohmann_json 3.10 REQUIRED)  # the run report (JSON)
+target_link_libraries(rotrax PRIVATE nlohmann_json::nlohmann_json)
 install(TARGETS rotrax RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

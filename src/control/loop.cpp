@@ -92,7 +92,7 @@ ControlLoop::ControlLoop(const SetpointSource& source, hal::Backend& backend, Cl
   const double cycles = duration * setup_.rate_hz / setup_.speed;
   end_cycle_ = static_cast<std::uint64_t>(std::ceil(cycles * (1.0 - 1e-12)));
 
-  backend_.configure(hal::BackendSetup{setup_.stream, setup_.axis_names, period_s_});
+  backend_.configure(hal::BackendSetup{setup_.stream, setup_.axis_names, period_s_, &clock_});
 
   report_.axis_names = setup_.axis_names;
   report_.plan_duration = duration;
@@ -166,7 +166,7 @@ void ControlLoop::fault(StopReason reason, hal::Status status, int axis, double 
 RunReport ControlLoop::run() {
   const auto& c = setup_.controller;
   report_.realtime = apply_realtime(c.realtime);
-  progress_.running.store(true, std::memory_order_relaxed);
+  progress_.running.store(true, std::memory_order_release);
 
   try {
     backend_.activate();
@@ -214,7 +214,7 @@ RunReport ControlLoop::run() {
   previous_ = due_;
 
   t0_ns_ = deadline_ns_ + period_ns_;
-  const auto goal_cycles = static_cast<std::uint64_t>(std::ceil(c.goal_time * setup_.rate_hz / setup_.speed));
+  const auto goal_cycles = static_cast<std::uint64_t>(std::ceil(c.goal_time * setup_.rate_hz));  // real time
   std::uint32_t stale_run = 0;
   Next next = Next::keep_going;
   for (cycle_ = 0; next == Next::keep_going;) {

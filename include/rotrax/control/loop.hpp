@@ -64,7 +64,7 @@ struct LoopProgress {
   std::atomic<double> plan_time{0.0};   // [s]
   std::atomic<double> error{0.0};       // [rad] largest |error| over the axes, this cycle
   std::atomic<std::uint64_t> overruns{0};
-  std::atomic<bool> running{false};
+  std::atomic<bool> running{false};    // set (release) after the real-time setup, cleared at the end
 };
 
 class ControlLoop {
@@ -77,6 +77,9 @@ class ControlLoop {
   [[nodiscard]] RunReport run();
 
   [[nodiscard]] const LoopProgress& progress() const noexcept { return progress_; }
+  // The real-time setup's result: valid on any thread once progress().running reads true
+  // (acquire), and after run().
+  [[nodiscard]] const RealtimeResult& realtime() const noexcept { return report_.realtime; }
   [[nodiscard]] const LoopSetup& setup() const noexcept { return setup_; }
 
  private:

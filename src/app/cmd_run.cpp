@@ -1,0 +1,338 @@
+// `rotrax run CONFIG.yaml [--report FILE.json] [--log FILE.csv] [--speed FACTOR]`: loads and
+// validates the job, plans it, checks the joints, configures the backend (exit 2 on any error,
+// nothing activated), then runs the fixed-rate loop: a live progress line on a terminal, a few
+// plain lines otherwise, a summary table at the end. Exit 0 completed, 1 fault / abort / stop.
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "commands.hpp"
+#include "rotrax/config/job.hpp"
+#include "rotrax/control/clock.hpp"
+#include "rotrax/control/log_ring.hpp"
+#include "rotrax/control/loop.hpp"
+#include "rotrax/control/sampler.hpp"
+#include "rotrax/control/sampler_source.hpp"
+#include "rotrax/control/stop_signal.hpp"
+#include "rotrax/plan/plan.hpp"
+#include "text_io.hpp"
+
+namespace rotrax::app {
+
+namespace {
+
+struct RunOptions {
+  std::string config;
+  std::string report;
+  std::string log;
+  double speed = 1.0;
+};
+
+constexpr double kMaxSpeed = 10.0;
+constexpr std::size_t kLogRecords = 4096;  // 4 s at 1 kHz between drains (the drain runs every 5 ms)
+
+std::string_view phase_name(LoopPhase p) {
+  switch (p) {
+    case LoopPhase::motion: return "motion";
+    case LoopPhase::goal: return "goal";
+    case LoopPhase::stop: return "stop";
+  }
+  return "unknown";
+}
+
+// Every cycle as one CSV row: the command due at the cycle and the feedback measured at it.
+class CsvLog {
+ public:
+  CsvLog(const std::string& path, const std::vector<std::string>& axes) : out_(path), path_(path) {
+    if (!out_) throw std::runtime_error("cannot write the log '" + path + "'");
+    out_ << "cycle,time,phase,t,qw,qx,qy,qz,euler1,euler2,euler3,omega_x,omega_y,omega_z,fresh";
+    for (const auto& a : axes) out_ << ",cmd_" << a << ",pos_" << a << ",vel_" << a << ",err_" << a;
+    out_ << '\n';
+  }
+  void write(const LogRecord& r) {
+    line_.clear();
+    line_ += std::to_string(r.cycle);
+    line_ += ',';
+    line_ += format_double(r.time);
+    line_ += ',';
+    line_ += phase_name(r.phase);
+    const Setpoint& sp = r.setpoint;
+    const double head[] = {sp.t};
+    line_ += ',';
+    line_ += format_row(head);
+    line_ += ',';
+    line_ += format_quaternion(sp.q);
+    const double vec[] = {sp.euler.x(), sp.euler.y(), sp.euler.z(), sp.omega.x(), sp.omega.y(), sp.omega.z()};
+    line_ += ',';
+    line_ += format_row(vec);
+    line_ += r.fresh ? ",1" : ",0";
+    for (std::size_t i = 0; i < r.axes; ++i) {
+      const double axis[] = {r.command[i], r.position[i], r.velocity[i], r.error[i]};
+      line_ += ',';
+      line_ += format_row(axis);
+    }
+    line_ += '\n';
+    out_ << line_;
+  }
+  void close() {
+    out_.close();
+    if (!out_) throw std::runtime_error("writing the log '" + path_ + "' failed");
+  }
+
+ private:
+  std::ofstream out_;
+  std::string path_;
+  std::string line_;
+};
+
+double us(std::int64_t ns) { return static_cast<double>(ns) * 1e-3; }
+
+nlohmann::json durations(const DurationHistogram& h) {
+  return {{"count", h.count()},
+          {"p50", us(h.percentile_ns(0.5))},
+          {"p99", us(h.percentile_ns(0.99))},
+          {"max", us(h.max_ns())},
+          {"mean", h.mean_ns() * 1e-3},
+          {"resolution", us(h.bin_ns())}};
+}
+
+nlohmann::json report_json(const RunReport& r, const JobConfig& job, const RunOptions& opt) {
+  nlohmann::json j;
+  j["config"] = opt.config;
+  j["backend"] = job.backend_type;
+  j["stream"] = std::string(hal::to_string(job.stream));
+  j["euler"] = job.euler.name();
+  j["axes"] = r.axis_names;
+  j["rate_hz"] = job.rate_hz;
+  j["speed"] = opt.speed;
+  j["outcome"] = std::string(to_string(r.outcome));
+  j["reason"] = std::string(to_string(r.reason));
+  j["stop_action"] = std::string(to_string(r.action));
+  j["message"] = r.message;
+  j["backend_status"] = std::string(hal::to_string(r.backend_status));
+  j["axis"] = r.axis >= 0 ? nlohmann::json(r.axis_names[static_cast<std::size_t>(r.axis)]) : nlohmann::json();
+  j["value"] = r.value;
+  j["limit"] = r.limit;
+  j["stop_cycle"] = r.stop_cycle;
+  j["stop_time_s"] = r.stop_time;
+  j["plan_time_s"] = r.plan_time;
+  j["plan_duration_s"] = r.plan_duration;
+  j["run_time_s"] = r.run_time;
+  const auto& s = r.stats;
+  nlohmann::json tracking = nlohmann::json::object();
+  nlohmann::json final_state = nlohmann::json::object();
+  for (std::size_t i = 0; i < r.axis_names.size(); ++i) {
+    tracking[r.axis_names[i]] = {{"max_rad", s.tracking.max_abs[i]}, {"rms_rad", s.tracking.rms(i)}};
+    final_state[r.axis_names[i]] = {{"command_rad", r.final_command[i]}, {"position_rad", r.final_position[i]}};
+  }
+  j["stats"] = {{"cycles", s.cycles},
+                {"overruns", s.overruns},
+                {"skipped_ticks", s.skipped_ticks},
+                {"stale_feedback", s.stale_feedback},
+                {"log_dropped", s.log_dropped},
+                {"wake_latency_us", durations(s.wake_latency)},
+                {"compute_us", durations(s.compute)},
+                {"tracking_error", tracking}};
+  j["final"] = final_state;
+  j["realtime"] = {{"requested", job.controller.realtime.enabled},
+                   {"sched_fifo", r.realtime.fifo},
+                   {"memory_locked", r.realtime.locked},
+                   {"cpu_pinned", r.realtime.pinned},
+                   {"notices", r.realtime.notices}};
+  nlohmann::json counters = nlohmann::json::object();
+  for (const auto& [name, value] : r.counters) counters[name] = value;
+  j["backend_counters"] = counters;
+  return j;
+}
+
+std::string fixed(double v, int decimals) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
+  return buf;
+}
+
+std::string axis_list(const std::vector<std::string>& axes) {
+  std::string s;
+  for (const auto& a : axes) s += (s.empty() ? "" : ", ") + a;
+  return s;
+}
+
+void print_summary(std::ostream& out, const RunReport& r, const JobConfig& job) {
+  const auto& s = r.stats;
+  out << "rotrax run: " << to_string(r.outcome) << " after " << fixed(r.run_time, 2) << " s";
+  if (r.reason != StopReason::none) out << " (" << to_string(r.reason) << ")";
+  out << "\n  " << r.message << "\n";
+  out << "  cycles " << s.cycles << ", overruns " << s.overruns << ", skipped ticks " << s.skipped_ticks
+      << ", stale feedback " << s.stale_feedback;
+  if (s.log_dropped) out << ", log records dropped " << s.log_dropped;
+  out << "\n";
+  char line[256];
+  std::snprintf(line, sizeof line, "  %-22s %9s %9s %9s\n", "", "p50", "p99", "max");
+  out << line;
+  std::snprintf(line, sizeof line, "  %-22s %9.1f %9.1f %9.1f\n", "wake-up latency [us]",
+                us(s.wake_latency.percentile_ns(0.5)), us(s.wake_latency.percentile_ns(0.99)), us(s.wake_latency.max_ns()));
+  out << line;
+  std::snprintf(line, sizeof line, "  %-22s %9.1f %9.1f %9.1f\n", "compute time [us]", us(s.compute.percentile_ns(0.5)),
+                us(s.compute.percentile_ns(0.99)), us(s.compute.max_ns()));
+  out << line;
+  std::snprintf(line, sizeof line, "  %-10s %16s %16s %14s %14s\n", "axis", "max error [mrad]", "rms error [mrad]",
+                "command [rad]", "measured [rad]");
+  out << line;
+  for (std::size_t i = 0; i < r.axis_names.size(); ++i) {
+    std::snprintf(line, sizeof line, "  %-10s %16.3f %16.3f %14.5f %14.5f\n", r.axis_names[i].c_str(),
+                  s.tracking.max_abs[i] * 1e3, s.tracking.rms(i) * 1e3, r.final_command[i], r.final_position[i]);
+    out << line;
+  }
+  if (!r.counters.empty()) {
+    out << "  backend " << job.backend_type << ":";
+    for (const auto& [name, value] : r.counters) out << ' ' << name << ' ' << value;
+    out << "\n";
+  }
+}
+
+// Shows the loop's progress from its atomics until `done`: a rewritten line on a terminal, a line
+// per quarter of the plan otherwise. Prints the real-time notices once, when the loop starts.
+void show_progress(const ControlLoop& loop, const std::atomic<bool>& done, double duration, bool tty) {
+  const auto& p = loop.progress();
+  while (!p.running.load(std::memory_order_acquire) && !done.load()) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  if (p.running.load(std::memory_order_acquire)) {
+    for (const auto& n : loop.realtime().notices) std::cerr << "rotrax: note: " << n << '\n';
+  }
+  int quarter = 0;
+  bool drawn = false;
+  while (!done.load()) {
+    const double t = p.plan_time.load(std::memory_order_relaxed);
+    const double pct = duration > 0.0 ? 100.0 * t / duration : 100.0;
+    const double err = p.error.load(std::memory_order_relaxed) * 1e3;
+    const auto overruns = p.overruns.load(std::memory_order_relaxed);
+    if (tty) {
+      std::printf("\r  %5.1f %%   t %7.3f / %.3f s   tracking error %8.3f mrad   overruns %llu ", pct, t, duration,
+                  err, static_cast<unsigned long long>(overruns));
+      std::fflush(stdout);
+      drawn = true;
+    } else if (pct >= 25.0 * (quarter + 1) && quarter < 3) {
+      ++quarter;
+      std::printf("  %3d %%  t %.3f s  tracking error %.3f mrad  overruns %llu\n", 25 * quarter, t, err,
+                  static_cast<unsigned long long>(overruns));
+      std::fflush(stdout);
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(tty ? 100 : 20));
+  }
+  if (drawn) std::printf("\r\033[K");
+  std::fflush(stdout);
+}
+
+int run_job(const RunOptions& opt) {
+  // Everything that can be refused is checked before the backend is activated.
+  JobConfig job;
+  std::optional<Trajectory> trajectory;
+  try {
+    if (!(opt.speed > 0.0 && opt.speed <= kMaxSpeed)) {
+      throw std::invalid_argument("--speed: expected a factor in (0, " + fixed(kMaxSpeed, 0) + "], got " +
+                                  format_double(opt.speed));
+    }
+    job = load_job(opt.config);
+    trajectory.emplace(plan(job.plan));
+  } catch (const std::exception& e) {
+    std::cerr << "rotrax run: " << e.what() << '\n';
+    return 2;
+  }
+  std::unique_ptr<Sampler> sampler;
+  std::unique_ptr<SamplerSource> source;
+  std::unique_ptr<hal::Backend> backend;
+  std::unique_ptr<ControlLoop> loop;
+  std::unique_ptr<CsvLog> csv;
+  std::unique_ptr<LogRing> ring;
+  MonotonicClock clock;
+  const std::vector<std::string> axes = streamed_axis_names(job);
+  try {
+    sampler = std::make_unique<Sampler>(*trajectory, SamplerOptions{job.rate_hz, job.euler, job.mount});
+    if (job.mount) validate_joints(*sampler);
+    source = std::make_unique<SamplerSource>(*sampler);
+    backend = job.make_backend();
+    LoopSetup setup;
+    setup.stream = job.stream;
+    setup.axis_names = axes;
+    setup.euler = job.euler;
+    setup.rate_hz = job.rate_hz;
+    setup.speed = opt.speed;
+    setup.controller = job.controller;
+    setup.stop_requests = &stop_requests();
+    if (!opt.log.empty()) {
+      csv = std::make_unique<CsvLog>(opt.log, axes);
+      ring = std::make_unique<LogRing>(kLogRecords);
+      setup.log = ring.get();
+    }
+    loop = std::make_unique<ControlLoop>(*source, *backend, clock, std::move(setup));
+  } catch (const std::exception& e) {
+    std::cerr << "rotrax run: " << e.what() << '\n';
+    return 2;
+  }
+
+  const bool tty = isatty(STDOUT_FILENO) == 1;
+  const double duration = source->duration();
+  std::cout << "rotrax run: " << opt.config << ": " << job.plan.waypoints.size() << " waypoints, "
+            << fixed(duration, 2) << " s at " << fixed(job.rate_hz, 0) << " Hz";
+  if (opt.speed != 1.0) std::cout << " (speed " << format_double(opt.speed) << ")";
+  std::cout << ", backend " << job.backend_type << " streaming " << hal::to_string(job.stream) << " ("
+            << axis_list(axes) << ")\n";
+  if (!tty) std::cout << "  started\n";
+  std::cout.flush();
+
+  stop_requests().store(0);
+  install_stop_signal_handlers();
+  std::atomic<bool> done{false};
+  std::optional<LogDrain> drain;
+  if (ring) drain.emplace(*ring, [&](const LogRecord& r) { csv->write(r); });
+  std::thread progress(show_progress, std::cref(*loop), std::cref(done), duration, tty);
+  const RunReport report = loop->run();
+  done.store(true);
+  progress.join();
+
+  int status = report.outcome == Outcome::completed ? 0 : 1;
+  try {
+    if (drain) {
+      drain->stop();
+      csv->close();
+    }
+    print_summary(std::cout, report, job);
+    if (!opt.report.empty()) {
+      std::ofstream out(opt.report);
+      out << report_json(report, job, opt).dump(2) << '\n';
+      out.close();
+      if (!out) throw std::runtime_error("cannot write the report '" + opt.report + "'");
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "rotrax run: " << e.what() << '\n';
+    status = status == 0 ? 1 : status;
+  }
+  return status;
+}
+
+}  // namespace
+
+void add_run_command(CLI::App& app, int& exit_code) {
+  auto opt = std::make_shared<RunOptions>();
+  CLI::App* cmd = app.add_subcommand("run", "Run a job's plan on its backend at the control rate");
+  cmd->add_option("config", opt->config, "Job file (YAML)")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--report", opt->report, "Write the outcome and statistics as JSON");
+  cmd->add_option("--log", opt->log, "Write every cycle (setpoint and feedback) as CSV");
+  cmd->add_option("--speed", opt->speed, "Plan time per loop time, in (0, 10] (default 1)");
+  cmd->callback([opt, &exit_code] { exit_code = run_job(*opt); });
+}
+
+}  // namespace rotrax::app
