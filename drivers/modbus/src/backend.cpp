@@ -256,8 +256,9 @@ hal::Status ModbusBackend::transact_read() noexcept {
 hal::Status ModbusBackend::absorb_feedback() noexcept {
   const std::size_t n = codec_->axis_count();
   state_ = codec_->decode({rx_.data(), codec_->feedback_block().count});
-  if (wrote_since_read_) {
+  if (wrote_since_read_) {  // count reads that follow a new command only
     stall_count_ = state_.echo == last_echo_ ? stall_count_ + 1 : 0;
+    if (stall_count_ == cfg_.stall_cycles) ++counts_.stalls;
     wrote_since_read_ = false;
   }
   last_echo_ = state_.echo;
@@ -269,18 +270,17 @@ hal::Status ModbusBackend::absorb_feedback() noexcept {
     prev_position_[i] = state_.position[i];
   }
   frozen_count_ = (mode_ == Mode::following && still && off_target) ? frozen_count_ + 1 : 0;
+  if (frozen_count_ == cfg_.frozen_cycles && cfg_.frozen_cycles > 0) ++counts_.frozen;
 
   if ((state_.statusword & kStatusFault) != 0) {
     error_ = {hal::Status::device_fault, 0, state_.error_code, "device fault"};
     return hal::Status::device_fault;
   }
   if (cfg_.stall_cycles > 0 && stall_count_ >= cfg_.stall_cycles) {
-    if (stall_count_ == cfg_.stall_cycles) ++counts_.stalls;
     error_ = {hal::Status::device_fault, 0, kFaultStalledEcho, "stalled echo"};
     return hal::Status::device_fault;
   }
   if (cfg_.frozen_cycles > 0 && frozen_count_ >= cfg_.frozen_cycles) {
-    if (frozen_count_ == cfg_.frozen_cycles) ++counts_.frozen;
     error_ = {hal::Status::device_fault, 0, kFaultFrozenFeedback, "frozen feedback"};
     return hal::Status::device_fault;
   }
