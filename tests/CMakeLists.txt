@@ -24,6 +24,7 @@ endif()
 
 add_subdirectory(math)
 add_subdirectory(plan)
+add_subdirectory(config)
 add_subdirectory(control)
 add_subdirectory(app)
 add_subdirectory(integration)
