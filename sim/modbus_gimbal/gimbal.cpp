@@ -324,6 +324,12 @@ void ModbusGimbal::handle(int fd, const std::uint8_t* req, int len) {
   Server& s = *srv_;
   const int h = modbus_get_header_length(s.ctx);
   const std::uint8_t fc = req[h];
+  // A write that only touches the sim-only fault registers is always served, so a fault can be
+  // cleared the way it was injected.
+  const bool fault_control = (fc == MODBUS_FC_WRITE_SINGLE_REGISTER || fc == MODBUS_FC_WRITE_MULTIPLE_REGISTERS) &&
+                             len >= h + 5 && be16(req + h + 1) >= kFaultRegister &&
+                             be16(req + h + 1) + (fc == MODBUS_FC_WRITE_SINGLE_REGISTER ? 1 : be16(req + h + 3)) <=
+                                 kFaultParamRegister + 1;
   GimbalFault f;
   std::uint16_t param;
   {
@@ -333,7 +339,7 @@ void ModbusGimbal::handle(int fd, const std::uint8_t* req, int len) {
       set_fault(opt_.fault, opt_.fault_param);
       fault_pending_ = false;
     }
-    f = fault_;
+    f = fault_control ? GimbalFault::none : fault_;
     param = fault_param_;
   }
   switch (f) {
