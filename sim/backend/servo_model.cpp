@@ -65,7 +65,13 @@ void ServoModel::step(double dt) noexcept {
   const double wc = 2.0 * std::numbers::pi * params_.bandwidth_hz;  // [rad/s]
   const double error = target_ - velocity_ff_ * dt - position_;     // [rad] against r0
   // Exact step of de/dt = -wc e: e shrinks by exp(-wc dt), i.e. moves e (1 - exp(-wc dt)) in dt.
-  double v_cmd = clamp_abs(velocity_ff_ + error * (-std::expm1(-wc * dt)) / dt, params_.max_velocity);
+  double v_loop = error * (-std::expm1(-wc * dt)) / dt;
+  if (params_.max_acceleration > 0.0) {
+    // Braking curve: the correction never asks for more speed than can be shed over the remaining
+    // error at max_acceleration (v^2 = 2 a |e|), so a large error is closed without overshoot.
+    v_loop = clamp_abs(v_loop, std::sqrt(2.0 * params_.max_acceleration * std::abs(error)));
+  }
+  double v_cmd = clamp_abs(velocity_ff_ + v_loop, params_.max_velocity);
   if (speed_factor_ < 1.0) {
     const double cap = speed_factor_ * std::abs(velocity_ff_);
     v_cmd = std::clamp(v_cmd, -cap, cap);

@@ -6,9 +6,11 @@
 // step, moving at v_ff, so the reference at the start of the step is r0 = target - v_ff dt (the
 // drive interpolates between setpoints, like CiA 402 cyclic synchronous position):
 //   e = r0 - position
-//   v_cmd = v_ff + e * (1 - exp(-wc dt)) / dt      wc = 2 pi bandwidth_hz [rad/s]
+//   v_loop = e * (1 - exp(-wc dt)) / dt            wc = 2 pi bandwidth_hz [rad/s]
 //     (the exact step of the first-order loop de/dt = -wc e, so it is stable for any dt; for
-//      wc dt << 1 it is the familiar v_cmd = v_ff + wc e)
+//      wc dt << 1 it is the familiar wc e), limited to sqrt(2 max_acceleration |e|) (the speed
+//      that can still be shed over the error: no overshoot on large steps)
+//   v_cmd = v_ff + v_loop
 //   v_cmd clamped to +-max_velocity; with a speed factor f < 1 (a fault) also to +-f |v_ff|
 //   v_new = v + (v_cmd - v) (1 - exp(-dt / lag_s))  (exact first-order lag; lag_s = 0: v_new = v_cmd)
 //   |v_new - v| <= max_acceleration dt,  |v_new| <= max_velocity

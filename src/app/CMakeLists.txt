@@ -13,6 +13,7 @@ add_executable(rotrax
   ${CMAKE_CURRENT_SOURCE_DIR}/cmd_plan.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/cmd_check.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/cmd_run.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/cmd_plot.cpp
 )
 target_link_libraries(rotrax PRIVATE rotrax::core rotrax::config rotrax_text_io CLI11::CLI11)
 find_package(nlohmann_json 3.10 REQUIRED)  # the run report (JSON)

@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   rotrax::app::add_plan_command(app, exit_code);
   rotrax::app::add_check_command(app, exit_code);
   rotrax::app::add_run_command(app, exit_code);
+  rotrax::app::add_plot_command(app, exit_code);
 
   try {
     app.parse(argc, argv);

@@ -419,6 +419,9 @@ void ControlLoop::finish() noexcept {
       case StopReason::signal: m << "stop requested (SIGINT/SIGTERM)"; break;
       case StopReason::second_signal: m << "second stop request: stopped at once"; break;
     }
+    if (r.reason == StopReason::read_error || r.reason == StopReason::write_error || r.reason == StopReason::watchdog) {
+      if (const std::string detail = backend_.last_error(); !detail.empty()) m << " (" << detail << ")";
+    }
     if (r.reason != StopReason::none && r.action != StopAction::none) m << "; stop: " << to_string(r.action);
     r.message = m.str();
   } catch (...) {

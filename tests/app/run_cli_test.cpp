@@ -1,0 +1,214 @@
+// CLI tests of `rotrax run` and `rotrax plot`: the built binary on small job files written here,
+// on the simulated backend with the real clock (short plans; no timing is asserted). Checked:
+// exit status (0 completed, 1 fault, 2 bad config), the JSON report and the CSV log columns.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Result {
+  int status = -1;
+  std::string out;
+  std::string err;
+};
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+class RunCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::path(::testing::TempDir()) /
+           ("rotrax_run_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  fs::path write(const std::string& name, const std::string& text) const {
+    std::ofstream(dir_ / name) << text;
+    return dir_ / name;
+  }
+  Result rotrax(const std::string& args) const {
+    std::ostringstream cmd;
+    cmd << '\'' << ROTRAX_BINARY_DIR << "/rotrax' " << args << " > '" << (dir_ / "out.txt").string() << "' 2> '"
+        << (dir_ / "err.txt").string() << "' < /dev/null";
+    const int raw = std::system(cmd.str().c_str());
+    return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, slurp(dir_ / "out.txt"), slurp(dir_ / "err.txt")};
+  }
+  [[nodiscard]] std::string path(const std::string& name) const {
+    std::ostringstream q;
+    q << '\'' << (dir_ / name).string() << '\'';
+    return q.str();
+  }
+  [[nodiscard]] nlohmann::json report() const { return nlohmann::json::parse(slurp(dir_ / "report.json")); }
+
+  fs::path dir_;
+};
+
+// A pan-tilt job of 0.4 s: only the tilt moves. Path tolerance off unless a test sets it, so a
+// stall of this shared machine cannot end a run that is meant to complete.
+std::string job(const std::string& controller, const std::string& backend_extra) {
+  return R"(trajectory:
+  rate_hz: 500
+  waypoints:
+    - {t: 0.0, euler: {seq: ZYX, angles: [0, 0, 0], degrees: true}}
+    - {t: 0.4, euler: {seq: ZYX, angles: [0, 10, 0], degrees: true}}
+mount:
+  joints:
+    - {name: pan, axis: z}
+    - {name: tilt, axis: y}
+controller:
+  goal_time: 2.0
+)" + controller + R"(
+backend:
+  type: sim
+)" + backend_extra + "\n";
+}
+
+TEST_F(RunCli, clean_run_exits_0_with_report_and_log) {
+  const auto cfg = write("job.yaml", job("  path_tolerance: 0", ""));
+  const Result r = rotrax("run " + cfg.string() + " --report " + path("report.json") + " --log " + path("log.csv"));
+  ASSERT_EQ(r.status, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("completed"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("wake-up latency"), std::string::npos) << r.out;
+
+  const auto j = report();
+  EXPECT_EQ(j["outcome"], "completed");
+  EXPECT_EQ(j["reason"], "none");
+  EXPECT_EQ(j["axes"], nlohmann::json::array({"pan", "tilt"}));
+  EXPECT_EQ(j["stream"], "joints");
+  EXPECT_EQ(j["rate_hz"], 500.0);
+  EXPECT_GE(j["stats"]["cycles"].get<int>(), 200);
+  EXPECT_TRUE(j["stats"]["wake_latency_us"].contains("p99"));
+  EXPECT_TRUE(j["stats"]["tracking_error"]["tilt"].contains("rms_rad"));
+  EXPECT_NEAR(j["final"]["tilt"]["command_rad"].get<double>(), 10.0 * M_PI / 180.0, 1e-9);
+  EXPECT_NEAR(j["final"]["tilt"]["position_rad"].get<double>(), 10.0 * M_PI / 180.0, 0.002 + 1e-9);
+  EXPECT_GT(j["backend_counters"]["writes"].get<double>(), 0.0);
+
+  std::ifstream log(dir_ / "log.csv");
+  std::string header;
+  std::getline(log, header);
+  EXPECT_EQ(header,
+            "cycle,time,phase,t,qw,qx,qy,qz,euler1,euler2,euler3,omega_x,omega_y,omega_z,fresh,"
+            "cmd_pan,pos_pan,vel_pan,err_pan,cmd_tilt,pos_tilt,vel_tilt,err_tilt");
+  std::size_t rows = 0;
+  std::string line, last;
+  while (std::getline(log, line)) {
+    ++rows;
+    last = line;
+  }
+  EXPECT_EQ(rows, j["stats"]["cycles"].get<std::size_t>());
+  EXPECT_EQ(std::count(last.begin(), last.end(), ','), std::count(header.begin(), header.end(), ','));
+}
+
+TEST_F(RunCli, stuck_joint_exits_1_and_the_report_says_why) {
+  const auto cfg = write("job.yaml", job("  path_tolerance: 0.02",
+                                         "  faults:\n    - {type: joint_stuck, at_cycle: 50, axis: 1}"));
+  const Result r = rotrax("run " + cfg.string() + " --report " + path("report.json"));
+  ASSERT_EQ(r.status, 1) << r.out << r.err;
+  const auto j = report();
+  EXPECT_EQ(j["outcome"], "aborted");
+  EXPECT_EQ(j["reason"], "path_tolerance");
+  EXPECT_EQ(j["axis"], "tilt");
+  EXPECT_EQ(j["stop_action"], "decelerated");
+  EXPECT_GT(std::abs(j["value"].get<double>()), 0.02);
+  EXPECT_NE(r.out.find("path_tolerance"), std::string::npos) << r.out;
+}
+
+TEST_F(RunCli, start_far_from_the_plan_exits_1_without_writing) {
+  const auto cfg = write("job.yaml", job("", "  initial_position: [0.3, 0]"));
+  const Result r = rotrax("run " + cfg.string() + " --report " + path("report.json"));
+  ASSERT_EQ(r.status, 1) << r.out << r.err;
+  const auto j = report();
+  EXPECT_EQ(j["outcome"], "refused");
+  EXPECT_EQ(j["reason"], "start_mismatch");
+  EXPECT_EQ(j["axis"], "pan");
+  EXPECT_EQ(j["backend_counters"]["writes"].get<double>(), 0.0);
+}
+
+TEST_F(RunCli, unknown_backend_type_exits_2_naming_the_place_and_the_allowed_types) {
+  std::string text = job("", "");
+  text.replace(text.find("type: sim"), 9, "type: simm");
+  const auto cfg = write("job.yaml", text);
+  const Result r = rotrax("run " + cfg.string() + " --report " + path("report.json"));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("job.yaml:14:9: backend.type"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("allowed: sim"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "report.json"));
+}
+
+TEST_F(RunCli, bad_controller_values_exit_2_with_the_key) {
+  const auto cfg = write("job.yaml", job("  watchdog_cycles: 0\n", ""));
+  Result r = rotrax("run " + cfg.string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("controller.watchdog_cycles"), std::string::npos) << r.err;
+
+  write("job.yaml", job("  stop: {policy: brake}\n", ""));
+  r = rotrax("run " + cfg.string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("controller.stop.policy"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("hold or decelerate"), std::string::npos) << r.err;
+
+  write("job.yaml", job("  path_tolerance: {pan: 0.1, roll: 0.1}\n", ""));
+  r = rotrax("run " + cfg.string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("unknown axis 'roll'"), std::string::npos) << r.err;
+}
+
+TEST_F(RunCli, bad_sim_fault_exits_2) {
+  const auto cfg = write("job.yaml", job("", "  faults:\n    - {type: joint_slowed, factor: 1.5}"));
+  const Result r = rotrax("run " + cfg.string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("backend.faults[0].factor"), std::string::npos) << r.err;
+}
+
+TEST_F(RunCli, bad_speed_exits_2) {
+  const auto cfg = write("job.yaml", job("", ""));
+  const Result r = rotrax("run " + cfg.string() + " --speed 0");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("--speed"), std::string::npos) << r.err;
+}
+
+TEST_F(RunCli, plot_draws_png_and_svg_from_a_log) {
+  const auto cfg = write("job.yaml", job("  path_tolerance: 0", ""));
+  ASSERT_EQ(rotrax("run " + cfg.string() + " --log " + path("log.csv")).status, 0);
+  Result r = rotrax("plot " + path("log.csv") + " -o " + path("log.png"));
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::string png = slurp(dir_ / "log.png");
+  ASSERT_GT(png.size(), 8U);
+  EXPECT_EQ(png.substr(1, 3), "PNG");
+  r = rotrax("plot " + path("log.csv") + " -o " + path("log.svg"));
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(slurp(dir_ / "log.svg").find("<svg"), std::string::npos);
+}
+
+TEST_F(RunCli, plot_refuses_a_file_that_is_not_a_run_log) {
+  write("other.csv", "a,b,c\n1,2,3\n");
+  Result r = rotrax("plot " + path("other.csv") + " -o " + path("x.png"));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("other.csv:1: column 'time' missing"), std::string::npos) << r.err;
+  write("log.csv", "cycle,time,euler1,euler2,euler3,omega_x,omega_y,omega_z\n1,2,3,4,5,6,7,8\n");
+  r = rotrax("plot " + path("log.csv") + " -o " + path("x.jpg"));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find(".png or .svg"), std::string::npos) << r.err;
+}
+
+}  // namespace
