@@ -10,6 +10,10 @@
 #include "../control/test_sources.hpp"
 #include "backend/sim_backend.hpp"
 #include "rotrax/control/loop.hpp"
+#include "rotrax/control/sampler.hpp"
+#include "rotrax/control/sampler_source.hpp"
+#include "rotrax/math/euler.hpp"
+#include "rotrax/plan/plan.hpp"
 
 namespace {
 std::atomic<std::size_t> g_allocations{0};
@@ -82,6 +86,41 @@ TEST(NoAllocation, faults_and_watchdog_do_not_allocate) {
                                   sim::Fault{.kind = sim::FaultKind::feedback_frozen, .at_cycle = 300}},
                                  -1);
   EXPECT_GT(c.writes, 320U);
+  EXPECT_EQ(c.last - c.first, 0U);
+}
+
+TEST(NoAllocation, planned_bezier_through_the_sampler_and_a_pan_tilt_mount_does_not_allocate) {
+  // A planned pan-tilt sweep: the real Sampler (Bezier evaluation, Euler unwrap, joint mapping)
+  // runs inside the cycle.
+  PlanRequest request;
+  const EulerConvention zyx{};
+  for (const auto& [t, yaw, pitch] : {std::array<double, 3>{0.0, 0.0, 0.0}, {0.5, 0.6, -0.2}, {1.0, -0.4, 0.3}}) {
+    request.waypoints.push_back(Waypoint{t, from_euler(Eigen::Vector3d(yaw, pitch, 0.0), zyx), ""});
+  }
+  const Trajectory trajectory = plan(request);
+  Mount mount;
+  mount.joints = {JointSpec{.name = "pan", .axis = Axis::Z}, JointSpec{.name = "tilt", .axis = Axis::Y}};
+  const Sampler sampler(trajectory, SamplerOptions{1000.0, zyx, mount});
+  const SamplerSource source(sampler);
+
+  sim::SimBackend sim;
+  testing::WatchBackend watch(sim);
+  ManualClock clock;
+  LogRing ring(4096);
+  LoopSetup setup = testing::joint_setup(2);
+  setup.axis_names = {"pan", "tilt"};
+  setup.log = &ring;
+  Counted c;
+  watch.on_write = [&](std::size_t n, const Setpoint&) {
+    const std::size_t now = g_allocations.load(std::memory_order_relaxed);
+    if (n == 0) c.first = now;
+    c.last = now;
+    c.writes = n + 1;
+  };
+  ControlLoop loop(source, watch, clock, setup);
+  const RunReport r = loop.run();
+  EXPECT_EQ(r.outcome, Outcome::completed) << r.message;
+  EXPECT_GE(c.writes, 1000U);
   EXPECT_EQ(c.last - c.first, 0U);
 }
 
