@@ -43,6 +43,41 @@ double sinc(double x) noexcept {
   return std::sin(x) / x;
 }
 
+// sin and cos for |x| <= pi/2 [rad] (every angle the spline evaluates: half angles of shortest
+// arcs times u in [0, 1]) by their Taylor series to x^21 / x^22, Horner in x^2: the first
+// omitted terms are below (pi/2)^23 / 23! = 1.3e-18, so the error is rounding only (a few ulp).
+constexpr std::array<double, 11> sin_taylor() {
+  std::array<double, 11> c{};
+  c[0] = 1.0;
+  for (int k = 1; k < 11; ++k) c[k] = -c[k - 1] / ((2.0 * k) * (2.0 * k + 1));
+  return c;
+}
+constexpr std::array<double, 12> cos_taylor() {
+  std::array<double, 12> c{};
+  c[0] = 1.0;
+  for (int k = 1; k < 12; ++k) c[k] = -c[k - 1] / ((2.0 * k - 1) * (2.0 * k));
+  return c;
+}
+constexpr auto kSinT = sin_taylor();
+constexpr auto kCosT = cos_taylor();
+
+// Estrin's scheme (independent partial sums instead of one Horner chain of 11 dependent steps).
+template <std::size_t N>
+double estrin(const std::array<double, N>& c, double y) noexcept {
+  static_assert(N == 11 || N == 12);
+  const double y2 = y * y, y4 = y2 * y2, y8 = y4 * y4;
+  const double q0 = c[0] + c[1] * y, q1 = c[2] + c[3] * y, q2 = c[4] + c[5] * y, q3 = c[6] + c[7] * y;
+  const double q4 = c[8] + c[9] * y;
+  const double q5 = N == 12 ? c[10] + c[N - 1] * y : c[10];
+  return (q0 + q1 * y2) + (q2 + q3 * y2) * y4 + (q4 + q5 * y2) * y8;
+}
+
+void sincos_small(double x, double& sn, double& cs) noexcept {
+  const double x2 = x * x;
+  sn = x * estrin(kSinT, x2);
+  cs = estrin(kCosT, x2);
+}
+
 // Coefficients of h(s) = asin(sqrt s) / sqrt s = sum c_k s^k, c_k = c_{k-1} (2k-1)^2 / (2k (2k+1)).
 constexpr std::array<double, 12> asin_series() {
   std::array<double, 12> c{};
@@ -107,8 +142,10 @@ QuatJet exp_jet(const Jet v[3]) noexcept {
     c = series(kCos, s);
     k = series(kSinc, s);
   } else {
-    const double t = std::sqrt(s.v);
-    const double cs = std::cos(t), sn = std::sin(t) / t;
+    const double t = std::sqrt(s.v);  // <= pi/2
+    double cs, sn;
+    sincos_small(t, sn, cs);
+    sn /= t;
     const double c1 = -0.5 * sn, s1 = (cs - sn) / (2.0 * s.v);
     c = plan_detail::chain(cs, c1, -0.5 * s1, s);
     k = plan_detail::chain(sn, s1, (c1 - 3.0 * s1) / (2.0 * s.v), s);
@@ -126,28 +163,52 @@ QuatJet slerp_jet(const QuatJet& a, QuatJet b, double u) noexcept {
   return a * exp_jet(w);
 }
 
-// Shortest-path slerp of plain quaternions with weights: theta = 2 atan2(|b'-a|, |b'+a|) (accurate
-// at both ends), S(a, b, u) = w0 a + w1 b' with w1 = sin(u theta)/sin(theta) = u sinc(u theta)/sinc(theta),
-// w0 = sin((1-u) theta)/sin(theta) = cos(u theta) - cos(theta) w1.
+// Shortest-path slerp of plain quaternions with weights S(a, b, u) = w0 a + w1 b',
+// w1 = sin(u theta) / sin(theta), w0 = sin((1-u) theta) / sin(theta) = cos(u theta) - cos(theta) w1,
+// theta = the angle between a and b' in [0, pi/2]. theta = acos(c) is accurate for c = a . b' < 1/2;
+// above, theta = 2 asin(|b' - a| / 2) (|b' - a| = 2 sin(theta/2); asin of <= 1/2 is accurate).
+// Below theta = 1e-4 [rad] the ratio w1 = u sinc(u theta) / sinc(theta) by series (no 0/0).
 Quat slerp_plain(const Quat& a, Quat b, double u) noexcept {
   double c = plan_detail::dot(a, b);
   if (c < 0.0) {
     b = -1.0 * b;
     c = -c;
   }
-  const Quat diff{b.w - a.w, b.x - a.x, b.y - a.y, b.z - a.z};
-  const Quat sum = a + b;
-  const double theta = 2.0 * std::atan2(std::sqrt(plan_detail::dot(diff, diff)), std::sqrt(plan_detail::dot(sum, sum)));
+  double theta;
+  if (c < 0.5) {
+    theta = std::acos(c);
+  } else {
+    const Quat diff{b.w - a.w, b.x - a.x, b.y - a.y, b.z - a.z};
+    theta = 2.0 * std::asin(0.5 * std::sqrt(plan_detail::dot(diff, diff)));
+  }
   const double ut = u * theta;
-  const double w1 = u * sinc(ut) / sinc(theta);
-  const double w0 = std::cos(ut) - c * w1;
+  double w1, cut;
+  if (theta < 1e-4) {
+    w1 = u * sinc(ut) / sinc(theta);
+    cut = 1.0 - 0.5 * ut * ut;  // next term (u theta)^4 / 24 < 5e-18
+  } else {
+    double sut, st, ct;
+    sincos_small(ut, sut, cut);
+    sincos_small(theta, st, ct);
+    w1 = sut / st;
+  }
+  const double w0 = cut - c * w1;
   return w0 * a + w1 * b;
 }
 
 // Level-1 slerp with a fixed chord: p exp(u v), angle = |v| [rad/2].
 Quat chord(const Quat& p, const Eigen::Vector3d& v, double angle, double u) noexcept {
-  const double k = u * sinc(u * angle);
-  return p * Quat{std::cos(u * angle), k * v.x(), k * v.y(), k * v.z()};
+  const double x = u * angle;
+  double k, cx;
+  if (angle < 1e-4) {
+    k = u * sinc(x);
+    cx = 1.0 - 0.5 * x * x;  // next term x^4 / 24 < 5e-18
+  } else {
+    double sx;
+    sincos_small(x, sx, cx);
+    k = sx / angle;
+  }
+  return p * Quat{cx, k * v.x(), k * v.y(), k * v.z()};
 }
 
 }  // namespace
