@@ -33,22 +33,21 @@ struct Peak {
   double alpha = 0.0, t_alpha = 0.0;  // [rad/s^2], [s]
 };
 
+// Samples u = k / kSamplesPerSegment of segment n directly (no time lookup: planning stays O(N)).
 Peak segment_peak(const Trajectory& tr, std::size_t n) {
-  const auto& kt = tr.knot_times();
-  const double h = kt[n + 1] - kt[n];
+  const double t0 = tr.knot_times()[n], h = tr.knot_times()[n + 1] - t0;
   Peak p;
   for (std::size_t k = 0; k <= kSamplesPerSegment; ++k) {
-    // The end sample of a segment is taken from its own curve (u = 1), not the next one.
-    const double t = k == kSamplesPerSegment ? std::nextafter(kt[n + 1], kt[n]) : kt[n] + h * static_cast<double>(k) / kSamplesPerSegment;
-    const State s = tr.at(t);
+    const double u = static_cast<double>(k) / kSamplesPerSegment;
+    const State s = tr.segment_state(n, u);
     const double w = s.omega.norm(), a = s.alpha.norm();
     if (w > p.omega) {
       p.omega = w;
-      p.t_omega = t;
+      p.t_omega = t0 + h * u;
     }
     if (a > p.alpha) {
       p.alpha = a;
-      p.t_alpha = t;
+      p.t_alpha = t0 + h * u;
     }
   }
   return p;

@@ -50,8 +50,11 @@ class Trajectory {
   [[nodiscard]] State at(double t, Frame frame) const noexcept;
   // Orientation only (no derivatives), same curve as at(t).q to rounding.
   [[nodiscard]] Eigen::Quaterniond orientation(double t) const noexcept;
-  // Orientation of segment n at its own parameter u in [0, 1].
+  // Orientation, and the full state, of segment n at its own parameter u in [0, 1] (no lookup).
   [[nodiscard]] Eigen::Quaterniond segment_orientation(std::size_t n, double u) const noexcept;
+  [[nodiscard]] State segment_state(std::size_t n, double u, Frame frame = Frame::world) const noexcept {
+    return eval(n, u, frame);
+  }
 
  private:
   // One segment's four control points and the level-1 chords p_i^-1 p_{i+1} = exp(v_i) that the
