@@ -14,6 +14,7 @@ target_sources(rotrax_config PRIVATE
 target_link_libraries(rotrax_config PUBLIC rotrax::core PRIVATE yaml-cpp rotrax::sim)
 if(ROTRAX_WITH_CAN)
   target_link_libraries(rotrax_config PRIVATE rotrax::can)
+  target_sources(rotrax_config PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/backend_can.cpp)
   target_compile_definitions(rotrax_config PRIVATE ROTRAX_WITH_CAN=1)
 endif()
 if(ROTRAX_WITH_MODBUS)

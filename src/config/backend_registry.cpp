@@ -12,6 +12,10 @@ BackendFactory parse_backend(const YAML::Node& backend, const std::string& file)
   // One branch per backend type, each with its name in `allowed` (drivers under their option).
   std::string allowed = "sim";
   if (type == "sim") return parse_sim_backend(backend, file);
+#if ROTRAX_WITH_CAN
+  allowed += ", can";
+  if (type == "can") return parse_can_backend(backend, file);
+#endif
 #if ROTRAX_WITH_MODBUS
   allowed += ", modbus";
   if (type == "modbus") return parse_modbus_backend(backend, file);

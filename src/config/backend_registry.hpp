@@ -20,5 +20,6 @@ using BackendFactory = std::function<std::unique_ptr<hal::Backend>()>;
 // One parser per type (backend_<type>.cpp), given the whole `backend:` mapping.
 [[nodiscard]] BackendFactory parse_sim_backend(const YAML::Node& backend, const std::string& file);
 [[nodiscard]] BackendFactory parse_modbus_backend(const YAML::Node& backend, const std::string& file);
+[[nodiscard]] BackendFactory parse_can_backend(const YAML::Node& backend, const std::string& file);
 
 }  // namespace rotrax::config

@@ -219,9 +219,14 @@ TEST_F(CanFaultTest, an_enobufs_storm_drops_and_counts_but_never_sends_stale_tar
   bus.fail_sends(1000);
   Setpoint stale = hold(2);
   stale.joint_pos = {0.5, 0.5};
-  EXPECT_EQ(cycle(*b, stale, fb), hal::Status::comm_error);
+  // Dropped and counted; tolerated for max_dropped_cycles - 1 cycles, then a comm_error.
+  EXPECT_EQ(cycle(*b, stale, fb), hal::Status::ok);
   EXPECT_GT(counter(*b, "can_tx_dropped"), 0.0);
   EXPECT_EQ(counter(*b, "can_dropped_cycles"), 1.0);
+  EXPECT_EQ(cycle(*b, stale, fb), hal::Status::ok);
+  EXPECT_EQ(cycle(*b, stale, fb), hal::Status::comm_error);
+  EXPECT_NE(b->last_error().find("frames dropped in 3 cycles in a row"), std::string::npos) << b->last_error();
+  EXPECT_EQ(counter(*b, "can_dropped_cycles"), 3.0);
   bus.fail_sends(0);
   Setpoint fresh = hold(2);
   fresh.joint_pos = {0.01, 0.02};

@@ -76,6 +76,7 @@ void validate(const CanConfig& c) {
   if (!(c.bitrate > 0.0)) fail("bitrate must be > 0 [bit/s]");
   if (!(c.bus_load_ceiling > 0.0 && c.bus_load_ceiling <= 1.0)) fail("bus_load_ceiling must be in (0, 1]");
   if (!(c.send_budget >= 0.0 && c.send_budget < 1.0)) fail("send_budget must be in [0, 1) of the period");
+  if (c.max_dropped_cycles < 1) fail("max_dropped_cycles must be >= 1");
   std::set<std::string> names;
   std::set<int> nodes;
   for (const CanJoint& j : c.joints) {
@@ -361,6 +362,7 @@ void CanBackend::activate() {
   fault_code_ = 0;
   fault_text_.clear();
   stopped_ = false;
+  dropped_in_a_row_ = 0;
   try {
     if (config_.profile == CanProfile::cia402) {
       bring_up_cia402();
@@ -528,12 +530,22 @@ hal::Status CanBackend::write(const Setpoint& sp) noexcept {
     (void)master_->send(encode_raw(config_.raw_command, std::span<const double>(field.data(), drives_.size())), deadline);
     if (config_.raw_sync) (void)master_->send(sync(), deadline);
   }
-  if (master_->counters().tx_dropped != dropped_before) {
-    ++dropped_cycles_;
-    if (master_->bus_state() == BusState::bus_off) latch(CanFault::bus_off, 0, 0);
-    return fault_ == CanFault::none ? hal::Status::comm_error : hal::Status::disconnected;
+  if (master_->counters().tx_dropped == dropped_before) {
+    dropped_in_a_row_ = 0;
+    return hal::Status::ok;
   }
-  return hal::Status::ok;
+  // Dropped, not queued: the next cycle sends fresh targets. A few such cycles are tolerated.
+  ++dropped_cycles_;
+  if (master_->bus_state() == BusState::bus_off) latch(CanFault::bus_off, 0, 0);
+  if (fault_ == CanFault::bus_off) return hal::Status::disconnected;
+  if (++dropped_in_a_row_ < config_.max_dropped_cycles) return hal::Status::ok;
+  if (fault_ == CanFault::none) {
+    char b[kFaultTextCapacity];
+    std::snprintf(b, sizeof b, "CAN %s: frames dropped in %d cycles in a row (transmit queue full: ENOBUFS/EAGAIN)",
+                  config_.interface.c_str(), dropped_in_a_row_);
+    fault_text_.assign(b);
+  }
+  return hal::Status::comm_error;
 }
 
 void CanBackend::stop() noexcept {

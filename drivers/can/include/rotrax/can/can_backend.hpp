@@ -67,6 +67,8 @@ struct CanConfig {
   double boot_timeout_s = 2.0;          // [s] wait for boot-up after NMT reset node
   double enable_timeout_s = 1.0;        // [s] to reach operation enabled
   double send_budget = 0.3;             // fraction of the period spent retrying a full queue
+  int max_dropped_cycles = 3;           // write() fails (comm_error) after this many cycles in a row
+                                        // with a dropped frame; fewer are counted and tolerated
   bool velocity_offset = false;         // RPDO2: 0x60B1 from the setpoint's velocity
   bool velocity_feedback = false;       // TPDO2: 0x606C (else velocity from position differences)
   std::string log_path;                 // candump-format log of every frame ("" = none)
@@ -114,6 +116,7 @@ class CanBackend final : public hal::Backend {
   void stop() noexcept override;
   void deactivate() noexcept override;
   [[nodiscard]] std::vector<std::pair<std::string, double>> counters() const override;
+  [[nodiscard]] std::string last_error() const override { return fault_text_; }
 
   // The estimate configure() checked against the ceiling.
   [[nodiscard]] const BusLoad& bus_load() const noexcept { return load_; }
@@ -157,6 +160,7 @@ class CanBackend final : public hal::Backend {
   bool stopped_ = false;
   std::uint64_t cycles_ = 0;
   std::uint64_t dropped_cycles_ = 0;   // cycles in which a frame was dropped
+  int dropped_in_a_row_ = 0;
   CanFault fault_ = CanFault::none;
   std::uint32_t fault_code_ = 0;
   std::string fault_text_;             // reserved at configure time; formatted without allocating
