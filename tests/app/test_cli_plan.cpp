@@ -195,4 +195,16 @@ TEST_F(CliPlan, check_refuses_given_times_that_break_a_limit) {
   EXPECT_THAT(r.err, HasSubstr("exceeds limits.max_angular_velocity = 0.1 rad/s"));
 }
 
+TEST_F(CliPlan, example_configs_check_and_plan) {
+  for (const char* name : {"plan_example.yaml", "plan_amc_example.yaml"}) {
+    const std::string path = std::string(ROTRAX_SOURCE_DIR) + "/config/" + name;
+    Result r = run("check '" + path + "'");
+    EXPECT_EQ(r.status, 0) << name << r.err;
+    EXPECT_THAT(r.out, HasSubstr("result: ok"));
+    r = run("plan '" + path + "' --rate 50");
+    EXPECT_EQ(r.status, 0) << name << r.err;
+    EXPECT_GT(lines(r.out).size(), 10u);
+  }
+}
+
 }  // namespace
