@@ -28,4 +28,8 @@ backend:
   parity: none
   stop_bits: 1
   unit_id: 1
+  # Generous for a simulated gimbal on a busy desktop without real-time scheduling; on a real
+  # link the defaults (from the cycle budget) are the tighter, safer choice.
+  response_timeout_s: 0.05
+  watchdog_ms: 500
   write_and_read: true

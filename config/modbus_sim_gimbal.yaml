@@ -57,6 +57,10 @@ backend:
   host: 127.0.0.1
   port: 1502
   unit_id: 1
+  # Generous for a simulated gimbal on a busy desktop without real-time scheduling; on a real
+  # link the defaults (from the cycle budget) are the tighter, safer choice.
+  response_timeout_s: 0.05
+  watchdog_ms: 500
   word_order: high_first
   write_and_read: false
   resume_after_reconnect: false

@@ -17,8 +17,13 @@ else()
   target_compile_definitions(rotrax_modbus_peer_server_test PRIVATE
     ROTRAX_BINARY_DIR="${PROJECT_BINARY_DIR}" ROTRAX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   set_target_properties(rotrax_modbus_peer_server_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
+  add_dependencies(rotrax_modbus_peer_server_test rotrax)
   gtest_discover_tests(rotrax_modbus_peer_server_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS peer)
   add_test(NAME rotrax_modbus_peer_pymodbus_client
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer_pymodbus_client.py --sim $<TARGET_FILE:rotrax-sim-modbus>)
   set_tests_properties(rotrax_modbus_peer_pymodbus_client PROPERTIES LABELS peer TIMEOUT 120)
 endif()
+
+# Full `rotrax run`s against rotrax-sim-modbus (both programs from this build tree).
+rotrax_add_test(rotrax_modbus_run_test SOURCES run_test.cpp LIBS PkgConfig::LIBMODBUS)
+add_dependencies(rotrax_modbus_run_test rotrax rotrax-sim-modbus)

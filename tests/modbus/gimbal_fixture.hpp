@@ -36,6 +36,7 @@ inline ModbusConfig config_for(const sim::ModbusGimbal& g, bool rtu) {
     c.port = g.port();
   }
   c.response_timeout_s = 0.2;  // generous: the machine is shared; tests that need timeouts set their own
+  c.watchdog_ms = 2000;        // likewise: a stalled test process must not trip the gimbal
   c.reconnect_initial_s = 0.01;
   c.reconnect_max_s = 0.04;
   return c;

@@ -2,6 +2,7 @@
 // stdout line is read back, stopped with SIGTERM when the helper goes out of scope.
 #pragma once
 
+#include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -18,13 +19,17 @@ namespace rotrax::modbus::testing {
 
 class PeerProcess {
  public:
-  explicit PeerProcess(const std::vector<std::string>& argv) {
+  // With `stderr_to`, the peer's stderr goes to that file (otherwise it is inherited).
+  explicit PeerProcess(const std::vector<std::string>& argv, const std::string& stderr_to = {}) {
     int fds[2];
     if (::pipe(fds) != 0) throw std::runtime_error("pipe");
     posix_spawn_file_actions_t fa;
     posix_spawn_file_actions_init(&fa);
     posix_spawn_file_actions_adddup2(&fa, fds[1], STDOUT_FILENO);
     posix_spawn_file_actions_addclose(&fa, fds[0]);
+    if (!stderr_to.empty()) {
+      posix_spawn_file_actions_addopen(&fa, STDERR_FILENO, stderr_to.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    }
     std::vector<char*> args;
     for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
     args.push_back(nullptr);
@@ -59,5 +64,24 @@ class PeerProcess {
   pid_t pid_ = -1;
   std::FILE* out_ = nullptr;
 };
+
+// Runs a program to its end with stdout and stderr into `output`; returns its exit status (-1 if
+// it did not exit normally).
+inline int run_program(const std::vector<std::string>& argv, const std::string& output) {
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, output.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&fa, STDOUT_FILENO, STDERR_FILENO);
+  std::vector<char*> args;
+  for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  pid_t pid = -1;
+  const int rc = posix_spawn(&pid, args[0], &fa, nullptr, args.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  if (rc != 0) return -1;
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
 
 }  // namespace rotrax::modbus::testing

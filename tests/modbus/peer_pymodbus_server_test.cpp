@@ -5,6 +5,8 @@
 #include <filesystem>
 #include <fstream>
 #include <regex>
+#include <set>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -117,6 +119,64 @@ class PymodbusServer : public ::testing::TestWithParam<bool> {  // param: write_
 
 TEST_P(PymodbusServer, registers_hold_the_scaled_targets_high_word_first) { run(WordOrder::high_first); }
 TEST_P(PymodbusServer, registers_hold_the_scaled_targets_low_word_first) { run(WordOrder::low_first); }
+
+// A whole `rotrax run` (plan, sampler, loop, backend) into the pymodbus device: every target the
+// device received is one of the run's commands (its CSV log) scaled to counts, and the last one
+// is the plan's end.
+TEST(PymodbusServerRun, a_rotrax_run_leaves_the_planned_targets_in_the_registers) {
+  const auto dir = std::filesystem::path(ROTRAX_BINARY_DIR) / "tests" / "modbus_peer";
+  std::filesystem::create_directories(dir);
+  const auto log = dir / "run.jsonl";
+  PeerProcess peer({"/usr/bin/python3", std::string(ROTRAX_SOURCE_DIR) + "/tests/modbus/peer_pymodbus_server.py",
+                    "--log", log.string()});
+  const std::string hello = peer.line();
+  ASSERT_EQ(hello.rfind("port ", 0), 0u) << "peer said: '" << hello << "'";
+  std::ofstream(dir / "run.yaml")
+      << "trajectory:\n  rate_hz: 50\n  euler: ZYX\n  waypoints:\n"
+      << "    - {t: 0.0, euler: {seq: ZYX, angles: [0, 0, 0], degrees: true}}\n"
+      << "    - {t: 0.8, euler: {seq: ZYX, angles: [20, -10, 5], degrees: true}}\n"
+      << "mount:\n  joints:\n    - {name: pan, axis: z}\n    - {name: tilt, axis: y}\n    - {name: roll, axis: x}\n"
+      << "backend:\n  type: modbus\n  stream: joints\n  port: " << hello.substr(5)
+      << "\n  response_timeout_s: 0.5\n  frozen_cycles: 0\n";
+  const int rc = testing::run_program({std::string(ROTRAX_BINARY_DIR) + "/rotrax", "run", (dir / "run.yaml").string(),
+                                       "--log", (dir / "run.csv").string()},
+                                      (dir / "run.txt").string());
+  ASSERT_EQ(rc, 0) << std::ifstream(dir / "run.txt").rdbuf();
+
+  // The commands of the run, in counts (1e-4 rad), from the CSV's cmd_<joint> columns.
+  std::ifstream csv(dir / "run.csv");
+  std::string line;
+  std::getline(csv, line);
+  std::vector<std::size_t> cols;
+  std::size_t col = 0;
+  for (std::size_t at = 0; at != std::string::npos; ++col) {
+    const std::size_t next = line.find(',', at);
+    if (line.compare(at, 4, "cmd_") == 0) cols.push_back(col);
+    at = next == std::string::npos ? next : next + 1;
+  }
+  ASSERT_EQ(cols.size(), 3u);
+  std::set<std::vector<long long>> commanded;
+  while (std::getline(csv, line)) {
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    for (std::string x; std::getline(ss, x, ',');) f.push_back(x);
+    std::vector<long long> counts;
+    for (std::size_t c : cols) counts.push_back(std::llround(std::stod(f[c]) * 1e4));
+    commanded.insert(counts);
+  }
+  const std::vector<Entry> entries = read_log(log);
+  std::vector<const Entry*> streamed;
+  for (const Entry& e : entries) {
+    if (e.cw == kControlEnable) streamed.push_back(&e);
+  }
+  ASSERT_GT(streamed.size(), 30u);
+  for (std::size_t k = 1; k < streamed.size(); ++k) {  // [0]: activation, at the measured position
+    EXPECT_TRUE(commanded.count(streamed[k]->pos) == 1) << "write " << k << " is no command of the run";
+  }
+  const double deg = 3.14159265358979323846 / 180.0;
+  EXPECT_EQ(streamed.back()->pos, (std::vector<long long>{std::llround(20 * deg * 1e4), std::llround(-10 * deg * 1e4),
+                                                          std::llround(5 * deg * 1e4)}));
+}
 
 INSTANTIATE_TEST_SUITE_P(Transactions, PymodbusServer, ::testing::Values(false, true),
                          [](const ::testing::TestParamInfo<bool>& p) { return p.param ? "fc23" : "fc16_fc03"; });
