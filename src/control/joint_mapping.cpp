@@ -10,6 +10,7 @@
 #include <numbers>
 #include <stdexcept>
 
+#include <Eigen/Cholesky>
 #include <Eigen/LU>
 
 namespace rotrax {
@@ -25,16 +26,24 @@ Axis remaining_axis(Axis a, Axis b) noexcept {
 
 }  // namespace
 
+double singularity_sine(double a2, EulerConvention c) noexcept {
+  return c.proper() ? std::abs(std::sin(a2)) : std::abs(std::cos(a2));
+}
+
 double singularity_distance(double a2, EulerConvention c) noexcept {
-  const double m = c.proper() ? std::abs(std::sin(a2)) : std::abs(std::cos(a2));
-  return std::asin(std::min(1.0, m));
+  return std::asin(std::min(1.0, singularity_sine(a2, c)));
+}
+
+bool near_gimbal_lock(double a2, EulerConvention c) noexcept {
+  static const double sine_of_margin = std::sin(kGimbalLockMargin);
+  return singularity_sine(a2, c) < sine_of_margin;
 }
 
 bool euler_rates(const Eigen::Vector3d& angles, EulerConvention c, const Eigen::Vector3d& omega,
                  Eigen::Vector3d& rates) noexcept {
   const Eigen::Matrix3d j = euler_rate_jacobian(angles, c);
-  if (singularity_distance(angles[1], c) >= kGimbalLockMargin) {
-    rates = j.partialPivLu().solve(omega);
+  if (!near_gimbal_lock(angles[1], c)) {
+    rates = j.inverse() * omega;  // |det J| = singularity sine >= sin(margin): well conditioned
     return false;
   }
   const Eigen::Matrix3d n = j.transpose() * j + kGimbalLockMargin * kGimbalLockMargin * Eigen::Matrix3d::Identity();
@@ -77,7 +86,7 @@ JointSolution JointMapping::solve(const Eigen::Quaterniond& q, const Eigen::Vect
 
   JointSolution s;
   s.gimbal_lock = damped || e.gimbal_lock;
-  s.singularity = singularity_distance(e.angles[1], chain_);
+  s.singularity = singularity_sine(e.angles[1], chain_);
   s.residual = n_ == 2 ? std::abs(wrap_pi(e.angles[2])) : 0.0;
   for (std::size_t i = 0; i < n_; ++i) {
     const JointSpec& j = js[i];

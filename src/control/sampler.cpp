@@ -47,7 +47,7 @@ Setpoint Sampler::at(double t, const Setpoint* previous) const noexcept {
   const EulerAngles e = previous != nullptr ? to_euler(sp.q, options_.euler, previous->euler)
                                             : to_euler(sp.q, options_.euler);
   sp.euler = e.angles;
-  sp.gimbal_lock = e.gimbal_lock || singularity_distance(e.angles[1], options_.euler) < kGimbalLockMargin;
+  sp.gimbal_lock = e.gimbal_lock || near_gimbal_lock(e.angles[1], options_.euler);
   if (joints_) {
     const std::size_t n = joints_->size();
     const double* prev = previous != nullptr && previous->joint_count == n ? previous->joint_pos.data() : nullptr;
@@ -102,8 +102,8 @@ SampleSurvey survey(const Sampler& sampler) {
     }
     if (joints) {
       const JointSolution sol = joints->solve(sp.q, sp.omega, k == 0 ? nullptr : prev.joint_pos.data());
-      if (sol.singularity < r.joint_singularity) {
-        r.joint_singularity = sol.singularity;
+      if (const double d = std::asin(std::min(1.0, sol.singularity)); d < r.joint_singularity) {
+        r.joint_singularity = d;
         r.t_joint_singularity = t;
       }
       if (sol.residual > r.max_residual) {

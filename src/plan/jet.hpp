@@ -36,13 +36,15 @@ inline Jet sqrt(Jet x) noexcept {
 }
 // atan2(y, x), for (x, y) != 0: theta' = (x y' - y x') / rho with rho = x^2 + y^2;
 // theta'' = ((x y'' - y x'') rho - (x y' - y x') rho') / rho^2, rho' = 2 (x x' + y y').
-inline Jet atan2(Jet y, Jet x) noexcept {
+// The same with the value theta = atan2(y.v, x.v) computed by the caller (by a cheaper route).
+inline Jet atan2(Jet y, Jet x, double theta) noexcept {
   const double rho = x.v * x.v + y.v * y.v;
   const double n1 = x.v * y.d - y.v * x.d;
   const double n2 = x.v * y.dd - y.v * x.dd;
   const double rho1 = 2.0 * (x.v * x.d + y.v * y.d);
-  return {std::atan2(y.v, x.v), n1 / rho, (n2 * rho - n1 * rho1) / (rho * rho)};
+  return {theta, n1 / rho, (n2 * rho - n1 * rho1) / (rho * rho)};
 }
+inline Jet atan2(Jet y, Jet x) noexcept { return atan2(y, x, std::atan2(y.v, x.v)); }
 
 // Hamilton quaternion with plain components (w, x, y, z).
 struct Quat {

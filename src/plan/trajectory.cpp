@@ -125,7 +125,10 @@ void log_jet(const QuatJet& d, Jet out[3]) noexcept {
     g = series(kAsin, s);
   } else {
     const Jet r = plan_detail::sqrt(s);
-    g = plan_detail::atan2(r, plan_detail::w_of(d)) / r;
+    const Jet w = plan_detail::w_of(d);
+    // phi = atan2(r, w) with derivatives by the jet atan2; its value from asin(r) (r < 0.7) or
+    // acos(w) (then w < 0.72): both accurate there, as d is unit (r^2 + w^2 = 1), and cheaper.
+    g = plan_detail::atan2(r, w, r.v < 0.7 ? std::asin(r.v) : std::acos(w.v)) / r;
   }
   out[0] = g * x;
   out[1] = g * y;

@@ -71,5 +71,26 @@ TEST(BezierReference, curve_passes_through_every_waypoint) {
   }
 }
 
+TEST(BezierReference, equal_durations_of_any_length_give_the_same_curve_in_u) {
+  // The tangent scaling depends on ratios of neighbouring durations only: 0.25 s segments give
+  // the reference construction too (same control points, same curve at u).
+  const auto table = read_csv(data_path("spline_bezier.csv"));
+  const auto q = reference_waypoints(1);
+  std::vector<double> t(q.size());
+  for (std::size_t i = 0; i < t.size(); ++i) t[i] = 0.25 * static_cast<double>(i);
+  const Trajectory tr(Method::bezier, q, t);
+  const Trajectory unit = unit_time_bezier(1);
+  for (std::size_t n = 0; n < tr.segment_count(); ++n) {
+    EXPECT_EQ(tr.control_a(n).coeffs(), unit.control_a(n).coeffs());
+    EXPECT_EQ(tr.control_b(n).coeffs(), unit.control_b(n).coeffs());
+  }
+  double worst = 0.0;
+  for (std::size_t r = 0; r < table.rows.size(); ++r) {
+    if (table.number(r, "seq") != 1.0) continue;
+    worst = std::max(worst, sign_free_distance(tr.orientation(0.25 * table.number(r, "t")), table.quaternion(r, "q")));
+  }
+  EXPECT_LT(worst, 1e-12);
+}
+
 }  // namespace
 }  // namespace rotrax

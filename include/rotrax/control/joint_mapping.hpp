@@ -19,8 +19,11 @@ namespace rotrax {
 inline constexpr double kGimbalLockMargin = 1e-3;
 
 // Distance [rad] of the middle Euler angle a2 from the convention's singular values
-// (Tait-Bryan: +-pi/2; proper: 0, pi), in [0, pi/2].
+// (Tait-Bryan: +-pi/2; proper: 0, pi), in [0, pi/2], and its sine (|cos a2| or |sin a2|, no asin).
 [[nodiscard]] double singularity_distance(double a2, EulerConvention c) noexcept;
+[[nodiscard]] double singularity_sine(double a2, EulerConvention c) noexcept;
+// singularity_distance(a2, c) < kGimbalLockMargin, without the asin.
+[[nodiscard]] bool near_gimbal_lock(double a2, EulerConvention c) noexcept;
 
 // Euler rates from a world-frame omega: solves J(angles) rates = omega, damped least squares
 // within kGimbalLockMargin of a singularity. Returns true when damped.
@@ -31,7 +34,7 @@ struct JointSolution {
   std::array<double, 3> pos{};    // [rad] joint space (sign and offset applied)
   std::array<double, 3> vel{};    // [rad/s]
   bool gimbal_lock = false;       // rates damped (and clamped to max_velocity) near a singularity
-  double singularity = 0.0;       // singularity_distance of the chain's middle angle [rad]
+  double singularity = 0.0;       // singularity_sine of the chain's middle angle (asin: [rad])
   double residual = 0.0;          // 2-axis: the dropped rotation about the third axis [rad]
 };
 
