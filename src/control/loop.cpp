@@ -286,15 +286,15 @@ RunReport ControlLoop::run() {
     for (std::size_t i = 0; i < axes_; ++i) report_.final_command[i] = axis_value(due_, i);
     stats.compute.record(clock_.now_ns() - wake);
 
-    // Overrun policy: if the next deadline has passed, resume at the tick we are in, skipping the
-    // missed ones (their setpoints are never streamed).
+    // Overrun policy: if the next deadline has passed, resume at the first deadline still ahead,
+    // skipping the missed ticks (their setpoints are never streamed, no cycle runs late on purpose).
     ++cycle_;
     const std::int64_t now = clock_.now_ns();
     if (now > t0_ns_ + static_cast<std::int64_t>(cycle_) * period_ns_) {
       ++stats.overruns;
-      const auto current = static_cast<std::uint64_t>((now - t0_ns_) / period_ns_);
-      stats.skipped_ticks += current - cycle_;
-      cycle_ = current;
+      const auto ahead = static_cast<std::uint64_t>((now - t0_ns_) / period_ns_) + 1;
+      stats.skipped_ticks += ahead - cycle_;
+      cycle_ = ahead;
       progress_.overruns.store(stats.overruns, std::memory_order_relaxed);
     }
   }

@@ -3,6 +3,7 @@
 #include <pthread.h>
 #include <sched.h>
 #include <sys/mman.h>
+#include <sys/prctl.h>
 
 #include <cerrno>
 #include <cstring>
@@ -15,6 +16,9 @@ std::string reason(int err) { return std::string(std::strerror(err)) + "; runnin
 
 RealtimeResult apply_realtime(const RealtimeOptions& options) {
   RealtimeResult result;
+  if (options.timer_slack_ns > 0 && prctl(PR_SET_TIMERSLACK, options.timer_slack_ns, 0, 0, 0) != 0) {
+    result.notices.push_back("timer slack " + std::to_string(options.timer_slack_ns) + " ns refused: " + reason(errno));
+  }
   if (!options.enabled) return result;
 
   if (options.lock_memory) {

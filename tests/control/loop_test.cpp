@@ -62,8 +62,8 @@ TEST(ControlLoop, overrun_skips_to_the_current_tick_without_streaming_stale_setp
   sim::SimBackend sim;
   WatchBackend watch(sim);
   ManualClock clock;
-  // Write 100 (cycle 100) takes 3.5 periods: it ends in tick 103's period, after the deadlines of
-  // cycles 101 and 102, which are skipped; cycle 103 runs at once and writes tick 104.
+  // Write 100 (cycle 100) takes 3.5 periods: the deadlines of cycles 101, 102 and 103 pass
+  // meanwhile and are skipped; the loop sleeps until cycle 104's deadline, which writes tick 105.
   watch.on_write = [&](std::size_t n, const Setpoint&) {
     if (n == 100) clock.advance(3 * kPeriodNs + kPeriodNs / 2);
   };
@@ -71,10 +71,10 @@ TEST(ControlLoop, overrun_skips_to_the_current_tick_without_streaming_stale_setp
   const RunReport r = loop.run();
   EXPECT_EQ(r.outcome, Outcome::completed) << r.message;
   EXPECT_EQ(r.stats.overruns, 1U);
-  EXPECT_EQ(r.stats.skipped_ticks, 2U);
+  EXPECT_EQ(r.stats.skipped_ticks, 3U);
   ASSERT_GT(watch.times.size(), 102U);
   EXPECT_DOUBLE_EQ(watch.times[100], 0.101);
-  EXPECT_DOUBLE_EQ(watch.times[101], 0.104);
+  EXPECT_DOUBLE_EQ(watch.times[101], 0.105);
   for (std::size_t i = 1; i < watch.times.size(); ++i) EXPECT_GE(watch.times[i], watch.times[i - 1]);
 }
 

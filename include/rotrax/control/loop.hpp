@@ -10,9 +10,9 @@
 //      joint_trajectory_controller);
 //   4. writes it.
 // Overrun policy: when a cycle ends after the next deadline, the loop does not catch up by
-// streaming the missed ticks; it skips to the tick whose period it is in (counted in
-// LoopStats::overruns and skipped_ticks) and samples from there, so a drive never receives a
-// burst of stale setpoints.
+// streaming the missed ticks; it skips to the first tick whose deadline is still ahead (counted
+// in LoopStats::overruns and skipped_ticks), sleeps until it and samples from there, so a drive
+// never receives a burst of stale setpoints and no cycle is started late on purpose.
 // Safety: activation seeds the held command from the first fresh feedback and refuses to start
 // when that is further than start_tolerance from the plan start (nothing is written). A fault or a
 // first SIGINT/SIGTERM (stop request) starts a controlled stop (StopPolicy: hold, or decelerate at
