@@ -35,7 +35,9 @@ double singularity_distance(double a2, EulerConvention c) noexcept {
 }
 
 bool near_gimbal_lock(double a2, EulerConvention c) noexcept {
-  static const double sine_of_margin = std::sin(kGimbalLockMargin);
+  // sin(m) = m - m^3/6 + m^5/120 - ..., the next term is below 1e-22 for m = 1e-3.
+  constexpr double m = kGimbalLockMargin;
+  constexpr double sine_of_margin = m - m * m * m / 6.0 + m * m * m * m * m / 120.0;
   return singularity_sine(a2, c) < sine_of_margin;
 }
 

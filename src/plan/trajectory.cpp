@@ -17,6 +17,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <stdexcept>
 
 #include "jet.hpp"
 #include "rotrax/math/rotation.hpp"
@@ -218,6 +219,14 @@ Quat chord(const Quat& p, const Eigen::Vector3d& v, double angle, double u) noex
 
 Trajectory::Trajectory(Method method, std::vector<Eigen::Quaterniond> waypoints, std::vector<double> times)
     : method_(method), times_(std::move(times)), q_(std::move(waypoints)) {
+  if (q_.size() < 2 || times_.size() != q_.size()) {
+    throw std::invalid_argument("a trajectory needs at least 2 waypoints and one time per waypoint");
+  }
+  for (std::size_t i = 0; i < times_.size(); ++i) {
+    if (!std::isfinite(times_[i]) || (i > 0 && !(times_[i] > times_[i - 1]))) {
+      throw std::invalid_argument("trajectory times must be finite and strictly increasing");
+    }
+  }
   const std::size_t n_seg = q_.size() - 1;
   const double t0 = times_.front();
   for (double& t : times_) t -= t0;

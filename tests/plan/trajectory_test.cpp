@@ -209,5 +209,13 @@ TEST(TrajectoryWaypoints, two_waypoints_give_the_slerp_path) {
   }
 }
 
+TEST(TrajectoryTime, inconsistent_inputs_are_refused) {
+  const Eigen::Quaterniond a = Eigen::Quaterniond::Identity(), b = from_rotvec(Eigen::Vector3d(0.1, 0, 0));
+  EXPECT_THROW(Trajectory(Method::bezier, {a}, {0.0}), std::invalid_argument);
+  EXPECT_THROW(Trajectory(Method::bezier, {a, b}, {0.0}), std::invalid_argument);
+  EXPECT_THROW(Trajectory(Method::bezier, {a, b}, {1.0, 1.0}), std::invalid_argument);
+  EXPECT_THROW(Trajectory(Method::slerp, {a, b}, {0.0, std::nan("")}), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace rotrax

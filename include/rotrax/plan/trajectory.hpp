@@ -26,9 +26,10 @@ enum class Frame { world, body };
 // unit and sign-aligned (q_n . q_{n+1} >= 0), so the sampled quaternion is sign continuous.
 class Trajectory {
  public:
-  // Precondition (checked by plan(), which is the usual way to build one): >= 2 unit waypoints,
-  // times strictly increasing, no two consecutive waypoints 180 degrees apart. The times are
-  // shifted so the trajectory starts at 0. Waypoints repeated exactly are holds.
+  // plan() is the usual way to build one (it validates with messages and times the segments).
+  // Throws std::invalid_argument unless >= 2 waypoints with one finite, strictly increasing time
+  // each; waypoints are normalized; no two consecutive ones may be 180 degrees apart (not
+  // checked here). The times are shifted so the trajectory starts at 0. Repeated waypoints are holds.
   Trajectory(Method method, std::vector<Eigen::Quaterniond> waypoints, std::vector<double> times);
 
   [[nodiscard]] double duration() const noexcept { return times_.back(); }  // [s]
