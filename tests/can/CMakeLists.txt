@@ -13,3 +13,10 @@ rotrax_add_test(can_backend_alloc_test SOURCES can_backend_alloc_test.cpp LIBS r
 find_program(ROTRAX_CANSEND cansend REQUIRED)
 rotrax_add_vm_test(can_vm_loopback SUITE ${CMAKE_CURRENT_SOURCE_DIR}/vm_loopback.sh
   FILES ${ROTRAX_CANSEND} TIMEOUT 120)
+
+# rotrax run driving simulated drives over real SocketCAN, candump as the witness (see vm_can_suite.sh).
+rotrax_add_vm_test(can_vm_run SUITE ${CMAKE_CURRENT_SOURCE_DIR}/vm_can_suite.sh
+  TARGETS rotrax rotrax-sim-drive
+  FILES ${CMAKE_CURRENT_SOURCE_DIR}/vm_run.yaml
+  HOST_CHECK /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_vm_run.py
+  TIMEOUT 300)
