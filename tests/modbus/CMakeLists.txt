@@ -27,3 +27,8 @@ endif()
 # Full `rotrax run`s against rotrax-sim-modbus (both programs from this build tree).
 rotrax_add_test(rotrax_modbus_run_test SOURCES run_test.cpp LIBS PkgConfig::LIBMODBUS)
 add_dependencies(rotrax_modbus_run_test rotrax rotrax-sim-modbus)
+
+if(TARGET rotrax_bench)
+  target_sources(rotrax_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/bench/bench_modbus.cpp)
+  target_link_libraries(rotrax_bench PRIVATE rotrax::modbus rotrax::sim_modbus)
+endif()
