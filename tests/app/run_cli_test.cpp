@@ -1,8 +1,13 @@
 // CLI tests of `rotrax run` and `rotrax plot`: the built binary on small job files written here,
 // on the simulated backend with the real clock (short plans; no timing is asserted). Checked:
 // exit status (0 completed, 1 fault, 2 bad config), the JSON report and the CSV log columns.
+#include <fcntl.h>
 #include <sys/wait.h>
 #include <unistd.h>
+
+#include <chrono>
+#include <csignal>
+#include <thread>
 
 #include <algorithm>
 #include <cstdlib>
@@ -60,6 +65,32 @@ class RunCli : public ::testing::Test {
   }
   [[nodiscard]] nlohmann::json report() const { return nlohmann::json::parse(slurp(dir_ / "report.json")); }
 
+  // Starts `rotrax run CONFIG --report report.json` with stdout to out.txt; returns once it has
+  // printed its "started" line (the loop is about to run), or -1 after 20 s.
+  pid_t start_run(const fs::path& config) const {
+    const pid_t pid = fork();
+    if (pid == 0) {
+      const int fd = ::open((dir_ / "out.txt").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      dup2(fd, STDOUT_FILENO);
+      const std::string bin = std::string(ROTRAX_BINARY_DIR) + "/rotrax";
+      const std::string rep = (dir_ / "report.json").string();
+      execl(bin.c_str(), bin.c_str(), "run", config.c_str(), "--report", rep.c_str(), static_cast<char*>(nullptr));
+      _exit(127);
+    }
+    for (int i = 0; i < 2000; ++i) {
+      if (slurp(dir_ / "out.txt").find("started") != std::string::npos) return pid;
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    kill(pid, SIGKILL);
+    waitpid(pid, nullptr, 0);
+    return -1;
+  }
+  static int wait_exit(pid_t pid) {
+    int raw = 0;
+    waitpid(pid, &raw, 0);
+    return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  }
+
   fs::path dir_;
 };
 
@@ -96,7 +127,8 @@ TEST_F(RunCli, clean_run_exits_0_with_report_and_log) {
   EXPECT_EQ(j["axes"], nlohmann::json::array({"pan", "tilt"}));
   EXPECT_EQ(j["stream"], "joints");
   EXPECT_EQ(j["rate_hz"], 500.0);
-  EXPECT_GE(j["stats"]["cycles"].get<int>(), 200);
+  // 0.4 s at 500 Hz: 200 motion ticks, some maybe skipped if this shared machine stalls.
+  EXPECT_GE(j["stats"]["cycles"].get<int>() + j["stats"]["skipped_ticks"].get<int>(), 200);
   EXPECT_TRUE(j["stats"]["wake_latency_us"].contains("p99"));
   EXPECT_TRUE(j["stats"]["tracking_error"]["tilt"].contains("rms_rad"));
   EXPECT_NEAR(j["final"]["tilt"]["command_rad"].get<double>(), 10.0 * M_PI / 180.0, 1e-9);
@@ -185,6 +217,41 @@ TEST_F(RunCli, bad_speed_exits_2) {
   const Result r = rotrax("run " + cfg.string() + " --speed 0");
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find("--speed"), std::string::npos) << r.err;
+}
+
+// A 20 s plan, so the signals arrive while it moves.
+std::string long_job(const std::string& stop) {
+  std::string text = job("  path_tolerance: 0\n" + stop, "");
+  text.replace(text.find("t: 0.4"), 6, "t: 20.0");
+  return text;
+}
+
+TEST_F(RunCli, sigint_stops_in_a_controlled_way_and_exits_1) {
+  const auto cfg = write("job.yaml", long_job(""));
+  const pid_t pid = start_run(cfg);
+  ASSERT_GT(pid, 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  kill(pid, SIGINT);
+  EXPECT_EQ(wait_exit(pid), 1);
+  const auto j = report();
+  EXPECT_EQ(j["outcome"], "interrupted");
+  EXPECT_EQ(j["reason"], "signal");
+  EXPECT_EQ(j["stop_action"], "decelerated");
+  EXPECT_LT(j["plan_time_s"].get<double>(), 20.0);
+}
+
+TEST_F(RunCli, second_sigint_during_the_stop_ends_it_at_once) {
+  const auto cfg = write("job.yaml", long_job("  stop: {hold_time: 30}\n"));
+  const pid_t pid = start_run(cfg);
+  ASSERT_GT(pid, 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  kill(pid, SIGINT);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  kill(pid, SIGINT);
+  EXPECT_EQ(wait_exit(pid), 1);
+  const auto j = report();
+  EXPECT_EQ(j["outcome"], "interrupted");
+  EXPECT_EQ(j["stop_action"], "immediate");
 }
 
 TEST_F(RunCli, plot_draws_png_and_svg_from_a_log) {
