@@ -20,3 +20,8 @@ rotrax_add_vm_test(can_vm_run SUITE ${CMAKE_CURRENT_SOURCE_DIR}/vm_can_suite.sh
   FILES ${CMAKE_CURRENT_SOURCE_DIR}/vm_run.yaml
   HOST_CHECK /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_vm_run.py
   TIMEOUT 300)
+
+if(TARGET rotrax_bench)
+  target_sources(rotrax_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/bench/bench_can.cpp)
+  target_link_libraries(rotrax_bench PRIVATE rotrax::can rotrax::sim_can_drive)
+endif()
