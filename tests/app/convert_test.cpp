@@ -40,7 +40,7 @@ Result convert(const std::string& args, const std::string& input) {
   {
     std::ofstream(dir / "in.txt") << input;
   }
-  const std::string cmd = "'" + std::string(ROTRAX_BINARY_DIR) + "/rotrax' convert " + args + " < '" +
+  const std::string cmd = std::string("'") + ROTRAX_BINARY_DIR + "/rotrax' convert " + args + " < '" +
                           (dir / "in.txt").string() + "' > '" + (dir / "out.txt").string() + "' 2> '" +
                           (dir / "err.txt").string() + "'";
   const int raw = std::system(cmd.c_str());

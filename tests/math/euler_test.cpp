@@ -103,7 +103,7 @@ TEST(EulerReference, every_row_of_euler24_agrees_with_scipy) {
     Eigen::Matrix3d r;
     for (int a = 0; a < 3; ++a) {
       for (int b = 0; b < 3; ++b) {
-        r(a, b) = t.number(i, "r" + std::to_string(a) + std::to_string(b));
+        r(a, b) = t.number(i, std::string("r") + std::to_string(a) + std::to_string(b));
       }
     }
     EXPECT_LT(sign_free_error(from_euler(in, *c), q), 2e-15);

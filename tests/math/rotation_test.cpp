@@ -42,7 +42,7 @@ TEST(Rotation, matrix_and_quaternion_agree_with_every_scipy_row) {
     Eigen::Matrix3d r;
     for (int a = 0; a < 3; ++a) {
       for (int b = 0; b < 3; ++b) {
-        r(a, b) = t.number(i, "r" + std::to_string(a) + std::to_string(b));
+        r(a, b) = t.number(i, std::string("r") + std::to_string(a) + std::to_string(b));
       }
     }
     EXPECT_LT((to_matrix(q) - r).cwiseAbs().maxCoeff(), 2e-15);

@@ -99,7 +99,7 @@ TEST(Slerp, tiny_angles_keep_full_relative_accuracy) {
   for (const double angle : {1e-9, 1e-12, 1e-15}) {
     const Eigen::Quaterniond b = a * half_angle(n, angle);
     for (const double u : {0.25, 0.5, 2.0, -1.0 / 3.0}) {
-      SCOPED_TRACE("angle " + std::to_string(angle) + " u " + std::to_string(u));
+      SCOPED_TRACE("angle " + std::to_string(angle) + std::string(" u ") + std::to_string(u));
       // Expected: a times the exact relative rotation by u * angle (to the rounding of b).
       const Eigen::Quaterniond expected = a * half_angle(n, u * angle);
       const Eigen::Quaterniond got = slerp(a, b, u);
