@@ -118,6 +118,7 @@ class CanBackend final : public hal::Backend {
   [[nodiscard]] std::vector<std::pair<std::string, double>> counters() const override;
   [[nodiscard]] std::string last_error() const override { return fault_text_; }
 
+  [[nodiscard]] const CanConfig& config() const noexcept { return config_; }
   // The estimate configure() checked against the ceiling.
   [[nodiscard]] const BusLoad& bus_load() const noexcept { return load_; }
   [[nodiscard]] CanFault fault() const noexcept { return fault_; }
