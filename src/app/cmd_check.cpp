@@ -30,6 +30,16 @@ std::string against(double peak, double limit, const char* unit) {
   return "limit " + num(limit) + " " + unit + ", margin " + num(100.0 * (limit - peak) / limit) + "%";
 }
 
+// "limits [min, max], margins a / b rad", with "none" for a side without a limit.
+std::string limits(const JointSurvey& j) {
+  constexpr double kNone = 1e299;  // JointSpec's defaults are +-1e300
+  const std::string lo = j.limit_min > -kNone ? num(j.limit_min) : "none";
+  const std::string hi = j.limit_max < kNone ? num(j.limit_max) : "none";
+  const std::string mlo = j.limit_min > -kNone ? num(j.min_pos - j.limit_min) : "-";
+  const std::string mhi = j.limit_max < kNone ? num(j.limit_max - j.max_pos) : "-";
+  return "limits [" + lo + ", " + hi + "], margins " + mlo + " / " + mhi + " rad";
+}
+
 void print(std::ostream& out, const JobConfig& job, const Trajectory& tr, const SampleSurvey& s) {
   const Limits& l = job.plan.limits;
   out << "config: " << job.path.string() << '\n';
@@ -49,9 +59,7 @@ void print(std::ostream& out, const JobConfig& job, const Trajectory& tr, const 
         << " rad (" << deg(s.joint_singularity) << ") at t = " << num(s.t_joint_singularity) << " s\n";
     for (const JointSurvey& j : s.joints) {
       out << "  " << j.name << ": range [" << num(j.min_pos) << ", " << num(j.max_pos) << "] rad (t = "
-          << num(j.t_min) << ", " << num(j.t_max) << " s), limits [" << num(j.limit_min) << ", " << num(j.limit_max)
-          << "], margins " << num(j.min_pos - j.limit_min) << " / " << num(j.limit_max - j.max_pos)
-          << " rad; peak velocity " << num(j.peak_vel) << " rad/s at t = " << num(j.t_peak_vel) << " s ("
+          << num(j.t_min) << ", " << num(j.t_max) << " s), " << limits(j) << "; peak velocity " << num(j.peak_vel) << " rad/s at t = " << num(j.t_peak_vel) << " s ("
           << against(j.peak_vel, j.limit_vel, "rad/s") << ")\n";
     }
     if (s.joints.size() == 2) {
