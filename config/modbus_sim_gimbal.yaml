@@ -18,7 +18,7 @@
 #   response_timeout_s: 0           [s] per transaction; 0 = 0.8 x period / transactions per cycle
 #   watchdog_ms: 0                  [ms] written to the device; 0 = max(100, 10 periods)
 #   stall_cycles: 10                reads with an unchanged sequence echo -> device fault (0 = off)
-#   frozen_cycles: 50               reads with identical positions while further than
+#   frozen_time_s: 0.1              [s] positions identical this long while further than
 #   frozen_tolerance: 0.01          [rad] from the command -> device fault (0 = off)
 #   timeouts_before_disconnect: 5   consecutive timeouts that count as a lost link
 #   reconnect_initial_s: 0.05       [s] first reconnect backoff, doubling up to

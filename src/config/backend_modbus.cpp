@@ -97,7 +97,7 @@ BackendFactory parse_modbus_backend(const YAML::Node& backend, const std::string
   check_keys(backend, file, s,
              {"type", "stream", "transport", "host", "port", "device", "baud", "parity", "data_bits", "stop_bits",
               "unit_id", "word_order", "write_and_read", "feedback_function", "response_timeout_s", "turnaround_s",
-              "watchdog_ms", "stall_cycles", "frozen_cycles", "frozen_tolerance", "timeouts_before_disconnect",
+              "watchdog_ms", "stall_cycles", "frozen_time_s", "frozen_tolerance", "timeouts_before_disconnect",
               "reconnect_initial_s", "reconnect_max_s", "resume_after_reconnect", "registers", "axes"});
   ModbusConfig c;
   constexpr std::array<std::pair<std::string_view, modbus::Transport>, 2> transports{
@@ -140,7 +140,7 @@ BackendFactory parse_modbus_backend(const YAML::Node& backend, const std::string
   c.response_timeout_s = non_negative(backend, file, s, "response_timeout_s", c.response_timeout_s);
   c.watchdog_ms = static_cast<std::uint16_t>(int_in(backend, file, s, "watchdog_ms", 0, 65535, c.watchdog_ms));
   c.stall_cycles = static_cast<int>(int_in(backend, file, s, "stall_cycles", 0, 1'000'000, c.stall_cycles));
-  c.frozen_cycles = static_cast<int>(int_in(backend, file, s, "frozen_cycles", 0, 1'000'000, c.frozen_cycles));
+  c.frozen_time_s = non_negative(backend, file, s, "frozen_time_s", c.frozen_time_s);
   c.frozen_tolerance = non_negative(backend, file, s, "frozen_tolerance", c.frozen_tolerance);
   c.timeouts_before_disconnect =
       static_cast<int>(int_in(backend, file, s, "timeouts_before_disconnect", 0, 1'000'000, c.timeouts_before_disconnect));

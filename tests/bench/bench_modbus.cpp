@@ -38,7 +38,6 @@ ModbusConfig config_for(const sim::ModbusGimbal& g, bool rtu, bool fc23) {
   c.write_and_read = fc23;
   c.response_timeout_s = 0.5;
   c.watchdog_ms = 5000;
-  c.frozen_cycles = 0;  // cycles here are far shorter than the gimbal's 1 ms model step
   return c;
 }
 

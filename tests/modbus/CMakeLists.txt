@@ -32,3 +32,6 @@ if(TARGET rotrax_bench)
   target_sources(rotrax_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/bench/bench_modbus.cpp)
   target_link_libraries(rotrax_bench PRIVATE rotrax::modbus rotrax::sim_modbus)
 endif()
+if(NOT ROTRAX_SANITIZE)  # ASan replaces operator new itself
+  rotrax_add_test(rotrax_modbus_alloc_test SOURCES backend_alloc_test.cpp LIBS rotrax::modbus rotrax::sim_modbus)
+endif()

@@ -84,6 +84,7 @@ TEST_F(BackendRtu, exceptions_are_named_over_rtu) {
 
 TEST_F(BackendRtu, another_unit_id_gets_no_answer) {
   cfg.unit_id = 7;  // the gimbal is unit 1: it ignores the frames
+  cfg.enable_timeout_s = 0.05;
   cfg.response_timeout_s = 0.02;
   backend = std::make_unique<ModbusBackend>(cfg);
   backend->configure(joints_setup(3, kPeriod));

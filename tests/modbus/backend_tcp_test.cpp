@@ -236,25 +236,36 @@ TEST_F(BackendTcp, a_frozen_sequence_echo_is_a_stall) {
 
 TEST_F(BackendTcp, feedback_frozen_while_off_target_is_reported) {
   start();
-  cfg.frozen_cycles = 5;
+  cfg.frozen_time_s = 0.02;
   ModbusBackend& b = up();
   gimbal->inject(sim::GimbalFault::frozen_feedback);
   Status r = Status::ok;
   int cycles = 0;
   hal::Feedback fb;
-  while (r == Status::ok && cycles < 50) {
+  while (r == Status::ok && cycles < 2000) {  // the limit only bounds a broken run
     ASSERT_EQ(b.write(joints({1.0, 0.0, 0.0})), Status::ok);
     r = b.read(fb);
     ++cycles;
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
   EXPECT_EQ(r, Status::device_fault);
   EXPECT_EQ(fb.fault_code, kFaultFrozenFeedback);
   EXPECT_THAT(b.last_error(), HasSubstr("feedback"));
 }
 
+TEST_F(BackendTcp, a_loop_faster_than_the_device_updates_is_not_frozen) {
+  start();
+  ModbusBackend& b = up();  // default frozen_time_s; the gimbal's model steps every 1 ms
+  hal::Feedback fb;
+  for (int i = 0; i < 500; ++i) {  // back to back: many reads see the same positions
+    ASSERT_EQ(b.write(joints({0.5, 0.0, 0.0})), Status::ok);
+    ASSERT_EQ(b.read(fb), Status::ok) << b.last_error();
+  }
+}
+
 TEST_F(BackendTcp, a_held_still_gimbal_on_target_is_not_frozen) {
   start();
-  cfg.frozen_cycles = 3;
+  cfg.frozen_time_s = 1e-9;  // any spell at all would count
   ModbusBackend& b = up();
   hal::Feedback fb;
   for (int i = 0; i < 20; ++i) {

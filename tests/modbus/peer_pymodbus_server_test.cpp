@@ -69,7 +69,7 @@ class PymodbusServer : public ::testing::TestWithParam<bool> {  // param: write_
     c.response_timeout_s = 0.5;  // a Python server on a shared machine
     c.write_and_read = GetParam();
     c.word_order = order;
-    c.frozen_cycles = 0;  // the peer reports targets as reached at once
+    c.frozen_time_s = 0.0;  // the peer reports targets as reached at once
     c.axes = {{1e4, 1e4, 0.0, 1.0}, {2000.0, 100.0, 0.1, -1.0}, {1e4, 1e4, -0.05, 1.0}};
     ModbusBackend b(c);
     hal::BackendSetup s;
@@ -137,7 +137,7 @@ TEST(PymodbusServerRun, a_rotrax_run_leaves_the_planned_targets_in_the_registers
       << "    - {t: 0.8, euler: {seq: ZYX, angles: [20, -10, 5], degrees: true}}\n"
       << "mount:\n  joints:\n    - {name: pan, axis: z}\n    - {name: tilt, axis: y}\n    - {name: roll, axis: x}\n"
       << "backend:\n  type: modbus\n  stream: joints\n  port: " << hello.substr(5)
-      << "\n  response_timeout_s: 0.5\n  frozen_cycles: 0\n";
+      << "\n  response_timeout_s: 0.5\n  frozen_time_s: 0\n";
   const int rc = testing::run_program({std::string(ROTRAX_BINARY_DIR) + "/rotrax", "run", (dir / "run.yaml").string(),
                                        "--log", (dir / "run.csv").string()},
                                       (dir / "run.txt").string());

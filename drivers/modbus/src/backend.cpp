@@ -269,8 +269,18 @@ hal::Status ModbusBackend::absorb_feedback() noexcept {
     off_target = off_target || std::abs(cmd_.position[i] - state_.position[i]) > cfg_.frozen_tolerance;
     prev_position_[i] = state_.position[i];
   }
-  frozen_count_ = (mode_ == Mode::following && still && off_target) ? frozen_count_ + 1 : 0;
-  if (frozen_count_ == cfg_.frozen_cycles && cfg_.frozen_cycles > 0) ++counts_.frozen;
+  // By time, not by reads: a device refreshes its feedback at its own rate, slower than a fast loop.
+  bool frozen = false;
+  if (mode_ == Mode::following && still && off_target) {
+    if (frozen_since_ns_ == 0) frozen_since_ns_ = rx_stamp_ns_;
+    const double spell_s = static_cast<double>(rx_stamp_ns_ - frozen_since_ns_) * 1e-9;
+    frozen = cfg_.frozen_time_s > 0.0 && spell_s >= cfg_.frozen_time_s;
+    if (frozen && !frozen_reported_) ++counts_.frozen;
+    frozen_reported_ = frozen;
+  } else {
+    frozen_since_ns_ = 0;
+    frozen_reported_ = false;
+  }
 
   if ((state_.statusword & kStatusFault) != 0) {
     error_ = {hal::Status::device_fault, 0, state_.error_code, "device fault"};
@@ -280,7 +290,7 @@ hal::Status ModbusBackend::absorb_feedback() noexcept {
     error_ = {hal::Status::device_fault, 0, kFaultStalledEcho, "stalled echo"};
     return hal::Status::device_fault;
   }
-  if (cfg_.frozen_cycles > 0 && frozen_count_ >= cfg_.frozen_cycles) {
+  if (frozen) {
     error_ = {hal::Status::device_fault, 0, kFaultFrozenFeedback, "frozen feedback"};
     return hal::Status::device_fault;
   }
@@ -334,7 +344,7 @@ hal::Status ModbusBackend::try_reconnect() noexcept {
   rx_fresh_ = false;
   wrote_since_read_ = false;
   stall_count_ = 0;
-  frozen_count_ = 0;
+  frozen_since_ns_ = 0;
   if (transact_read() != hal::Status::ok) return error_.status;
   return hal::Status::ok;
 }
@@ -342,6 +352,12 @@ hal::Status ModbusBackend::try_reconnect() noexcept {
 void ModbusBackend::activate() {
   if (!codec_) throw hal::BackendError("modbus: activate() before configure()");
   if (active_) return;
+  // Activation is not real-time: its transactions get the enable timeout, the cycles the budget.
+  set_timeout(modbus_set_response_timeout, ctx_->mb, std::max(response_timeout_s_, cfg_.enable_timeout_s));
+  struct CycleTimeout {
+    ModbusBackend* self;
+    ~CycleTimeout() { set_timeout(modbus_set_response_timeout, self->ctx_->mb, self->response_timeout_s_); }
+  } restore{this};
   if (link_ == Link::down) open_link();
   auto read_now = [this](const char* what) {
     if (transact_read() != hal::Status::ok) {
@@ -388,7 +404,8 @@ void ModbusBackend::activate() {
   prev_position_ = state_.position;
   last_echo_ = state_.echo;
   have_prev_euler_ = false;
-  stall_count_ = frozen_count_ = timeout_run_ = 0;
+  stall_count_ = timeout_run_ = 0;
+  frozen_since_ns_ = 0;
   wrote_since_read_ = rx_fresh_ = false;
   mode_ = Mode::following;
   error_ = {};
@@ -519,8 +536,9 @@ std::string ModbusBackend::last_error() const {
       return what + "the device stopped echoing the command sequence (echo " + std::to_string(state_.echo) +
              " for " + std::to_string(stall_count_) + " reads, last sent " + std::to_string(seq_) + ")";
     case kFaultFrozenFeedback:
-      return what + "the position feedback stopped changing for " + std::to_string(frozen_count_) +
-             " reads while off target";
+      return what + "the position feedback stopped changing for " +
+             std::to_string(static_cast<long long>(static_cast<double>(rx_stamp_ns_ - frozen_since_ns_) * 1e-6)) +
+             " ms while off target";
     case kFaultSaturated: return what + "a target does not fit the int32 register (check scale)";
     default: break;
   }

@@ -53,13 +53,13 @@ struct ModbusConfig {
   double turnaround_s = 0.0;        // [s] rtu: device reply delay counted in the rate check
   std::uint16_t watchdog_ms = 0;    // [ms] written to the device; 0 = max(100, 10 periods)
   int stall_cycles = 10;            // reads with an unchanged echo before `stalled` (0 = off)
-  int frozen_cycles = 50;           // reads with identical positions while off target (0 = off)
+  double frozen_time_s = 0.1;       // [s] positions identical while off target this long (0 = off)
   double frozen_tolerance = 1e-2;   // [rad] "off target" threshold for the frozen check
   int timeouts_before_disconnect = 5;  // consecutive timeouts that count as a lost link
   double reconnect_initial_s = 0.05;   // [s] first backoff; doubles up to reconnect_max_s
   double reconnect_max_s = 2.0;        // [s]
   bool resume_after_reconnect = false; // see the header comment
-  double enable_timeout_s = 1.0;       // [s] activate(): time for the device to report enabled
+  double enable_timeout_s = 1.0;       // [s] activate(): response timeout and time to report enabled
 };
 
 // [s] wire time per cycle of this config over RTU (for the configure-time rate check and reports).
@@ -133,7 +133,8 @@ class ModbusBackend final : public hal::Backend {
   std::uint16_t last_echo_ = 0;
   bool wrote_since_read_ = false;
   int stall_count_ = 0;
-  int frozen_count_ = 0;
+  std::int64_t frozen_since_ns_ = 0;  // [ns] first read of the current frozen spell, 0 = none
+  bool frozen_reported_ = false;
   int timeout_run_ = 0;
   std::int64_t next_reconnect_ns_ = 0;
   double backoff_s_ = 0.0;
