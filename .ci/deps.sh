@@ -9,7 +9,7 @@ ROTRAX_BUILD_PACKAGES=(
   libmodbus-dev nlohmann-json3-dev
 )
 ROTRAX_TEST_PACKAGES=(
-  python3 python3-scipy python3-pymodbus python3-can can-utils gnuplot-nox
+  python3 python3-scipy python3-pymodbus python3-serial python3-can can-utils gnuplot-nox
   qemu-system-x86 busybox-static cpio kmod iproute2
 )
 
