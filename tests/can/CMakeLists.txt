@@ -15,9 +15,14 @@ find_program(ROTRAX_CANSEND cansend REQUIRED)
 rotrax_add_vm_test(can_vm_loopback SUITE ${CMAKE_CURRENT_SOURCE_DIR}/vm_loopback.sh
   FILES ${ROTRAX_CANSEND} TIMEOUT 120)
 
+# SocketCan on real vcan: not a unit test (needs vcan); the vm suite runs it.
+add_executable(socketcan_vcan_test socketcan_vcan_test.cpp)
+target_link_libraries(socketcan_vcan_test PRIVATE rotrax::can GTest::gtest GTest::gtest_main)
+set_target_properties(socketcan_vcan_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
+
 # rotrax run driving simulated drives over real SocketCAN, candump as the witness (see vm_can_suite.sh).
 rotrax_add_vm_test(can_vm_run SUITE ${CMAKE_CURRENT_SOURCE_DIR}/vm_can_suite.sh
-  TARGETS rotrax rotrax-sim-drive
+  TARGETS rotrax rotrax-sim-drive socketcan_vcan_test
   FILES ${CMAKE_CURRENT_SOURCE_DIR}/vm_run.yaml
   HOST_CHECK /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_vm_run.py
   TIMEOUT 300)

@@ -69,6 +69,11 @@ def in_order(seq, wanted):
     return all(any(x == w for x in it) for w in wanted)
 
 
+# ---- SocketCan on real vcan (a GoogleTest binary run inside) ----
+gt = (OUT / "socketcan_vcan_test.txt").read_text()
+check(int((OUT / "socketcan_vcan_test.rc").read_text()) == 0 and "[  PASSED  ] 8 tests." in gt,
+      "socketcan_vcan_test: all 8 tests passed on vcan0" + ("" if "PASSED" in gt else "\n" + gt))
+
 # ---- the normal run ----
 run = OUT / "run"
 report = json.loads((run / "run.json").read_text())

@@ -5,7 +5,7 @@
 set -u
 B=$ROTRAX_BIN
 O=$ROTRAX_OUT
-for f in rotrax rotrax-sim-drive candump vm_run.yaml; do
+for f in rotrax rotrax-sim-drive socketcan_vcan_test candump vm_run.yaml; do
   [ -e "$B/$f" ] || { echo "vm_can_suite: $B/$f missing"; exit 1; }
 done
 DRIVE_OPTS="--sync-timeout-ms 1000"
@@ -39,8 +39,12 @@ scenario() {
   cd "$O" || exit 1
 }
 
-sed 's/interface: vcan0/interface: vcan9/' "$B/vm_run.yaml" > "$O/missing_iface.yaml"
 ip link add dev vcan1 type vcan
+ROTRAX_VCAN=vcan0 ROTRAX_VCAN_DOWN=vcan1 "$B/socketcan_vcan_test" > "$O/socketcan_vcan_test.txt" 2>&1
+echo $? > "$O/socketcan_vcan_test.rc"
+echo "vm_can_suite: socketcan_vcan_test exit $(cat "$O/socketcan_vcan_test.rc")"
+
+sed 's/interface: vcan0/interface: vcan9/' "$B/vm_run.yaml" > "$O/missing_iface.yaml"
 sed 's/interface: vcan0/interface: vcan1/' "$B/vm_run.yaml" > "$O/down_iface.yaml"
 sed 's/node: 4,/node: 5,/' "$B/vm_run.yaml" > "$O/wrong_node.yaml"
 

@@ -32,7 +32,8 @@ class Transport {
   [[nodiscard]] virtual std::int64_t now_ns() const noexcept = 0;
   // [ns] CLOCK_REALTIME - now_ns(): converts receive stamps to now_ns()'s clock.
   [[nodiscard]] virtual std::int64_t realtime_offset_ns() const noexcept = 0;
-  // Frames the receive queue dropped because it was full (SO_RXQ_OVFL), cumulative.
+  // Frames the receive queue dropped because it was full (SO_RXQ_OVFL), cumulative. SocketCAN
+  // reports drops with the next frame queued after them, so the count can lag by one frame.
   [[nodiscard]] virtual std::uint64_t rx_overflows() const noexcept = 0;
   [[nodiscard]] virtual std::string_view name() const noexcept = 0;
 };
