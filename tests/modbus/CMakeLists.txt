@@ -35,3 +35,4 @@ endif()
 if(NOT ROTRAX_SANITIZE)  # ASan replaces operator new itself
   rotrax_add_test(rotrax_modbus_alloc_test SOURCES backend_alloc_test.cpp LIBS rotrax::modbus rotrax::sim_modbus)
 endif()
+rotrax_add_test(rotrax_modbus_gimbal_test SOURCES gimbal_test.cpp LIBS rotrax::sim_modbus PkgConfig::LIBMODBUS)
