@@ -50,14 +50,22 @@ finish() {  # $1 = suite status
 }
 
 # ---- direct mode: the running kernel has vcan --------------------------------------------------
-if [ "$force_vm" -eq 0 ] && command -v unshare >/dev/null &&
-   unshare --net sh -c 'ip link add dev vcan0 type vcan' 2>/dev/null; then
-  echo "vcan_vm: this kernel has vcan: running the suite directly in a private network namespace"
+# A private network namespace (as root, or as a user through a user namespace) keeps vcan0 ours.
+ns=""
+if [ "$force_vm" -eq 0 ] && command -v unshare >/dev/null; then
+  for flags in "--net" "--map-root-user --net"; do
+    # shellcheck disable=SC2086
+    if unshare $flags sh -c 'ip link add dev vcan0 type vcan' 2>/dev/null; then ns="$flags"; break; fi
+  done
+fi
+if [ -n "$ns" ]; then
+  echo "vcan_vm: this kernel has vcan: running the suite directly (unshare $ns)"
   bin="$work/bin"; rm -rf "$bin"; mkdir -p "$bin"
   for f in "${files[@]}"; do cp -L "$f" "$bin/"; done
   candump_path="$(command -v candump)" || die "candump missing: apt-get install can-utils"
   ln -sf "$candump_path" "$bin/candump"
-  ROTRAX_BIN="$bin" ROTRAX_OUT="$out" unshare --net sh -c \
+  # shellcheck disable=SC2086
+  ROTRAX_BIN="$bin" ROTRAX_OUT="$out" PATH="$bin:$PATH" unshare $ns sh -c \
     'ip link add dev vcan0 type vcan && ip link set vcan0 up && exec sh "$0"' "$suite"
   finish $?
 fi

@@ -14,6 +14,10 @@ rotrax_add_test(can_config_test SOURCES config_test.cpp LIBS rotrax::config rotr
 find_program(ROTRAX_CANSEND cansend REQUIRED)
 rotrax_add_vm_test(can_vm_loopback SUITE ${CMAKE_CURRENT_SOURCE_DIR}/vm_loopback.sh
   FILES ${ROTRAX_CANSEND} TIMEOUT 120)
+# The harness reports a failing suite as a failure (not a pass, not a skip).
+rotrax_add_vm_test(can_vm_harness_reports_failure SUITE ${CMAKE_CURRENT_SOURCE_DIR}/vm_failing.sh TIMEOUT 120)
+set_tests_properties(can_vm_harness_reports_failure PROPERTIES
+  WILL_FAIL FALSE PASS_REGULAR_EXPRESSION "failing on purpose.*vcan_vm: FAIL: suite failed with status 1")
 
 # SocketCan on real vcan: not a unit test (needs vcan); the vm suite runs it.
 add_executable(socketcan_vcan_test socketcan_vcan_test.cpp)
