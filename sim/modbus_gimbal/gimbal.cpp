@@ -109,6 +109,9 @@ ModbusGimbal::ModbusGimbal(GimbalOptions options)
     throw std::runtime_error("gimbal: " + std::to_string(opt_.limits.size()) + " limits for " +
                              std::to_string(opt_.axes) + " axes");
   }
+  for (const AxisLimits& l : opt_.limits) {
+    if (!(l.min < l.max)) throw std::runtime_error("gimbal: a limit needs min < max [rad]");
+  }
   if (!(opt_.tick_s > 0.0)) throw std::runtime_error("gimbal: tick must be positive");
   for (std::size_t i = 0; i < opt_.axes; ++i) {
     ServoParams p = opt_.servo;

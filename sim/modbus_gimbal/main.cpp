@@ -21,6 +21,34 @@ bool split(const std::string& text, char sep, std::string& a, std::string& b) {
   return !a.empty() && !b.empty();
 }
 
+// A whole decimal number in [lo, hi], or a CLI11 validation error naming the option.
+unsigned long number(const std::string& text, const char* option, unsigned long lo, unsigned long hi) {
+  std::size_t used = 0;
+  unsigned long v = 0;
+  try {
+    v = std::stoul(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != text.size() || v < lo || v > hi) {
+    throw CLI::ValidationError(option, "expected a number in " + std::to_string(lo) + ".." + std::to_string(hi) +
+                                           ", got '" + text + "'");
+  }
+  return v;
+}
+
+double real(const std::string& text, const char* option) {
+  std::size_t used = 0;
+  double v = 0.0;
+  try {
+    v = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != text.size()) throw CLI::ValidationError(option, "expected a number [rad], got '" + text + "'");
+  return v;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -46,13 +74,13 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
     std::string kind = fault, param;
-    if (split(fault, ':', kind, param)) opt.fault_param = static_cast<std::uint16_t>(std::stoul(param));
+    if (split(fault, ':', kind, param)) opt.fault_param = static_cast<std::uint16_t>(number(param, "--fault", 0, 65535));
     else kind = fault;
     if (!rotrax::sim::parse_fault(kind, opt.fault)) throw CLI::ValidationError("--fault", "unknown fault '" + kind + "'");
     if (!limit.empty()) {
       std::string lo, hi;
       if (!split(limit, ':', lo, hi)) throw CLI::ValidationError("--limit", "expected MIN:MAX, got '" + limit + "'");
-      opt.limits.assign(opt.axes, rotrax::sim::AxisLimits{std::stod(lo), std::stod(hi)});
+      opt.limits.assign(opt.axes, rotrax::sim::AxisLimits{real(lo, "--limit"), real(hi, "--limit")});
     }
     opt.word_order = word_order == "low" ? rotrax::modbus::WordOrder::low_first : rotrax::modbus::WordOrder::high_first;
     opt.rtu = rtu;
@@ -60,7 +88,7 @@ int main(int argc, char** argv) {
     if (!rtu) {
       std::string port;
       if (!split(tcp, ':', opt.host, port)) throw CLI::ValidationError("--tcp", "expected HOST:PORT, got '" + tcp + "'");
-      opt.port = static_cast<std::uint16_t>(std::stoul(port));
+      opt.port = static_cast<std::uint16_t>(number(port, "--tcp", 0, 65535));
     }
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
