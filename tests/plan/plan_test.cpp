@@ -97,7 +97,9 @@ TEST(PlanTiming, derived_durations_respect_the_limits) {
       // The planner checks 33 samples per segment; between them the peak may exceed by a little.
       EXPECT_LT(w, 2.0 * 1.01) << seq;
       EXPECT_GT(w, 2.0 * 0.5) << seq;  // not needlessly slow
-      if (m == Method::bezier) EXPECT_LT(a, 8.0 * 1.01) << seq;
+      if (m == Method::bezier) {
+        EXPECT_LT(a, 8.0 * 1.01) << seq;
+      }
     }
   }
 }

@@ -70,7 +70,9 @@ TEST_P(TrajectoryDerivatives, omega_and_alpha_match_finite_differences) {
   // Central differences: error ~ h^2 |third derivative| ~ 1e-10 here.
   EXPECT_LT(worst_w, 1e-7 * (1.0 + scale_w));
   EXPECT_LT(worst_a, 1e-6 * (1.0 + scale_a));
-  if (method == Method::bezier) EXPECT_GT(scale_a, 0.1);
+  if (method == Method::bezier) {
+    EXPECT_GT(scale_a, 0.1);
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(ReferenceSequences, TrajectoryDerivatives,
