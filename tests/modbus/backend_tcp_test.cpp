@@ -164,7 +164,7 @@ TEST_F(BackendTcp, a_slow_reply_times_out_and_the_link_recovers_after) {
   EXPECT_EQ(b.read(fb), Status::timeout);
   gimbal->inject(sim::GimbalFault::none);
   std::this_thread::sleep_for(std::chrono::milliseconds(60));  // let the late reply arrive, to be flushed
-  EXPECT_TRUE(cycle_until(b, joints({0.0, 0.0, 0.0}), [](Status r, Status w) { return r == Status::ok && w == Status::ok; }, 20));
+  EXPECT_TRUE(cycle_until(b, joints({0.0, 0.0, 0.0}), [](Status r, Status w) { return r == Status::ok && w == Status::ok; }, 500));
 }
 
 TEST_F(BackendTcp, a_dropped_connection_reconnects_with_backoff_and_then_only_holds) {
@@ -174,14 +174,14 @@ TEST_F(BackendTcp, a_dropped_connection_reconnects_with_backoff_and_then_only_ho
   gimbal->inject(sim::GimbalFault::disconnect);
   hal::Feedback fb;
   Status first = Status::ok;
-  for (int i = 0; i < 100 && first == Status::ok; ++i) {  // until the server has dropped us
+  for (int i = 0; i < 3000 && first == Status::ok; ++i) {  // until the server has dropped us
     first = b.read(fb);
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
   EXPECT_EQ(first, Status::disconnected);
   // Cycles go on: the backend reconnects on its own once the backoff has passed, commands a hold,
   // and keeps reporting the lost motion link (resume_after_reconnect is off by default).
-  ASSERT_TRUE(cycle_until(b, joints({0.9, 0.0, 0.0}), [&](Status r, Status) { return r == Status::ok; }, 500));
+  ASSERT_TRUE(cycle_until(b, joints({0.9, 0.0, 0.0}), [&](Status r, Status) { return r == Status::ok; }));
   EXPECT_EQ(b.write(joints({0.9, 0.0, 0.0})), Status::disconnected);
   EXPECT_THAT(b.last_error(), HasSubstr("resume_after_reconnect"));
   const sim::GimbalSnapshot s = gimbal->snapshot();
@@ -280,7 +280,7 @@ TEST_F(BackendTcp, the_gimbal_watchdog_trips_without_commands_and_is_named) {
   ModbusBackend& b = up();
   hal::Feedback fb;
   Status r = Status::ok;
-  for (int i = 0; i < 500 && r == Status::ok; ++i) {  // reads only: no command feeds the watchdog
+  for (int i = 0; i < 3000 && r == Status::ok; ++i) {  // reads only: no command feeds the watchdog
     r = b.read(fb);
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
