@@ -197,7 +197,11 @@ void print_summary(std::ostream& out, const RunReport& r, const JobConfig& job) 
   }
   if (!r.counters.empty()) {
     out << "  backend " << job.backend_type << ":";
-    for (const auto& [name, value] : r.counters) out << ' ' << name << ' ' << value;
+    const char* sep = " ";
+    for (const auto& [name, value] : r.counters) {
+      out << sep << name << ' ' << value;
+      sep = ", ";
+    }
     out << "\n";
   }
 }

@@ -376,7 +376,7 @@ void ControlLoop::controlled_stop() noexcept {
 void ControlLoop::finish() noexcept {
   progress_.running.store(false, std::memory_order_relaxed);
   auto& r = report_;
-  r.run_time = static_cast<double>(r.stats.cycles) * period_s_;
+  r.run_time = r.stats.cycles > 0 ? static_cast<double>(cycle_ + 1) * period_s_ : 0.0;  // skipped ticks included
   if (setup_.log) r.stats.log_dropped = setup_.log->dropped();
   switch (r.reason) {
     case StopReason::none: r.outcome = Outcome::completed; break;

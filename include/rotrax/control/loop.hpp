@@ -18,6 +18,8 @@
 // first SIGINT/SIGTERM (stop request) starts a controlled stop (StopPolicy: hold, or decelerate at
 // stop_deceleration), then stop() and deactivate(); a backend that is gone, a failed write or a
 // second stop request go straight to stop(). run() always ends with the backend deactivated.
+// Tracked axes: Setpoint::joint_pos for joint streams, Setpoint::euler for Euler and quaternion
+// streams (the backend's Feedback::position then holds the three Euler angles).
 // Per cycle nothing allocates, locks or logs: buffers are sized in the constructor; the optional
 // log goes through a LogRing.
 #pragma once
