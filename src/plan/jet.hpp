@@ -13,7 +13,6 @@ struct Jet {
 
 inline Jet operator+(Jet a, Jet b) noexcept { return {a.v + b.v, a.d + b.d, a.dd + b.dd}; }
 inline Jet operator-(Jet a, Jet b) noexcept { return {a.v - b.v, a.d - b.d, a.dd - b.dd}; }
-inline Jet operator-(Jet a) noexcept { return {-a.v, -a.d, -a.dd}; }
 // Leibniz: (ab)'' = a'' b + 2 a' b' + a b''.
 inline Jet operator*(Jet a, Jet b) noexcept {
   return {a.v * b.v, a.d * b.v + a.v * b.d, a.dd * b.v + 2.0 * a.d * b.d + a.v * b.dd};
@@ -34,17 +33,6 @@ inline Jet sqrt(Jet x) noexcept {
   const double r = std::sqrt(x.v);
   return chain(r, 0.5 / r, -0.25 / (x.v * r), x);
 }
-// atan2(y, x), for (x, y) != 0: theta' = (x y' - y x') / rho with rho = x^2 + y^2;
-// theta'' = ((x y'' - y x'') rho - (x y' - y x') rho') / rho^2, rho' = 2 (x x' + y y').
-// The same with the value theta = atan2(y.v, x.v) computed by the caller (by a cheaper route).
-inline Jet atan2(Jet y, Jet x, double theta) noexcept {
-  const double rho = x.v * x.v + y.v * y.v;
-  const double n1 = x.v * y.d - y.v * x.d;
-  const double n2 = x.v * y.dd - y.v * x.dd;
-  const double rho1 = 2.0 * (x.v * x.d + y.v * y.d);
-  return {theta, n1 / rho, (n2 * rho - n1 * rho1) / (rho * rho)};
-}
-inline Jet atan2(Jet y, Jet x) noexcept { return atan2(y, x, std::atan2(y.v, x.v)); }
 
 // Hamilton quaternion with plain components (w, x, y, z).
 struct Quat {
@@ -65,17 +53,18 @@ struct QuatJet {
   Quat v, d, dd;
 };
 
-inline QuatJet operator*(const QuatJet& a, const QuatJet& b) noexcept {
-  return {a.v * b.v, a.d * b.v + a.v * b.d, a.dd * b.v + 2.0 * (a.d * b.d) + a.v * b.dd};
-}
-inline QuatJet conj(const QuatJet& a) noexcept { return {conj(a.v), conj(a.d), conj(a.dd)}; }
 inline QuatJet negate(const QuatJet& a) noexcept { return {-1.0 * a.v, -1.0 * a.d, -1.0 * a.dd}; }
-inline Jet w_of(const QuatJet& q) noexcept { return {q.v.w, q.d.w, q.dd.w}; }
-inline Jet x_of(const QuatJet& q) noexcept { return {q.v.x, q.d.x, q.dd.x}; }
-inline Jet y_of(const QuatJet& q) noexcept { return {q.v.y, q.d.y, q.dd.y}; }
-inline Jet z_of(const QuatJet& q) noexcept { return {q.v.z, q.d.z, q.dd.z}; }
-inline QuatJet make(Jet w, Jet x, Jet y, Jet z) noexcept {
-  return {{w.v, x.v, y.v, z.v}, {w.d, x.d, y.d, z.d}, {w.dd, x.dd, y.dd, z.dd}};
+inline QuatJet difference(const QuatJet& a, const QuatJet& b) noexcept {
+  return {a.v + (-1.0 * b.v), a.d + (-1.0 * b.d), a.dd + (-1.0 * b.dd)};
+}
+inline QuatJet add(const QuatJet& a, const QuatJet& b) noexcept { return {a.v + b.v, a.d + b.d, a.dd + b.dd}; }
+// Scalar jet times quaternion jet (Leibniz).
+inline QuatJet scale(Jet k, const QuatJet& a) noexcept {
+  return {k.v * a.v, k.d * a.v + k.v * a.d, k.dd * a.v + (2.0 * k.d) * a.d + k.v * a.dd};
+}
+// a . b as a jet.
+inline Jet dot(const QuatJet& a, const QuatJet& b) noexcept {
+  return {dot(a.v, b.v), dot(a.d, b.v) + dot(a.v, b.d), dot(a.dd, b.v) + 2.0 * dot(a.d, b.d) + dot(a.v, b.dd)};
 }
 
 }  // namespace rotrax::plan_detail

@@ -8,8 +8,9 @@
 // with a_n = q_n exp(k_a T/3), b_n = q_n exp(-k_b T/3), T = log(q_n^-1 a_bar), both sides of q_n
 // give the velocity 2 T / (h_{n-1} + h_n): omega is continuous at interior waypoints.
 // Holds (q_n = q_{n+1}): the segment is constant and the velocity at both its ends is zero.
-// Evaluation: De Casteljau of six slerps, each S(a, b, u) = a exp(u log(a^* b')), on jets
-// (value, d/du, d2/du2): omega = vec(2 dq/dt q^*), alpha = vec(2 d2q/dt2 q^*) in the world frame
+// Evaluation: De Casteljau of six shortest-path slerps; the first three have fixed ends, so
+// p_i exp(u v_i) with v_i = log(p_i^* p_{i+1}) precomputed; the other three by slerp weights.
+// Derivatives: the same evaluation on jets (value, d/du, d2/du2), then omega = vec(2 dq/dt q^*), alpha = vec(2 d2q/dt2 q^*) in the world frame
 // (q^* on the left for the body frame), since d/dt (2 q' q^*) = 2 q'' q^* + 2 |q'|^2 and the last
 // term is real.
 #include "rotrax/plan/trajectory.hpp"
@@ -79,92 +80,41 @@ void sincos_small(double x, double& sn, double& cs) noexcept {
   cs = estrin(kCosT, x2);
 }
 
-// Coefficients of h(s) = asin(sqrt s) / sqrt s = sum c_k s^k, c_k = c_{k-1} (2k-1)^2 / (2k (2k+1)).
-constexpr std::array<double, 12> asin_series() {
-  std::array<double, 12> c{};
-  c[0] = 1.0;
-  for (int k = 1; k < 12; ++k) c[k] = c[k - 1] * (2.0 * k - 1) * (2.0 * k - 1) / (2.0 * k * (2.0 * k + 1));
-  return c;
-}
-// (-1)^k / (2k)! and (-1)^k / (2k+1)!: C(s) = cos(sqrt s), S(s) = sin(sqrt s) / sqrt s.
-constexpr std::array<double, 11> cos_series() {
-  std::array<double, 11> c{};
-  c[0] = 1.0;
-  for (int k = 1; k < 11; ++k) c[k] = -c[k - 1] / ((2.0 * k - 1) * (2.0 * k));
-  return c;
-}
-constexpr std::array<double, 11> sinc_series() {
-  std::array<double, 11> c{};
-  c[0] = 1.0;
-  for (int k = 1; k < 11; ++k) c[k] = -c[k - 1] / ((2.0 * k) * (2.0 * k + 1));
-  return c;
-}
-constexpr auto kAsin = asin_series();
-constexpr auto kCos = cos_series();
-constexpr auto kSinc = sinc_series();
-
-// f, f', f'' of a power series at s (Horner on the three sums).
-template <std::size_t N>
-Jet series(const std::array<double, N>& c, Jet s) noexcept {
-  double f = c[N - 1], f1 = 0.0, f2 = 0.0;
-  for (std::size_t k = N - 1; k-- > 0;) {
-    f2 = f2 * s.v + 2.0 * f1;
-    f1 = f1 * s.v + f;
-    f = f * s.v + c[k];
-  }
-  return plan_detail::chain(f, f1, f2, s);
-}
-
-// log of a unit quaternion jet d with d.w >= 0: g(d) vec(d), g = phi / sin(phi), phi = atan2(|vec d|, w).
-// For s = |vec d|^2 < 0.01: g = h(s) (since w = sqrt(1 - s) >= 0; 12 terms, error < 1e-22);
-// otherwise g = atan2(r, w) / r with r = sqrt(s) >= 0.1 (no cancellation).
-void log_jet(const QuatJet& d, Jet out[3]) noexcept {
-  const Jet x = plan_detail::x_of(d), y = plan_detail::y_of(d), z = plan_detail::z_of(d);
-  const Jet s = x * x + y * y + z * z;
-  Jet g;
-  if (s.v < 0.01) {
-    g = series(kAsin, s);
-  } else {
-    const Jet r = plan_detail::sqrt(s);
-    const Jet w = plan_detail::w_of(d);
-    // phi = atan2(r, w) with derivatives by the jet atan2; its value from asin(r) (r < 0.7) or
-    // acos(w) (then w < 0.72): both accurate there, as d is unit (r^2 + w^2 = 1), and cheaper.
-    g = plan_detail::atan2(r, w, r.v < 0.7 ? std::asin(r.v) : std::acos(w.v)) / r;
-  }
-  out[0] = g * x;
-  out[1] = g * y;
-  out[2] = g * z;
-}
-
-// exp of a pure-vector jet v: (C(s), S(s) v) with s = |v|^2. Series below s = 0.25 (11 terms,
-// error < 1e-22); above, C = cos t, S = sin t / t (t = sqrt s) with
-// C' = -S/2, S' = (C - S) / (2s), C'' = -S'/2, S'' = (C' - 3 S') / (2s) (no cancellation for s >= 0.25).
-QuatJet exp_jet(const Jet v[3]) noexcept {
-  const Jet s = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
-  Jet c, k;
-  if (s.v < 0.25) {
-    c = series(kCos, s);
-    k = series(kSinc, s);
-  } else {
-    const double t = std::sqrt(s.v);  // <= pi/2
-    double cs, sn;
-    sincos_small(t, sn, cs);
-    sn /= t;
-    const double c1 = -0.5 * sn, s1 = (cs - sn) / (2.0 * s.v);
-    c = plan_detail::chain(cs, c1, -0.5 * s1, s);
-    k = plan_detail::chain(sn, s1, (c1 - 3.0 * s1) / (2.0 * s.v), s);
-  }
-  return plan_detail::make(c, k * v[0], k * v[1], k * v[2]);
-}
-
-// Shortest-path slerp of two jets at u: a exp(u log(a^* b')), u the variable (du/du = 1).
+// Shortest-path slerp of two jets at u (u the variable, du/du = 1), by the weights of
+// slerp_plain below applied to jets: S = w0 a + w1 b', w1 = sin(u theta) / sin(theta),
+// w0 = cos(u theta) - c w1, c = a . b', theta = 2 asin(|b' - a| / 2) in [0, pi/2]. The identity
+// holds for every u with a(u), b(u) unit, so its jets are the exact derivatives.
+// For e = |b' - a|^2 < 1e-8 (theta < 1e-4 [rad]): theta^2 = e (1 + e/12) + O(e^3) and
+// w1 = u (1 + (1 - u^2) theta^2 / 6), w0 = (1-u) (1 + (1 - (1-u)^2) theta^2 / 6) + O(theta^4),
+// so the omitted terms are below 1e-16 relative (no 0/0 for holds and tiny segments).
 QuatJet slerp_jet(const QuatJet& a, QuatJet b, double u) noexcept {
+  using plan_detail::chain;
   if (plan_detail::dot(a.v, b.v) < 0.0) b = plan_detail::negate(b);
-  Jet lv[3];
-  log_jet(plan_detail::conj(a) * b, lv);
+  const Jet c = plan_detail::dot(a, b);
+  const QuatJet diff = plan_detail::difference(b, a);
+  const Jet e = plan_detail::dot(diff, diff);
   const Jet uu{u, 1.0, 0.0};
-  const Jet w[3] = {uu * lv[0], uu * lv[1], uu * lv[2]};
-  return a * exp_jet(w);
+  const Jet one{1.0, 0.0, 0.0};
+  Jet w0, w1;
+  if (e.v < 1e-8) {
+    const Jet t2 = e * (one + (1.0 / 12.0) * e);
+    const Jet vv = one - uu;
+    w1 = uu * (one + (1.0 / 6.0) * ((one - uu * uu) * t2));
+    w0 = vv * (one + (1.0 / 6.0) * ((one - vv * vv) * t2));
+  } else {
+    // theta = 2 asin(x / 2), x = sqrt(e): theta' = 1 / sqrt(1 - x^2/4), theta'' = (x/4) / (1 - x^2/4)^(3/2).
+    const Jet x = plan_detail::sqrt(e);
+    const double k = 1.0 - 0.25 * e.v;
+    const double rk = 1.0 / std::sqrt(k);
+    const Jet theta = chain(2.0 * std::asin(0.5 * x.v), rk, 0.25 * x.v * rk / k, x);
+    const Jet ut = uu * theta;
+    double sut, cut, st, ct;
+    sincos_small(ut.v, sut, cut);
+    sincos_small(theta.v, st, ct);
+    w1 = chain(sut, cut, -sut, ut) / chain(st, ct, -st, theta);
+    w0 = chain(cut, -sut, -cut, ut) - c * w1;
+  }
+  return plan_detail::add(plan_detail::scale(w0, a), plan_detail::scale(w1, b));
 }
 
 // Shortest-path slerp of plain quaternions with weights S(a, b, u) = w0 a + w1 b',

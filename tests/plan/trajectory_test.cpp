@@ -185,6 +185,29 @@ TEST(TrajectoryWaypoints, tiny_segments_are_smooth_and_finite) {
   for (std::size_t i = 0; i < 4; ++i) EXPECT_LT(angular_distance(tr.at(static_cast<double>(i)).q, q[i]), 1e-15);
 }
 
+TEST(TrajectoryWaypoints, small_segments_around_the_series_switch_match_finite_differences) {
+  // Relative rotations of the De Casteljau slerps around 1e-4 rad, where the jet slerp changes
+  // from the closed form to its series: omega and alpha stay consistent with the orientation.
+  for (double step : {3e-5, 8e-5, 1e-4, 1.3e-4, 3e-4}) {
+    std::vector<Eigen::Quaterniond> q{Eigen::Quaterniond::Identity()};
+    const Eigen::Vector3d axes[4] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {1, 1, 0}};
+    for (const auto& ax : axes) q.push_back(q.back() * from_rotvec(step * ax.normalized()));
+    const Trajectory tr(Method::bezier, q, unit_times(q.size()));
+    double worst_w = 0.0, worst_a = 0.0, scale_w = 0.0, scale_a = 0.0;
+    for (double t = 0.05; t < tr.duration(); t += 0.1) {
+      const State s = tr.at(t);
+      const double h = 1e-3;
+      const Eigen::Vector3d fd = to_rotvec(tr.orientation(t + h) * tr.orientation(t - h).conjugate()) / (2.0 * h);
+      worst_w = std::max(worst_w, (s.omega - fd).norm());
+      worst_a = std::max(worst_a, (s.alpha - (tr.at(t + h).omega - tr.at(t - h).omega) / (2.0 * h)).norm());
+      scale_w = std::max(scale_w, s.omega.norm());
+      scale_a = std::max(scale_a, s.alpha.norm());
+    }
+    EXPECT_LT(worst_w, 1e-5 * scale_w) << step;
+    EXPECT_LT(worst_a, 1e-4 * scale_a) << step;
+  }
+}
+
 TEST(TrajectoryTime, times_clamp_to_the_ends_and_shift_to_zero) {
   const auto q = reference_waypoints(0);
   auto t = unit_times(q.size());
