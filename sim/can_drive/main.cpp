@@ -69,10 +69,11 @@ int main(int argc, char** argv) {
     timed.push_back({*kind, std::stod(f.substr(at + 1))});
   }
 
-  std::error_code ec;
-  can::SocketCan bus = can::SocketCan::open(iface, ec);
-  if (ec) {
-    std::fprintf(stderr, "rotrax-sim-drive: cannot open CAN interface '%s': %s\n", iface.c_str(), ec.message().c_str());
+  can::SocketCan bus;
+  try {
+    bus = can::SocketCan::open(iface);
+  } catch (const std::system_error& e) {
+    std::fprintf(stderr, "rotrax-sim-drive: %s\n", e.what());
     return 1;
   }
   ::signal(SIGINT, on_signal);

@@ -80,8 +80,11 @@ can::CanJoint parse_joint(const YAML::Node& j, const std::string& file, const st
   c.name = required_string(j, file, s, "name");
   if (profile == can::CanProfile::cia402) {
     c.node = static_cast<std::uint8_t>(int_in(j, file, s, "node", 1, 127, std::nullopt));
-  } else if (j["node"].IsDefined()) {
-    fail(j["node"], file, key_path(s, "node"), "is for profile: cia402 (this one is raw)");
+  } else {
+    // Raw frames scale by their field's `scale`; only sign and offset apply per joint.
+    for (const char* k : {"node", "counts_per_rev", "gear_ratio", "limits"}) {
+      if (j[k].IsDefined()) fail(j[k], file, key_path(s, k), "is for profile: cia402 (this one is raw)");
+    }
   }
   c.scale.counts_per_rev = positive(j, file, s, "counts_per_rev", c.scale.counts_per_rev);
   c.scale.gear_ratio = positive(j, file, s, "gear_ratio", c.scale.gear_ratio);

@@ -147,6 +147,8 @@ TEST_F(CanSection, raw_keys_belong_to_the_raw_profile_only) {
               HasSubstr("raw field 1"));
   EXPECT_THAT(error_of(raw_head + "  raw:\n    command: {id: 0x800, fields: [{offset: 0, scale: 1}, {offset: 2, scale: 1}]}\n"),
               HasSubstr("expected an integer in 0..2047"));
+  EXPECT_THAT(error_of("  interface: can0\n  profile: raw\n  joints:\n    - {name: pan, gear_ratio: 2}\n    - {name: tilt}\n"),
+              HasSubstr("backend.joints[0].gear_ratio: is for profile: cia402"));
   EXPECT_EQ(error_of(raw_head + "  raw:\n    command: {id: 0x120, fields: [{offset: 0, scale: 1}, {offset: 2, scale: 1}]}\n"),
             "no error");
 }
