@@ -38,7 +38,9 @@ struct EulerConvention {
 
 struct EulerAngles {
   Eigen::Vector3d angles = Eigen::Vector3d::Zero();  // [rad] (a1, a2, a3)
-  bool gimbal_lock = false;  // a2 at its singular value: a3 = 0 and a1 carries the whole rotation
+  // a2 within 1e-7 rad of its singular value (scipy's threshold): a3 = 0 and a1 carries the
+  // whole rotation (the rebuilt matrix is then exact to ~1e-7).
+  bool gimbal_lock = false;
 };
 
 [[nodiscard]] Eigen::Quaterniond from_euler(const Eigen::Vector3d& angles, EulerConvention c) noexcept;

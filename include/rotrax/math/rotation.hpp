@@ -30,7 +30,8 @@ struct AxisAngle {
 [[nodiscard]] Eigen::Quaterniond from_axis_angle(const AxisAngle& aa) noexcept;
 [[nodiscard]] AxisAngle to_axis_angle(const Eigen::Quaterniond& q) noexcept;
 
-// Quaternion logarithm / exponential of unit quaternions, as pure-vector parts.
+// Quaternion logarithm / exponential of unit quaternions, as pure-vector parts. log keeps the
+// sign of q (|log q| in [0, pi], above pi/2 for w < 0), so exp(log(q)) = q.
 [[nodiscard]] Eigen::Vector3d log(const Eigen::Quaterniond& q) noexcept;
 [[nodiscard]] Eigen::Quaterniond exp(const Eigen::Vector3d& v) noexcept;
 
