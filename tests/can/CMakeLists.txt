@@ -11,6 +11,7 @@ rotrax_add_test(can_backend_faults_test SOURCES can_backend_faults_test.cpp LIBS
 rotrax_add_test(can_backend_alloc_test SOURCES can_backend_alloc_test.cpp LIBS rotrax::can rotrax::sim_can_drive)
 rotrax_add_test(can_config_test SOURCES config_test.cpp LIBS rotrax::config rotrax::can)
 rotrax_add_test(can_sim_drive_test SOURCES sim_drive_test.cpp LIBS rotrax::sim_can_drive)
+rotrax_add_test(can_loop_test SOURCES loop_can_test.cpp LIBS rotrax::can rotrax::sim_can_drive)
 
 find_program(ROTRAX_CANSEND cansend REQUIRED)
 rotrax_add_vm_test(can_vm_loopback SUITE ${CMAKE_CURRENT_SOURCE_DIR}/vm_loopback.sh
