@@ -74,7 +74,7 @@ double estrin(const std::array<double, N>& c, double y) noexcept {
   return (q0 + q1 * y2) + (q2 + q3 * y2) * y4 + (q4 + q5 * y2) * y8;
 }
 
-void sincos_small(double x, double& sn, double& cs) noexcept {
+[[gnu::always_inline]] inline void sincos_small(double x, double& sn, double& cs) noexcept {
   const double x2 = x * x;
   sn = x * estrin(kSinT, x2);
   cs = estrin(kCosT, x2);
@@ -119,8 +119,9 @@ QuatJet slerp_jet(const QuatJet& a, QuatJet b, double u) noexcept {
 
 // Shortest-path slerp of plain quaternions with weights S(a, b, u) = w0 a + w1 b',
 // w1 = sin(u theta) / sin(theta), w0 = sin((1-u) theta) / sin(theta) = cos(u theta) - cos(theta) w1,
-// theta = the angle between a and b' in [0, pi/2]. theta = acos(c) is accurate for c = a . b' < 1/2;
-// above, theta = 2 asin(|b' - a| / 2) (|b' - a| = 2 sin(theta/2); asin of <= 1/2 is accurate).
+// theta = the angle between a and b' in [0, pi/2]. For c = a . b' < 1/2: theta = acos(c) and
+// sin(theta) = sqrt(1 - c^2), both accurate there; above, with x = |b' - a| = 2 sin(theta/2):
+// theta = 2 asin(x/2) (asin of <= 1/2 is accurate) and sin(theta) = x sqrt(1 - x^2/4).
 // Below theta = 1e-4 [rad] the ratio w1 = u sinc(u theta) / sinc(theta) by series (no 0/0).
 Quat slerp_plain(const Quat& a, Quat b, double u) noexcept {
   double c = plan_detail::dot(a, b);
@@ -128,12 +129,15 @@ Quat slerp_plain(const Quat& a, Quat b, double u) noexcept {
     b = -1.0 * b;
     c = -c;
   }
-  double theta;
+  double theta, st;
   if (c < 0.5) {
     theta = std::acos(c);
+    st = std::sqrt(1.0 - c * c);
   } else {
     const Quat diff{b.w - a.w, b.x - a.x, b.y - a.y, b.z - a.z};
-    theta = 2.0 * std::asin(0.5 * std::sqrt(plan_detail::dot(diff, diff)));
+    const double x = std::sqrt(plan_detail::dot(diff, diff));
+    theta = 2.0 * std::asin(0.5 * x);
+    st = x * std::sqrt(1.0 - 0.25 * x * x);
   }
   const double ut = u * theta;
   double w1, cut;
@@ -141,9 +145,8 @@ Quat slerp_plain(const Quat& a, Quat b, double u) noexcept {
     w1 = u * sinc(ut) / sinc(theta);
     cut = 1.0 - 0.5 * ut * ut;  // next term (u theta)^4 / 24 < 5e-18
   } else {
-    double sut, st, ct;
+    double sut;
     sincos_small(ut, sut, cut);
-    sincos_small(theta, st, ct);
     w1 = sut / st;
   }
   const double w0 = cut - c * w1;
