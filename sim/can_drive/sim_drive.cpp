@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <numbers>
 
 namespace rotrax::sim {
 namespace {
@@ -32,7 +33,7 @@ SimDrive::SimDrive(const SimDriveOptions& options, std::int64_t power_on_ns)
   power_on(power_on_ns);
 }
 
-double SimDrive::counts_per_rad() const noexcept { return options_.counts_per_rev / (2.0 * M_PI); }
+double SimDrive::counts_per_rad() const noexcept { return options_.counts_per_rev / (2.0 * std::numbers::pi); }
 
 void SimDrive::power_on(std::int64_t now_ns) {
   // The object dictionary after a reset: predefined connection set, PDOs as rotrax would map them

@@ -1,7 +1,7 @@
 #include "rotrax/can/can_backend.hpp"
 
 #include <algorithm>
-#include <cinttypes>
+#include <cmath>
 #include <cstdio>
 #include <limits>
 #include <set>

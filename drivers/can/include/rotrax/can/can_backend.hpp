@@ -11,10 +11,10 @@
 // unexpected boot-up or NMT state, bus-off) latch; read() reports them and fault_message() says which.
 #pragma once
 
-#include <cmath>
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <numbers>
 #include <optional>
 #include <span>
 #include <string>
@@ -37,7 +37,7 @@ struct JointScale {
   double sign = 1.0;               // +1 or -1
   double offset = 0.0;             // [rad] joint angle at count 0
 
-  [[nodiscard]] double counts_per_rad() const noexcept { return counts_per_rev * gear_ratio / (2.0 * M_PI); }
+  [[nodiscard]] double counts_per_rad() const noexcept { return counts_per_rev * gear_ratio / (2.0 * std::numbers::pi); }
   // Rounded to the nearest count and saturated to int32.
   [[nodiscard]] std::int32_t to_counts(double angle) const noexcept;
   [[nodiscard]] double to_angle(std::int32_t counts) const noexcept;
