@@ -95,7 +95,9 @@ TEST(SamplerJoints, pure_pan_tilt_path_gives_the_pan_and_tilt_angles_with_no_res
     const Setpoint sp = s.tick(k, k == 0 ? nullptr : &prev);
     ASSERT_EQ(sp.joint_count, 2);
     // joint = sign * angle + offset; pan is continuous past pi (multi-turn).
-    if (k > 0) ASSERT_LT(std::abs(sp.joint_pos[0] - prev.joint_pos[0]), 0.2) << k;
+    if (k > 0) {
+      ASSERT_LT(std::abs(sp.joint_pos[0] - prev.joint_pos[0]), 0.2) << k;
+    }
     const double t = sp.t;
     if (std::abs(t - std::round(t)) < 1e-12) {
       const auto i = static_cast<std::size_t>(std::round(t));
@@ -162,7 +164,9 @@ TEST(SamplerGimbalLock, path_through_lock_is_flagged_and_finite) {
     ASSERT_TRUE(sp.euler.allFinite() && sp.omega.allFinite()) << k;
     for (int i = 0; i < 3; ++i) {
       ASSERT_TRUE(std::isfinite(sp.joint_pos[i]) && std::isfinite(sp.joint_vel[i])) << k;
-      if (sp.gimbal_lock) ASSERT_LE(std::abs(sp.joint_vel[i]), 5.0) << k;
+      if (sp.gimbal_lock) {
+        ASSERT_LE(std::abs(sp.joint_vel[i]), 5.0) << k;
+      }
     }
     flagged += sp.gimbal_lock ? 1 : 0;
     prev = sp;
