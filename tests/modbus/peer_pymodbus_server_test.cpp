@@ -60,7 +60,8 @@ class PymodbusServer : public ::testing::TestWithParam<bool> {  // param: write_
     const auto log = dir / (std::string(GetParam() ? "fc23" : "fc16") + (order == WordOrder::low_first ? "_low" : "_high") + ".jsonl");
     PeerProcess peer({"/usr/bin/python3", std::string(ROTRAX_SOURCE_DIR) + "/tests/modbus/peer_pymodbus_server.py",
                       "--log", log.string(), "--axes", "3", "--word-order",
-                      order == WordOrder::low_first ? "low" : "high"});
+                      order == WordOrder::low_first ? "low" : "high"},
+                     (dir / "peer_stderr.txt").string());  // pymodbus logs its shutdown there
     const std::string hello = peer.line();
     ASSERT_EQ(hello.rfind("port ", 0), 0u) << "peer said: '" << hello << "'";
 
@@ -128,7 +129,8 @@ TEST(PymodbusServerRun, a_rotrax_run_leaves_the_planned_targets_in_the_registers
   std::filesystem::create_directories(dir);
   const auto log = dir / "run.jsonl";
   PeerProcess peer({"/usr/bin/python3", std::string(ROTRAX_SOURCE_DIR) + "/tests/modbus/peer_pymodbus_server.py",
-                    "--log", log.string()});
+                    "--log", log.string()},
+                   (dir / "run_peer_stderr.txt").string());
   const std::string hello = peer.line();
   ASSERT_EQ(hello.rfind("port ", 0), 0u) << "peer said: '" << hello << "'";
   std::ofstream(dir / "run.yaml")
