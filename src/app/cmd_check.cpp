@@ -48,6 +48,8 @@ void print(std::ostream& out, const JobConfig& job, const Trajectory& tr, const 
   out << "duration: " << num(s.duration) << " s, rate " << num(job.rate_hz) << " Hz, " << s.ticks << " ticks\n";
   out << "peak angular velocity: " << num(s.peak_omega) << " rad/s at t = " << num(s.t_peak_omega) << " s ("
       << against(s.peak_omega, l.max_angular_velocity, "rad/s") << ")\n";
+  out << "angular velocity at the start: " << num(s.omega_start) << " rad/s, at the end: " << num(s.omega_end)
+      << " rad/s\n";
   out << "peak angular acceleration: " << num(s.peak_alpha) << " rad/s^2 at t = " << num(s.t_peak_alpha) << " s ("
       << (tr.method() == Method::slerp ? std::string("slerp: unbounded at waypoints, zero between")
                                        : against(s.peak_alpha, l.max_angular_acceleration, "rad/s^2"))

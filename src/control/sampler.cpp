@@ -84,6 +84,8 @@ SampleSurvey survey(const Sampler& sampler) {
   for (std::size_t k = 0; k < r.ticks; ++k) {
     const Setpoint sp = sampler.tick(k, k == 0 ? nullptr : &prev);
     const double t = sp.t;
+    if (k == 0) r.omega_start = sp.omega.norm();
+    if (k + 1 == r.ticks) r.omega_end = sp.omega.norm();
     if (const double w = sp.omega.norm(); w > r.peak_omega) {
       r.peak_omega = w;
       r.t_peak_omega = t;

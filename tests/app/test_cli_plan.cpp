@@ -180,6 +180,7 @@ TEST_F(CliPlan, check_prints_the_summary) {
   EXPECT_THAT(r.out, HasSubstr("peak angular velocity: "));
   EXPECT_THAT(r.out, HasSubstr("(limit 2 rad/s, margin "));
   EXPECT_THAT(r.out, HasSubstr("peak angular acceleration: "));
+  EXPECT_THAT(r.out, HasSubstr("angular velocity at the start: "));
   EXPECT_THAT(r.out, HasSubstr("  pan: range ["));
   EXPECT_THAT(r.out, HasSubstr("closest to gimbal lock"));
   EXPECT_THAT(r.out, HasSubstr("pan-tilt residual"));

@@ -75,6 +75,7 @@ struct SampleSurvey {
   double duration = 0.0;          // [s]
   std::size_t ticks = 0;
   double peak_omega = 0.0, t_peak_omega = 0.0;  // [rad/s], [s]
+  double omega_start = 0.0, omega_end = 0.0;    // |omega| at the first and last tick [rad/s]
   double peak_alpha = 0.0, t_peak_alpha = 0.0;  // [rad/s^2], [s]
   // Closest approach to a singularity of the Euler convention / the joint chain (the middle angle's
   // distance from its singular value) [rad], and when.
