@@ -142,10 +142,13 @@ void BM_ModbusLoopRate(benchmark::State& state) {
     state.counters["overruns"] = static_cast<double>(r.stats.overruns);
     state.counters["skipped"] = static_cast<double>(r.stats.skipped_ticks);
     state.counters["wake_p99_us"] = static_cast<double>(r.stats.wake_latency.percentile_ns(0.99)) * 1e-3;
+    for (const auto& [name, value] : r.counters) {
+      if (name == "timeouts") state.counters["timeouts"] = value;
+    }
   }
 }
 BENCHMARK(BM_ModbusLoopRate)
-    ->ArgsProduct({{250, 500, 1000, 2000, 4000}, {0, 1}})
+    ->ArgsProduct({{100, 250, 500, 1000, 2000, 4000}, {0, 1}})
     ->ArgNames({"hz", "fc23"})
     ->Iterations(1)
     ->Unit(benchmark::kMillisecond);
