@@ -30,7 +30,8 @@ set_target_properties(socketcan_vcan_test PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${
 rotrax_add_vm_test(can_vm_run SUITE ${CMAKE_CURRENT_SOURCE_DIR}/vm_can_suite.sh
   TARGETS rotrax rotrax-sim-drive socketcan_vcan_test
   FILES ${CMAKE_CURRENT_SOURCE_DIR}/vm_run.yaml
-  HOST_CHECK /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_vm_run.py
+  HOST_CHECK /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_vm_run.py $<TARGET_FILE:rotrax>
+             ${CMAKE_CURRENT_SOURCE_DIR}/vm_run.yaml
   TIMEOUT 300)
 
 if(TARGET rotrax_bench)

@@ -1,19 +1,22 @@
 #!/usr/bin/python3
-"""Judges the artefacts of vm_can_suite.sh (argument: the artefact folder). candump's log is the
-independent witness: it is parsed with python-can and checked for the NMT and enable sequence,
-the SYNC period, the RPDO targets against the run's CSV (the plan after scaling), and that no
-drive is left enabled. Prints every failed check and exits 1 if there is one."""
+"""Judges the artefacts of vm_can_suite.sh.
+usage: check_vm_run.py ROTRAX VM_RUN.yaml OUT
+candump's log (OUT/*/candump.log) is the independent witness: it is parsed with python-can and
+checked for the NMT and enable sequence, the SYNC period, the RPDO targets against the plan
+(sampled on the host by `ROTRAX plan VM_RUN.yaml`, scaled to counts here) and that no drive is
+left enabled. Prints every failed check and exits 1 if there is one."""
 import csv
 import json
 import math
 import statistics
+import subprocess
 import sys
 from collections import Counter
 from pathlib import Path
 
 import can
 
-OUT = Path(sys.argv[1])
+ROTRAX, CONFIG, OUT = sys.argv[1], sys.argv[2], Path(sys.argv[3])
 failures = []
 
 
@@ -71,8 +74,10 @@ def in_order(seq, wanted):
 
 # ---- SocketCan on real vcan (a GoogleTest binary run inside) ----
 gt = (OUT / "socketcan_vcan_test.txt").read_text()
-check(int((OUT / "socketcan_vcan_test.rc").read_text()) == 0 and "[  PASSED  ] 8 tests." in gt,
-      "socketcan_vcan_test: all 8 tests passed on vcan0" + ("" if "PASSED" in gt else "\n" + gt))
+if not check(int((OUT / "socketcan_vcan_test.rc").read_text()) == 0 and "[  PASSED  ] 8 tests." in gt,
+             "socketcan_vcan_test: all 8 tests passed on vcan0"):
+    print("\n".join(line for line in gt.splitlines() if "Failure" in line or "FAILED" in line or "Which is" in line
+                     or "Expected" in line or "Value of" in line or "Actual" in line))
 
 # ---- the normal run ----
 run = OUT / "run"
@@ -104,12 +109,22 @@ pan_limits = [d for _, i, d in log if i == 0x603 and d[:4] == bytes.fromhex("23 
 check(len(pan_limits) == 1 and i32(pan_limits[0], 4) == counts(-2.9, "pan"),
       "run: node 3: software limit 0x607D:01 = -2.9 rad in counts")
 
-# RPDO targets = the commands in the run's CSV after scaling, cycle for cycle. Row k of the CSV
-# holds the command due at its cycle, written in the cycle of row k - 1 (RPDOs, then SYNC); the
-# last row's cycle writes nothing. The loop skips ticks after an overrun, so the CSV's cycle
-# numbers say which 1 ms tick each write belongs to.
+# RPDO targets = the plan after scaling, cycle for cycle. The plan is sampled on the host at the
+# control rate; the run's CSV says which plan time each cycle streamed: row k holds the command
+# due at its cycle, written in the cycle of row k - 1 (RPDOs, then SYNC), and the last row's cycle
+# writes nothing. The loop skips ticks after an overrun, so the CSV's cycle numbers say which 1 ms
+# tick each write belongs to.
+plan = list(csv.DictReader(subprocess.run([ROTRAX, "plan", CONFIG], check=True, capture_output=True,
+                                          text=True).stdout.splitlines()))
 rows = list(csv.DictReader((run / "run.csv").open()))
 period = 1.0 / report["rate_hz"]
+
+
+def planned(joint, t):
+    k = min(int(round(float(t) / period)), len(plan) - 1)
+    return float(plan[k][joint + "_pos"])
+
+
 for joint, (node, _, _, _) in JOINTS.items():
     cycles = []  # (target sent to this node in the cycle, its controlword, SYNC time)
     last = None
@@ -120,11 +135,11 @@ for joint, (node, _, _, _) in JOINTS.items():
             cycles.append((last[0], last[1], t))
             last = None
     stream = [(target, t) for target, cw, t in cycles if cw == 0x000F]
-    expected = [counts(float(r["cmd_" + joint]), joint) for r in rows[1:]]
+    expected = [counts(planned(joint, r["t"]), joint) for r in rows[1:]]
     n = len(expected)
     offsets = [o for o in range(len(stream) - n + 1) if [x for x, _ in stream[o:o + n]] == expected]
     if not check(n >= 100 and len(offsets) > 0,
-                 f"run: {joint}: all {n} RPDO1 targets of the run equal the CSV commands after scaling"):
+                 f"run: {joint}: all {n} RPDO1 targets of the run equal the plan after scaling"):
         continue
     o = offsets[-1]
     sync_t = [t for _, t in stream[o:o + n]]
@@ -136,7 +151,8 @@ for joint, (node, _, _, _) in JOINTS.items():
     q = max(n // 4, 1)
     drift = min(late[-q:]) - min(late[:q])
     span = (tick[-1] - tick[0]) * period
-    check(abs(drift) < 0.5e-3, f"run: {joint}: SYNC on the {period * 1e3:g} ms grid over {span:.2f} s "
+    # 5 ms over ~2 s: a period off by 0.25 % would fail; stalls of the emulator do not.
+    check(abs(drift) < 5e-3, f"run: {joint}: SYNC on the {period * 1e3:g} ms grid over {span:.2f} s "
           f"(envelope drift {drift * 1e3:+.3f} ms, i.e. period off by {drift / span * 1e6:+.0f} ppm)")
     base = min(late)
     print(f"info run: {joint}: SYNC lateness behind the grid: median {(statistics.median(late) - base) * 1e3:.3f} ms, "

@@ -108,7 +108,8 @@ TEST(SocketCanVcan, a_flooded_receive_queue_counts_the_dropped_frames) {
   SocketCan b = SocketCan::open(iface());
   constexpr int sent = 20000;  // far more than the default receive buffer holds
   for (int i = 0; i < sent; ++i) {
-    while (a.send(frame(0x200)) == std::errc::no_buffer_space) a.wait_writable(a.now_ns() + 100'000);
+    // A full send buffer (EAGAIN) or queue (ENOBUFS) is retried: every frame must go out.
+    ASSERT_FALSE(send_within(a, frame(0x200), a.now_ns() + 1'000'000'000, 10'000)) << "frame " << i;
   }
   Frame f;
   int received = 0;

@@ -8,7 +8,7 @@ O=$ROTRAX_OUT
 for f in rotrax rotrax-sim-drive socketcan_vcan_test candump vm_run.yaml; do
   [ -e "$B/$f" ] || { echo "vm_can_suite: $B/$f missing"; exit 1; }
 done
-DRIVE_OPTS="--sync-timeout-ms 1000"
+DRIVE_OPTS="--sync-timeout-ms 2000"  # generous: the emulated machine stalls now and then
 
 # scenario DIR CONFIG "DRIVE ARGS|DRIVE ARGS|..."
 scenario() {

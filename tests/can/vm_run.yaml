@@ -1,6 +1,7 @@
 # The job of the vcan integration test (tests/can/vm_can_suite.sh): two CiA 402 drives (nodes 3
 # and 4) following a 2 s pan-tilt plan at 1 kHz over real SocketCAN. Under software emulation the
-# loop overruns now and then, so the tolerances that would stop the run on timing are off.
+# loop overruns now and then and stalls for tens of ms, so the tolerances that would stop the run
+# on timing are off or generous.
 trajectory:
   method: bezier
   rate_hz: 1000
@@ -26,8 +27,8 @@ backend:
   stream: joints
   interface: vcan0
   heartbeat_period_s: 0.05
-  heartbeat_timeout_s: 1.0
-  sdo_timeout_s: 0.5
+  heartbeat_timeout_s: 2.0
+  sdo_timeout_s: 1.0
   log: rotrax_can.log
   joints:
     - {name: pan, node: 3, counts_per_rev: 4096, gear_ratio: 2.0, sign: 1, offset: 0.0, limits: [-2.9, 2.9]}
