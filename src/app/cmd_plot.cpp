@@ -2,6 +2,7 @@
 // gnuplot-nox): Euler angles, angular velocity, joint commands against measurements, tracking
 // error, over loop time. The CSV header is checked first; a bad file exits 2.
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <map>
@@ -93,7 +94,9 @@ int plot(const PlotOptions& opt) {
     << "set grid lc rgb '#dddddd'\n"
     << "set key outside right top vertical\n"
     << "set lmargin 12\nset rmargin 24\n"
-    << "set multiplot layout 4,1 title " << quoted(opt.title.empty() ? opt.log : opt.title) << " font ',14'\n";
+    << "set multiplot layout 4,1 title "
+    << quoted(opt.title.empty() ? "rotrax run: " + std::filesystem::path(opt.log).filename().string() : opt.title)
+    << " font ',14'\n";
   // 1. Euler angles of the setpoint [deg].
   g << "set title 'orientation setpoint (Euler angles)'\nset ylabel 'angle [deg]'\nunset xlabel\n"
     << "plot " << data << " every ::1 using " << t << ":($" << index["euler1"] << "*180/pi) with lines title 'angle 1', "
@@ -156,7 +159,7 @@ void add_plot_command(CLI::App& app, int& exit_code) {
   CLI::App* cmd = app.add_subcommand("plot", "Plot a `rotrax run --log` CSV (gnuplot) to PNG or SVG");
   cmd->add_option("log", opt->log, "Log file written by rotrax run --log")->required()->check(CLI::ExistingFile);
   cmd->add_option("-o,--output", opt->output, "Picture to write: FILE.png or FILE.svg")->required();
-  cmd->add_option("--title", opt->title, "Title (default: the log's file name)");
+  cmd->add_option("--title", opt->title, "Title (default: rotrax run: and the log's file name)");
   cmd->callback([opt, &exit_code] { exit_code = plot(*opt); });
 }
 
