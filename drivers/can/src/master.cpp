@@ -19,7 +19,8 @@ std::string object_name(ObjectAddress at) { return hex(at.index, 4) + ":" + hex(
 
 }  // namespace
 
-Master::Master(Transport& bus, std::span<const std::uint8_t> nodes, CandumpLog* log) : bus_(bus), log_(log) {
+Master::Master(Transport& bus, std::span<const std::uint8_t> nodes, CandumpLog* log)
+    : bus_(bus), log_(log), realtime_offset_ns_(bus.realtime_offset_ns()) {
   nodes_.reserve(nodes.size());
   for (std::uint8_t n : nodes) {
     NodeStatus s;
@@ -35,11 +36,12 @@ std::error_code Master::send(const Frame& f, std::int64_t deadline_ns) noexcept 
     return ec;
   }
   ++counters_.tx_frames;
-  if (log_ != nullptr) log_->write(f, bus_.now_ns() + bus_.realtime_offset_ns());
+  if (log_ != nullptr) log_->write(f, bus_.now_ns() + realtime_offset_ns_);
   return ec;
 }
 
 void Master::poll(std::size_t max_frames) noexcept {
+  realtime_offset_ns_ = bus_.realtime_offset_ns();
   Frame f;
   for (std::size_t i = 0; i < max_frames; ++i) {
     if (bus_.receive(f)) return;
@@ -65,7 +67,7 @@ void Master::dispatch(const Frame& f) noexcept {
   if (raw_layout_ != nullptr && f.id == raw_layout_->id && f.extended == raw_layout_->extended) {
     if (decode_raw(*raw_layout_, f, raw_values_)) {
       raw_fresh_ = true;
-      raw_stamp_ns_ = f.stamp_ns - bus_.realtime_offset_ns();
+      raw_stamp_ns_ = f.stamp_ns - realtime_offset_ns_;
     } else {
       ++counters_.malformed_frames;
     }
@@ -132,7 +134,7 @@ void Master::dispatch(const Frame& f) noexcept {
         n->position = s->position;
         n->has_status = true;
         n->fresh = true;
-        n->stamp_ns = f.stamp_ns - bus_.realtime_offset_ns();
+        n->stamp_ns = f.stamp_ns - realtime_offset_ns_;
       } else {
         const auto v = decode_tpdo2(f, node_id);
         if (!v) {

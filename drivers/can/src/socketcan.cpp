@@ -166,7 +166,7 @@ std::error_code SocketCan::receive(Frame& out) noexcept {
   out.id = out.error ? (raw.can_id & CAN_ERR_MASK) : out.extended ? (raw.can_id & CAN_EFF_MASK) : (raw.can_id & CAN_SFF_MASK);
   out.len = std::min<std::uint8_t>(raw.len, CAN_MAX_DLEN);
   std::memcpy(out.data.data(), raw.data, out.len);
-  out.stamp_ns = clock_ns(CLOCK_REALTIME);
+  out.stamp_ns = 0;
   for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
     if (c->cmsg_level != SOL_SOCKET) continue;
     if (c->cmsg_type == SO_TIMESTAMPNS) {
@@ -180,6 +180,7 @@ std::error_code SocketCan::receive(Frame& out) noexcept {
       last_drop_count_ = drops;
     }
   }
+  if (out.stamp_ns == 0) out.stamp_ns = clock_ns(CLOCK_REALTIME);  // no kernel stamp: ours
   return {};
 }
 

@@ -61,7 +61,8 @@ class Master {
   // ---- cyclic ----
   // Sends one frame, retrying a full queue until `deadline_ns`; a failure is counted as dropped.
   std::error_code send(const Frame& f, std::int64_t deadline_ns) noexcept;
-  // Takes every waiting frame (at most `max_frames`) and updates the node view.
+  // Takes every waiting frame (at most `max_frames`) and updates the node view. Also refreshes the
+  // realtime - monotonic offset used for log and feedback stamps (it moves only with clock slews).
   void poll(std::size_t max_frames = 512) noexcept;
   [[nodiscard]] std::span<NodeStatus> nodes() noexcept { return nodes_; }
   [[nodiscard]] std::span<const NodeStatus> nodes() const noexcept { return nodes_; }
@@ -93,6 +94,7 @@ class Master {
 
   Transport& bus_;
   CandumpLog* log_;
+  std::int64_t realtime_offset_ns_ = 0;  // bus_.realtime_offset_ns(), refreshed once per poll()
   std::vector<NodeStatus> nodes_;
   BusState bus_state_ = BusState::active;
   MasterCounters counters_;
