@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Runs a CAN test suite (a POSIX sh script) on real SocketCAN vcan0.
-#   - kernel has vcan: runs it directly, in a private network namespace (unshare --net);
+#   - kernel has vcan: runs it directly, in a private network namespace (unshare --net, or a user
+#     namespace when not root);
 #   - kernel has none: boots Debian's own kernel under qemu (software emulation) with a small
 #     initramfs (busybox-static, the can/can-raw/can-dev/vcan modules, the files given with --file
 #     and their ldd libraries, candump) and runs the suite inside.
