@@ -7,3 +7,8 @@ add_dependencies(rotrax_app_cli_plan_test rotrax)
 find_package(nlohmann_json 3.10 REQUIRED)
 rotrax_add_test(rotrax_app_run_cli_test SOURCES run_cli_test.cpp LIBS nlohmann_json::nlohmann_json)
 add_dependencies(rotrax_app_run_cli_test rotrax)
+
+# rotrax convert against a live independent peer (Debian python3-scipy).
+add_test(NAME convert_agrees_with_live_scipy
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer_scipy_convert.py $<TARGET_FILE:rotrax>)
+set_tests_properties(convert_agrees_with_live_scipy PROPERTIES LABELS peer)
