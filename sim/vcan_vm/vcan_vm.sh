@@ -34,7 +34,7 @@ while [ $# -gt 0 ]; do
 done
 [ -n "$work" ] && [ -n "$suite" ] || die "need --work DIR and --suite SUITE.sh"
 [ -r "$suite" ] || die "suite '$suite' not readable"
-for f in "${files[@]}"; do [ -r "$f" ] || die "file '$f' not found (is it built?)"; done
+for f in "${files[@]}"; do [ -r "$f" ] || die "file '$f' not found (is it built, or its Debian package installed? .ci/deps.sh test)"; done
 here="$(cd "$(dirname "$0")" && pwd)"
 mkdir -p "$work" || die "cannot create $work"
 work="$(cd "$work" && pwd)"

@@ -13,7 +13,11 @@ rotrax_add_test(can_config_test SOURCES config_test.cpp LIBS rotrax::config rotr
 rotrax_add_test(can_sim_drive_test SOURCES sim_drive_test.cpp LIBS rotrax::sim_can_drive)
 rotrax_add_test(can_loop_test SOURCES loop_can_test.cpp LIBS rotrax::can rotrax::sim_can_drive)
 
-find_program(ROTRAX_CANSEND cansend REQUIRED)
+# Without can-utils the vm tests fail with the missing file named (configuring still works).
+find_program(ROTRAX_CANSEND cansend)
+if(NOT ROTRAX_CANSEND)
+  set(ROTRAX_CANSEND /usr/bin/cansend)
+endif()
 rotrax_add_vm_test(can_vm_loopback SUITE ${CMAKE_CURRENT_SOURCE_DIR}/vm_loopback.sh
   FILES ${ROTRAX_CANSEND} TIMEOUT 120)
 # The harness reports a failing suite as a failure (not a pass, not a skip).
