@@ -10,6 +10,14 @@ trajectory:
   #   slerp   piecewise slerp (omega jumps at waypoints)
   method: bezier
 
+  # Bezier end control points a_0, b_N (bezier only):
+  #   lecture  a_0 = Slerp(q_0, Slerp(q_2, q_1, 2), 1/3), b_N likewise: the reference
+  #            construction; the curve starts and ends moving (a drive jumps at the start and
+  #            stops abruptly at the end)  [default]
+  #   rest     a_0 = q_0, b_N = q_N: angular velocity exactly 0 at the start and at the end
+  #            (interior waypoints unchanged)
+  ends: lecture
+
   # Control rate of the setpoints [Hz], > 0. Ticks are t_k = k / rate_hz; the last lands exactly
   # on the final waypoint.  [default 1000]
   rate_hz: 1000

@@ -40,6 +40,12 @@ std::string limits(const JointSurvey& j) {
   return "limits [" + lo + ", " + hi + "], margins " + mlo + " / " + mhi + " rad";
 }
 
+// The bezier end rule, for the line on the end velocities.
+std::string ends(const Trajectory& tr) {
+  if (tr.method() != Method::bezier) return "";
+  return tr.ends() == Ends::rest ? " (ends: rest)" : " (ends: lecture; trajectory.ends: rest starts and stops at rest)";
+}
+
 void print(std::ostream& out, const JobConfig& job, const Trajectory& tr, const SampleSurvey& s) {
   const Limits& l = job.plan.limits;
   out << "config: " << job.path.string() << '\n';
@@ -49,7 +55,7 @@ void print(std::ostream& out, const JobConfig& job, const Trajectory& tr, const 
   out << "peak angular velocity: " << num(s.peak_omega) << " rad/s at t = " << num(s.t_peak_omega) << " s ("
       << against(s.peak_omega, l.max_angular_velocity, "rad/s") << ")\n";
   out << "angular velocity at the start: " << num(s.omega_start) << " rad/s, at the end: " << num(s.omega_end)
-      << " rad/s\n";
+      << " rad/s" << ends(tr) << '\n';
   out << "peak angular acceleration: " << num(s.peak_alpha) << " rad/s^2 at t = " << num(s.t_peak_alpha) << " s ("
       << (tr.method() == Method::slerp ? std::string("slerp: unbounded at waypoints, zero between")
                                        : against(s.peak_alpha, l.max_angular_acceleration, "rad/s^2"))

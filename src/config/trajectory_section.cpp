@@ -1,4 +1,4 @@
-// The `trajectory:` section: method, rate, Euler convention, limits and one waypoint source.
+// The `trajectory:` section: method, end rule, rate, Euler convention, limits and one waypoint source.
 #include <charconv>
 #include <cmath>
 #include <fstream>
@@ -186,7 +186,7 @@ void parse_trajectory(const YAML::Node& node, const std::string& file, const std
                       JobConfig& job) {
   const std::string key = "trajectory";
   check_keys(node, file, key,
-             {"method", "rate_hz", "euler", "limits", "waypoints", "waypoints_file", "waypoints_amc"});
+             {"method", "ends", "rate_hz", "euler", "limits", "waypoints", "waypoints_file", "waypoints_amc"});
   if (const auto m = optional_string(node, file, key, "method")) {
     if (*m == "bezier") {
       job.plan.method = Method::bezier;
@@ -194,6 +194,19 @@ void parse_trajectory(const YAML::Node& node, const std::string& file, const std
       job.plan.method = Method::slerp;
     } else {
       fail(node["method"], file, "trajectory.method", "expected bezier or slerp, got '" + *m + "'");
+    }
+  }
+  if (const auto e = optional_string(node, file, key, "ends")) {
+    if (*e == "lecture") {
+      job.plan.ends = Ends::lecture;
+    } else if (*e == "rest") {
+      job.plan.ends = Ends::rest;
+    } else {
+      fail(node["ends"], file, "trajectory.ends", "expected lecture or rest, got '" + *e + "'");
+    }
+    if (job.plan.ends == Ends::rest && job.plan.method == Method::slerp) {
+      fail(node["ends"], file, "trajectory.ends",
+           "rest needs method: bezier (slerp has no end control points: its segments move at constant speed)");
     }
   }
   if (const auto r = optional_double(node, file, key, "rate_hz")) {

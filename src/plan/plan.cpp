@@ -72,9 +72,10 @@ std::vector<double> times_from(double t0, const std::vector<double>& h) {
 }
 
 // Stretches durations until every segment's sampled peaks are within the limits.
-Trajectory stretch(const std::vector<Eigen::Quaterniond>& q, std::vector<double> h, Method m, const Limits& l) {
+Trajectory stretch(const std::vector<Eigen::Quaterniond>& q, std::vector<double> h, Method m, Ends ends,
+                   const Limits& l) {
   for (int round = 0;; ++round) {
-    Trajectory tr(m, q, times_from(0.0, h));
+    Trajectory tr(m, q, times_from(0.0, h), ends);
     double worst = 0.0;
     std::vector<double> r(h.size());
     for (std::size_t n = 0; n < h.size(); ++n) {
@@ -84,7 +85,7 @@ Trajectory stretch(const std::vector<Eigen::Quaterniond>& q, std::vector<double>
     if (worst <= 1.0) return tr;
     if (round == kStretchRounds) {
       for (double& d : h) d *= worst * (1.0 + 1e-12);
-      return Trajectory(m, q, times_from(0.0, h));
+      return Trajectory(m, q, times_from(0.0, h), ends);
     }
     for (std::size_t n = 0; n < h.size(); ++n) {
       if (r[n] > 1.0) h[n] *= r[n] * 1.01;
@@ -143,7 +144,7 @@ Trajectory plan(const PlanRequest& request) {
       if (l.max_angular_acceleration > 0.0) d = std::max(d, 2.0 * std::sqrt(theta / l.max_angular_acceleration));
       h[n] = d;
     }
-    return stretch(q, std::move(h), request.method, l);
+    return stretch(q, std::move(h), request.method, request.ends, l);
   }
 
   std::vector<double> t(wp.size());
@@ -155,7 +156,7 @@ Trajectory plan(const PlanRequest& request) {
                       num(t[i]) + " s after " + num(t[i - 1]) + " s");
     }
   }
-  Trajectory tr(request.method, q, t);
+  Trajectory tr(request.method, q, t, request.ends);
   if (!limited) return tr;
   for (std::size_t n = 0; n < segments; ++n) {
     const Peak p = segment_peak(tr, n);
@@ -163,7 +164,7 @@ Trajectory plan(const PlanRequest& request) {
     if (l.enforce == Limits::Enforce::stretch) {
       std::vector<double> h(segments);
       for (std::size_t k = 0; k < segments; ++k) h[k] = t[k + 1] - t[k];
-      return stretch(q, std::move(h), request.method, l);
+      return stretch(q, std::move(h), request.method, request.ends, l);
     }
     const double t0 = tr.knot_times()[n], t1 = tr.knot_times()[n + 1];
     const bool by_velocity = l.max_angular_velocity > 0.0 && p.omega > l.max_angular_velocity;

@@ -1,7 +1,9 @@
 // Quaternion Bezier (Shoemake 1985) and piecewise slerp with analytic derivatives.
 // Control points (tests/data/README.md, the lecture's formulas, shortest-path slerp S):
 //   interior  a_bar = S(S(q_{n-1}, q_n, 2), q_{n+1}, 1/2), a_n = S(q_n, a_bar, k_a / 3), b_n = S(q_n, a_bar, -k_b / 3)
-//   ends      a_0 = S(q_0, S(q_2, q_1, 2), 1/3),  b_N = S(q_N, S(q_{N-2}, q_{N-1}, 2), 1/3)
+//   ends      a_0 = S(q_0, S(q_2, q_1, 2), 1/3),  b_N = S(q_N, S(q_{N-2}, q_{N-1}, 2), 1/3)  (Ends::lecture)
+//             a_0 = q_0, b_N = q_N  (Ends::rest: the end derivatives 3 log(q_0^-1 a_0) / h_0 and
+//             3 log(b_N^-1 q_N) / h_{N-1} below vanish, so omega = 0 at both ends)
 // with k_a = 2 h_n / (h_{n-1} + h_n), k_b = 2 h_{n-1} / (h_{n-1} + h_n) for segment durations h [s]:
 // both are exactly 1 for equal durations (the lecture's construction). The derivative of a
 // segment at its ends is 3 log(q_n^-1 a_n) / h_n and 3 log(b_{n+1}^-1 q_{n+1}) / h_n (body frame);
@@ -171,7 +173,10 @@ Quat chord(const Quat& p, const Eigen::Vector3d& v, double angle, double u) noex
 }  // namespace
 
 Trajectory::Trajectory(Method method, std::vector<Eigen::Quaterniond> waypoints, std::vector<double> times)
-    : method_(method), times_(std::move(times)), q_(std::move(waypoints)) {
+    : Trajectory(method, std::move(waypoints), std::move(times), Ends::lecture) {}
+
+Trajectory::Trajectory(Method method, std::vector<Eigen::Quaterniond> waypoints, std::vector<double> times, Ends ends)
+    : method_(method), ends_(ends), times_(std::move(times)), q_(std::move(waypoints)) {
   if (q_.size() < 2 || times_.size() != q_.size()) {
     throw std::invalid_argument("a trajectory needs at least 2 waypoints and one time per waypoint");
   }
@@ -193,14 +198,19 @@ Trajectory::Trajectory(Method method, std::vector<Eigen::Quaterniond> waypoints,
   // a[n] for n = 0..N-1, b[n] for n = 1..N.
   const std::size_t last = n_seg;
   std::vector<Eigen::Quaterniond> a(q_.size()), b(q_.size());
-  if (method_ == Method::slerp || n_seg == 1) {
+  if (method_ == Method::slerp || (n_seg == 1 && ends_ == Ends::lecture)) {
     for (std::size_t n = 0; n < n_seg; ++n) {
       a[n] = slerp(q_[n], q_[n + 1], 1.0 / 3.0);
       b[n + 1] = slerp(q_[n], q_[n + 1], 2.0 / 3.0);
     }
   } else {
-    a[0] = hold[0] ? q_[0] : slerp(q_[0], slerp(q_[2], q_[1], 2.0), 1.0 / 3.0);
-    b[last] = hold[last - 1] ? q_[last] : slerp(q_[last], slerp(q_[last - 2], q_[last - 1], 2.0), 1.0 / 3.0);
+    if (ends_ == Ends::rest) {
+      a[0] = q_[0];
+      b[last] = q_[last];
+    } else {
+      a[0] = hold[0] ? q_[0] : slerp(q_[0], slerp(q_[2], q_[1], 2.0), 1.0 / 3.0);
+      b[last] = hold[last - 1] ? q_[last] : slerp(q_[last], slerp(q_[last - 2], q_[last - 1], 2.0), 1.0 / 3.0);
+    }
     for (std::size_t n = 1; n < last; ++n) {
       if (hold[n - 1] || hold[n]) {
         a[n] = b[n] = q_[n];
@@ -274,7 +284,16 @@ State Trajectory::eval(std::size_t n, double u, Frame frame) const noexcept {
     r[i] = {val, val * vq, -(s.angle[i] * s.angle[i]) * val};
   }
   QuatJet q = r[0];
-  if (method_ == Method::bezier) q = slerp_jet(slerp_jet(r[0], r[1], u), slerp_jet(r[1], r[2], u), u);
+  if (method_ == Method::bezier) {
+    q = slerp_jet(slerp_jet(r[0], r[1], u), slerp_jet(r[1], r[2], u), u);
+    // At the segment's ends the tangent is the end chord's, B'(0) = 3 B(0) v_0 and B'(1) = 3 B(1) v_2
+    // (Shoemake 1985; sign free, B(1) may be -q_{n+1}). The jets reach it only through terms that
+    // cancel (to ~1e-15 when b_{n+1} = q_{n+1}): use it, so rest ends (v = 0) are exactly at rest.
+    if (u == 0.0 || u == 1.0) {
+      const Eigen::Vector3d& v = s.v[u == 0.0 ? 0 : 2];
+      q.d = 3.0 * (q.v * Quat{0.0, v.x(), v.y(), v.z()});
+    }
+  }
   const double sg = sign_[n];
   const Quat qv = sg * q.v;
   const Quat q1 = (sg / h) * q.d;         // dq/dt [1/s]

@@ -152,6 +152,18 @@ TEST_F(JobFile, waypoint_list_problems_are_refused) {
               HasSubstr("expected 4 numbers, got 3"));
 }
 
+TEST_F(JobFile, ends_selects_the_bezier_end_rule) {
+  const std::string waypoints = "  waypoints:\n    - {quat: [1, 0, 0, 0]}\n    - {rotvec: [0.1, 0, 0]}\n";
+  EXPECT_EQ(load_job(write("job.yaml", "trajectory:\n" + waypoints)).plan.ends, Ends::lecture);
+  EXPECT_EQ(load_job(write("job.yaml", "trajectory:\n  ends: lecture\n" + waypoints)).plan.ends, Ends::lecture);
+  EXPECT_EQ(load_job(write("job.yaml", "trajectory:\n  ends: rest\n" + waypoints)).plan.ends, Ends::rest);
+  EXPECT_THAT(error("trajectory:\n  ends: still\n" + waypoints),
+              HasSubstr(":2:9: trajectory.ends: expected lecture or rest, got 'still'"));
+  EXPECT_THAT(error("trajectory:\n  method: slerp\n  ends: rest\n" + waypoints),
+              HasSubstr(":3:9: trajectory.ends: rest needs method: bezier"));
+  EXPECT_THAT(error("trajectory:\n  end: rest\n" + waypoints), HasSubstr("did you mean 'ends'"));
+}
+
 TEST_F(JobFile, unknown_method_and_convention_are_refused) {
   std::string text = kGood;
   text.replace(text.find("method: slerp"), 13, "method: spline");

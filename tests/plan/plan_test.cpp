@@ -104,6 +104,38 @@ TEST(PlanTiming, derived_durations_respect_the_limits) {
   }
 }
 
+TEST(PlanTiming, derived_durations_with_rest_ends_respect_the_limits_and_rest_at_the_ends) {
+  for (int seq = 0; seq < 3; ++seq) {
+    auto r = request(test::reference_waypoints(seq), false);
+    r.ends = Ends::rest;
+    r.limits.max_angular_velocity = 2.0;
+    r.limits.max_angular_acceleration = 8.0;
+    const Trajectory tr = plan(r);
+    EXPECT_EQ(tr.ends(), Ends::rest);
+    const auto [w, a] = dense_peaks(tr);
+    EXPECT_LT(w, 2.0 * 1.01) << seq;
+    EXPECT_GT(w, 2.0 * 0.5) << seq;
+    EXPECT_LT(a, 8.0 * 1.01) << seq;
+    EXPECT_LT(tr.at(0.0).omega.norm(), 1e-15) << seq;
+    EXPECT_LT(tr.at(tr.duration()).omega.norm(), 1e-15) << seq;
+  }
+}
+
+TEST(PlanTiming, stretch_keeps_rest_ends) {
+  auto r = request(test::reference_waypoints(1), true);
+  r.ends = Ends::rest;
+  r.limits.max_angular_velocity = 1.0;
+  r.limits.max_angular_acceleration = 3.0;
+  r.limits.enforce = Limits::Enforce::stretch;
+  const Trajectory tr = plan(r);
+  EXPECT_EQ(tr.ends(), Ends::rest);
+  const auto [w, a] = dense_peaks(tr);
+  EXPECT_LT(w, 1.01);
+  EXPECT_LT(a, 3.0 * 1.01);
+  EXPECT_LT(tr.at(0.0).omega.norm(), 1e-15);
+  EXPECT_LT(tr.at(tr.duration()).omega.norm(), 1e-15);
+}
+
 TEST(PlanTiming, given_times_that_break_a_limit_name_the_segment_and_peak) {
   auto r = request(test::reference_waypoints(1), true);
   r.limits.max_angular_velocity = 1.0;

@@ -1,5 +1,5 @@
 // Trajectory: analytic omega/alpha against finite differences, continuity at waypoints, signs,
-// holds, tiny segments, unequal durations.
+// holds, tiny segments, unequal durations, end rules.
 #include <cmath>
 #include <random>
 
@@ -7,6 +7,7 @@
 
 #include "reference_data.hpp"
 #include "rotrax/math/rotation.hpp"
+#include "rotrax/math/slerp.hpp"
 #include "rotrax/plan/trajectory.hpp"
 
 namespace rotrax {
@@ -123,6 +124,71 @@ TEST(TrajectoryContinuity, orientation_is_continuous_and_sign_continuous_at_wayp
       EXPECT_LT((left.coeffs() - right.coeffs()).norm(), 1e-12);
       EXPECT_LT(sign_free_distance(right, q[n]), 1e-15);
     }
+  }
+}
+
+TEST(TrajectoryEnds, rest_ends_start_and_stop_at_rest) {
+  for (int seq = 0; seq < 3; ++seq) {
+    for (bool uneven : {false, true}) {
+      const auto q = reference_waypoints(seq);
+      const auto t = uneven ? uneven_times(q.size()) : unit_times(q.size());
+      const Trajectory tr(Method::bezier, q, t, Ends::rest);
+      EXPECT_LT(tr.at(0.0).omega.norm(), 1e-15) << seq;
+      EXPECT_LT(tr.at(tr.duration()).omega.norm(), 1e-15) << seq;
+      // Velocity builds up from rest: a little after the start it is small but not zero.
+      EXPECT_GT(tr.at(1e-3).omega.norm(), 0.0) << seq;
+      EXPECT_LT(omega_jump(tr), 1e-9) << seq;
+    }
+  }
+}
+
+TEST(TrajectoryEnds, rest_ends_change_only_the_end_control_points) {
+  const auto q = reference_waypoints(1);
+  const auto t = uneven_times(q.size());
+  const Trajectory lecture(Method::bezier, q, t), rest(Method::bezier, q, t, Ends::rest);
+  EXPECT_EQ(lecture.ends(), Ends::lecture);
+  EXPECT_EQ(rest.ends(), Ends::rest);
+  const std::size_t last = rest.segment_count() - 1;
+  EXPECT_EQ(rest.control_a(0).coeffs(), rest.waypoints()[0].coeffs());
+  EXPECT_EQ(rest.control_b(last).coeffs(), rest.waypoints()[last + 1].coeffs());
+  EXPECT_GT(angular_distance(lecture.control_a(0), rest.control_a(0)), 1e-3);
+  for (std::size_t n = 0; n <= last; ++n) {
+    if (n > 0) {
+      EXPECT_EQ(lecture.control_a(n).coeffs(), rest.control_a(n).coeffs()) << n;
+    }
+    if (n < last) {
+      EXPECT_EQ(lecture.control_b(n).coeffs(), rest.control_b(n).coeffs()) << n;
+    }
+  }
+}
+
+TEST(TrajectoryEnds, rest_ends_omega_and_alpha_match_finite_differences) {
+  const auto q = reference_waypoints(2);
+  const Trajectory tr(Method::bezier, q, uneven_times(q.size()), Ends::rest);
+  const double h = 1e-5;
+  double worst_w = 0.0, worst_a = 0.0, scale_w = 0.0, scale_a = 0.0;
+  for (double t = 1e-3; t < tr.duration(); t += 0.037) {
+    const State s = tr.at(t);
+    worst_w = std::max(worst_w, (s.omega - fd_omega(tr, t, h)).norm());
+    worst_a = std::max(worst_a, (s.alpha - (tr.at(t + h).omega - tr.at(t - h).omega) / (2.0 * h)).norm());
+    scale_w = std::max(scale_w, s.omega.norm());
+    scale_a = std::max(scale_a, s.alpha.norm());
+  }
+  EXPECT_LT(worst_w, 1e-7 * (1.0 + scale_w));
+  EXPECT_LT(worst_a, 1e-6 * (1.0 + scale_a));
+}
+
+TEST(TrajectoryEnds, two_waypoints_with_rest_ends_follow_the_arc_with_smoothstep_timing) {
+  const Eigen::Quaterniond a = from_rotvec(Eigen::Vector3d(0.1, 0.2, 0.3));
+  const Eigen::Quaterniond b = from_rotvec(Eigen::Vector3d(-0.5, 0.4, 1.0));
+  const Trajectory tr(Method::bezier, {a, b}, {0.0, 2.0}, Ends::rest);
+  const double theta = angular_distance(a, b);
+  for (double t = 0.0; t <= 2.0; t += 0.1) {
+    // De Casteljau of q0, q0, q1, q1 stays on the arc at the Bezier weight of (0, 0, 1, 1).
+    const double u = t / 2.0, s = u * u * (3.0 - 2.0 * u);
+    EXPECT_LT(sign_free_distance(tr.at(t).q, slerp(a, b, s)), 1e-14) << t;
+    // |omega| = theta ds/dt = theta 6 u (1 - u) / 2 s.
+    EXPECT_NEAR(tr.at(t).omega.norm(), theta * 3.0 * u * (1.0 - u), 1e-13) << t;
   }
 }
 

@@ -27,6 +27,7 @@ struct Limits {
 struct PlanRequest {
   std::vector<Waypoint> waypoints;  // at least 2
   Method method = Method::bezier;
+  Ends ends = Ends::lecture;  // bezier end control points; rest: omega = 0 at both ends
   Limits limits;
 };
 

@@ -21,6 +21,11 @@ struct State {
 
 enum class Method { slerp, bezier };
 enum class Frame { world, body };
+// The bezier end control points a_0 and b_N (slerp has none):
+//   lecture  a_0 = S(q_0, S(q_2, q_1, 2), 1/3), b_N likewise (the reference construction): the
+//            curve starts and ends moving
+//   rest     a_0 = q_0, b_N = q_N: omega = 0 at t = 0 and t = duration (start and stop at rest)
+enum class Ends { lecture, rest };
 
 // Invariants: knot_times()[0] == 0, strictly increasing, one more knot than segments; waypoints()
 // unit and sign-aligned (q_n . q_{n+1} >= 0), so the sampled quaternion is sign continuous.
@@ -31,9 +36,13 @@ class Trajectory {
   // each; waypoints are normalized; no two consecutive ones may be 180 degrees apart (not
   // checked here). The times are shifted so the trajectory starts at 0. Repeated waypoints are holds.
   Trajectory(Method method, std::vector<Eigen::Quaterniond> waypoints, std::vector<double> times);
+  // The same with the given end rule (bezier only; slerp ignores it). With 2 waypoints and rest
+  // ends the bezier path is the slerp arc with the rest-to-rest timing 3u^2 - 2u^3.
+  Trajectory(Method method, std::vector<Eigen::Quaterniond> waypoints, std::vector<double> times, Ends ends);
 
   [[nodiscard]] double duration() const noexcept { return times_.back(); }  // [s]
   [[nodiscard]] Method method() const noexcept { return method_; }
+  [[nodiscard]] Ends ends() const noexcept { return ends_; }
   [[nodiscard]] std::size_t segment_count() const noexcept { return times_.size() - 1; }
   [[nodiscard]] const std::vector<double>& knot_times() const noexcept { return times_; }  // [s]
   [[nodiscard]] const std::vector<Eigen::Quaterniond>& waypoints() const noexcept { return q_; }
@@ -68,6 +77,7 @@ class Trajectory {
   [[nodiscard]] State eval(std::size_t n, double u, Frame frame) const noexcept;
 
   Method method_;
+  Ends ends_;
   std::vector<double> times_;
   std::vector<Eigen::Quaterniond> q_;
   std::vector<Segment> seg_;
