@@ -7,6 +7,7 @@
 
 trajectory:
   method: bezier           # bezier (C1-smooth through the waypoints) or slerp (piecewise great arcs)
+  ends: rest               # start and stop at rest (omega = 0 at both ends); lecture = the reference end rule
   rate_hz: 1000            # [Hz] control rate: the sampler's tick and the loop's period
   euler: ZYX               # convention of the Euler angles in setpoints and logs (rotating z, y, x)
   limits:
