@@ -37,6 +37,7 @@ struct RunOptions {
   std::string config;
   std::string report;
   std::string log;
+  std::string can_log;
   double speed = 1.0;
 };
 
@@ -250,6 +251,10 @@ int run_job(const RunOptions& opt) {
                                   format_double(opt.speed));
     }
     job = load_job(opt.config);
+    if (!opt.can_log.empty() && job.backend_type != "can") {
+      throw std::invalid_argument("--can-log: the backend of " + opt.config + " is '" + job.backend_type +
+                                  "', not 'can'");
+    }
     trajectory.emplace(plan(job.plan));
   } catch (const std::exception& e) {
     std::cerr << "rotrax run: " << e.what() << '\n';
@@ -275,6 +280,7 @@ int run_job(const RunOptions& opt) {
     setup.rate_hz = job.rate_hz;
     setup.speed = opt.speed;
     setup.controller = job.controller;
+    setup.wire_log = opt.can_log;
     setup.stop_requests = &stop_requests();
     if (!opt.log.empty()) {
       csv = std::make_unique<CsvLog>(opt.log, axes);
@@ -335,6 +341,8 @@ void add_run_command(CLI::App& app, int& exit_code) {
   cmd->add_option("config", opt->config, "Job file (YAML)")->required()->check(CLI::ExistingFile);
   cmd->add_option("--report", opt->report, "Write the outcome and statistics as JSON");
   cmd->add_option("--log", opt->log, "Write every cycle (setpoint and feedback) as CSV");
+  cmd->add_option("--can-log", opt->can_log,
+                  "Write every CAN frame sent and received to FILE (candump format; overrides backend.log)");
   cmd->add_option("--speed", opt->speed, "Plan time per loop time, in (0, 10] (default 1)");
   cmd->callback([opt, &exit_code] { exit_code = run_job(*opt); });
 }

@@ -92,7 +92,7 @@ ControlLoop::ControlLoop(const SetpointSource& source, hal::Backend& backend, Cl
   const double cycles = duration * setup_.rate_hz / setup_.speed;
   end_cycle_ = static_cast<std::uint64_t>(std::ceil(cycles * (1.0 - 1e-12)));
 
-  backend_.configure(hal::BackendSetup{setup_.stream, setup_.axis_names, period_s_, &clock_});
+  backend_.configure(hal::BackendSetup{setup_.stream, setup_.axis_names, period_s_, &clock_, setup_.wire_log});
 
   report_.axis_names = setup_.axis_names;
   report_.plan_duration = duration;

@@ -87,7 +87,7 @@ BENCHMARK(BM_sampler_at);
 
 void BM_sim_read_write(benchmark::State& state) {
   sim::SimBackend sim;
-  sim.configure(hal::BackendSetup{hal::CommandKind::joints, {"pan", "tilt"}, 1e-3, nullptr});
+  sim.configure(hal::BackendSetup{hal::CommandKind::joints, {"pan", "tilt"}, 1e-3, nullptr, {}});
   sim.activate();
   hal::Feedback fb;
   Setpoint sp;

@@ -1,5 +1,5 @@
 #!/bin/sh
-# vcan integration scenarios (runs under sim/vcan_vm, on vcan0): rotrax run driving simulated
+# vcan integration scenarios (runs under sim/vcan_vm, on vcan0): rotrax run (with --can-log) driving simulated
 # CiA 402 drives over real SocketCAN, with candump as the witness. Each scenario leaves its
 # artefacts in $ROTRAX_OUT/<scenario>/; check_vm_run.py judges them on the host.
 set -u
@@ -28,7 +28,7 @@ scenario() {
   done
   IFS=$old_ifs
   sleep 0.5
-  "$B/rotrax" run "$2" --report run.json --log run.csv > run.txt 2>&1
+  "$B/rotrax" run "$2" --report run.json --log run.csv --can-log rotrax_can.log > run.txt 2>&1
   echo $? > run.rc
   sleep 0.3
   for p in $pids; do kill "$p" 2>/dev/null; done

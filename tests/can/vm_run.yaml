@@ -29,7 +29,6 @@ backend:
   heartbeat_period_s: 0.05
   heartbeat_timeout_s: 2.0
   sdo_timeout_s: 1.0
-  log: rotrax_can.log
   joints:
     - {name: pan, node: 3, counts_per_rev: 4096, gear_ratio: 2.0, sign: 1, offset: 0.0, limits: [-2.9, 2.9]}
     - {name: tilt, node: 4, counts_per_rev: 8192, gear_ratio: 1.0, sign: -1, offset: 0.1}

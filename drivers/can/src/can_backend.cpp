@@ -210,9 +210,10 @@ void CanBackend::configure(const hal::BackendSetup& setup) {
   master_.reset();
   bus_.reset();
   log_ = CandumpLog();
-  if (!config_.log_path.empty()) {
+  const std::string& log_path = setup.wire_log.empty() ? config_.log_path : setup.wire_log;
+  if (!log_path.empty()) {
     try {
-      log_ = CandumpLog(config_.log_path, config_.interface);
+      log_ = CandumpLog(log_path, config_.interface);
     } catch (const std::system_error& e) {
       throw CanError(e.what());
     }

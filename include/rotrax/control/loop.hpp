@@ -56,6 +56,7 @@ struct LoopSetup {
   double rate_hz = 1000.0;              // [Hz]
   double speed = 1.0;                   // plan time advances `speed` times as fast as loop time; > 0
   ControllerConfig controller;
+  std::string wire_log;                 // hal::BackendSetup::wire_log (e.g. rotrax run --can-log)
   LogRing* log = nullptr;                          // optional per-cycle log
   const std::atomic<int>* stop_requests = nullptr;  // optional: >= 1 controlled stop, >= 2 at once
 };

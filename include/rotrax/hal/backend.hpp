@@ -52,6 +52,8 @@ struct BackendSetup {
   double period_s = 1e-3;               // [s] control period
   Clock* clock = nullptr;               // the loop's clock (set by ControlLoop); lets a simulated
                                         // backend follow the same time, real or manual
+  std::string wire_log;                 // write every frame sent and received to this file
+                                        // (candump format, CAN backends); overrides the config
 };
 
 // Thrown by configure()/activate() with a message a user can act on.
