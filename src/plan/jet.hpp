@@ -3,8 +3,6 @@
 // Invariant of a Jet x: x.d = dx/du, x.dd = d2x/du2 of the same function x(u).
 #pragma once
 
-#include <cmath>
-
 namespace rotrax::plan_detail {
 
 struct Jet {
@@ -18,20 +16,15 @@ inline Jet operator*(Jet a, Jet b) noexcept {
   return {a.v * b.v, a.d * b.v + a.v * b.d, a.dd * b.v + 2.0 * a.d * b.d + a.v * b.dd};
 }
 inline Jet operator*(double k, Jet a) noexcept { return {k * a.v, k * a.d, k * a.dd}; }
-// q = a / b: q' = (a' - q b') / b, q'' = (a'' - 2 q' b' - q b'') / b.
-inline Jet operator/(Jet a, Jet b) noexcept {
-  const double q = a.v / b.v;
-  const double q1 = (a.d - q * b.d) / b.v;
-  return {q, q1, (a.dd - 2.0 * q1 * b.d - q * b.dd) / b.v};
+// q = a / b with r = 1 / b.v given: q' = (a' - q b') r, q'' = (a'' - 2 q' b' - q b'') r.
+inline Jet quotient(Jet a, Jet b, double r) noexcept {
+  const double q = a.v * r;
+  const double q1 = (a.d - q * b.d) * r;
+  return {q, q1, (a.dd - 2.0 * q1 * b.d - q * b.dd) * r};
 }
 // f(x(u)) from f(x), f'(x), f''(x): chain rule to second order.
 inline Jet chain(double f, double f1, double f2, Jet x) noexcept {
   return {f, f1 * x.d, f2 * x.d * x.d + f1 * x.dd};
-}
-// sqrt, for x.v > 0: f' = 1/(2 sqrt x), f'' = -1/(4 x sqrt x).
-inline Jet sqrt(Jet x) noexcept {
-  const double r = std::sqrt(x.v);
-  return chain(r, 0.5 / r, -0.25 / (x.v * r), x);
 }
 
 // Hamilton quaternion with plain components (w, x, y, z).
@@ -62,9 +55,9 @@ inline QuatJet add(const QuatJet& a, const QuatJet& b) noexcept { return {a.v + 
 inline QuatJet scale(Jet k, const QuatJet& a) noexcept {
   return {k.v * a.v, k.d * a.v + k.v * a.d, k.dd * a.v + (2.0 * k.d) * a.d + k.v * a.dd};
 }
-// a . b as a jet.
-inline Jet dot(const QuatJet& a, const QuatJet& b) noexcept {
-  return {dot(a.v, b.v), dot(a.d, b.v) + dot(a.v, b.d), dot(a.dd, b.v) + 2.0 * dot(a.d, b.d) + dot(a.v, b.dd)};
+// |a|^2 as a jet: (a . a)' = 2 a . a', (a . a)'' = 2 a' . a' + 2 a . a''.
+inline Jet norm2(const QuatJet& a) noexcept {
+  return {dot(a.v, a.v), 2.0 * dot(a.v, a.d), 2.0 * (dot(a.d, a.d) + dot(a.v, a.dd))};
 }
 
 }  // namespace rotrax::plan_detail

@@ -84,17 +84,17 @@ double estrin(const std::array<double, N>& c, double y) noexcept {
 
 // Shortest-path slerp of two jets at u (u the variable, du/du = 1), by the weights of
 // slerp_plain below applied to jets: S = w0 a + w1 b', w1 = sin(u theta) / sin(theta),
-// w0 = cos(u theta) - c w1, c = a . b', theta = 2 asin(|b' - a| / 2) in [0, pi/2]. The identity
-// holds for every u with a(u), b(u) unit, so its jets are the exact derivatives.
-// For e = |b' - a|^2 < 1e-8 (theta < 1e-4 [rad]): theta^2 = e (1 + e/12) + O(e^3) and
+// w0 = cos(u theta) - c w1, theta = 2 asin(x / 2) in [0, pi/2] with x = |b' - a| = 2 sin(theta/2).
+// The identity holds for every u with a(u), b(u) unit, so its jets are the exact derivatives; for
+// unit a, b also c = a . b' = cos(theta) = 1 - x^2/2 and sin(theta) = x cos(theta/2), with
+// cos(theta/2) = sqrt(1 - x^2/4): no trigonometry beyond the asin and sin, cos of u theta.
+// For e = x^2 < 1e-8 (theta < 1e-4 [rad]): theta^2 = e (1 + e/12) + O(e^3) and
 // w1 = u (1 + (1 - u^2) theta^2 / 6), w0 = (1-u) (1 + (1 - (1-u)^2) theta^2 / 6) + O(theta^4),
 // so the omitted terms are below 1e-16 relative (no 0/0 for holds and tiny segments).
 QuatJet slerp_jet(const QuatJet& a, QuatJet b, double u) noexcept {
   using plan_detail::chain;
   if (plan_detail::dot(a.v, b.v) < 0.0) b = plan_detail::negate(b);
-  const Jet c = plan_detail::dot(a, b);
-  const QuatJet diff = plan_detail::difference(b, a);
-  const Jet e = plan_detail::dot(diff, diff);
+  const Jet e = plan_detail::norm2(plan_detail::difference(b, a));
   const Jet uu{u, 1.0, 0.0};
   const Jet one{1.0, 0.0, 0.0};
   Jet w0, w1;
@@ -104,17 +104,21 @@ QuatJet slerp_jet(const QuatJet& a, QuatJet b, double u) noexcept {
     w1 = uu * (one + (1.0 / 6.0) * ((one - uu * uu) * t2));
     w0 = vv * (one + (1.0 / 6.0) * ((one - vv * vv) * t2));
   } else {
-    // theta = 2 asin(x / 2), x = sqrt(e): theta' = 1 / sqrt(1 - x^2/4), theta'' = (x/4) / (1 - x^2/4)^(3/2).
-    const Jet x = plan_detail::sqrt(e);
-    const double k = 1.0 - 0.25 * e.v;
-    const double rk = 1.0 / std::sqrt(k);
-    const Jet theta = chain(2.0 * std::asin(0.5 * x.v), rk, 0.25 * x.v * rk / k, x);
+    // x = sqrt(e): from e = x^2, x' = e' / (2x) and x'' = (e''/2 - x'^2) / x.
+    // theta = 2 asin(x/2): d theta/dx = 1 / cos(theta/2) = rh, d2 theta/dx2 = (x/4) rh^3.
+    const double x = std::sqrt(e.v), rx = 1.0 / x;
+    const double h = std::sqrt(1.0 - 0.25 * e.v), rh = 1.0 / h;  // cos(theta/2), its inverse
+    const double x1 = 0.5 * e.d * rx;
+    const double x2 = (0.5 * e.dd - x1 * x1) * rx;
+    const Jet theta = chain(2.0 * std::asin(0.5 * x), rh, 0.25 * x * rh * rh * rh, Jet{x, x1, x2});
     const Jet ut = uu * theta;
-    double sut, cut, st, ct;
+    double sut, cut;
     sincos_small(ut.v, sut, cut);
-    sincos_small(theta.v, st, ct);
-    w1 = chain(sut, cut, -sut, ut) / chain(st, ct, -st, theta);
-    w0 = chain(cut, -sut, -cut, ut) - c * w1;
+    const double st = x * h, ct = 1.0 - 0.5 * e.v;
+    // w1 = sin(u theta) / sin(theta), dividing by the reciprocal 1 / sin(theta) = rx rh.
+    w1 = plan_detail::quotient(chain(sut, cut, -sut, ut), chain(st, ct, -st, theta), rx * rh);
+    // c = cos(theta) as a jet, from c = 1 - e/2.
+    w0 = chain(cut, -sut, -cut, ut) - Jet{ct, -0.5 * e.d, -0.5 * e.dd} * w1;
   }
   return plan_detail::add(plan_detail::scale(w0, a), plan_detail::scale(w1, b));
 }
