@@ -1,7 +1,14 @@
 // Mount chain decomposition and joint rates (see joint_mapping.hpp).
-// Rates: omega = J(a) da/dt (euler_rate_jacobian), so da/dt = J^-1 omega; det J vanishes with the
-// sine (proper) or cosine (Tait-Bryan) of the middle angle. Within kGimbalLockMargin of that,
-// damped least squares da/dt = (J^T J + l^2 I)^-1 J^T omega, l = kGimbalLockMargin: finite, and the
+// Rates: omega = J(a) da/dt (euler_rate_jacobian). For rotating axes (A, B, C), R = R_A(a1) R_B(a2) R_C(a3):
+//   omega = da1 e_A + da2 R_A(a1) e_B + da3 R_A(a1) R_B(a2) e_C, so w = R_A(a1)^T omega
+//   = da1 e_A + da2 e_B + da3 R_B(a2) e_C, and (Rodrigues, e_C perpendicular to e_B)
+//   R_B(a2) e_C = cos a2 e_C + sin a2 e_B x e_C. Tait-Bryan: e_B x e_C = s e_A with s the parity
+//   of (A, B, C), so da3 = w_C / cos a2, da2 = w_B, da1 = w_A - s sin a2 da3. Proper (C = A):
+//   e_B x e_A = -s e_L with L the remaining axis and s the parity of (A, B, L), so
+//   da3 = -s w_L / sin a2, da2 = w_B, da1 = w_A - cos a2 da3. Static axes R = R_3(a3) R_2(a2) R_1(a1)
+//   are rotating axes (3, 2, 1) with the angles, and so the rates, in reverse order.
+// The divisor is the singularity sine (|det J|). Within kGimbalLockMargin of det J = 0, damped
+// least squares da/dt = (J^T J + l^2 I)^-1 J^T omega, l = kGimbalLockMargin: finite, and the
 // gain along the weak direction sigma / (sigma^2 + l^2) is at most 1 / (2 l).
 #include "rotrax/control/joint_mapping.hpp"
 
@@ -11,17 +18,71 @@
 #include <stdexcept>
 
 #include <Eigen/Cholesky>
-#include <Eigen/LU>
 
 namespace rotrax {
 namespace {
 
-constexpr double kTwoPi = 2.0 * std::numbers::pi;
+constexpr double kPi = std::numbers::pi;
+constexpr double kTwoPi = 2.0 * kPi;
+// sin(m) = m - m^3/6 + m^5/120 - ..., the next term is below 1e-22 for m = 1e-3.
+constexpr double kSineOfMargin = kGimbalLockMargin - kGimbalLockMargin * kGimbalLockMargin * kGimbalLockMargin / 6.0 +
+                                 kGimbalLockMargin * kGimbalLockMargin * kGimbalLockMargin * kGimbalLockMargin *
+                                     kGimbalLockMargin / 120.0;
 
 double wrap_pi(double x) noexcept { return std::remainder(x, kTwoPi); }
 
+// The equivalent of x (mod 2 pi) nearest to p (the expression of euler.cpp, for identical results).
+double nearest(double x, double p) noexcept { return x + 2.0 * kPi * std::round((p - x) / (2.0 * kPi)); }
+
 Axis remaining_axis(Axis a, Axis b) noexcept {
   return static_cast<Axis>(3 - static_cast<int>(a) - static_cast<int>(b));
+}
+
+// +1 if (i, j, .) is a cyclic permutation of (0, 1, 2) (e_i x e_j = +e_k), -1 otherwise; i != j.
+double parity(int i, int j) noexcept { return (j - i + 3) % 3 == 1 ? 1.0 : -1.0; }
+
+// Closed-form rates for rotating axes (ia, ib, ic), first angle a1, middle angle by its sine and
+// cosine (see the header comment); the singularity sine must be nonzero.
+Eigen::Vector3d rotating_rates(int ia, int ib, int ic, double a1, double s2, double c2,
+                               const Eigen::Vector3d& omega) noexcept {
+  const double s1 = std::sin(a1), c1 = std::cos(a1);
+  // w = R_A(a1)^T omega; (p, q) follow A in cyclic order: R_A(a1)^T e_p = c1 e_p - s1 e_q.
+  const int p = (ia + 1) % 3, q = (ia + 2) % 3;
+  Eigen::Vector3d w;
+  w[ia] = omega[ia];
+  w[p] = c1 * omega[p] + s1 * omega[q];
+  w[q] = c1 * omega[q] - s1 * omega[p];
+  Eigen::Vector3d r;
+  r[1] = w[ib];
+  if (ia != ic) {
+    r[2] = w[ic] / c2;
+    r[0] = w[ia] - parity(ia, ib) * s2 * r[2];
+  } else {
+    const int l = 3 - ia - ib;
+    r[2] = -parity(ia, ib) * w[l] / s2;
+    r[0] = w[ia] - c2 * r[2];
+  }
+  return r;
+}
+
+// euler_rates with the middle angle's sine s2 and cosine c2 given.
+bool rates_from(const Eigen::Vector3d& angles, EulerConvention c, const Eigen::Vector3d& omega, double s2, double c2,
+                Eigen::Vector3d& rates) noexcept {
+  const double sine = c.proper() ? std::abs(s2) : std::abs(c2);
+  if (!(sine < kSineOfMargin)) {
+    const int a0 = static_cast<int>(c.axes[0]), a1 = static_cast<int>(c.axes[1]), a2 = static_cast<int>(c.axes[2]);
+    if (c.frame == AxesFrame::Rotating) {
+      rates = rotating_rates(a0, a1, a2, angles[0], s2, c2, omega);
+    } else {
+      const Eigen::Vector3d r = rotating_rates(a2, a1, a0, angles[2], s2, c2, omega);
+      rates = Eigen::Vector3d(r[2], r[1], r[0]);
+    }
+    return false;
+  }
+  const Eigen::Matrix3d j = euler_rate_jacobian(angles, c);
+  const Eigen::Matrix3d n = j.transpose() * j + kGimbalLockMargin * kGimbalLockMargin * Eigen::Matrix3d::Identity();
+  rates = n.ldlt().solve(j.transpose() * omega);
+  return true;
 }
 
 }  // namespace
@@ -34,23 +95,25 @@ double singularity_distance(double a2, EulerConvention c) noexcept {
   return std::asin(std::min(1.0, singularity_sine(a2, c)));
 }
 
-bool near_gimbal_lock(double a2, EulerConvention c) noexcept {
-  // sin(m) = m - m^3/6 + m^5/120 - ..., the next term is below 1e-22 for m = 1e-3.
-  constexpr double m = kGimbalLockMargin;
-  constexpr double sine_of_margin = m - m * m * m / 6.0 + m * m * m * m * m / 120.0;
-  return singularity_sine(a2, c) < sine_of_margin;
-}
+bool near_gimbal_lock(double a2, EulerConvention c) noexcept { return singularity_sine(a2, c) < kSineOfMargin; }
 
 bool euler_rates(const Eigen::Vector3d& angles, EulerConvention c, const Eigen::Vector3d& omega,
                  Eigen::Vector3d& rates) noexcept {
-  const Eigen::Matrix3d j = euler_rate_jacobian(angles, c);
-  if (!near_gimbal_lock(angles[1], c)) {
-    rates = j.inverse() * omega;  // |det J| = singularity sine >= sin(margin): well conditioned
-    return false;
-  }
-  const Eigen::Matrix3d n = j.transpose() * j + kGimbalLockMargin * kGimbalLockMargin * Eigen::Matrix3d::Identity();
-  rates = n.ldlt().solve(j.transpose() * omega);
-  return true;
+  return rates_from(angles, c, omega, std::sin(angles[1]), std::cos(angles[1]), rates);
+}
+
+EulerAngles nearest_equivalent(const Eigen::Quaterniond& q, const EulerAngles& principal, EulerConvention c,
+                               const Eigen::Vector3d& previous) noexcept {
+  if (principal.gimbal_lock) return to_euler(q, c, previous);
+  // As to_euler(q, c, previous): the two triples of one rotation are (a1, a2, a3) and
+  // (a1 + pi, pi - a2, a3 + pi) for Tait-Bryan, (a1 + pi, -a2, a3 + pi) for proper Euler, each
+  // angle also mod 2 pi; the nearer to previous wins (the first on a tie).
+  const Eigen::Vector3d& a = principal.angles;
+  const Eigen::Vector3d& p = previous;
+  const Eigen::Vector3d one(nearest(a[0], p[0]), nearest(a[1], p[1]), nearest(a[2], p[2]));
+  const double mid = c.proper() ? -a[1] : kPi - a[1];
+  const Eigen::Vector3d two(nearest(a[0] + kPi, p[0]), nearest(mid, p[1]), nearest(a[2] + kPi, p[2]));
+  return EulerAngles{(one - p).squaredNorm() <= (two - p).squaredNorm() ? one : two, false};
 }
 
 JointMapping::JointMapping(const Mount& mount) : mount_(mount), n_(mount.joints.size()) {
@@ -74,21 +137,25 @@ JointMapping::JointMapping(const Mount& mount) : mount_(mount), n_(mount.joints.
 
 JointSolution JointMapping::solve(const Eigen::Quaterniond& q, const Eigen::Vector3d& omega,
                                   const double* previous) const noexcept {
+  return solve(q, to_euler(q, chain_), omega, previous);
+}
+
+JointSolution JointMapping::solve(const Eigen::Quaterniond& q, const EulerAngles& principal,
+                                  const Eigen::Vector3d& omega, const double* previous) const noexcept {
   const auto& js = mount_.joints;
-  EulerAngles e;
+  EulerAngles e = principal;
   if (previous != nullptr) {
     Eigen::Vector3d p = Eigen::Vector3d::Zero();  // 2 joints: the dropped angle is nearest to 0
     for (std::size_t i = 0; i < n_; ++i) p[static_cast<Eigen::Index>(i)] = (previous[i] - js[i].offset) * js[i].sign;
-    e = to_euler(q, chain_, p);
-  } else {
-    e = to_euler(q, chain_);
+    e = nearest_equivalent(q, principal, chain_, p);
   }
+  const double s2 = std::sin(e.angles[1]), c2 = std::cos(e.angles[1]);
   Eigen::Vector3d rates;
-  const bool damped = euler_rates(e.angles, chain_, omega, rates);
+  const bool damped = rates_from(e.angles, chain_, omega, s2, c2, rates);
 
   JointSolution s;
   s.gimbal_lock = damped || e.gimbal_lock;
-  s.singularity = singularity_sine(e.angles[1], chain_);
+  s.singularity = chain_.proper() ? std::abs(s2) : std::abs(c2);
   s.residual = n_ == 2 ? std::abs(wrap_pi(e.angles[2])) : 0.0;
   for (std::size_t i = 0; i < n_; ++i) {
     const JointSpec& j = js[i];

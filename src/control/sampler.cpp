@@ -44,14 +44,18 @@ Setpoint Sampler::at(double t, const Setpoint* previous) const noexcept {
   if (previous != nullptr && previous->q.dot(sp.q) < 0.0) sp.q.coeffs() = -sp.q.coeffs();
   sp.omega = s.omega;
   sp.alpha = s.alpha;
-  const EulerAngles e = previous != nullptr ? to_euler(sp.q, options_.euler, previous->euler)
-                                            : to_euler(sp.q, options_.euler);
+  // One decomposition serves the setpoint's Euler angles and, when the mount's chain is the same
+  // convention (the usual pan-tilt: ZYX), the joints.
+  const EulerAngles principal = to_euler(sp.q, options_.euler);
+  const EulerAngles e =
+      previous != nullptr ? nearest_equivalent(sp.q, principal, options_.euler, previous->euler) : principal;
   sp.euler = e.angles;
   sp.gimbal_lock = e.gimbal_lock || near_gimbal_lock(e.angles[1], options_.euler);
   if (joints_) {
     const std::size_t n = joints_->size();
     const double* prev = previous != nullptr && previous->joint_count == n ? previous->joint_pos.data() : nullptr;
-    const JointSolution j = joints_->solve(sp.q, sp.omega, prev);
+    const JointSolution j = joints_->chain() == options_.euler ? joints_->solve(sp.q, principal, sp.omega, prev)
+                                                               : joints_->solve(sp.q, sp.omega, prev);
     sp.joint_count = static_cast<std::uint8_t>(n);
     for (std::size_t i = 0; i < n; ++i) {
       sp.joint_pos[i] = j.pos[i];

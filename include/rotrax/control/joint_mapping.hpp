@@ -25,10 +25,15 @@ inline constexpr double kGimbalLockMargin = 1e-3;
 // singularity_distance(a2, c) < kGimbalLockMargin, without the asin.
 [[nodiscard]] bool near_gimbal_lock(double a2, EulerConvention c) noexcept;
 
-// Euler rates from a world-frame omega: solves J(angles) rates = omega, damped least squares
-// within kGimbalLockMargin of a singularity. Returns true when damped.
+// Euler rates from a world-frame omega: solves J(angles) rates = omega (in closed form), damped
+// least squares within kGimbalLockMargin of a singularity. Returns true when damped.
 bool euler_rates(const Eigen::Vector3d& angles, EulerConvention c, const Eigen::Vector3d& omega,
                  Eigen::Vector3d& rates) noexcept;
+
+// to_euler(q, c, previous) given principal = to_euler(q, c), the decomposition already made: the
+// same triple, bit for bit, without decomposing q again (q is used only at gimbal lock).
+[[nodiscard]] EulerAngles nearest_equivalent(const Eigen::Quaterniond& q, const EulerAngles& principal,
+                                             EulerConvention c, const Eigen::Vector3d& previous) noexcept;
 
 struct JointSolution {
   std::array<double, 3> pos{};    // [rad] joint space (sign and offset applied)
@@ -54,6 +59,9 @@ class JointMapping {
   // angles shifted by whole turns into the joint limits where possible. noexcept, no allocation.
   [[nodiscard]] JointSolution solve(const Eigen::Quaterniond& q, const Eigen::Vector3d& omega,
                                     const double* previous) const noexcept;
+  // The same with principal = to_euler(q, chain()) already computed (no second decomposition).
+  [[nodiscard]] JointSolution solve(const Eigen::Quaterniond& q, const EulerAngles& principal,
+                                    const Eigen::Vector3d& omega, const double* previous) const noexcept;
 
  private:
   Mount mount_;
