@@ -212,9 +212,12 @@ RunReport ControlLoop::run() {
     }
   }
   previous_ = due_;
+  due_tick_ = 0;
 
   t0_ns_ = deadline_ns_ + period_ns_;
   const auto goal_cycles = static_cast<std::uint64_t>(std::ceil(c.goal_time * setup_.rate_hz));  // real time
+  std::uint64_t goal_start = 0;  // first cycle of the goal phase (end_cycle_ unless ticks were skipped)
+  bool in_goal = false;
   std::uint32_t stale_run = 0;
   Next next = Next::keep_going;
   for (cycle_ = 0; next == Next::keep_going;) {
@@ -225,7 +228,13 @@ RunReport ControlLoop::run() {
     stats.wake_latency.record(wake - deadline);
     ++stats.cycles;
     const double time = static_cast<double>(cycle_) * period_s_;
-    const LoopPhase phase = cycle_ < end_cycle_ ? LoopPhase::motion : LoopPhase::goal;
+    // The phase follows the command in force, not the clock: after skipped ticks the cycle can be
+    // past end_cycle_ while due_ is still a setpoint short of the end.
+    const LoopPhase phase = due_tick_ < end_cycle_ ? LoopPhase::motion : LoopPhase::goal;
+    if (phase == LoopPhase::goal && !in_goal) {
+      in_goal = true;
+      goal_start = cycle_;
+    }
 
     const int requests = stop_requests();
     read_feedback();
@@ -258,7 +267,7 @@ RunReport ControlLoop::run() {
       stats.tracking.record(error_);
       if (next == Next::keep_going && phase == LoopPhase::goal && settled) next = Next::done;
     }
-    if (next == Next::keep_going && phase == LoopPhase::goal && cycle_ - end_cycle_ >= goal_cycles) {
+    if (next == Next::keep_going && phase == LoopPhase::goal && cycle_ - goal_start >= goal_cycles) {
       int axis = 0;
       for (std::size_t i = 0; i < axes_; ++i) {
         if (std::abs(error_[i]) - c.goal_tolerance[i] > std::abs(error_[axis]) - c.goal_tolerance[axis]) {
@@ -283,6 +292,7 @@ RunReport ControlLoop::run() {
     }
     previous_ = due_;
     due_ = sp;
+    due_tick_ = cycle_ + 1;
     for (std::size_t i = 0; i < axes_; ++i) report_.final_command[i] = axis_value(due_, i);
     stats.compute.record(clock_.now_ns() - wake);
 

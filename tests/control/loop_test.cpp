@@ -78,6 +78,30 @@ TEST(ControlLoop, overrun_skips_to_the_current_tick_without_streaming_stale_setp
   for (std::size_t i = 1; i < watch.times.size(); ++i) EXPECT_GE(watch.times[i], watch.times[i - 1]);
 }
 
+TEST(ControlLoop, an_overrun_across_the_plan_end_completes_only_after_the_end_was_commanded) {
+  // 0 -> 1 rad in 0.5 s (end tick 500). Write 400 (tick 401, 0.802 rad) takes 150 periods: the
+  // loop resumes at cycle 551, past the end, with 0.802 rad still the command in force, and the
+  // axis settled near it. A loose goal tolerance would accept that; the end must be written first.
+  const RampSource source(1, 0.5, 0.0, 2.0);
+  sim::SimBackend sim;
+  WatchBackend watch(sim);
+  ManualClock clock;
+  watch.on_write = [&](std::size_t n, const Setpoint&) {
+    if (n == 400) clock.advance(150 * kPeriodNs);
+  };
+  LoopSetup setup = joint_setup(1);
+  setup.controller.path_tolerance = per_axis(0.0);
+  setup.controller.goal_tolerance = per_axis(0.05);
+  ControlLoop loop(source, watch, clock, setup);
+  const RunReport r = loop.run();
+  EXPECT_EQ(r.outcome, Outcome::completed) << r.message;
+  EXPECT_EQ(r.stats.overruns, 1U);
+  ASSERT_FALSE(watch.times.empty());
+  EXPECT_DOUBLE_EQ(watch.times.back(), 0.5);  // the last command written is the plan's end
+  EXPECT_DOUBLE_EQ(r.final_command[0], source.end_position());
+  EXPECT_NEAR(r.final_position[0], source.end_position(), 0.05);
+}
+
 TEST(ControlLoop, wake_latency_and_compute_time_are_recorded_per_cycle) {
   const RampSource source(1, 0.2, 0.0, 0.1);
   sim::SimBackend sim;

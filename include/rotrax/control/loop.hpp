@@ -4,7 +4,9 @@
 //   1. reads feedback (fresh = read ok, Feedback::fresh, and a stamp that moved, or stamp 0);
 //   2. checks it against the command due now (the one written at cycle c - 1): path tolerance
 //      per axis, the watchdog (watchdog_cycles in a row without fresh feedback), read errors;
-//      after the plan's end, the goal tolerance within goal_time;
+//      once the command due is the plan's end, the goal tolerance within goal_time of the first
+//      such cycle (after skipped ticks the command due can be one planned for an earlier tick:
+//      the goal phase waits for the end to be written, so a run never completes short of it);
 //   3. samples the setpoint for the NEXT tick, plan time min((c + 1) * speed / rate_hz, duration)
 //      (one-cycle look-ahead: a command takes effect over the coming period, as in ros2_control's
 //      joint_trajectory_controller);
@@ -105,7 +107,7 @@ class ControlLoop {
   std::size_t axes_;
   std::int64_t period_ns_;
   double period_s_;
-  std::uint64_t end_cycle_;  // first cycle whose due command is the plan's end
+  std::uint64_t end_cycle_;  // first tick whose command is the plan's end
   LoopProgress progress_;
   RunReport report_;
 
@@ -118,6 +120,7 @@ class ControlLoop {
   std::int64_t deadline_ns_ = 0;
   std::uint64_t cycle_ = 0;
   Setpoint due_{};       // command for the current cycle (written one cycle earlier)
+  std::uint64_t due_tick_ = 0;  // the tick due_ was sampled for: cycle_, or less after skipped ticks
   Setpoint previous_{};  // command before that (Euler rates while stopping)
   std::array<double, kMaxAxes> error_{};
 };
