@@ -1,13 +1,18 @@
-// `rotrax run CONFIG.yaml [--report FILE.json] [--log FILE.csv] [--speed FACTOR]`: loads and
-// validates the job, plans it, checks the joints, configures the backend (exit 2 on any error,
-// nothing activated), then runs the fixed-rate loop: a live progress line on a terminal, a few
-// plain lines otherwise, a summary table at the end. Exit 0 completed, 1 fault / abort / stop.
+// `rotrax run CONFIG.yaml [--report FILE.json] [--log FILE.csv] [--speed FACTOR] [--sim-time]`:
+// loads and validates the job, plans it, checks the joints, configures the backend (exit 2 on any
+// error, nothing activated), then runs the fixed-rate loop: a live progress line on a terminal, a
+// few plain lines otherwise, a summary table at the end. Exit 0 completed, 1 fault / abort / stop.
+// --sim-time (sim backend only): the loop runs on simulated time, each sleep jumps to its deadline
+// at once, so the outcome and the figures do not depend on how busy the machine is (wake-up
+// latency and compute time are then 0); the log is written between cycles, nothing is dropped.
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -39,6 +44,7 @@ struct RunOptions {
   std::string log;
   std::string can_log;
   double speed = 1.0;
+  bool sim_time = false;
 };
 
 constexpr double kMaxSpeed = 10.0;
@@ -98,6 +104,31 @@ class CsvLog {
   std::string line_;
 };
 
+// Simulated time for --sim-time: time moves only by sleeping, which jumps to the deadline at once
+// after handing the records of the cycle just run to `between_cycles` (on the loop's thread: no
+// deadline is real here, and no drain thread can fall behind a loop that runs flat out).
+class SimulatedClock final : public Clock {
+ public:
+  explicit SimulatedClock(std::function<void()> between_cycles) : between_cycles_(std::move(between_cycles)) {}
+  [[nodiscard]] std::int64_t now_ns() noexcept override { return now_; }
+  void sleep_until(std::int64_t deadline_ns) noexcept override {
+    if (between_cycles_ && !failed_) {
+      try {
+        between_cycles_();
+      } catch (...) {
+        failed_ = true;  // reported after the run
+      }
+    }
+    now_ = std::max(now_, deadline_ns);
+  }
+  [[nodiscard]] bool failed() const noexcept { return failed_; }
+
+ private:
+  std::function<void()> between_cycles_;
+  std::int64_t now_ = 0;
+  bool failed_ = false;
+};
+
 double us(std::int64_t ns) { return static_cast<double>(ns) * 1e-3; }
 
 nlohmann::json durations(const DurationHistogram& h) {
@@ -118,6 +149,7 @@ nlohmann::json report_json(const RunReport& r, const JobConfig& job, const RunOp
   j["axes"] = r.axis_names;
   j["rate_hz"] = job.rate_hz;
   j["speed"] = opt.speed;
+  j["sim_time"] = opt.sim_time;
   j["outcome"] = std::string(to_string(r.outcome));
   j["reason"] = std::string(to_string(r.reason));
   j["stop_action"] = std::string(to_string(r.action));
@@ -251,6 +283,10 @@ int run_job(const RunOptions& opt) {
                                   format_double(opt.speed));
     }
     job = load_job(opt.config);
+    if (opt.sim_time && job.backend_type != "sim") {
+      throw std::invalid_argument("--sim-time: only the sim backend can run on simulated time; the backend of " +
+                                  opt.config + " is '" + job.backend_type + "', which runs on the real clock");
+    }
     if (!opt.can_log.empty() && job.backend_type != "can") {
       throw std::invalid_argument("--can-log: the backend of " + opt.config + " is '" + job.backend_type +
                                   "', not 'can'");
@@ -266,7 +302,12 @@ int run_job(const RunOptions& opt) {
   std::unique_ptr<ControlLoop> loop;
   std::unique_ptr<CsvLog> csv;
   std::unique_ptr<LogRing> ring;
-  MonotonicClock clock;
+  MonotonicClock real_clock;
+  SimulatedClock sim_clock([&] {
+    LogRecord r;
+    while (ring && ring->pop(r)) csv->write(r);
+  });
+  Clock& clock = opt.sim_time ? static_cast<Clock&>(sim_clock) : real_clock;
   const std::vector<std::string> axes = streamed_axis_names(job);
   try {
     sampler = std::make_unique<Sampler>(*trajectory, SamplerOptions{job.rate_hz, job.euler, job.mount});
@@ -298,16 +339,18 @@ int run_job(const RunOptions& opt) {
   std::cout << "rotrax run: " << opt.config << ": " << job.plan.waypoints.size() << " waypoints, "
             << fixed(duration, 2) << " s at " << fixed(job.rate_hz, 0) << " Hz";
   if (opt.speed != 1.0) std::cout << " (speed " << format_double(opt.speed) << ")";
+  if (opt.sim_time) std::cout << " on simulated time";
   std::cout << ", backend " << job.backend_type << " streaming " << hal::to_string(job.stream) << " ("
             << axis_list(axes) << ")\n";
+  // The handlers are in place before "started" is printed: a signal sent on seeing it is a stop request.
+  stop_requests().store(0);
+  install_stop_signal_handlers();
   if (!tty) std::cout << "  started\n";
   std::cout.flush();
 
-  stop_requests().store(0);
-  install_stop_signal_handlers();
   std::atomic<bool> done{false};
   std::optional<LogDrain> drain;
-  if (ring) drain.emplace(*ring, [&](const LogRecord& r) { csv->write(r); });
+  if (ring && !opt.sim_time) drain.emplace(*ring, [&](const LogRecord& r) { csv->write(r); });
   std::thread progress(show_progress, std::cref(*loop), std::cref(done), duration, tty);
   const RunReport report = loop->run();
   done.store(true);
@@ -315,8 +358,11 @@ int run_job(const RunOptions& opt) {
 
   int status = report.outcome == Outcome::completed ? 0 : 1;
   try {
-    if (drain) {
-      drain->stop();
+    if (drain) drain->stop();
+    if (csv) {
+      LogRecord rest;
+      while (ring->pop(rest)) csv->write(rest);
+      if (sim_clock.failed()) throw std::runtime_error("writing the log '" + opt.log + "' failed");
       csv->close();
     }
     print_summary(std::cout, report, job);
@@ -344,6 +390,9 @@ void add_run_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--can-log", opt->can_log,
                   "Write every CAN frame sent and received to FILE (candump format; overrides backend.log)");
   cmd->add_option("--speed", opt->speed, "Plan time per loop time, in (0, 10] (default 1)");
+  cmd->add_flag("--sim-time", opt->sim_time,
+                "Run on simulated time (sim backend only): no real waiting, outcome and figures independent of "
+                "the machine's load");
   cmd->callback([opt, &exit_code] { exit_code = run_job(*opt); });
 }
 

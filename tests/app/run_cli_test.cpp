@@ -1,6 +1,9 @@
 // CLI tests of `rotrax run` and `rotrax plot`: the built binary on small job files written here,
-// on the simulated backend with the real clock (short plans; no timing is asserted). Checked:
-// exit status (0 completed, 1 fault, 2 bad config), the JSON report and the CSV log columns.
+// on the simulated backend. Outcomes and figures are checked on simulated time (--sim-time), so a
+// stall of this shared machine cannot change them; one run on the real clock only checks that a
+// report is produced, and the signal tests need the real clock (a plan long enough to be
+// interrupted). Checked: exit status (0 completed, 1 fault, 2 bad config), the JSON report and the
+// CSV log columns.
 #include <fcntl.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -95,7 +98,7 @@ class RunCli : public ::testing::Test {
 };
 
 // A pan-tilt job of 0.4 s: only the tilt moves. Path tolerance off unless a test sets it, so a
-// stall of this shared machine cannot end a run that is meant to complete.
+// stall of this shared machine cannot end a real-clock run that is meant to complete.
 std::string job(const std::string& controller, const std::string& backend_extra) {
   return R"(trajectory:
   rate_hz: 500
@@ -116,7 +119,8 @@ backend:
 
 TEST_F(RunCli, clean_run_exits_0_with_report_and_log) {
   const auto cfg = write("job.yaml", job("  path_tolerance: 0", ""));
-  const Result r = rotrax("run " + cfg.string() + " --report " + path("report.json") + " --log " + path("log.csv"));
+  const Result r = rotrax("run " + cfg.string() + " --sim-time --report " + path("report.json") + " --log " +
+                          path("log.csv"));
   ASSERT_EQ(r.status, 0) << r.out << r.err;
   EXPECT_NE(r.out.find("completed"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("wake-up latency"), std::string::npos) << r.out;
@@ -127,8 +131,12 @@ TEST_F(RunCli, clean_run_exits_0_with_report_and_log) {
   EXPECT_EQ(j["axes"], nlohmann::json::array({"pan", "tilt"}));
   EXPECT_EQ(j["stream"], "joints");
   EXPECT_EQ(j["rate_hz"], 500.0);
-  // 0.4 s at 500 Hz: 200 motion ticks, some maybe skipped if this shared machine stalls.
-  EXPECT_GE(j["stats"]["cycles"].get<int>() + j["stats"]["skipped_ticks"].get<int>(), 200);
+  EXPECT_EQ(j["sim_time"], true);
+  // 0.4 s at 500 Hz: 200 motion ticks, then the goal phase; on simulated time none is skipped.
+  EXPECT_GE(j["stats"]["cycles"].get<int>(), 200);
+  EXPECT_EQ(j["stats"]["overruns"].get<int>(), 0);
+  EXPECT_EQ(j["stats"]["skipped_ticks"].get<int>(), 0);
+  EXPECT_EQ(j["stats"]["log_dropped"].get<int>(), 0);
   EXPECT_TRUE(j["stats"]["wake_latency_us"].contains("p99"));
   EXPECT_TRUE(j["stats"]["tracking_error"]["tilt"].contains("rms_rad"));
   EXPECT_NEAR(j["final"]["tilt"]["command_rad"].get<double>(), 10.0 * M_PI / 180.0, 1e-9);
@@ -151,10 +159,35 @@ TEST_F(RunCli, clean_run_exits_0_with_report_and_log) {
   EXPECT_EQ(std::count(last.begin(), last.end(), ','), std::count(header.begin(), header.end(), ','));
 }
 
+TEST_F(RunCli, a_real_clock_run_produces_a_report) {
+  // Whether this run completes depends on how busy the machine is; only its report is checked.
+  const auto cfg = write("job.yaml", job("  path_tolerance: 0", ""));
+  const Result r = rotrax("run " + cfg.string() + " --report " + path("report.json"));
+  EXPECT_TRUE(r.status == 0 || r.status == 1) << r.out << r.err;
+  EXPECT_NE(r.out.find("wake-up latency"), std::string::npos) << r.out;
+  const auto j = report();
+  EXPECT_EQ(j["sim_time"], false);
+  EXPECT_TRUE(j.contains("outcome"));
+  EXPECT_GT(j["stats"]["cycles"].get<int>(), 0);
+  EXPECT_TRUE(j["stats"]["wake_latency_us"].contains("p99"));
+}
+
+TEST_F(RunCli, sim_time_is_refused_for_a_backend_other_than_sim) {
+  std::string text = job("", "");
+  text.replace(text.find("type: sim"), 9, "type: modbus");
+  const auto cfg = write("job.yaml", text);
+  const Result r = rotrax("run " + cfg.string() + " --sim-time --report " + path("report.json"));
+  if (r.err.find("unknown backend type") != std::string::npos) GTEST_SKIP() << "built without modbus";
+  EXPECT_EQ(r.status, 2) << r.out << r.err;
+  EXPECT_NE(r.err.find("--sim-time: only the sim backend"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("'modbus'"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "report.json"));
+}
+
 TEST_F(RunCli, stuck_joint_exits_1_and_the_report_says_why) {
   const auto cfg = write("job.yaml", job("  path_tolerance: 0.02",
                                          "  faults:\n    - {type: joint_stuck, at_cycle: 50, axis: 1}"));
-  const Result r = rotrax("run " + cfg.string() + " --report " + path("report.json"));
+  const Result r = rotrax("run " + cfg.string() + " --sim-time --report " + path("report.json"));
   ASSERT_EQ(r.status, 1) << r.out << r.err;
   const auto j = report();
   EXPECT_EQ(j["outcome"], "aborted");
@@ -167,7 +200,7 @@ TEST_F(RunCli, stuck_joint_exits_1_and_the_report_says_why) {
 
 TEST_F(RunCli, start_far_from_the_plan_exits_1_without_writing) {
   const auto cfg = write("job.yaml", job("", "  initial_position: [0.3, 0]"));
-  const Result r = rotrax("run " + cfg.string() + " --report " + path("report.json"));
+  const Result r = rotrax("run " + cfg.string() + " --sim-time --report " + path("report.json"));
   ASSERT_EQ(r.status, 1) << r.out << r.err;
   const auto j = report();
   EXPECT_EQ(j["outcome"], "refused");
@@ -256,7 +289,7 @@ TEST_F(RunCli, second_sigint_during_the_stop_ends_it_at_once) {
 
 TEST_F(RunCli, plot_draws_png_and_svg_from_a_log) {
   const auto cfg = write("job.yaml", job("  path_tolerance: 0", ""));
-  ASSERT_EQ(rotrax("run " + cfg.string() + " --log " + path("log.csv")).status, 0);
+  ASSERT_EQ(rotrax("run " + cfg.string() + " --sim-time --log " + path("log.csv")).status, 0);
   Result r = rotrax("plot " + path("log.csv") + " -o " + path("log.png"));
   ASSERT_EQ(r.status, 0) << r.err;
   const std::string png = slurp(dir_ / "log.png");
