@@ -82,6 +82,17 @@ TEST_F(BackendRtu, exceptions_are_named_over_rtu) {
   EXPECT_THAT(b.last_error(), HasSubstr("0x03 (illegal data value)"));
 }
 
+TEST_F(BackendRtu, without_a_response_timeout_it_is_derived_from_the_cycle_budget) {
+  cfg.response_timeout_s = 0.0;
+  backend = std::make_unique<ModbusBackend>(cfg);
+  backend->configure(joints_setup(3, kPeriod));
+  EXPECT_DOUBLE_EQ(counter("response_timeout_us"), 0.8 * 20e3 / 2);  // write + read: two transactions
+  cfg.write_and_read = true;
+  backend = std::make_unique<ModbusBackend>(cfg);
+  backend->configure(joints_setup(3, kPeriod));
+  EXPECT_DOUBLE_EQ(counter("response_timeout_us"), 0.8 * 20e3);  // FC23: one transaction per cycle
+}
+
 TEST_F(BackendRtu, another_unit_id_gets_no_answer) {
   cfg.unit_id = 7;  // the gimbal is unit 1: it ignores the frames
   cfg.enable_timeout_s = 0.05;

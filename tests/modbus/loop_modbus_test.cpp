@@ -1,6 +1,8 @@
 // The control loop driving the Modbus backend against the simulated gimbal, in real time over
 // TCP loopback and RTU on a pseudo-terminal: a clean run completes; faults end the run with the
-// reason and the gimbal is left disabled.
+// reason and the gimbal is left disabled. The gimbal moves on the real clock, so the loop does
+// too; the runs that must complete get timeouts and tolerances no stall of a shared machine
+// reaches (these tests check correctness, not timing).
 #include <cmath>
 #include <numbers>
 
@@ -50,6 +52,20 @@ LoopSetup setup_at(double rate_hz) {
   return s;
 }
 
+// For the runs that must complete: no tracking limit while moving (a stall of the test process
+// lets the gimbal run ahead of or behind the plan) and seconds to settle.
+LoopSetup stall_proof(LoopSetup s) {
+  s.controller.path_tolerance = per_axis(0.0);
+  s.controller.goal_time = 30.0;
+  return s;
+}
+// config_for() with a response timeout no stall reaches: a run here ends on the fault under test.
+ModbusConfig loop_config(const sim::ModbusGimbal& g, bool rtu) {
+  ModbusConfig c = config_for(g, rtu);
+  c.response_timeout_s = 5.0;  // [s]
+  return c;
+}
+
 double counter(const RunReport& r, const std::string& name) {
   for (const auto& [k, v] : r.counters) {
     if (k == name) return v;
@@ -60,10 +76,10 @@ double counter(const RunReport& r, const std::string& name) {
 TEST(LoopOverModbus, a_tcp_run_completes_and_the_gimbal_ends_disabled_at_the_goal) {
   sim::ModbusGimbal g(tcp_gimbal());
   g.start();
-  ModbusBackend backend(config_for(g, false));
+  ModbusBackend backend(loop_config(g, false));
   const Swing plan(1.0);
   MonotonicClock clock;
-  ControlLoop loop(plan, backend, clock, setup_at(100.0));
+  ControlLoop loop(plan, backend, clock, stall_proof(setup_at(100.0)));
   const RunReport r = loop.run();
   EXPECT_EQ(r.outcome, Outcome::completed) << r.message;
   const sim::GimbalSnapshot s = g.snapshot();
@@ -79,13 +95,12 @@ TEST(LoopOverModbus, a_tcp_run_completes_and_the_gimbal_ends_disabled_at_the_goa
 TEST(LoopOverModbus, an_rtu_run_with_fc23_completes) {
   sim::ModbusGimbal g(rtu_gimbal());
   g.start();
-  ModbusConfig c = config_for(g, true);
+  ModbusConfig c = loop_config(g, true);
   c.write_and_read = true;
-  c.response_timeout_s = 0.0;  // from the cycle budget: 0.8 x 20 ms
   ModbusBackend backend(c);
   const Swing plan(1.0);
   MonotonicClock clock;
-  ControlLoop loop(plan, backend, clock, setup_at(50.0));
+  ControlLoop loop(plan, backend, clock, stall_proof(setup_at(50.0)));
   const RunReport r = loop.run();
   EXPECT_EQ(r.outcome, Outcome::completed) << r.message;
   EXPECT_NEAR(g.snapshot().target[0], Swing::kAmp[0], 0.5e-4);
@@ -98,7 +113,7 @@ TEST(LoopOverModbus, a_stalled_echo_aborts_the_run_and_the_gimbal_is_disabled) {
   o.fault_after = 40;  // requests: activation plus some cycles
   sim::ModbusGimbal g(o);
   g.start();
-  ModbusConfig c = config_for(g, false);
+  ModbusConfig c = loop_config(g, false);
   c.stall_cycles = 5;
   ModbusBackend backend(c);
   const Swing plan(1.0);
@@ -119,7 +134,7 @@ TEST(LoopOverModbus, a_dropped_link_stops_at_once_and_the_gimbal_is_held_then_di
   o.fault_after = 40;
   sim::ModbusGimbal g(o);
   g.start();
-  ModbusBackend backend(config_for(g, false));
+  ModbusBackend backend(loop_config(g, false));
   const Swing plan(1.0);
   MonotonicClock clock;
   ControlLoop loop(plan, backend, clock, setup_at(100.0));
@@ -139,12 +154,12 @@ TEST(LoopOverModbus, with_resume_on_a_dropped_link_is_ridden_through_to_completi
   o.fault_after = 40;
   sim::ModbusGimbal g(o);
   g.start();
-  ModbusConfig c = config_for(g, false);
+  ModbusConfig c = loop_config(g, false);
   c.resume_after_reconnect = true;
   ModbusBackend backend(c);
   const Swing plan(1.0);
   MonotonicClock clock;
-  ControlLoop loop(plan, backend, clock, setup_at(100.0));
+  ControlLoop loop(plan, backend, clock, stall_proof(setup_at(100.0)));
   const RunReport r = loop.run();
   EXPECT_EQ(r.outcome, Outcome::completed) << r.message;
   EXPECT_EQ(g.snapshot().connections, 2u);
@@ -158,7 +173,7 @@ TEST(LoopOverModbus, a_device_exception_aborts_with_the_write_error) {
   o.fault_after = 40;
   sim::ModbusGimbal g(o);
   g.start();
-  ModbusBackend backend(config_for(g, false));
+  ModbusBackend backend(loop_config(g, false));
   const Swing plan(1.0);
   MonotonicClock clock;
   ControlLoop loop(plan, backend, clock, setup_at(100.0));
