@@ -29,10 +29,12 @@ constexpr double kSineOfMargin = kGimbalLockMargin - kGimbalLockMargin * kGimbal
                                  kGimbalLockMargin * kGimbalLockMargin * kGimbalLockMargin * kGimbalLockMargin *
                                      kGimbalLockMargin / 120.0;
 
-double wrap_pi(double x) noexcept { return std::remainder(x, kTwoPi); }
-
-// The equivalent of x (mod 2 pi) nearest to p (the expression of euler.cpp, for identical results).
-double nearest(double x, double p) noexcept { return x + 2.0 * kPi * std::round((p - x) / (2.0 * kPi)); }
+// The equivalent of x (mod 2 pi) nearest to p: euler.cpp's x + 2 pi round((p - x) / (2 pi)), the
+// same bits; the call to round is skipped where its result is 0 (|y| < 1/2, the usual case).
+double nearest(double x, double p) noexcept {
+  const double y = (p - x) / (2.0 * kPi);
+  return x + 2.0 * kPi * (std::abs(y) < 0.5 ? 0.0 : std::round(y));
+}
 
 Axis remaining_axis(Axis a, Axis b) noexcept {
   return static_cast<Axis>(3 - static_cast<int>(a) - static_cast<int>(b));
@@ -156,7 +158,8 @@ JointSolution JointMapping::solve(const Eigen::Quaterniond& q, const EulerAngles
   JointSolution s;
   s.gimbal_lock = damped || e.gimbal_lock;
   s.singularity = chain_.proper() ? std::abs(s2) : std::abs(c2);
-  s.residual = n_ == 2 ? std::abs(wrap_pi(e.angles[2])) : 0.0;
+  // 2 joints: the dropped angle is principal (in [-pi, pi]) or nearest to 0, so already in [-pi, pi].
+  s.residual = n_ == 2 ? std::abs(e.angles[2]) : 0.0;
   for (std::size_t i = 0; i < n_; ++i) {
     const JointSpec& j = js[i];
     const auto k = static_cast<Eigen::Index>(i);

@@ -50,12 +50,14 @@ Setpoint Sampler::at(double t, const Setpoint* previous) const noexcept {
   const EulerAngles e =
       previous != nullptr ? nearest_equivalent(sp.q, principal, options_.euler, previous->euler) : principal;
   sp.euler = e.angles;
-  sp.gimbal_lock = e.gimbal_lock || near_gimbal_lock(e.angles[1], options_.euler);
+  const bool shared = joints_ && joints_->chain() == options_.euler;
+  // With a shared convention the joints' flag below is the same test on an equivalent middle angle.
+  sp.gimbal_lock = e.gimbal_lock || (!shared && near_gimbal_lock(e.angles[1], options_.euler));
   if (joints_) {
     const std::size_t n = joints_->size();
     const double* prev = previous != nullptr && previous->joint_count == n ? previous->joint_pos.data() : nullptr;
-    const JointSolution j = joints_->chain() == options_.euler ? joints_->solve(sp.q, principal, sp.omega, prev)
-                                                               : joints_->solve(sp.q, sp.omega, prev);
+    const JointSolution j =
+        shared ? joints_->solve(sp.q, principal, sp.omega, prev) : joints_->solve(sp.q, sp.omega, prev);
     sp.joint_count = static_cast<std::uint8_t>(n);
     for (std::size_t i = 0; i < n; ++i) {
       sp.joint_pos[i] = j.pos[i];

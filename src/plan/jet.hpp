@@ -38,7 +38,6 @@ inline Quat operator*(const Quat& a, const Quat& b) noexcept {
 }
 inline Quat operator+(const Quat& a, const Quat& b) noexcept { return {a.w + b.w, a.x + b.x, a.y + b.y, a.z + b.z}; }
 inline Quat operator*(double k, const Quat& a) noexcept { return {k * a.w, k * a.x, k * a.y, k * a.z}; }
-inline Quat conj(const Quat& a) noexcept { return {a.w, -a.x, -a.y, -a.z}; }
 inline double dot(const Quat& a, const Quat& b) noexcept { return a.w * b.w + a.x * b.x + a.y * b.y + a.z * b.z; }
 
 // A quaternion-valued function of u with its first two derivatives.

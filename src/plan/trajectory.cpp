@@ -174,6 +174,15 @@ Quat chord(const Quat& p, const Eigen::Vector3d& v, double angle, double u) noex
   return p * Quat{cx, k * v.x(), k * v.y(), k * v.z()};
 }
 
+// The vector part of a b^* (world frame) or b^* a (body frame): with b^* = (b_w, -b_v),
+// b_w a_v - a_w b_v -+ a_v x b_v (the real part is not needed).
+Eigen::Vector3d vec_times_conj(const Quat& a, const Quat& b, Frame frame) noexcept {
+  const Eigen::Vector3d av(a.x, a.y, a.z), bv(b.x, b.y, b.z);
+  const Eigen::Vector3d cross = av.cross(bv);
+  const Eigen::Vector3d common = b.w * av - a.w * bv;
+  return frame == Frame::world ? Eigen::Vector3d(common - cross) : Eigen::Vector3d(common + cross);
+}
+
 }  // namespace
 
 Trajectory::Trajectory(Method method, std::vector<Eigen::Quaterniond> waypoints, std::vector<double> times)
@@ -299,15 +308,11 @@ State Trajectory::eval(std::size_t n, double u, Frame frame) const noexcept {
     }
   }
   const double sg = sign_[n];
-  const Quat qv = sg * q.v;
-  const Quat q1 = (sg / h) * q.d;         // dq/dt [1/s]
-  const Quat q2 = (sg / (h * h)) * q.dd;  // d2q/dt2 [1/s^2]
-  const Quat w = frame == Frame::world ? q1 * plan_detail::conj(qv) : plan_detail::conj(qv) * q1;
-  const Quat a = frame == Frame::world ? q2 * plan_detail::conj(qv) : plan_detail::conj(qv) * q2;
+  // The sign sg cancels in dq/dt q^* (sg^2 = 1); dq/dt = q.d / h [1/s], d2q/dt2 = q.dd / h^2 [1/s^2].
   State st;
-  st.q = to_eigen(qv);
-  st.omega = Eigen::Vector3d(2.0 * w.x, 2.0 * w.y, 2.0 * w.z);
-  st.alpha = Eigen::Vector3d(2.0 * a.x, 2.0 * a.y, 2.0 * a.z);
+  st.q = to_eigen(sg * q.v);
+  st.omega = (2.0 / h) * vec_times_conj(q.d, q.v, frame);
+  st.alpha = (2.0 / (h * h)) * vec_times_conj(q.dd, q.v, frame);
   return st;
 }
 
