@@ -129,7 +129,7 @@ QuatJet slerp_jet(const QuatJet& a, QuatJet b, double u) noexcept {
 // sin(theta) = sqrt(1 - c^2), both accurate there; above, with x = |b' - a| = 2 sin(theta/2):
 // theta = 2 asin(x/2) (asin of <= 1/2 is accurate) and sin(theta) = x sqrt(1 - x^2/4).
 // Below theta = 1e-4 [rad] the ratio w1 = u sinc(u theta) / sinc(theta) by series (no 0/0).
-Quat slerp_plain(const Quat& a, Quat b, double u) noexcept {
+[[gnu::always_inline]] inline Quat slerp_plain(const Quat& a, Quat b, double u) noexcept {
   double c = plan_detail::dot(a, b);
   if (c < 0.0) {
     b = -1.0 * b;
@@ -160,7 +160,7 @@ Quat slerp_plain(const Quat& a, Quat b, double u) noexcept {
 }
 
 // Level-1 slerp with a fixed chord: p exp(u v), angle = |v| [rad/2].
-Quat chord(const Quat& p, const Eigen::Vector3d& v, double angle, double u) noexcept {
+[[gnu::always_inline]] inline Quat chord(const Quat& p, const Eigen::Vector3d& v, double angle, double u) noexcept {
   const double x = u * angle;
   double k, cx;
   if (angle < 1e-4) {
