@@ -20,16 +20,27 @@ using rotrax::modbus::testing::run_program;
 
 const std::string kBin = ROTRAX_BINARY_DIR;
 
+// The run loop and the gimbal both run on the real clock; what a test checks must not depend on
+// how busy this shared machine is. A run that must complete gets no path tolerance (a stall lets
+// the gimbal run off the plan), 30 s to settle and 5 s response timeouts. A run that must end in
+// an injected fault gets a 20 s plan: the fault, due after 100 requests (0.5 to 1 s of cycles),
+// arrives long before the end however many ticks a stall skips; only the timeout faults keep a
+// short response timeout (the gimbal's reply is at least 400 ms late, or never comes).
+enum class Expect { completion, fault, timeout_fault };
+
 // Final waypoint ZYX (20, -10, 5) degrees: with the z, y, x mount the joints end at those angles.
-std::string job(const std::string& link, int rate_hz, bool fc23) {
+std::string job(const std::string& link, int rate_hz, bool fc23, Expect expect = Expect::completion) {
+  const bool complete = expect == Expect::completion;
   std::ostringstream s;
   s << "trajectory:\n  rate_hz: " << rate_hz << "\n  euler: ZYX\n  waypoints:\n"
     << "    - {t: 0.0, euler: {seq: ZYX, angles: [0, 0, 0], degrees: true}}\n"
-    << "    - {t: 1.5, euler: {seq: ZYX, angles: [20, -10, 5], degrees: true}}\n"
+    << "    - {t: " << (complete ? "1.5" : "20.0") << ", euler: {seq: ZYX, angles: [20, -10, 5], degrees: true}}\n"
     << "mount:\n  joints:\n    - {name: pan, axis: z}\n    - {name: tilt, axis: y}\n    - {name: roll, axis: x}\n"
-    << "controller:\n  path_tolerance: 0.3\n  goal_tolerance: 0.002\n  goal_time: 2.0\n"
+    << "controller:\n  path_tolerance: " << (complete ? "0" : "0.3") << "\n  goal_tolerance: 0.002\n  goal_time: "
+    << (complete ? "30.0" : "2.0") << "\n"
     << "backend:\n  type: modbus\n  stream: joints\n" << link
-    << "  write_and_read: " << (fc23 ? "true" : "false") << "\n  response_timeout_s: 0.2\n  stall_cycles: 5\n"
+    << "  write_and_read: " << (fc23 ? "true" : "false")
+    << "\n  response_timeout_s: " << (expect == Expect::timeout_fault ? "0.2" : "5.0") << "\n  stall_cycles: 5\n"
     << "  watchdog_ms: 2000\n";  // the machine is shared: a stalled test process must not trip the gimbal
   return s.str();
 }
@@ -138,6 +149,7 @@ struct FaultCase {
   bool rtu;
   std::vector<std::string> sim_args;
   const char* expect_in_output;
+  Expect expect = Expect::fault;
 };
 
 class RotraxRunFault : public RotraxRun, public ::testing::WithParamInterface<FaultCase> {};
@@ -146,7 +158,7 @@ TEST_P(RotraxRunFault, the_run_ends_in_a_fault_naming_the_cause) {
   const FaultCase& c = GetParam();
   std::vector<std::string> args = c.sim_args;
   args.insert(args.end(), {"--fault-after", "100"});
-  const RunResult r = run(job(start_sim(c.rtu, args), c.rtu ? 50 : 100, false));
+  const RunResult r = run(job(start_sim(c.rtu, args), c.rtu ? 50 : 100, false, c.expect));
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_THAT(r.report, HasSubstr("\"outcome\": \"aborted\""));
   EXPECT_THAT(r.output, HasSubstr(c.expect_in_output));
@@ -156,8 +168,8 @@ INSTANTIATE_TEST_SUITE_P(
     Faults, RotraxRunFault,
     ::testing::Values(FaultCase{"exception", false, {"--fault", "exception:4"}, "server device failure"},
                       FaultCase{"gateway", false, {"--fault", "exception:11"}, "gateway target device failed"},
-                      FaultCase{"no_reply", false, {"--fault", "no-reply"}, "timeout"},
-                      FaultCase{"slow_reply", false, {"--fault", "slow-reply:400"}, "timeout"},
+                      FaultCase{"no_reply", false, {"--fault", "no-reply"}, "timeout", Expect::timeout_fault},
+                      FaultCase{"slow_reply", false, {"--fault", "slow-reply:400"}, "timeout", Expect::timeout_fault},
                       FaultCase{"disconnect", false, {"--fault", "disconnect"}, "disconnected"},
                       FaultCase{"frozen_echo", false, {"--fault", "frozen-echo"}, "sequence"},
                       FaultCase{"frozen_feedback", false, {"--fault", "frozen-feedback"}, "aborted"},
