@@ -13,6 +13,9 @@ ROTRAX_TEST_PACKAGES=(
   qemu-system-x86 busybox-static cpio kmod iproute2
 )
 
+# Only for the benchmarks run by hand (tests/bench/latency_vs_cyclictest.sh).
+ROTRAX_BENCH_PACKAGES=(rt-tests)
+
 rotrax_install() {
   local missing=()
   for p in "$@"; do
@@ -30,9 +33,10 @@ rotrax_install() {
 }
 
 if [ "${BASH_SOURCE[0]}" = "$0" ]; then
-  case "${1:-all}" in
+  case "${1:-test}" in
     build) rotrax_install "${ROTRAX_BUILD_PACKAGES[@]}" ;;
-    test|all) rotrax_install "${ROTRAX_BUILD_PACKAGES[@]}" "${ROTRAX_TEST_PACKAGES[@]}" ;;
+    test) rotrax_install "${ROTRAX_BUILD_PACKAGES[@]}" "${ROTRAX_TEST_PACKAGES[@]}" ;;
+    all) rotrax_install "${ROTRAX_BUILD_PACKAGES[@]}" "${ROTRAX_TEST_PACKAGES[@]}" "${ROTRAX_BENCH_PACKAGES[@]}" ;;
     *) echo "usage: deps.sh [build|test|all]" >&2; exit 2 ;;
   esac
 fi
