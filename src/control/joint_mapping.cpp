@@ -29,13 +29,6 @@ constexpr double kSineOfMargin = kGimbalLockMargin - kGimbalLockMargin * kGimbal
                                  kGimbalLockMargin * kGimbalLockMargin * kGimbalLockMargin * kGimbalLockMargin *
                                      kGimbalLockMargin / 120.0;
 
-// The equivalent of x (mod 2 pi) nearest to p: euler.cpp's x + 2 pi round((p - x) / (2 pi)), the
-// same bits; the call to round is skipped where its result is 0 (|y| < 1/2, the usual case).
-double nearest(double x, double p) noexcept {
-  const double y = (p - x) / (2.0 * kPi);
-  return x + 2.0 * kPi * (std::abs(y) < 0.5 ? 0.0 : std::round(y));
-}
-
 Axis remaining_axis(Axis a, Axis b) noexcept {
   return static_cast<Axis>(3 - static_cast<int>(a) - static_cast<int>(b));
 }
@@ -102,20 +95,6 @@ bool near_gimbal_lock(double a2, EulerConvention c) noexcept { return singularit
 bool euler_rates(const Eigen::Vector3d& angles, EulerConvention c, const Eigen::Vector3d& omega,
                  Eigen::Vector3d& rates) noexcept {
   return rates_from(angles, c, omega, std::sin(angles[1]), std::cos(angles[1]), rates);
-}
-
-EulerAngles nearest_equivalent(const Eigen::Quaterniond& q, const EulerAngles& principal, EulerConvention c,
-                               const Eigen::Vector3d& previous) noexcept {
-  if (principal.gimbal_lock) return to_euler(q, c, previous);
-  // As to_euler(q, c, previous): the two triples of one rotation are (a1, a2, a3) and
-  // (a1 + pi, pi - a2, a3 + pi) for Tait-Bryan, (a1 + pi, -a2, a3 + pi) for proper Euler, each
-  // angle also mod 2 pi; the nearer to previous wins (the first on a tie).
-  const Eigen::Vector3d& a = principal.angles;
-  const Eigen::Vector3d& p = previous;
-  const Eigen::Vector3d one(nearest(a[0], p[0]), nearest(a[1], p[1]), nearest(a[2], p[2]));
-  const double mid = c.proper() ? -a[1] : kPi - a[1];
-  const Eigen::Vector3d two(nearest(a[0] + kPi, p[0]), nearest(mid, p[1]), nearest(a[2] + kPi, p[2]));
-  return EulerAngles{(one - p).squaredNorm() <= (two - p).squaredNorm() ? one : two, false};
 }
 
 JointMapping::JointMapping(const Mount& mount) : mount_(mount), n_(mount.joints.size()) {

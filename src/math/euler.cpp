@@ -44,8 +44,12 @@ double wrap(double x) noexcept {
   return x;
 }
 
-// The equivalent of x (mod 2 pi) nearest to p.
-double nearest(double x, double p) noexcept { return x + 2.0 * pi * std::round((p - x) / (2.0 * pi)); }
+// The equivalent of x (mod 2 pi) nearest to p: x + 2 pi round((p - x) / (2 pi)); the call to round
+// is skipped where its result is 0 (|y| < 1/2, the usual case), which gives the same bits.
+double nearest(double x, double p) noexcept {
+  const double y = (p - x) / (2.0 * pi);
+  return x + 2.0 * pi * (std::abs(y) < 0.5 ? 0.0 : std::round(y));
+}
 
 enum class Lock { None, Zero, Pi };  // proper-form middle angle away from, at 0, at pi
 
@@ -256,18 +260,30 @@ EulerAngles to_euler(const Eigen::Quaterniond& q, EulerConvention c) noexcept {
   return EulerAngles{d.angles, d.lock != Lock::None};
 }
 
+namespace {
+
+// Away from gimbal lock: the two triples of one rotation are (a1, a2, a3) and
+// (a1 + pi, pi - a2, a3 + pi) for Tait-Bryan, (a1 + pi, -a2, a3 + pi) for proper Euler, each angle
+// also mod 2 pi; the nearer to p wins (the first on a tie).
+EulerAngles nearest_regular(const Eigen::Vector3d& a, EulerConvention c, const Eigen::Vector3d& p) noexcept {
+  const Eigen::Vector3d one(nearest(a[0], p[0]), nearest(a[1], p[1]), nearest(a[2], p[2]));
+  const double mid = c.proper() ? -a[1] : pi - a[1];
+  const Eigen::Vector3d two(nearest(a[0] + pi, p[0]), nearest(mid, p[1]), nearest(a[2] + pi, p[2]));
+  return EulerAngles{(one - p).squaredNorm() <= (two - p).squaredNorm() ? one : two, false};
+}
+
+}  // namespace
+
+EulerAngles nearest_equivalent(const Eigen::Quaterniond& q, const EulerAngles& principal, EulerConvention c,
+                               const Eigen::Vector3d& previous) noexcept {
+  if (principal.gimbal_lock) return to_euler(q, c, previous);
+  return nearest_regular(principal.angles, c, previous);
+}
+
 EulerAngles to_euler(const Eigen::Quaterniond& q, EulerConvention c, const Eigen::Vector3d& previous) noexcept {
   const Decomposition d = decompose(q, c);
   const Eigen::Vector3d& p = previous;
-  if (d.lock == Lock::None) {
-    // The two triples of one rotation: (a1, a2, a3) and (a1 + pi, pi - a2, a3 + pi) for
-    // Tait-Bryan, (a1 + pi, -a2, a3 + pi) for proper Euler; each angle also mod 2 pi.
-    const Eigen::Vector3d& a = d.angles;
-    const Eigen::Vector3d one(nearest(a[0], p[0]), nearest(a[1], p[1]), nearest(a[2], p[2]));
-    const double mid = c.proper() ? -a[1] : pi - a[1];
-    const Eigen::Vector3d two(nearest(a[0] + pi, p[0]), nearest(mid, p[1]), nearest(a[2] + pi, p[2]));
-    return EulerAngles{(one - p).squaredNorm() <= (two - p).squaredNorm() ? one : two, false};
-  }
+  if (d.lock == Lock::None) return nearest_regular(d.angles, c, p);
   // Lock: only K = a1 + s a3 (mod 2 pi) is fixed. Over the family (K' - s t, t), K' = K + 2 pi n,
   // the distance to p is minimal at t = p3 + s (K' - p1 - s p3) / 2 (both residuals are then
   // (K' - p1 - s p3) / 2), so K' is taken nearest to p1 + s p3.

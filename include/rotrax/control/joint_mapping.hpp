@@ -30,11 +30,6 @@ inline constexpr double kGimbalLockMargin = 1e-3;
 bool euler_rates(const Eigen::Vector3d& angles, EulerConvention c, const Eigen::Vector3d& omega,
                  Eigen::Vector3d& rates) noexcept;
 
-// to_euler(q, c, previous) given principal = to_euler(q, c), the decomposition already made: the
-// same triple, bit for bit, without decomposing q again (q is used only at gimbal lock).
-[[nodiscard]] EulerAngles nearest_equivalent(const Eigen::Quaterniond& q, const EulerAngles& principal,
-                                             EulerConvention c, const Eigen::Vector3d& previous) noexcept;
-
 struct JointSolution {
   std::array<double, 3> pos{};    // [rad] joint space (sign and offset applied)
   std::array<double, 3> vel{};    // [rad/s]

@@ -54,6 +54,11 @@ struct EulerAngles {
 [[nodiscard]] EulerAngles to_euler(const Eigen::Quaterniond& q, EulerConvention c,
                                    const Eigen::Vector3d& previous) noexcept;
 
+// The same triple as to_euler(q, c, previous), bit for bit, given principal = to_euler(q, c), the
+// decomposition already made: q is decomposed again only at gimbal lock.
+[[nodiscard]] EulerAngles nearest_equivalent(const Eigen::Quaterniond& q, const EulerAngles& principal,
+                                             EulerConvention c, const Eigen::Vector3d& previous) noexcept;
+
 // World-frame angular velocity from Euler rates: omega = J(angles) * d(angles)/dt.
 // det J = 0 exactly at gimbal lock.
 [[nodiscard]] Eigen::Matrix3d euler_rate_jacobian(const Eigen::Vector3d& angles, EulerConvention c) noexcept;
