@@ -10,6 +10,7 @@
 
 #include "rotrax/can/can_backend.hpp"
 #include "rotrax/config/job.hpp"
+#include "../support/job_file.hpp"
 
 namespace rotrax {
 namespace {
@@ -30,23 +31,9 @@ backend:
   stream: joints
 )";
 
-class CanSection : public ::testing::Test {
+class CanSection : public testing::JobFileTest {
  protected:
-  std::filesystem::path write(const std::string& backend_lines) {
-    const auto dir = std::filesystem::path(ROTRAX_BINARY_DIR) / "tests" / "can_config";
-    std::filesystem::create_directories(dir);
-    const auto p = dir / (std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + ".yaml");
-    std::ofstream(p) << kHead << backend_lines;
-    return p;
-  }
-  std::string error_of(const std::string& backend_lines) {
-    try {
-      (void)load_job(write(backend_lines));
-    } catch (const ConfigError& e) {
-      return e.what();
-    }
-    return "no error";
-  }
+  CanSection() : JobFileTest("can_config", kHead) {}
   static const can::CanConfig& config(const JobConfig& job, std::unique_ptr<hal::Backend>& keep) {
     keep = job.make_backend();
     const auto* b = dynamic_cast<const can::CanBackend*>(keep.get());

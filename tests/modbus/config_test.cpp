@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "rotrax/config/job.hpp"
+#include "../support/job_file.hpp"
 #include "rotrax/modbus/backend.hpp"
 
 namespace rotrax {
@@ -24,23 +25,9 @@ backend:
   type: modbus
 )";
 
-class ModbusSection : public ::testing::Test {
+class ModbusSection : public testing::JobFileTest {
  protected:
-  std::filesystem::path write(const std::string& backend_lines) {
-    const auto dir = std::filesystem::path(ROTRAX_BINARY_DIR) / "tests" / "modbus_config";
-    std::filesystem::create_directories(dir);
-    const auto p = dir / (std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + ".yaml");
-    std::ofstream(p) << kHead << backend_lines;
-    return p;
-  }
-  std::string error_of(const std::string& backend_lines) {
-    try {
-      (void)load_job(write(backend_lines));
-    } catch (const ConfigError& e) {
-      return e.what();
-    }
-    return "no error";
-  }
+  ModbusSection() : JobFileTest("modbus_config", kHead) {}
 };
 
 TEST_F(ModbusSection, the_documented_examples_load) {
