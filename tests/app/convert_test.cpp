@@ -15,23 +15,15 @@
 #include <gtest/gtest.h>
 
 #include "../math/test_support.hpp"
+#include "../support/cli.hpp"
 
 namespace {
 
+using rotrax::testing::Result;
+using rotrax::testing::run_rotrax;
+using rotrax::testing::slurp;
+
 constexpr double pi = std::numbers::pi;
-
-struct Result {
-  int status = -1;
-  std::string out;
-  std::string err;
-};
-
-std::string slurp(const std::filesystem::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 Result convert(const std::string& args, const std::string& input) {
   const std::filesystem::path dir = std::filesystem::path(::testing::TempDir()) /
@@ -40,15 +32,7 @@ Result convert(const std::string& args, const std::string& input) {
   {
     std::ofstream(dir / "in.txt") << input;
   }
-  const std::string cmd = std::string("'") + ROTRAX_BINARY_DIR + "/rotrax' convert " + args + " < '" +
-                          (dir / "in.txt").string() + "' > '" + (dir / "out.txt").string() + "' 2> '" +
-                          (dir / "err.txt").string() + "'";
-  const int raw = std::system(cmd.c_str());
-  Result r;
-  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  r.out = slurp(dir / "out.txt");
-  r.err = slurp(dir / "err.txt");
-  return r;
+  return run_rotrax("convert " + args, dir, dir / "in.txt");
 }
 
 std::vector<std::vector<double>> parse_csv(const std::string& text) {

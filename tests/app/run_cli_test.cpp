@@ -21,24 +21,17 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+
+#include "../support/cli.hpp"
 #include <nlohmann/json.hpp>
 
 namespace {
 
+using rotrax::testing::Result;
+using rotrax::testing::run_rotrax;
+using rotrax::testing::slurp;
+
 namespace fs = std::filesystem;
-
-struct Result {
-  int status = -1;
-  std::string out;
-  std::string err;
-};
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 class RunCli : public ::testing::Test {
  protected:
@@ -54,13 +47,7 @@ class RunCli : public ::testing::Test {
     std::ofstream(dir_ / name) << text;
     return dir_ / name;
   }
-  Result rotrax(const std::string& args) const {
-    std::ostringstream cmd;
-    cmd << '\'' << ROTRAX_BINARY_DIR << "/rotrax' " << args << " > '" << (dir_ / "out.txt").string() << "' 2> '"
-        << (dir_ / "err.txt").string() << "' < /dev/null";
-    const int raw = std::system(cmd.str().c_str());
-    return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, slurp(dir_ / "out.txt"), slurp(dir_ / "err.txt")};
-  }
+  Result rotrax(const std::string& args) const { return run_rotrax(args, dir_); }
   [[nodiscard]] std::string path(const std::string& name) const {
     std::ostringstream q;
     q << '\'' << (dir_ / name).string() << '\'';

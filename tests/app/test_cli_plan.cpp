@@ -13,23 +13,17 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "../support/cli.hpp"
+
 namespace {
+
+using rotrax::testing::Result;
+using rotrax::testing::run_rotrax;
+using rotrax::testing::slurp;
 
 using ::testing::HasSubstr;
 using ::testing::StartsWith;
 
-struct Result {
-  int status = -1;
-  std::string out;
-  std::string err;
-};
-
-std::string slurp(const std::filesystem::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 class CliPlan : public ::testing::Test {
  protected:
@@ -45,16 +39,7 @@ class CliPlan : public ::testing::Test {
     std::ofstream(dir_ / name) << text;
     return (dir_ / name).string();
   }
-  Result run(const std::string& args) {
-    const std::string cmd = "'" + std::string(ROTRAX_BINARY_DIR) + "/rotrax' " + args + " > '" +
-                            (dir_ / "out.txt").string() + "' 2> '" + (dir_ / "err.txt").string() + "'";
-    const int raw = std::system(cmd.c_str());
-    Result r;
-    r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-    r.out = slurp(dir_ / "out.txt");
-    r.err = slurp(dir_ / "err.txt");
-    return r;
-  }
+  Result run(const std::string& args) { return run_rotrax(args, dir_); }
   std::filesystem::path dir_;
 };
 
