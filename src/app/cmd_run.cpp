@@ -1,10 +1,13 @@
-// `rotrax run CONFIG.yaml [--report FILE.json] [--log FILE.csv] [--speed FACTOR] [--sim-time]`:
+// `rotrax run CONFIG.yaml [--report FILE.json] [--log FILE.csv] [--speed FACTOR] [--sim-time]
+// [--targets SOURCE]`:
 // loads and validates the job, plans it, checks the joints, configures the backend (exit 2 on any
 // error, nothing activated), then runs the fixed-rate loop: a live progress line on a terminal, a
 // few plain lines otherwise, a summary table at the end. Exit 0 completed, 1 fault / abort / stop.
 // --sim-time (sim backend only): the loop runs on simulated time, each sleep jumps to its deadline
 // at once, so the outcome and the figures do not depend on how busy the machine is (wake-up
 // latency and compute time are then 0); the log is written between cycles, nothing is dropped.
+// --targets - | udp:ADDRESS:PORT: a target stream (rotrax/stream/target_line.hpp, README "Online
+// motion") read by its own thread; `speed,F` and `stop` act on the plan along its path.
 // The run itself is the library's Runner (rotrax/run/runner.hpp); this file is options, output
 // and the report file.
 #include <unistd.h>
@@ -32,6 +35,8 @@
 #include "rotrax/control/stop_signal.hpp"
 #include "rotrax/plan/bounds.hpp"
 #include "rotrax/run/runner.hpp"
+#include "rotrax/stream/stream_input.hpp"
+#include "rotrax/stream/target_reader.hpp"
 #include "text_io.hpp"
 
 namespace rotrax::app {
@@ -45,6 +50,13 @@ struct RunOptions {
   std::string can_log;
   double speed = 1.0;
   bool sim_time = false;
+  std::string targets;
+};
+
+// The stream's figures for the summary and the report.
+struct TargetFigures {
+  const stream::ReaderCounts* reader = nullptr;
+  const stream::StreamCounts* input = nullptr;
 };
 
 
@@ -122,7 +134,28 @@ nlohmann::json durations(const DurationHistogram& h) {
           {"resolution", us(h.bin_ns())}};
 }
 
-nlohmann::json report_json(const RunReport& r, const JobConfig& job, const RunOptions& opt) {
+nlohmann::json targets_json(const TargetFigures& t) {
+  if (t.reader == nullptr || t.input == nullptr) return nullptr;
+  const auto& rc = *t.reader;
+  const auto& in = *t.input;
+  nlohmann::json errors = nlohmann::json::object();
+  for (std::size_t e = 1; e < rc.by_error.size(); ++e) {
+    if (rc.by_error[e] > 0) errors[std::string(stream::to_string(static_cast<stream::LineError>(e)))] = rc.by_error[e];
+  }
+  nlohmann::json j = {{"lines", rc.lines},     {"ignored", rc.ignored},   {"received", in.received},
+                      {"applied", in.applied}, {"rejected", rc.rejected}, {"refused", in.refused},
+                      {"rejected_by_error", errors}, {"replans", 0}, {"peak_replan_us", 0.0},
+                      {"sim_waits_capped", in.sim_waits_capped}};
+  if (rc.first_error_line > 0) {
+    j["first_rejected"] = {{"line", rc.first_error_line},
+                           {"column", rc.first_error_column + 1},
+                           {"error", std::string(stream::to_string(rc.first_error))}};
+  }
+  if (!rc.read_error.empty()) j["read_error"] = rc.read_error;
+  return j;
+}
+
+nlohmann::json report_json(const RunReport& r, const JobConfig& job, const RunOptions& opt, const TargetFigures& t) {
   nlohmann::json j;
   j["config"] = opt.config;
   j["backend"] = job.backend_type;
@@ -144,6 +177,11 @@ nlohmann::json report_json(const RunReport& r, const JobConfig& job, const RunOp
   j["stop_time_s"] = r.stop_time;
   j["stop_limited_axis"] = r.stop_limited_axis >= 0 ? nlohmann::json(r.axis_names[static_cast<std::size_t>(r.stop_limited_axis)])
                                                     : nlohmann::json();
+  j["stop_ramp_s"] = r.stop_ramp_time;
+  j["stop_minimal_s"] = r.stop_minimal_time;
+  j["stop_saturated"] = r.stop_saturated;
+  j["speed_changes"] = r.speed_changes;
+  j["final_speed"] = r.final_speed;
   j["plan_time_s"] = r.plan_time;
   j["plan_duration_s"] = r.plan_duration;
   j["run_time_s"] = r.run_time;
@@ -171,6 +209,7 @@ nlohmann::json report_json(const RunReport& r, const JobConfig& job, const RunOp
   nlohmann::json counters = nlohmann::json::object();
   for (const auto& [name, value] : r.counters) counters[name] = value;
   j["backend_counters"] = counters;
+  j["targets"] = targets_json(t);
   return j;
 }
 
@@ -186,7 +225,7 @@ std::string axis_list(const std::vector<std::string>& axes) {
   return s;
 }
 
-void print_summary(std::ostream& out, const RunReport& r, const JobConfig& job) {
+void print_summary(std::ostream& out, const RunReport& r, const JobConfig& job, const TargetFigures& t) {
   const auto& s = r.stats;
   out << "rotrax run: " << to_string(r.outcome) << " after " << fixed(r.run_time, 2) << " s";
   if (r.reason != StopReason::none) out << " (" << to_string(r.reason) << ")";
@@ -211,6 +250,15 @@ void print_summary(std::ostream& out, const RunReport& r, const JobConfig& job) 
     std::snprintf(line, sizeof line, "  %-10s %16.3f %16.3f %14.5f %14.5f\n", r.axis_names[i].c_str(),
                   s.tracking.max_abs[i] * 1e3, s.tracking.rms(i) * 1e3, r.final_command[i], r.final_position[i]);
     out << line;
+  }
+  if (t.reader != nullptr && t.input != nullptr) {
+    out << "  targets: received " << t.input->received << ", applied " << t.input->applied << ", rejected "
+        << t.reader->rejected << " (bad lines), refused " << t.input->refused << ", replans 0\n";
+    if (t.reader->first_error_line > 0) {
+      out << "  first bad line: " << t.reader->first_error_line << ", column " << t.reader->first_error_column + 1
+          << ": " << stream::to_string(t.reader->first_error) << "\n";
+    }
+    if (!t.reader->read_error.empty()) out << "  reading the targets failed: " << t.reader->read_error << "\n";
   }
   if (!r.counters.empty()) {
     out << "  backend " << job.backend_type << ":";
@@ -264,6 +312,8 @@ int run_job(const RunOptions& opt) {
   // Everything that can be refused is checked before the backend is activated.
   std::unique_ptr<CsvLog> csv;
   std::unique_ptr<Runner> runner;
+  std::unique_ptr<stream::TargetReader> reader;
+  std::unique_ptr<stream::StreamInput> input;
   RunOutputs outputs;
   RunnerOptions ro;
   ro.speed = opt.speed;
@@ -284,6 +334,11 @@ int run_job(const RunOptions& opt) {
     // Every output is checked and opened (to a temporary file) before the runner builds anything;
     // the CSV sink writes only while running.
     outputs = open_run_outputs(job, opt.report, opt.log, opt.can_log);
+    if (!opt.targets.empty()) {
+      reader = std::make_unique<stream::TargetReader>(opt.targets);
+      input = std::make_unique<stream::StreamInput>(*reader, job.controller.target_timeout, opt.sim_time);
+      ro.input = input.get();
+    }
     if (outputs.log) ro.log = [&csv](const LogRecord& r) { csv->write(r); };
     runner = std::make_unique<Runner>(std::move(job), std::move(ro));
     if (outputs.log) csv = std::make_unique<CsvLog>(*outputs.log, runner->axes());
@@ -305,6 +360,10 @@ int run_job(const RunOptions& opt) {
   // The handlers are in place before "started" is printed: a signal sent on seeing it is a stop request.
   stop_requests().store(0);
   install_stop_signal_handlers();
+  if (reader) {
+    if (reader->udp()) std::cout << "  targets: listening on UDP port " << reader->port() << "\n";
+    reader->start();
+  }
   if (!tty) std::cout << "  started\n";
   std::cout.flush();
 
@@ -312,6 +371,8 @@ int run_job(const RunOptions& opt) {
   const RunReport report =
       runner->run([&](const RunProgress& p) { line(p); }, std::chrono::milliseconds(tty ? 100 : 20));
   line.finish();
+  if (reader) reader->stop();
+  const TargetFigures figures{reader ? &reader->counts() : nullptr, input ? &input->counts() : nullptr};
 
   int status = report.outcome == Outcome::completed ? 0 : 1;
   try {
@@ -319,8 +380,8 @@ int run_job(const RunOptions& opt) {
       if (runner->log_failed()) throw std::runtime_error("writing the log " + outputs.log->describe() + " failed");
       csv->close();
     }
-    print_summary(std::cout, report, job);
-    if (outputs.report) outputs.report->write(report_json(report, job, opt).dump(2) + "\n");
+    print_summary(std::cout, report, job, figures);
+    if (outputs.report) outputs.report->write(report_json(report, job, opt, figures).dump(2) + "\n");
     outputs.commit();
   } catch (const std::exception& e) {
     std::cerr << "rotrax run: " << e.what() << '\n';
@@ -340,6 +401,8 @@ void add_run_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--can-log", opt->can_log,
                   "Write every CAN frame sent and received to FILE (candump format; overrides backend.log)");
   cmd->add_option("--speed", opt->speed, "Plan time per loop time, in [0.001, 10] (default 1)");
+  cmd->add_option("--targets", opt->targets,
+                  "Read a target stream from - (standard input) or udp:ADDRESS:PORT (README \"Online motion\")");
   cmd->add_flag("--sim-time", opt->sim_time,
                 "Run on simulated time (sim backend only): no real waiting, outcome and figures independent of "
                 "the machine's load");

@@ -11,6 +11,7 @@ target_sources(rotrax_config PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/job.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/trajectory_section.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/mount_section.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/online_section.cpp
 )
 target_link_libraries(rotrax_config PUBLIC rotrax::core PRIVATE yaml-cpp rotrax::sim $<BUILD_INTERFACE:rotrax_warnings>)
 if(ROTRAX_WITH_CAN)

@@ -66,12 +66,17 @@ ControllerConfig parse_controller(const YAML::Node& node, const std::string& fil
   require_map(node, file, "controller");
   check_keys(node, file, "controller",
              {"path_tolerance", "goal_tolerance", "goal_time", "start_tolerance", "watchdog_cycles",
-              "activation_cycles", "stop", "realtime"});
+              "activation_cycles", "stop", "realtime", "target_timeout"});
   c.path_tolerance = per_axis_value(node, file, "path_tolerance", axis_names, c.path_tolerance, true);
   c.goal_tolerance = per_axis_value(node, file, "goal_tolerance", axis_names, c.goal_tolerance, false);
   c.start_tolerance = per_axis_value(node, file, "start_tolerance", axis_names, c.start_tolerance, false);
   if (const auto v = optional_double(node, file, "controller", "goal_time")) {
     c.goal_time = require_within(require_non_negative(*v, node["goal_time"], file, "controller.goal_time"), 0.0, bounds::kMaxGoalTime, "s", node["goal_time"], file, "controller.goal_time");
+  }
+  if (const auto v = optional_double(node, file, "controller", "target_timeout")) {
+    c.target_timeout = require_within(require_non_negative(*v, node["target_timeout"], file, "controller.target_timeout"),
+                                      0.0, bounds::kMaxTimeout, "s", node["target_timeout"], file,
+                                      "controller.target_timeout");
   }
   auto cycles = [&](const char* key, std::uint32_t fallback) {
     const auto v = optional_int(node, file, "controller", key);

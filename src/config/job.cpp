@@ -12,7 +12,7 @@ namespace {
 JobConfig parse_job(const config::YamlFile& yaml, const std::filesystem::path& path, const JobOverrides& overrides) {
   const YAML::Node& root = yaml.root;
   const std::string& file = yaml.name;
-  config::check_keys(root, file, "", {"trajectory", "mount", "backend", "controller"});
+  config::check_keys(root, file, "", {"trajectory", "mount", "backend", "controller", "online"});
 
   JobConfig job;
   job.path = path;
@@ -25,6 +25,7 @@ JobConfig parse_job(const config::YamlFile& yaml, const std::filesystem::path& p
     job.stream = config::parse_stream(b, file, job);
   }
   job.controller = config::parse_controller(root["controller"], file, streamed_axis_names(job));
+  if (const YAML::Node online = root["online"]; online.IsDefined()) job.online = config::parse_online(online, file);
 
   if (const YAML::Node backend = root["backend"]; backend.IsDefined()) {
     job.make_backend = config::parse_backend(backend, file, overrides);

@@ -18,4 +18,7 @@ void parse_trajectory(const YAML::Node& node, const std::string& file, const std
 // The `mount:` node as a Mount (2 or 3 joints). Throws ConfigError.
 [[nodiscard]] Mount parse_mount(const YAML::Node& node, const std::string& file);
 
+// The `online:` node (what a target stream may do). Throws ConfigError.
+[[nodiscard]] stream::OnlineConfig parse_online(const YAML::Node& node, const std::string& file);
+
 }  // namespace rotrax::config

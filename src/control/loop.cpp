@@ -49,6 +49,8 @@ std::string_view to_string(StopReason r) noexcept {
     case StopReason::start_mismatch: return "start_mismatch";
     case StopReason::signal: return "signal";
     case StopReason::second_signal: return "second_signal";
+    case StopReason::stop_command: return "stop_command";
+    case StopReason::target_timeout: return "target_timeout";
   }
   return "unknown";
 }
@@ -75,6 +77,10 @@ ControlLoop::ControlLoop(const SetpointSource& source, hal::Backend& backend, Cl
   require(std::isfinite(c.goal_time) && c.goal_time >= 0.0, "goal_time must be >= 0");
   require(std::isfinite(c.stop_deceleration) && c.stop_deceleration > 0.0, "stop_deceleration must be > 0");
   require(std::isfinite(c.stop_hold_time) && c.stop_hold_time >= 0.0, "stop_hold_time must be >= 0");
+  const PathLimits& pl = setup_.path_limits;
+  require(std::isfinite(pl.max_velocity) && pl.max_velocity >= 0.0 && std::isfinite(pl.max_acceleration) &&
+              pl.max_acceleration >= 0.0 && std::isfinite(pl.max_jerk) && pl.max_jerk >= 0.0,
+          "path limits must be finite and >= 0");
   for (std::size_t i = 0; i < axes_; ++i) {
     require(!(setup_.stop_min[i] > setup_.stop_max[i]) && !std::isnan(setup_.stop_min[i]) && !std::isnan(setup_.stop_max[i]),
             "stop limits must be an interval [min, max]");
@@ -103,6 +109,7 @@ ControlLoop::ControlLoop(const SetpointSource& source, hal::Backend& backend, Cl
   require(end.has_value(), "the plan's duration x rate / speed (" + std::to_string(cycles) +
                                " cycles) is more than the loop can count");
   end_cycle_ = *end;
+  scale_ = TimeScale(setup_.rate_hz, setup_.speed, duration, end_cycle_);
   const auto goal = bounds::to_count(std::ceil(c.goal_time * setup_.rate_hz), max_cycles_ / 4);
   const auto hold = bounds::to_count(std::ceil(c.stop_hold_time * setup_.rate_hz), max_cycles_ / 4);
   require(goal && hold && static_cast<double>(*end + *goal + *hold) < max_cycles_ / 2, "goal_time or stop_hold_time is too long to count in cycles");
@@ -134,10 +141,19 @@ void ControlLoop::set_axis(Setpoint& sp, std::size_t i, double value, double vel
   }
 }
 
-double ControlLoop::plan_time(std::uint64_t cycle) const noexcept {
-  const double duration = report_.plan_duration;
-  if (cycle >= end_cycle_) return duration;
-  return std::min(static_cast<double>(cycle) * setup_.speed / setup_.rate_hz, duration);
+double ControlLoop::acceleration_limit() const noexcept {
+  return setup_.path_limits.max_acceleration > 0.0 ? setup_.path_limits.max_acceleration
+                                                   : setup_.controller.stop_deceleration;
+}
+
+void ControlLoop::change_speed(double target) noexcept {
+  const TimeScale::Tick now = scale_.at(due_tick_);
+  if (now.end || !(target >= 0.0)) return;
+  target = std::min(target, bounds::kMaxSpeed);
+  const ScaleBounds b = scale_bounds(source_, now.tau, now.s, target, acceleration_limit(), setup_.path_limits.max_jerk,
+                                     setup_.rate_hz);
+  scale_.retarget(due_tick_, target, b.d_max, b.j_max);
+  ++report_.speed_changes;
 }
 
 int ControlLoop::stop_requests() const noexcept {
@@ -234,6 +250,7 @@ RunReport ControlLoop::run() {
     }
   }
   due_tick_ = 0;
+  due_end_ = scale_.at(0).end;
 
   t0_ns_ = deadline_ns_ + period_ns_;
   const std::uint64_t goal_cycles = goal_cycles_;  // real time
@@ -251,7 +268,7 @@ RunReport ControlLoop::run() {
     const double time = static_cast<double>(cycle_) * period_s_;
     // The phase follows the command in force, not the clock: after skipped ticks the cycle can be
     // past end_cycle_ while due_ is still a setpoint short of the end.
-    const LoopPhase phase = due_tick_ < end_cycle_ ? LoopPhase::motion : LoopPhase::goal;
+    const LoopPhase phase = due_end_ ? LoopPhase::goal : LoopPhase::motion;
     if (phase == LoopPhase::goal && !in_goal) {
       in_goal = true;
       goal_start = cycle_;
@@ -303,8 +320,19 @@ RunReport ControlLoop::run() {
     progress_.plan_time.store(due_.t, std::memory_order_relaxed);
     progress_.error.store(worst, std::memory_order_relaxed);
     if (next != Next::keep_going) break;
+    if (setup_.input != nullptr) {
+      const LoopCommand command = setup_.input->poll(time, due_);
+      if (command.stop) {
+        fault(command.reason, hal::Status::ok, -1, 0.0, 0.0);
+        next = Next::fault;
+        break;
+      }
+      if (command.speed >= 0.0) change_speed(command.speed);
+    }
 
-    const Setpoint sp = source_.at(plan_time(cycle_ + 1), &due_);
+    const TimeScale::Tick tick = scale_.at(cycle_ + 1);
+    Setpoint sp = source_.at(tick.tau, &due_);
+    scale_setpoint(sp, tick);
     const hal::Status written = backend_.write(cycle_time(clock_.now_ns()), sp);
     if (written != hal::Status::ok) {
       fault(StopReason::write_error, written, -1, 0.0, 0.0);
@@ -313,6 +341,7 @@ RunReport ControlLoop::run() {
     }
     due_ = sp;
     due_tick_ = cycle_ + 1;
+    due_end_ = tick.end;
     for (std::size_t i = 0; i < axes_; ++i) report_.final_command[i] = axis_value(due_, i);
     stats.compute.record(clock_.now_ns() - wake);
 
@@ -344,9 +373,13 @@ void ControlLoop::controlled_stop() noexcept {
   const auto& c = setup_.controller;
   // Past the plan's end there is no path to follow: ramping down the end's velocity (non-zero
   // with `ends: lecture`) would drive past the end point, so the stop holds it instead.
-  const bool past_end = due_tick_ >= end_cycle_;
+  const bool past_end = due_end_;
   const bool decelerate = c.stop_policy == StopPolicy::decelerate && !past_end;
   report_.action = decelerate ? StopAction::decelerated : StopAction::held;
+  if (decelerate && setup_.stop_along_path) {
+    stop_on_path();
+    return;
+  }
   const int requests_at_start = stop_requests();
 
   // Commanded velocity per axis [rad/s] at the moment of the stop (the sampler's feed-forward).
@@ -423,15 +456,66 @@ void ControlLoop::controlled_stop() noexcept {
   backend_.stop();
 }
 
+// The rate s goes to 0 along the current path (time_scale.hpp), from the state due; each cycle
+// streams the next tick of the scaled plan, as the motion did; once s is 0 (or the plan's end is
+// reached: hold) the command rests on the path for the hold time.
+void ControlLoop::stop_on_path() noexcept {
+  const int requests_at_start = stop_requests();
+  const TimeScale::Tick now = scale_.at(due_tick_);
+  const double a = acceleration_limit();
+  const ScaleBounds b = scale_bounds(source_, now.tau, now.s, 0.0, a, setup_.path_limits.max_jerk, setup_.rate_hz);
+  scale_.retarget(due_tick_, 0.0, b.d_max, b.j_max);
+  report_.stop_ramp_time = scale_.change_duration();
+  report_.stop_minimal_time = minimal_stop_time(due_.omega.norm(), a, setup_.path_limits.max_jerk);
+  report_.stop_saturated = b.saturated;
+  const double ramp = std::ceil((scale_.change_duration() + 1.0) * setup_.rate_hz);
+  const std::uint64_t last_cycle =
+      cycle_ + hold_cycles_ + bounds::to_count(ramp, max_cycles_ / 4).value_or(static_cast<std::uint64_t>(max_cycles_ / 4));
+  std::uint64_t tick = due_tick_;
+  std::uint64_t held = 0;
+  while (held < hold_cycles_ && cycle_ < last_cycle) {
+    ++cycle_;
+    const std::int64_t deadline = t0_ns_ + static_cast<std::int64_t>(cycle_) * period_ns_;
+    clock_.sleep_until(deadline);
+    const std::int64_t wake = clock_.now_ns();
+    report_.stats.wake_latency.record(wake - deadline);
+    ++report_.stats.cycles;
+    if (stop_requests() > requests_at_start) {
+      report_.action = StopAction::immediate;
+      backend_.stop();
+      return;
+    }
+    read_feedback(wake);
+    log(cycle_, static_cast<double>(cycle_) * period_s_, LoopPhase::stop, due_);
+    const TimeScale::Tick k = scale_.at(++tick);
+    Setpoint command = source_.at(k.tau, &due_);
+    scale_setpoint(command, k);
+    const hal::Status written = backend_.write(cycle_time(clock_.now_ns()), command);
+    if (written != hal::Status::ok) {
+      report_.action = StopAction::immediate;
+      backend_.stop();
+      return;
+    }
+    due_ = command;
+    due_tick_ = tick;
+    due_end_ = k.end;
+    for (std::size_t i = 0; i < axes_; ++i) report_.final_command[i] = axis_value(due_, i);
+    if (k.end || (k.s <= 0.0 && k.ds == 0.0)) ++held;
+  }
+  backend_.stop();
+}
+
 void ControlLoop::finish() noexcept {
   progress_.running.store(false, std::memory_order_relaxed);
   auto& r = report_;
+  r.final_speed = scale_.at(due_tick_).s;
   r.run_time = r.stats.cycles > 0 ? static_cast<double>(cycle_ + 1) * period_s_ : 0.0;  // skipped ticks included
   if (setup_.log) r.stats.log_dropped = setup_.log->dropped();
   switch (r.reason) {
     case StopReason::none: r.outcome = Outcome::completed; break;
     case StopReason::signal:
-    case StopReason::second_signal: r.outcome = Outcome::interrupted; break;
+    case StopReason::second_signal:
+    case StopReason::stop_command: r.outcome = Outcome::interrupted; break;
     case StopReason::activation_failed:
     case StopReason::no_initial_feedback:
     case StopReason::start_mismatch: r.outcome = Outcome::refused; break;
@@ -468,6 +552,10 @@ void ControlLoop::finish() noexcept {
         break;
       case StopReason::signal: m << "stop requested (SIGINT/SIGTERM)"; break;
       case StopReason::second_signal: m << "second stop request: stopped at once"; break;
+      case StopReason::stop_command: m << "stop requested by the target stream"; break;
+      case StopReason::target_timeout:
+        m << "the target stream was silent for longer than controller.target_timeout";
+        break;
     }
     if (r.reason == StopReason::read_error || r.reason == StopReason::write_error || r.reason == StopReason::watchdog) {
       if (const std::string detail = backend_.last_error(); !detail.empty()) m << " (" << detail << ")";

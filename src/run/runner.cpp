@@ -88,6 +88,17 @@ Runner::Runner(JobConfig job, std::unique_ptr<SetpointSource> source, RunnerOpti
   setup.controller = job_.controller;
   setup.log = ring_.get();
   setup.stop_requests = options_.stop_requests != nullptr ? options_.stop_requests : &own_stop_;
+  setup.input = options_.input;
+  // Speed changes and the decelerating stop follow the path within the plan's limits (the
+  // acceleration limit falls back to controller.stop.deceleration, the jerk limit to none).
+  setup.stop_along_path = true;
+  setup.path_limits = PathLimits{job_.plan.limits.max_angular_velocity, job_.plan.limits.max_angular_acceleration,
+                                 job_.plan.limits.max_angular_jerk};
+  if (job_.online) {  // what a target stream may do: its limits hold for its speed changes and stops
+    setup.path_limits = PathLimits{job_.online->max_angular_velocity, job_.online->max_angular_acceleration,
+                                   job_.online->max_angular_jerk};
+  }
+  if (options_.path_limits) setup.path_limits = *options_.path_limits;
   // A decelerating stop never commands a joint beyond its position limits.
   if (job_.stream == hal::CommandKind::joints && job_.mount) {
     for (std::size_t i = 0; i < job_.mount->joints.size() && i < kMaxAxes; ++i) {

@@ -52,6 +52,7 @@ TEST(DocsDefaults, readme_controller_defaults_are_the_codes) {
   EXPECT_EQ(number("controller.start_tolerance"), c.start_tolerance[0]);
   EXPECT_EQ(number("controller.watchdog_cycles"), c.watchdog_cycles);
   EXPECT_EQ(number("controller.stop.deceleration"), c.stop_deceleration);
+  EXPECT_EQ(number("controller.target_timeout"), c.target_timeout);
   EXPECT_EQ(number("controller.stop.hold_time"), c.stop_hold_time);
   EXPECT_EQ(number("controller.realtime.priority"), c.realtime.priority);
   EXPECT_EQ(documented("controller.realtime.enabled"), c.realtime.enabled ? "true" : "false");

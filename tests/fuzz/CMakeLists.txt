@@ -20,6 +20,7 @@ find_package(CLI11 REQUIRED)  # the convert and plan commands are compiled in (a
 rotrax_add_fuzz(fuzz_job_yaml SOURCES fuzz_job_yaml.cpp LIBS rotrax::core rotrax::config)
 rotrax_add_fuzz(fuzz_waypoints_csv SOURCES fuzz_waypoints_csv.cpp LIBS rotrax::core rotrax::config)
 rotrax_add_fuzz(fuzz_amc SOURCES fuzz_amc.cpp LIBS rotrax::core)
+rotrax_add_fuzz(fuzz_target_line SOURCES fuzz_target_line.cpp LIBS rotrax::core)
 rotrax_add_fuzz(fuzz_convert SOURCES fuzz_convert.cpp ${APP}/cmd_convert.cpp ${APP}/output_file.cpp LIBS rotrax::core rotrax_text_io CLI11::CLI11)
 rotrax_add_fuzz(fuzz_plan_at SOURCES fuzz_plan_at.cpp ${APP}/cmd_plan.cpp ${APP}/output_file.cpp
                 LIBS rotrax::core rotrax::config rotrax_text_io CLI11::CLI11)

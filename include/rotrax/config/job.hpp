@@ -15,6 +15,7 @@
 #include "rotrax/hal/backend.hpp"
 #include "rotrax/math/euler.hpp"
 #include "rotrax/plan/plan.hpp"
+#include "rotrax/stream/online_config.hpp"
 
 namespace rotrax {
 
@@ -47,6 +48,9 @@ struct JobConfig {
 
   // controller: (optional; defaults in ControllerConfig)
   ControllerConfig controller;
+
+  // online: (optional) what a target stream may do; absent: `run --targets` is refused
+  std::optional<stream::OnlineConfig> online;
 
   // backend:
   std::string backend_type = "sim";

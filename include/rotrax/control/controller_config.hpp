@@ -40,6 +40,7 @@ struct ControllerConfig {
   StopPolicy stop_policy = StopPolicy::decelerate;
   double stop_deceleration = 20.0;  // [rad/s^2] per axis, for StopPolicy::decelerate; > 0
   double stop_hold_time = 0.05;     // [s] streaming the held position before stop()
+  double target_timeout = 0.0;      // [s] a target stream silent this long: controlled stop; 0 = off
 };
 
 }  // namespace rotrax

@@ -7,19 +7,26 @@
 //      once the command due is the plan's end, the goal tolerance within goal_time of the first
 //      such cycle (after skipped ticks the command due can be one planned for an earlier tick:
 //      the goal phase waits for the end to be written, so a run never completes short of it);
-//   3. samples the setpoint for the NEXT tick, plan time min((c + 1) * speed / rate_hz, duration)
+//   3. polls the optional LoopInput (a new speed, a stop);
+//   4. samples the setpoint for the NEXT tick at its plan time (TimeScale: (c + 1) * speed / rate_hz
+//      at a constant speed; after a speed change, the integral of the rate s), scaled to the rate
+//      (scale_setpoint: feed-forward, alpha and jerk by the chain rule), clamped to the duration
 //      (one-cycle look-ahead: a command takes effect over the coming period, as in ros2_control's
 //      joint_trajectory_controller);
-//   4. writes it.
+//   5. writes it.
 // Overrun policy: when a cycle ends after the next deadline, the loop does not catch up by
 // streaming the missed ticks; it skips to the first tick whose deadline is still ahead (counted
 // in LoopStats::overruns and skipped_ticks), sleeps until it and samples from there, so a drive
 // never receives a burst of stale setpoints and no cycle is started late on purpose.
 // Safety: activation seeds the held command from the first fresh feedback and refuses to start
-// when that is further than start_tolerance from the plan start (nothing is written). A fault or a
-// first SIGINT/SIGTERM (stop request) starts a controlled stop (StopPolicy: hold, or decelerate at
-// stop_deceleration), then stop() and deactivate(); a backend that is gone, a failed write or a
-// second stop request go straight to stop(). run() always ends with the backend deactivated.
+// when that is further than start_tolerance from the plan start (nothing is written). A fault, a
+// first SIGINT/SIGTERM (stop request) or a stop from the LoopInput starts a controlled stop
+// (StopPolicy: hold, or decelerate), then stop() and deactivate(); a backend that is gone, a failed
+// write or a second stop request go straight to stop(). run() always ends with the backend
+// deactivated. decelerate with stop_along_path (what the Runner sets) brings the rate s of plan time
+// to 0 along the current path within path_limits (time_scale.hpp), so the command never leaves the
+// path; past the plan's end there is no path to follow and the end point is held (issue 16.6).
+// Without stop_along_path each axis ramps its velocity down at stop_deceleration on its own.
 // Tracked axes: Setpoint::joint_pos for joint streams, Setpoint::euler for Euler streams (the
 // backend's Feedback::position then holds the three Euler angles). Every read() and write() gets
 // the loop clock's time (hal::CycleTime).
@@ -37,6 +44,7 @@
 #include "rotrax/control/controller_config.hpp"
 #include "rotrax/control/log_ring.hpp"
 #include "rotrax/control/run_report.hpp"
+#include "rotrax/control/time_scale.hpp"
 #include "rotrax/hal/command.hpp"
 #include "rotrax/hal/backend.hpp"
 #include "rotrax/math/euler.hpp"
@@ -53,6 +61,22 @@ class SetpointSource {
   [[nodiscard]] virtual Setpoint at(double t, const Setpoint* previous) const noexcept = 0;
 };
 
+// What reaches the loop while it runs besides the stop requests (the target stream of `rotrax run
+// --targets`).
+struct LoopCommand {
+  double speed = -1.0;  // a new rate of plan time in [0, 1] (0: pause on the path); < 0: none
+  bool stop = false;    // a controlled stop, for `reason`
+  StopReason reason = StopReason::stop_command;  // stop_command or target_timeout
+};
+// Polled once per cycle on the loop's thread, after the checks and before the next setpoint is
+// sampled: no allocation, no lock, no blocking. `time` [s] loop time of the cycle, `due` the command
+// in force (its t is the plan time).
+class LoopInput {
+ public:
+  virtual ~LoopInput() = default;
+  [[nodiscard]] virtual LoopCommand poll(double time, const Setpoint& due) noexcept = 0;
+};
+
 struct LoopSetup {
   hal::CommandKind stream = hal::CommandKind::joints;
   std::vector<std::string> axis_names;  // joints, or "e1", "e2", "e3"
@@ -62,6 +86,11 @@ struct LoopSetup {
   ControllerConfig controller;
   LogRing* log = nullptr;                          // optional per-cycle log
   const std::atomic<int>* stop_requests = nullptr;  // optional: >= 1 controlled stop, >= 2 at once
+  LoopInput* input = nullptr;                       // optional: speed changes and stops while running
+  // Speed changes (and, with stop_along_path, the decelerating stop) keep the commanded |alpha| and
+  // |jerk| within these (time_scale.hpp); max_acceleration 0: controller.stop_deceleration.
+  PathLimits path_limits;
+  bool stop_along_path = false;  // StopPolicy::decelerate brings s to 0 on the path (else per axis)
   // [rad] per axis: a controlled stop never commands an axis outside [stop_min, stop_max] (the
   // joint limits of the mount; infinite = none). Where stop_deceleration would carry an axis past
   // a limit, that axis brakes harder, just enough to come to rest on the limit.
@@ -99,13 +128,15 @@ class ControlLoop {
   [[nodiscard]] double axis_value(const Setpoint& sp, std::size_t i) const noexcept;
   [[nodiscard]] double axis_velocity(const Setpoint& sp, std::size_t i) const noexcept;
   void set_axis(Setpoint& sp, std::size_t i, double value, double velocity) const noexcept;
-  [[nodiscard]] double plan_time(std::uint64_t cycle) const noexcept;
+  void change_speed(double target) noexcept;  // from the state due, toward target
+  [[nodiscard]] double acceleration_limit() const noexcept;
   [[nodiscard]] int stop_requests() const noexcept;
   [[nodiscard]] hal::CycleTime cycle_time(std::int64_t now_ns) const noexcept { return {now_ns, period_ns_}; }
   bool read_feedback(std::int64_t now_ns) noexcept;  // updates feedback_, status_, fresh_; returns fresh_
   void log(std::uint64_t cycle, double time, LoopPhase phase, const Setpoint& due) noexcept;
   void fault(StopReason reason, hal::Status status, int axis, double value, double limit) noexcept;
   void controlled_stop() noexcept;  // ends with stop(); at once on a new stop request or a failed write
+  void stop_on_path() noexcept;     // controlled_stop() for decelerate with stop_along_path
   void finish() noexcept;
 
   const SetpointSource& source_;
@@ -132,6 +163,8 @@ class ControlLoop {
   std::uint64_t cycle_ = 0;
   Setpoint due_{};       // command for the current cycle (written one cycle earlier)
   std::uint64_t due_tick_ = 0;  // the tick due_ was sampled for: cycle_, or less after skipped ticks
+  bool due_end_ = false;        // due_ is the plan's end
+  TimeScale scale_{1.0, 1.0, 0.0, 0};
   std::array<double, kMaxAxes> error_{};
 };
 

@@ -34,12 +34,14 @@ enum class StopReason : std::uint8_t {
   start_mismatch,       // the measured start is further than start_tolerance from the plan start
   signal,               // first SIGINT / SIGTERM: controlled stop
   second_signal,        // another signal during the controlled stop: stopped at once
+  stop_command,         // a `stop` line of the target stream: controlled stop
+  target_timeout,       // the target stream was silent for controller.target_timeout: controlled stop
 };
 
 enum class StopAction : std::uint8_t {
   none,         // completed, or never moved
   held,         // streamed the last command with zero velocity, then stop()
-  decelerated,  // ramped the command to standstill within the limits, then stop()
+  decelerated,  // brought the command to standstill within the limits (along the path), then stop()
   immediate,    // stop() at once (backend gone, write failed, or a second signal)
 };
 
@@ -65,6 +67,14 @@ struct RunReport {
   std::array<double, kMaxAxes> final_command{};   // [rad] last streamed command
   std::array<double, kMaxAxes> final_position{};  // [rad] last fresh measurement
   int stop_limited_axis = -1;  // a controlled stop braked this axis harder than stop_deceleration to stay within its limits
+  // A stop along the path (LoopSetup::stop_along_path): the loop time it took to bring the rate s
+  // to 0 [s], the minimal time for the limits from the commanded |omega| at its start [s]
+  // (minimal_stop_time), and whether the plan alone left (nearly) no room in a limit there.
+  double stop_ramp_time = 0.0;
+  double stop_minimal_time = 0.0;
+  bool stop_saturated = false;
+  double final_speed = 0.0;   // the rate s of plan time in force at the end
+  std::uint64_t speed_changes = 0;  // speed requests applied
   LoopStats stats;
   RealtimeResult realtime;
   std::vector<std::pair<std::string, double>> counters;  // the backend's

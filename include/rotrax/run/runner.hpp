@@ -16,6 +16,7 @@
 #include <filesystem>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -35,8 +36,13 @@ struct RunnerOptions {
   const std::atomic<int>* stop_requests = nullptr;
   // Per-cycle log sink, called off the real-time path (by a drain thread, or between cycles on
   // simulated time); empty: no log.
-  std::function<void(const LogRecord&)> log;
+  std::function<void(const LogRecord&)> log = nullptr;
   std::size_t log_records = 4096;  // ring capacity: 4 s at 1 kHz between drains (every 5 ms)
+  // Speed changes and stops while running (the target stream), polled by the loop; not owned.
+  LoopInput* input = nullptr;
+  // The limits speed changes and the stop along the path keep; absent: the job's `online:` limits,
+  // else the plan's `limits:`.
+  std::optional<PathLimits> path_limits = std::nullopt;
 };
 
 // A snapshot of the running loop for a progress display.

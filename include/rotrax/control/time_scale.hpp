@@ -1,0 +1,118 @@
+// Speed scaling along a path (issue 14): plan time tau advances at a rate s(t), dtau/dt = s, so the
+// commanded orientation q(t) = q_p(tau(t)) stays on the plan's curve whatever s does. With the
+// plan's own derivatives omega_p, alpha_p, jerk_p at tau (chain rule, s' = ds/dt, s'' = d2s/dt2):
+//   omega = omega_p s
+//   alpha = alpha_p s^2 + omega_p s'
+//   jerk  = jerk_p s^3 + 3 alpha_p s s' + omega_p s''
+// A change of s (a new speed factor, or 0 for a stop along the path) is a time-optimal profile of
+// s with |s'| <= D and |s''| <= J (ScaleProfile), where D and J are chosen from the plan's peaks over
+// the stretch of path the change will cover so that, by the triangle inequality on the lines above,
+//   |alpha| <= Ap s_hi^2 + W D <= A   and   |jerk| <= Jp s_hi^3 + 3 Ap s_hi D + W J <= Jmax
+// (W, Ap, Jp: peak |omega_p|, |alpha_p|, |jerk_p| over that stretch; s_hi the larger of the two
+// speeds; A, Jmax the limits). On a great circle swept at constant speed (alpha_p = jerk_p = 0)
+// this is the 1-D time-optimal jerk-limited profile of |omega| itself, so a stop takes the minimal
+// time for the limits (to the safety margin kMargin).
+#pragma once
+
+#include <cstdint>
+
+#include "rotrax/hal/command.hpp"
+
+namespace rotrax {
+
+class SetpointSource;
+
+// [rad/s], [rad/s^2], [rad/s^3] of the commanded motion; 0 = no limit (a stop without an
+// acceleration limit uses the controller's stop_deceleration; without a jerk limit the change of
+// s' is not limited, a step of acceleration).
+struct PathLimits {
+  double max_velocity = 0.0;
+  double max_acceleration = 0.0;
+  double max_jerk = 0.0;
+};
+
+// A time-optimal change of s from (s0, s0') to (s1, 0) under |s'| <= D, |s''| <= J: three phases,
+// s'' = +-J toward a peak rate v, cruise at v (|v| <= D), s'' = -+J down to s' = 0 on arrival.
+// Derivation (mirrored so that s1 - s0 >= the stopping distance s0' |s0'| / (2 J)): with
+// d(v0 -> v) = (v0 + v) |v - v0| / (2 J) the distance of a ramp, the cruise covers
+// (s1 - s0) - d(v0 -> D) - D^2 / (2 J) at v = D when that is >= 0; otherwise there is no cruise and
+// v^2 = (2 J (s1 - s0) + v0^2) / 2 (the two ramps meet). Evaluated in closed form at any time, with
+// the integral of s (the plan time covered), so nothing accumulates.
+class ScaleProfile {
+ public:
+  struct Point {
+    double s = 0.0, ds = 0.0, dds = 0.0;  // s, s' [1/s], s'' [1/s^2]
+    double integral = 0.0;                // int_0^t s dt [s of plan time]
+  };
+  // A constant s (no change).
+  explicit ScaleProfile(double s = 1.0) noexcept : s1_(s) { phase_[0] = {s, 0.0, 0.0}; }
+  // D, J > 0 and finite; s0, ds0, s1 finite (else: a constant s1).
+  ScaleProfile(double s0, double ds0, double s1, double d_max, double j_max) noexcept;
+
+  [[nodiscard]] Point at(double t) const noexcept;   // t [s] from the start; past duration(): s1
+  [[nodiscard]] double duration() const noexcept { return end_[2]; }
+  [[nodiscard]] double target() const noexcept { return s1_; }
+
+ private:
+  struct Start {
+    double s, ds, integral;
+  };
+  double s1_ = 1.0;
+  double dds_[3] = {0.0, 0.0, 0.0};   // s'' per phase
+  double end_[3] = {0.0, 0.0, 0.0};   // [s] end time of each phase
+  Start phase_[4] = {};               // state at the start of each phase (and at the end)
+};
+
+// The plan time of each tick of the loop, and the rate s with its derivatives there. Starts at a
+// constant s (RunnerOptions::speed); retarget() starts a ScaleProfile from the state at a tick.
+// Ticks are asked for in non-decreasing order from the last retarget.
+class TimeScale {
+ public:
+  struct Tick {
+    double tau = 0.0;                     // [s] plan time, clamped to the duration
+    double s = 0.0, ds = 0.0, dds = 0.0;  // 0 once the plan's end is reached
+    bool end = false;                     // tau is the plan's end
+  };
+  // rate_hz > 0, s0 > 0, duration >= 0; end_tick: the first tick at constant s0 whose plan time
+  // reaches the duration (ControlLoop computes it with its rounding guard).
+  TimeScale(double rate_hz, double s0, double duration, std::uint64_t end_tick) noexcept;
+
+  [[nodiscard]] Tick at(std::uint64_t tick) const noexcept;
+  // From the state at `tick` on, s moves to `target` (>= 0) as fast as D and J allow.
+  void retarget(std::uint64_t tick, double target, double d_max, double j_max) noexcept;
+  [[nodiscard]] double target() const noexcept { return profile_.target(); }
+  // [s] loop time the current change takes (0 for a constant s).
+  [[nodiscard]] double change_duration() const noexcept { return profile_.duration(); }
+  [[nodiscard]] bool changed() const noexcept { return changed_; }
+
+ private:
+  double rate_hz_;
+  double duration_;
+  std::uint64_t end_tick_;    // valid while !changed_
+  bool changed_ = false;      // a retarget happened: the end is where tau reaches the duration
+  std::uint64_t ref_tick_ = 0;
+  double ref_tau_ = 0.0;
+  ScaleProfile profile_;
+};
+
+// D and J for a change of s between s_from and s_to, starting at plan time tau0 (module comment):
+// samples the source's |omega_p|, |alpha_p|, |jerk_p| over the stretch the change can cover (found by
+// iterating its length) and keeps a margin for what falls between samples. max_acceleration > 0;
+// max_jerk 0 = none (J then reaches D within one tick). No allocation.
+struct ScaleBounds {
+  double d_max = 0.0;      // [1/s]
+  double j_max = 0.0;      // [1/s^2]
+  bool saturated = false;  // the plan alone uses (nearly) all of a limit there: D or J was floored
+};
+[[nodiscard]] ScaleBounds scale_bounds(const SetpointSource& source, double tau0, double s_from, double s_to,
+                                       double max_acceleration, double max_jerk, double rate_hz) noexcept;
+
+// The plan's setpoint `sp` (sampled at tick.tau) as commanded at rate s: the chain rule above on
+// omega, alpha, jerk, and the Euler and joint feed-forward scaled by s.
+void scale_setpoint(Setpoint& sp, const TimeScale::Tick& tick) noexcept;
+
+// The time-optimal jerk-limited stop of a 1-D speed v >= 0 [rad/s] starting at acceleration 0,
+// |a| <= a_max, |jerk| <= j_max (j_max 0: none): v / a + a / j if v >= a^2 / j, else 2 sqrt(v / j).
+[[nodiscard]] double minimal_stop_time(double v, double a_max, double j_max) noexcept;
+
+}  // namespace rotrax

@@ -1,0 +1,169 @@
+// Speed scaling along a path: the s profile, the plan time per tick, the bounds on s' and s''
+// (derivations in rotrax/control/time_scale.hpp).
+#include "rotrax/control/time_scale.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "rotrax/control/loop.hpp"
+
+namespace rotrax {
+
+namespace {
+
+// Share of each limit a change of s may plan with: what lies between the sampled points of the
+// path (scale_bounds) is covered by the rest.
+constexpr double kMargin = 0.97;
+// Sampled points over the stretch a change covers, and rounds of finding that stretch.
+constexpr int kSamples = 48;
+constexpr int kRounds = 3;
+
+}  // namespace
+
+ScaleProfile::ScaleProfile(double s0, double ds0, double s1, double d_max, double j_max) noexcept : s1_(s1) {
+  if (!(std::isfinite(s0) && std::isfinite(ds0) && std::isfinite(s1) && std::isfinite(d_max) && d_max > 0.0 &&
+        std::isfinite(j_max) && j_max > 0.0)) {
+    s1_ = std::isfinite(s1) ? s1 : (std::isfinite(s0) ? s0 : 0.0);
+    phase_[0] = phase_[1] = phase_[2] = phase_[3] = {s1_, 0.0, 0.0};
+    return;
+  }
+  const double jm = j_max;
+  const double delta = s1 - s0;
+  // Mirror so that the target lies at or beyond where braking at once would come to rest.
+  const double braking = ds0 * std::abs(ds0) / (2.0 * jm);
+  const double sg = delta - braking >= 0.0 ? 1.0 : -1.0;
+  const double dist = sg * delta;  // >= the mirrored braking distance
+  const double v0 = sg * ds0;
+  double v = d_max;
+  if (v0 <= d_max) {
+    const double cruise = dist - (d_max * d_max - v0 * v0) / (2.0 * jm) - d_max * d_max / (2.0 * jm);
+    if (cruise < 0.0) v = std::sqrt(std::max(0.0, (2.0 * jm * dist + v0 * v0) / 2.0));
+  }
+  const double t1 = std::abs(v - v0) / jm;
+  const double d1 = 0.5 * (v0 + v) * t1;
+  const double d3 = v * v / (2.0 * jm);
+  const double tc = v > 0.0 ? std::max(0.0, dist - d1 - d3) / v : 0.0;
+  const double t3 = v / jm;
+  dds_[0] = sg * (v >= v0 ? jm : -jm);
+  dds_[1] = 0.0;
+  dds_[2] = -sg * jm;
+  const double h[3] = {t1, tc, t3};
+  phase_[0] = {s0, ds0, 0.0};
+  double t = 0.0;
+  for (int i = 0; i < 3; ++i) {
+    const Start& p = phase_[i];
+    const double a = dds_[i];
+    const double hi = h[i];
+    phase_[i + 1] = {p.s + p.ds * hi + 0.5 * a * hi * hi, p.ds + a * hi,
+                     p.integral + p.s * hi + 0.5 * p.ds * hi * hi + a * hi * hi * hi / 6.0};
+    t += hi;
+    end_[i] = t;
+  }
+}
+
+ScaleProfile::Point ScaleProfile::at(double t) const noexcept {
+  if (!(t > 0.0)) return {phase_[0].s, phase_[0].ds, dds_[0], 0.0};
+  if (t >= end_[2]) return {s1_, 0.0, 0.0, phase_[3].integral + s1_ * (t - end_[2])};
+  int i = 0;
+  while (i < 2 && t >= end_[i]) ++i;
+  const double h = t - (i == 0 ? 0.0 : end_[i - 1]);
+  const Start& p = phase_[i];
+  const double a = dds_[i];
+  return {p.s + p.ds * h + 0.5 * a * h * h, p.ds + a * h, a,
+          p.integral + p.s * h + 0.5 * p.ds * h * h + a * h * h * h / 6.0};
+}
+
+TimeScale::TimeScale(double rate_hz, double s0, double duration, std::uint64_t end_tick) noexcept
+    : rate_hz_(rate_hz), duration_(duration), end_tick_(end_tick), profile_(s0) {}
+
+TimeScale::Tick TimeScale::at(std::uint64_t tick) const noexcept {
+  if (!changed_) {
+    // The constant rate of the start, computed as the loop always did (tick x speed / rate).
+    const double s = profile_.target();
+    if (tick >= end_tick_) return {duration_, 0.0, 0.0, 0.0, true};
+    return {std::min(static_cast<double>(tick) * s / rate_hz_, duration_), s, 0.0, 0.0, false};
+  }
+  const double dt = tick > ref_tick_ ? static_cast<double>(tick - ref_tick_) / rate_hz_ : 0.0;
+  const ScaleProfile::Point p = profile_.at(dt);
+  const double tau = ref_tau_ + p.integral;
+  if (tau >= duration_) return {duration_, 0.0, 0.0, 0.0, true};
+  return {tau, p.s, p.ds, p.dds, false};
+}
+
+void TimeScale::retarget(std::uint64_t tick, double target, double d_max, double j_max) noexcept {
+  const Tick now = at(tick);
+  ref_tick_ = tick;
+  ref_tau_ = now.tau;
+  profile_ = now.end ? ScaleProfile(0.0) : ScaleProfile(now.s, now.ds, std::max(0.0, target), d_max, j_max);
+  changed_ = true;
+}
+
+ScaleBounds scale_bounds(const SetpointSource& source, double tau0, double s_from, double s_to, double max_acceleration,
+                         double max_jerk, double rate_hz) noexcept {
+  ScaleBounds b;
+  const double duration = source.duration();
+  const double s_hi = std::max({s_from, s_to, 1e-9});
+  const double a_lim = kMargin * max_acceleration;
+  const double j_lim = kMargin * max_jerk;
+  const double d_cap = s_hi * rate_hz;  // no change of s faster than one tick
+  double length = 0.0;  // [s] of plan time the change covers at most
+  for (int round = 0; round < kRounds; ++round) {
+    double w = 0.0, ap = 0.0, jp = 0.0;
+    const int n = round == 0 ? 1 : kSamples;
+    for (int i = 0; i < n; ++i) {
+      const double tau = std::min(duration, tau0 + (n == 1 ? 0.0 : length * i / (n - 1)));
+      const Setpoint sp = source.at(tau, nullptr);
+      w = std::max(w, sp.omega.norm());
+      ap = std::max(ap, sp.alpha.norm());
+      jp = std::max(jp, sp.jerk.norm());
+    }
+    w = std::max(w, 1e-12);
+    // s' bound: the acceleration budget left by the path's own alpha_p s^2, and at most half of
+    // the jerk budget for the cross term 3 alpha_p s s'.
+    const double room_a = a_lim - ap * s_hi * s_hi;
+    double d = room_a / w;
+    b.saturated = room_a <= 0.05 * a_lim;
+    if (b.saturated) d = 0.05 * a_lim / w;
+    if (max_jerk > 0.0 && ap > 0.0) d = std::min(d, std::max(0.0, j_lim - jp * s_hi * s_hi * s_hi) / (6.0 * ap * s_hi));
+    d = std::clamp(d, 1e-9, d_cap);
+    double j = d * rate_hz;
+    if (max_jerk > 0.0) {
+      const double room_j = j_lim - jp * s_hi * s_hi * s_hi - 3.0 * ap * s_hi * d;
+      if (room_j <= 0.05 * j_lim) {
+        b.saturated = true;
+        j = 0.05 * j_lim / w;
+      } else {
+        j = room_j / w;
+      }
+      j = std::min(j, d * rate_hz);
+    }
+    b.d_max = d;
+    b.j_max = std::max(j, 1e-9);
+    // The change lasts at most |ds| / D + D / J + the time to bring an existing s' back: bounded
+    // by 2 (|ds| / D + D / J); it covers at most s_hi times that in plan time.
+    const double t_change = 2.0 * (std::abs(s_to - s_from) / b.d_max + b.d_max / b.j_max);
+    length = std::max(length, std::min(duration - tau0, s_hi * t_change));
+    if (!(length > 0.0)) break;
+  }
+  return b;
+}
+
+void scale_setpoint(Setpoint& sp, const TimeScale::Tick& k) noexcept {
+  const Eigen::Vector3d omega_p = sp.omega;
+  const Eigen::Vector3d alpha_p = sp.alpha;
+  sp.omega = omega_p * k.s;
+  sp.alpha = alpha_p * (k.s * k.s) + omega_p * k.ds;
+  sp.jerk = sp.jerk * (k.s * k.s * k.s) + alpha_p * (3.0 * k.s * k.ds) + omega_p * k.dds;
+  sp.euler_vel *= k.s;
+  for (std::size_t i = 0; i < sp.joint_count && i < kMaxAxes; ++i) sp.joint_vel[i] *= k.s;
+}
+
+double minimal_stop_time(double v, double a_max, double j_max) noexcept {
+  if (!(v > 0.0)) return 0.0;
+  if (!(j_max > 0.0)) return v / a_max;
+  if (v >= a_max * a_max / j_max) return v / a_max + a_max / j_max;
+  return 2.0 * std::sqrt(v / j_max);
+}
+
+}  // namespace rotrax

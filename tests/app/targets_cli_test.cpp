@@ -1,0 +1,246 @@
+// CLI tests of `rotrax run --targets` (issue 14) on the sim backend and simulated time: a stream
+// over standard input (a file, or a pipe kept open for the silent source) and over UDP on
+// 127.0.0.1. The plan is a great circle swept at 1 rad/s (one slerp segment), so the log's commanded
+// orientations are checked against that curve in closed form. The stream's limits are the job's
+// `online:` section. Outcomes depend on the stream's @T times only, never on the machine's speed.
+#include <fcntl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+
+#include <Eigen/Geometry>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "../support/cli.hpp"
+
+namespace {
+
+using rotrax::testing::CliDirTest;
+using rotrax::testing::slurp;
+
+constexpr double kA = 2.0, kJ = 10.0;
+
+// 3 rad about z in 3 s.
+std::string job(const std::string& controller = "") {
+  return R"(trajectory:
+  method: slerp
+  rate_hz: 1000
+  waypoints:
+    - {t: 0.0, quat: [1, 0, 0, 0]}
+    - {t: 3.0, rotvec: [0, 0, 3.0]}
+controller:
+  path_tolerance: 0
+  goal_time: 5
+)" + controller + R"(
+online:
+  max_angular_velocity: 2.0
+  max_angular_acceleration: 2.0
+  max_angular_jerk: 10.0
+backend:
+  type: sim
+)";
+}
+
+struct Row {
+  double time, t;
+  Eigen::Quaterniond q;
+  Eigen::Vector3d omega;
+};
+
+// The log's rows (cycle,time,phase,t,qw,qx,qy,qz,euler1..3,omega_x..z,...).
+std::vector<Row> read_log(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  std::string line;
+  std::getline(in, line);
+  std::vector<Row> rows;
+  while (std::getline(in, line)) {
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    for (std::string x; std::getline(ss, x, ',');) f.push_back(x);
+    Row r;
+    r.time = std::stod(f[1]);
+    r.t = std::stod(f[3]);
+    r.q = Eigen::Quaterniond(std::stod(f[4]), std::stod(f[5]), std::stod(f[6]), std::stod(f[7]));
+    r.omega = Eigen::Vector3d(std::stod(f[11]), std::stod(f[12]), std::stod(f[13]));
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+// [rad] distance of q from the great circle about z through the identity.
+double deviation(const Eigen::Quaterniond& q) { return std::hypot(q.x(), q.y()) * 2.0; }
+
+class TargetsCli : public CliDirTest {
+ protected:
+  std::string p(const std::string& name) const {
+    std::string quoted(1, '\'');
+    quoted += (dir_ / name).string();
+    quoted += '\'';
+    return quoted;
+  }
+  nlohmann::json report() const { return nlohmann::json::parse(slurp(dir_ / "report.json")); }
+  std::string args(const std::string& cfg, const std::string& source) const {
+    return "run " + cfg + " --sim-time --targets " + source + " --report " + p("report.json") + " --log " + p("log.csv");
+  }
+  // rotrax with standard input from a pipe: `text` is written at once and the pipe is kept open
+  // until rotrax exits (a source that goes silent without ending).
+  int run_with_open_pipe(const std::string& arguments, const std::string& text) {
+    int fds[2];
+    EXPECT_EQ(::pipe(fds), 0);
+    const pid_t pid = fork();
+    if (pid == 0) {
+      ::close(fds[1]);
+      ::dup2(fds[0], STDIN_FILENO);
+      const std::string cmd = "exec '" + std::string(ROTRAX_BINARY_DIR) + "/rotrax' " + arguments + " > " +
+                              p("out.txt") + " 2> " + p("err.txt");
+      execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+      _exit(127);
+    }
+    ::close(fds[0]);
+    EXPECT_EQ(::write(fds[1], text.data(), text.size()), static_cast<ssize_t>(text.size()));
+    int raw = 0;
+    waitpid(pid, &raw, 0);
+    ::close(fds[1]);
+    return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  }
+};
+
+TEST_F(TargetsCli, speed_one_to_point_three_to_one_over_stdin_stays_on_the_path) {
+  const std::string cfg = write("job.yaml", job());
+  const std::string stream = write("targets.txt", "# speed changes\n@0.5,speed,0.3\nquat,1,0,0\nbogus\n@1.5,speed,1\n");
+  const auto r = rotrax::testing::run_rotrax(args(cfg, "-"), dir_, stream);
+  ASSERT_EQ(r.status, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("targets: received 2, applied 2, rejected 2"), std::string::npos) << r.out;
+  const auto j = report();
+  EXPECT_EQ(j["outcome"], "completed");
+  EXPECT_EQ(j["speed_changes"], 2);
+  EXPECT_EQ(j["targets"]["received"], 2);
+  EXPECT_EQ(j["targets"]["rejected"], 2);
+  EXPECT_EQ(j["targets"]["ignored"], 1);
+  EXPECT_EQ(j["targets"]["rejected_by_error"]["missing_field"], 1);
+  EXPECT_EQ(j["targets"]["rejected_by_error"]["unknown_kind"], 1);
+  EXPECT_EQ(j["targets"]["first_rejected"]["line"], 3);
+  const auto rows = read_log(dir_ / "log.csv");
+  double worst = 0.0, max_alpha = 0.0;
+  int slow = 0;
+  for (std::size_t k = 1; k < rows.size(); ++k) {
+    worst = std::max(worst, deviation(rows[k].q));
+    if (rows[k].t < 3.0) max_alpha = std::max(max_alpha, (rows[k].omega - rows[k - 1].omega).norm() * 1000.0);
+    if (std::abs(rows[k].omega.norm() - 0.3) < 1e-9) ++slow;
+  }
+  EXPECT_LE(worst, 1e-9);
+  EXPECT_LE(max_alpha, kA * (1 + 1e-6));
+  EXPECT_GT(slow, 300);
+  EXPECT_NEAR(rows.back().t, 3.0, 1e-12);  // the whole path, at the end
+}
+
+TEST_F(TargetsCli, a_stop_line_stops_along_the_path_in_near_minimal_time) {
+  const std::string cfg = write("job.yaml", job());
+  const std::string stream = write("targets.txt", "@1.0,stop\n");
+  const auto r = rotrax::testing::run_rotrax(args(cfg, "-"), dir_, stream);
+  ASSERT_EQ(r.status, 1) << r.out << r.err;
+  const auto j = report();
+  EXPECT_EQ(j["outcome"], "interrupted");
+  EXPECT_EQ(j["reason"], "stop_command");
+  EXPECT_EQ(j["stop_action"], "decelerated");
+  const double minimal = j["stop_minimal_s"].get<double>();
+  EXPECT_NEAR(minimal, 1.0 / kA + kA / kJ, 1e-9);  // from 1 rad/s
+  EXPECT_LE(j["stop_ramp_s"].get<double>(), 1.1 * minimal);
+  const auto rows = read_log(dir_ / "log.csv");
+  double worst = 0.0, stop_start = -1.0, rest = -1.0;
+  for (const Row& row : rows) {
+    worst = std::max(worst, deviation(row.q));
+    if (stop_start < 0.0 && row.time >= 1.0) stop_start = row.time;
+    if (stop_start >= 0.0 && rest < 0.0 && row.omega.norm() == 0.0) rest = row.time;
+  }
+  EXPECT_LE(worst, 1e-9);
+  ASSERT_GT(rest, 0.0);
+  EXPECT_LE(rest - stop_start, 1.1 * minimal + 0.002);  // the log shows the command due, one tick late
+}
+
+TEST_F(TargetsCli, a_silent_source_brings_a_controlled_stop_after_the_timeout) {
+  const std::string cfg = write("job.yaml", job("  target_timeout: 0.5"));
+  const int status = run_with_open_pipe(args(cfg, "-"), "@0.2,speed,0.8\n");
+  ASSERT_EQ(status, 1) << slurp(dir_ / "out.txt") << slurp(dir_ / "err.txt");
+  const auto j = report();
+  EXPECT_EQ(j["reason"], "target_timeout");
+  EXPECT_EQ(j["stop_action"], "decelerated");
+  EXPECT_NEAR(j["stop_time_s"].get<double>(), 0.7, 0.0025);
+  EXPECT_EQ(j["targets"]["applied"], 1);
+}
+
+TEST_F(TargetsCli, udp_on_localhost_with_bad_datagrams) {
+  const std::string cfg = write("job.yaml", job());
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const std::string cmd = "exec '" + std::string(ROTRAX_BINARY_DIR) + "/rotrax' " +
+                            args(cfg, "udp:127.0.0.1:0") + " > " + p("out.txt") + " 2> " + p("err.txt") + " < /dev/null";
+    execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  // The port rotrax bound (it asked for any free one) is in its first lines.
+  int port = 0;
+  for (int i = 0; i < 2000 && port == 0; ++i) {
+    const std::string out = slurp(dir_ / "out.txt");
+    const auto at = out.find("listening on UDP port ");
+    if (at != std::string::npos && out.find('\n', at) != std::string::npos) port = std::stoi(out.substr(at + 22));
+    if (port == 0) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_GT(port, 0) << slurp(dir_ / "out.txt") << slurp(dir_ / "err.txt");
+  const int s = ::socket(AF_INET, SOCK_DGRAM, 0);
+  sockaddr_in to{};
+  to.sin_family = AF_INET;
+  to.sin_port = htons(static_cast<std::uint16_t>(port));
+  to.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  for (const std::string d : {"@0.5,speed,0.5", "quat,1,0,0,nan", "@1.0,stop\n"}) {
+    ::sendto(s, d.data(), d.size(), 0, reinterpret_cast<const sockaddr*>(&to), sizeof to);
+  }
+  ::close(s);
+  int raw = 0;
+  waitpid(pid, &raw, 0);
+  ASSERT_TRUE(WIFEXITED(raw));
+  ASSERT_EQ(WEXITSTATUS(raw), 1) << slurp(dir_ / "out.txt") << slurp(dir_ / "err.txt");
+  const auto j = report();
+  EXPECT_EQ(j["reason"], "stop_command");
+  EXPECT_EQ(j["speed_changes"], 1);
+  EXPECT_EQ(j["targets"]["received"], 2);
+  EXPECT_EQ(j["targets"]["rejected_by_error"]["not_finite"], 1);
+  EXPECT_EQ(j["targets"]["sim_waits_capped"], 0);
+  EXPECT_NEAR(j["stop_time_s"].get<double>(), 1.0, 0.0015);
+  double worst = 0.0;
+  for (const Row& row : read_log(dir_ / "log.csv")) worst = std::max(worst, deviation(row.q));
+  EXPECT_LE(worst, 1e-9);
+}
+
+TEST_F(TargetsCli, a_bad_source_or_config_is_refused_before_anything_runs) {
+  const std::string cfg = write("job.yaml", job());
+  for (const char* source : {"udp:127.0.0.1", "udp:localhost:5000", "udp:127.0.0.1:70000", "tcp:1", "file.txt"}) {
+    const auto r = run("run " + cfg + " --sim-time --targets " + source);
+    EXPECT_EQ(r.status, 2) << source << r.out << r.err;
+    EXPECT_NE(r.err.find("--targets"), std::string::npos) << r.err;
+  }
+  const std::string bad = write("bad.yaml", job("  target_timeout: -1"));
+  const auto r = run("run " + bad + " --sim-time --targets -");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("controller.target_timeout"), std::string::npos) << r.err;
+  std::string no_jerk = job();
+  no_jerk.replace(no_jerk.find("  max_angular_jerk: 10.0\n"), 25, "");
+  const auto r2 = run("run " + write("nojerk.yaml", no_jerk) + " --sim-time");
+  EXPECT_EQ(r2.status, 2);
+  EXPECT_NE(r2.err.find("online.max_angular_jerk"), std::string::npos) << r2.err;
+}
+
+}  // namespace
