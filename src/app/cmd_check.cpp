@@ -96,13 +96,15 @@ std::string timing_line(const JobConfig& job, const Trajectory& tr) {
 
 // The certified peaks over every segment (rotrax/plan/peaks.hpp): bounds at every instant.
 std::string certified_line(const Trajectory& tr) {
-  double w = 0.0, a = 0.0;
+  double w = 0.0, a = 0.0, j = 0.0;
   for (std::size_t n = 0; n < tr.segment_count(); ++n) {
     w = std::max(w, certified_peak(tr, n, Rate::omega).upper);
     if (tr.method() != Method::slerp || tr.point_to_point()) a = std::max(a, certified_peak(tr, n, Rate::alpha).upper);
+    if (tr.method() == Method::c2) j = std::max(j, certified_peak(tr, n, Rate::jerk).upper);
   }
   std::string line = "certified peaks (every instant, to 1e-9): angular velocity " + num(w) + " rad/s";
   if (tr.method() != Method::slerp || tr.point_to_point()) line += ", angular acceleration " + num(a) + " rad/s^2";
+  if (tr.method() == Method::c2) line += ", angular jerk " + num(j) + " rad/s^3";
   return line + "\n";
 }
 

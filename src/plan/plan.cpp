@@ -319,7 +319,7 @@ Trajectory plan(const PlanRequest& request) {
     const bool by_acceleration = l.max_angular_acceleration > 0.0 && p.alpha > l.max_angular_acceleration;
     const std::string what =
         !by_velocity && !by_acceleration
-            ? "peak angular jerk " + num(p.jerk) + " rad/s^3 at t = " + num(p.t_jerk) +
+            ? "certified peak angular jerk " + num(p.jerk) + " rad/s^3 at t = " + num(p.t_jerk) +
                   " s exceeds limits.max_angular_jerk = " + num(l.max_angular_jerk) + " rad/s^3"
         : by_velocity ? "certified peak angular velocity " + num(p.omega) + " rad/s at t = " + num(p.t_omega) +
                           " s exceeds limits.max_angular_velocity = " + num(l.max_angular_velocity) + " rad/s"

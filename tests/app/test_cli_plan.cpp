@@ -170,6 +170,7 @@ TEST_F(CliPlan, c2_plans_and_checks_with_its_jerk) {
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_THAT(r.out, HasSubstr("method: c2"));
   EXPECT_THAT(r.out, HasSubstr("peak angular jerk: "));
+  EXPECT_THAT(r.out, HasSubstr("rad/s^2, angular jerk "));  // the certified line
   EXPECT_THAT(r.out, HasSubstr("(ends: rest)"));
   r = run("check '" + write("job.yaml", kJob) + "'");
   EXPECT_THAT(r.out, HasSubstr("peak angular jerk: unbounded"));

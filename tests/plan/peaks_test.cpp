@@ -30,7 +30,7 @@ Trajectory random_trajectory(test::Random& rnd, Method m, Ends ends, std::size_t
 double sampled_peak(const Trajectory& tr, std::size_t n, Rate r) {
   auto f = [&](double u) {
     const State s = tr.segment_state(n, u);
-    return r == Rate::omega ? s.omega.norm() : s.alpha.norm();
+    return r == Rate::omega ? s.omega.norm() : r == Rate::alpha ? s.alpha.norm() : s.jerk.norm();
   };
   constexpr int kN = 2000;
   int best = 0;
@@ -63,6 +63,42 @@ TEST(CertifiedPeaks, upper_bound_holds_and_meets_the_lower_bound) {
         EXPECT_LE(p.lower, s * (1.0 + 1e-12) + 1e-15) << c << " " << n;
       }
     }
+  }
+}
+
+// c2 (every end rule, tiny to large steps): omega, alpha and the jerk certified, the jerk on
+// fourth-order jets; the same checks against 2000 samples plus refinement.
+TEST(CertifiedPeaks, c2_jerk_upper_bound_holds_and_meets_the_lower_bound) {
+  test::Random rnd;
+  const std::size_t count = test::Random::count(15);
+  const Ends ends[] = {Ends::rest, Ends::natural, Ends::scipy};
+  const double steps[] = {1e-6, 0.3, 1.2, 2.0};
+  for (std::size_t c = 0; c < count; ++c) {
+    const Trajectory tr = random_trajectory(rnd, Method::c2, ends[c % 3], 2 + c % 5, steps[c % 4]);
+    for (std::size_t n = 0; n < tr.segment_count(); ++n) {
+      for (Rate r : {Rate::omega, Rate::alpha, Rate::jerk}) {
+        PeakQuery q;
+        q.abs_tol = 1e-9;  // a peak this small counts as zero (alpha of a single natural segment)
+        const PeakResult p = certified_peak(tr, n, r, q);
+        const double s = sampled_peak(tr, n, r);
+        const auto where = [&] {
+          return "rate " + std::to_string(static_cast<int>(r)) + " seed " + std::to_string(rnd.seed()) + " case " +
+                 std::to_string(c) + " segment " + std::to_string(n);
+        };
+        ASSERT_TRUE(p.converged) << p.lower << " " << p.upper << " " << where();
+        EXPECT_GE(p.upper, s * (1.0 - 1e-13) - 1e-12) << where();
+        EXPECT_LE(p.upper, p.lower * (1.0 + 1e-9) + 1e-9) << where();
+        EXPECT_LE(p.lower, s * (1.0 + 1e-12) + 1e-12) << where();
+      }
+    }
+  }
+}
+
+TEST(CertifiedPeaks, bezier_and_slerp_jerk_is_unbounded) {
+  test::Random rnd;
+  for (Method m : {Method::bezier, Method::slerp}) {
+    const Trajectory tr = random_trajectory(rnd, m, Ends::rest, 4, 0.5);
+    EXPECT_TRUE(std::isinf(certified_peak(tr, 1, Rate::jerk).upper));
   }
 }
 

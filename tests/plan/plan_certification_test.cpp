@@ -1,9 +1,10 @@
 // Property test of issue 12: after planning, every limit holds at every instant to
 // limit * (1 + 1e-9), on seeded random plans (2-50 waypoints, given and derived times, every
-// method and end rule, random limits), each checked by an independent dense sampling of
-// |omega| and |alpha| plus a local refinement (golden section) around every sampled local maximum.
-// Seed: ROTRAX_TEST_SEED. Count: ROTRAX_PLAN_CERT_COUNT, default 2 000 (about 33 ms of CPU a plan
-// with c2 in the mix, so ~70 s); the issue's 100 000 is ROTRAX_PLAN_CERT_COUNT=100000 (about an hour
+// method and end rule, random limits, a jerk limit in half of the c2 plans), each checked by an
+// independent dense sampling of |omega|, |alpha| and |jerk| plus a local refinement (golden section)
+// around every sampled local maximum.
+// Seed: ROTRAX_TEST_SEED. Count: ROTRAX_PLAN_CERT_COUNT, default 2 000 (about 57 ms of CPU a plan
+// with c2 and its jerk in the mix, so ~115 s); the issue's 100 000 is ROTRAX_PLAN_CERT_COUNT=100000 (about an hour
 // of CPU: not yet reasonable for CI, see notes/issue-12-timing.md). In a sanitizer build
 // (run-tests.sh's second pass) the default is 200: the same code paths.
 #include <cmath>
@@ -83,8 +84,11 @@ TEST(PlanCertification, every_limit_holds_at_every_instant_on_random_plans) {
     r.limits.max_angular_velocity = kind < 0.8 ? rnd.uniform(0.2, 5.0) : 0.0;
     r.limits.max_angular_acceleration = kind < 0.6 || kind >= 0.8 ? rnd.uniform(0.5, 20.0) : 0.0;
     r.limits.enforce = rnd.uniform(0, 1) < 0.7 ? Limits::Enforce::stretch : Limits::Enforce::error;
+    // c2: a jerk limit in half of the plans (alone when nothing else is limited).
+    if (r.method == Method::c2 && rnd.uniform(0, 1) < 0.5) r.limits.max_angular_jerk = rnd.uniform(2.0, 200.0);
     const bool a_limited = r.limits.max_angular_acceleration > 0.0;  // slerp too: point-to-point
-    if (r.limits.max_angular_velocity == 0.0 && !a_limited) continue;  // nothing to certify
+    const bool j_limited = r.limits.max_angular_jerk > 0.0;
+    if (r.limits.max_angular_velocity == 0.0 && !a_limited && !j_limited) continue;  // nothing to certify
     Trajectory tr = [&] {
       try {
         return plan(r);
@@ -117,6 +121,11 @@ TEST(PlanCertification, every_limit_holds_at_every_instant_on_random_plans) {
         const double a = dense_max([&](double x) { return tr.at(x).alpha.norm(); }, t0, t1);
         ASSERT_LE(a, r.limits.max_angular_acceleration * kTol)
             << "seed " << rnd.seed() << " plan " << c << " segment " << s << " |alpha|";
+      }
+      if (j_limited) {
+        const double j = dense_max([&](double x) { return tr.at(x).jerk.norm(); }, t0, t1);
+        ASSERT_LE(j, r.limits.max_angular_jerk * kTol)
+            << "seed " << rnd.seed() << " plan " << c << " segment " << s << " |jerk|";
       }
     }
   }

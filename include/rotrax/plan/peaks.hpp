@@ -26,7 +26,7 @@
 // normal number; libm's sin, cos, asin (glibc: < 1 ulp) are widened by 3 ulp.
 //
 // Generic over the method: any curve that can enclose its derivative vectors on a box can be
-// certified (bezier and slerp below; c2 supplies jerk the same way).
+// certified (bezier, slerp and c2 below; c2's jerk the same way).
 #pragma once
 
 #include <algorithm>
@@ -210,10 +210,10 @@ struct SegmentEnclosure {
 };
 [[nodiscard]] SegmentEnclosure enclose_segment(const Trajectory& tr, std::size_t n, double u0, double u1) noexcept;
 
-// The certified peak of |omega| or |alpha| over segment n; PeakResult::u is the segment parameter.
-// Method c2: |omega| and |alpha| are certified like the others (enclose_segment's c2 branch). Its
-// |jerk| is NOT certified yet (no enclosure of the third derivative): it comes from 257 samples
-// plus a golden-section refinement around the best one, with lower = upper and converged = false.
+// The certified peak of |omega|, |alpha| or (c2 only) |jerk| over segment n; PeakResult::u is the
+// segment parameter. Method c2: |omega| and |alpha| are certified like the others (enclose_segment's
+// c2 branch), |jerk| by the same branch and bound on enclosures of the jerk and d jerk/du
+// (q = base exp(r(u)) on fourth-order interval jets). bezier, slerp: |jerk| has upper = infinity.
 [[nodiscard]] PeakResult certified_peak(const Trajectory& tr, std::size_t n, Rate rate, const PeakQuery& query = {});
 
 }  // namespace rotrax

@@ -1,0 +1,274 @@
+// Interval jets for the certified peaks (peaks.cpp): midpoint-radius intervals, Taylor jets of
+// order N (value and N derivatives in one variable u) whose components are intervals, the same
+// for quaternions, and power series evaluated on jets with a bound of the omitted tail.
+// Private to src/plan. Invariant of a jet x: x.c[k] encloses d^k x / du^k over the box of u it
+// was evaluated on (every operation below keeps that: it is the exact rule on the midpoints, with
+// the radii grown by the interval rules and by every rounding).
+//
+// Intervals are midpoint and radius (Rump, "Fast and parallel interval arithmetic", BIT 1999): a
+// product is m = m_a m_b, r = |m_a| r_b + r_a |m_b| + r_a r_b, so no min/max of four products;
+// every result's radius also absorbs the rounding of m (kU |m|, kU one unit roundoff with margin)
+// and of its own sum (the factor 1 + 4 kU), plus the smallest normal.
+// Jet rules: Leibniz (ab)^(k) = sum_i C(k, i) a^(i) b^(k-i); composition f(x(u)) by Faa di Bruno
+// (written out to fourth order where used). Order 3 certifies omega and alpha, order 4 the c2 jerk
+// (whose u-derivative is the fourth derivative of q).
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <limits>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "rotrax/plan/peaks.hpp"
+
+namespace rotrax::ia {
+
+constexpr double kU = 1.2e-16;
+constexpr double kTiny = std::numeric_limits<double>::min();
+constexpr double kLibm = 3.0 * 2.3e-16;  // libm results (glibc: < 1 ulp) widened by 3 ulp (relative)
+
+struct I {
+  double m = 0.0, r = 0.0;
+};
+inline double rnd(double r, double m) noexcept { return r * (1.0 + 4.0 * kU) + kU * std::abs(m) + kTiny; }
+inline I pt(double x) noexcept { return {x, 0.0}; }
+inline I from_lohi(double lo, double hi) noexcept {
+  const double m = 0.5 * (lo + hi);
+  return {m, rnd(std::max(hi - m, m - lo), m)};
+}
+inline double lo(I a) noexcept { return interval_detail::down(a.m - a.r); }
+inline double hi(I a) noexcept { return interval_detail::up(a.m + a.r); }
+inline double mag(I a) noexcept { return interval_detail::up(std::abs(a.m) + a.r); }
+inline bool contains_zero(I a) noexcept { return std::abs(a.m) <= a.r; }
+inline I operator+(I a, I b) noexcept {
+  const double m = a.m + b.m;
+  return {m, rnd(a.r + b.r, m)};
+}
+inline I operator-(I a, I b) noexcept {
+  const double m = a.m - b.m;
+  return {m, rnd(a.r + b.r, m)};
+}
+inline I operator-(I a) noexcept { return {-a.m, a.r}; }
+inline I operator*(I a, I b) noexcept {
+  const double m = a.m * b.m;
+  return {m, rnd(std::abs(a.m) * b.r + a.r * std::abs(b.m) + a.r * b.r, m)};
+}
+inline I operator*(double k, I a) noexcept {
+  const double m = k * a.m;
+  return {m, rnd(std::abs(k) * a.r, m)};
+}
+inline I operator+(double k, I a) noexcept { return pt(k) + a; }
+inline Interval to_interval(I a) noexcept { return {lo(a), hi(a)}; }
+
+inline I widen(double l, double h) noexcept {
+  return from_lohi(l - std::abs(l) * kLibm - kTiny, h + std::abs(h) * kLibm + kTiny);
+}
+inline I isqrt(I a, bool& ok) noexcept {
+  if (!(lo(a) > 0.0)) ok = false;
+  return widen(std::sqrt(std::max(lo(a), 0.0)), std::sqrt(std::max(hi(a), 0.0)));
+}
+inline I irecip(I a, bool& ok) noexcept {
+  if (contains_zero(a) || !(lo(a) * hi(a) > 0.0)) {
+    ok = false;
+    return {0.0, 1.0};
+  }
+  return from_lohi(interval_detail::down(1.0 / hi(a)), interval_detail::up(1.0 / lo(a)));
+}
+inline I iasin(I a, bool& ok) noexcept {
+  if (lo(a) < -1.0 || hi(a) > 1.0) {
+    ok = false;
+    return {0.0, 2.0};
+  }
+  return widen(std::asin(lo(a)), std::asin(hi(a)));
+}
+inline I sq(I a) noexcept {
+  const double l = contains_zero(a) ? 0.0 : std::min(lo(a) * lo(a), hi(a) * hi(a));
+  const double h = std::max(lo(a) * lo(a), hi(a) * hi(a));
+  return from_lohi(interval_detail::down(l), interval_detail::up(h));
+}
+
+// Leibniz to order N (N <= 4) for any T with T * T, T + T and double * T (intervals, quaternions).
+template <int N, class T>
+inline void leibniz(const T* a, const T* b, T* out) noexcept {
+  static_assert(N >= 0 && N <= 4);
+  out[0] = a[0] * b[0];
+  if constexpr (N >= 1) out[1] = a[1] * b[0] + a[0] * b[1];
+  if constexpr (N >= 2) out[2] = a[2] * b[0] + 2.0 * (a[1] * b[1]) + a[0] * b[2];
+  if constexpr (N >= 3) out[3] = a[3] * b[0] + 3.0 * (a[2] * b[1]) + 3.0 * (a[1] * b[2]) + a[0] * b[3];
+  if constexpr (N >= 4) {
+    out[4] = a[4] * b[0] + 4.0 * (a[3] * b[1]) + 6.0 * (a[2] * b[2]) + 4.0 * (a[1] * b[3]) + a[0] * b[4];
+  }
+}
+
+// Scalar jet of order N: c[k] = d^k / du^k.
+template <int N>
+struct Jet {
+  I c[N + 1];
+};
+template <int N>
+inline Jet<N> operator+(const Jet<N>& a, const Jet<N>& b) noexcept {
+  Jet<N> r;
+  for (int k = 0; k <= N; ++k) r.c[k] = a.c[k] + b.c[k];
+  return r;
+}
+template <int N>
+inline Jet<N> operator*(double s, const Jet<N>& a) noexcept {
+  Jet<N> r;
+  for (int k = 0; k <= N; ++k) r.c[k] = s * a.c[k];
+  return r;
+}
+template <int N>
+inline Jet<N> operator*(const Jet<N>& a, const Jet<N>& b) noexcept {
+  Jet<N> r;
+  leibniz<N>(a.c, b.c, r.c);
+  return r;
+}
+template <int N>
+inline Jet<N> constant(double k) noexcept {
+  Jet<N> r;
+  r.c[0] = pt(k);
+  return r;
+}
+// The variable u itself over [u0, u1].
+template <int N>
+inline Jet<N> variable(double u0, double u1) noexcept {
+  Jet<N> r;
+  r.c[0] = from_lohi(u0, u1);
+  if constexpr (N >= 1) r.c[1] = pt(1.0);
+  return r;
+}
+// Adds [-b, b] per component, b the magnitudes of jet bound (bounds of omitted series terms).
+template <int N>
+inline Jet<N> pad(const Jet<N>& a, const Jet<N>& bound) noexcept {
+  Jet<N> r;
+  for (int k = 0; k <= N; ++k) r.c[k] = I{a.c[k].m, rnd(a.c[k].r + mag(bound.c[k]), a.c[k].m)};
+  return r;
+}
+
+struct IQ {
+  I w, x, y, z;
+};
+inline IQ operator*(const IQ& a, const IQ& b) noexcept {
+  return {a.w * b.w - a.x * b.x - a.y * b.y - a.z * b.z, a.w * b.x + a.x * b.w + a.y * b.z - a.z * b.y,
+          a.w * b.y - a.x * b.z + a.y * b.w + a.z * b.x, a.w * b.z + a.x * b.y - a.y * b.x + a.z * b.w};
+}
+inline IQ operator+(const IQ& a, const IQ& b) noexcept { return {a.w + b.w, a.x + b.x, a.y + b.y, a.z + b.z}; }
+inline IQ operator*(double k, const IQ& a) noexcept { return {k * a.w, k * a.x, k * a.y, k * a.z}; }
+inline IQ iq(const Eigen::Quaterniond& q) noexcept { return {pt(q.w()), pt(q.x()), pt(q.y()), pt(q.z())}; }
+inline IQ conj(const IQ& a) noexcept { return {a.w, -a.x, -a.y, -a.z}; }
+
+// A quaternion function of u with N derivatives.
+template <int N>
+struct QJet {
+  IQ c[N + 1];
+};
+template <int N>
+inline QJet<N> negate(const QJet<N>& a) noexcept {
+  QJet<N> r;
+  for (int k = 0; k <= N; ++k) r.c[k] = -1.0 * a.c[k];
+  return r;
+}
+template <int N>
+inline QJet<N> conj(const QJet<N>& a) noexcept {
+  QJet<N> r;
+  for (int k = 0; k <= N; ++k) r.c[k] = conj(a.c[k]);
+  return r;
+}
+// A constant quaternion (derivatives zero).
+template <int N>
+inline QJet<N> constant_q(const Eigen::Quaterniond& q) noexcept {
+  QJet<N> r{};
+  r.c[0] = iq(q);
+  return r;
+}
+template <int N>
+inline QJet<N> mul(const QJet<N>& a, const QJet<N>& b) noexcept {
+  QJet<N> r;
+  leibniz<N>(a.c, b.c, r.c);
+  return r;
+}
+// The scalar jet of component i (0 = w).
+template <int N>
+inline Jet<N> comp(const QJet<N>& q, int i) noexcept {
+  Jet<N> r;
+  for (int k = 0; k <= N; ++k) r.c[k] = i == 0 ? q.c[k].w : i == 1 ? q.c[k].x : i == 2 ? q.c[k].y : q.c[k].z;
+  return r;
+}
+template <int N>
+inline QJet<N> from_comps(const Jet<N>& w, const Jet<N>& x, const Jet<N>& y, const Jet<N>& z) noexcept {
+  QJet<N> r;
+  for (int k = 0; k <= N; ++k) r.c[k] = {w.c[k], x.c[k], y.c[k], z.c[k]};
+  return r;
+}
+
+// A power series f(s) = sum_k c_k s^k, |s| <= s_max, on a jet s (Horner), plus a bound of the
+// omitted tail and of its s-derivatives: T_j = sum_{k >= K} |c_k| k (k-1) .. (k-j+1) s_max^(k-j)
+// (the terms up to k = 600, doubled; the terms used here fall at least geometrically from there, so
+// the doubling covers the rest), computed once per level s_max (the tail grows with |s|), chained
+// through the magnitudes of the jet s like Faa di Bruno. K is the fewest terms whose T_0..T_3 are
+// all below 1e-19; T_4 (for order-4 jets) is the bound at that K, whatever its size.
+struct SeriesLevel {
+  std::size_t terms = 0;
+  double s_max = 0.0;
+  double tail[5] = {0, 0, 0, 0, 0};
+};
+struct Series {
+  std::vector<double> c;            // coefficients of the largest level
+  std::vector<SeriesLevel> levels;  // increasing s_max: the first with |s| <= s_max is used
+};
+Series make_series(const std::vector<double>& s_maxes, double (*next)(double c_prev, int k));
+
+template <int N>
+Jet<N> series(const Series& f, const Jet<N>& s, bool& ok) noexcept {
+  static_assert(N >= 3 && N <= 4);
+  const double m = mag(s.c[0]);
+  const SeriesLevel* l = nullptr;
+  for (const SeriesLevel& x : f.levels) {
+    if (m <= x.s_max) {
+      l = &x;
+      break;
+    }
+  }
+  if (l == nullptr) {
+    ok = false;
+    return s;
+  }
+  const std::size_t K = l->terms;
+  Jet<N> r = constant<N>(f.c[K - 1]);
+  for (std::size_t k = K - 1; k-- > 0;) r = r * s + constant<N>(f.c[k]);
+  const double* t = l->tail;
+  const double d1 = mag(s.c[1]), d2 = mag(s.c[2]), d3 = mag(s.c[3]);
+  Jet<N> bound;
+  bound.c[0] = pt(t[0]);
+  bound.c[1] = pt(t[1] * d1);
+  bound.c[2] = pt(t[2] * d1 * d1 + t[1] * d2);
+  bound.c[3] = pt(t[3] * d1 * d1 * d1 + 3.0 * t[2] * d1 * d2 + t[1] * d3);
+  if constexpr (N == 4) {
+    // (g o s)'''' = g'''' s'^4 + 6 g''' s'^2 s'' + g'' (3 s''^2 + 4 s' s''') + g' s''''.
+    const double d4 = mag(s.c[4]);
+    bound.c[4] = pt(t[4] * d1 * d1 * d1 * d1 + 6.0 * t[3] * d1 * d1 * d2 + t[2] * (3.0 * d2 * d2 + 4.0 * d1 * d3) +
+                    t[1] * d4);
+  }
+  return pad(r, bound);
+}
+
+// cos(sqrt z) and sin(sqrt z) / sqrt z (entire in z), for z <= 25 (levels up to (pi/2)^2 for the
+// bezier chords and slerps, and to 25 for c2, whose |r(u)| may pass pi inside a segment).
+const Series& cos_sqrt();
+const Series& sinc_sqrt();
+// asin(sqrt s) / sqrt s = sum c_k s^k, c_k = c_{k-1} (2k - 1)^2 / (2k (2k + 1)), for s <= 0.3.
+const Series& asin_sqrt();
+
+// exp of a pure quaternion jet (vector jets x, y, z): (cos |v|, sin|v|/|v| v), by the series in
+// z = |v|^2, so there is no branch and no cancellation at small angles. Needs |v|^2 <= 25.
+template <int N>
+QJet<N> exp_pure(const Jet<N>& x, const Jet<N>& y, const Jet<N>& z, bool& ok) noexcept {
+  const Jet<N> n2 = x * x + y * y + z * z;
+  const Jet<N> c = series(cos_sqrt(), n2, ok), k = series(sinc_sqrt(), n2, ok);
+  return from_comps(c, k * x, k * y, k * z);
+}
+
+}  // namespace rotrax::ia
