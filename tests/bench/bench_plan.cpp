@@ -1,6 +1,7 @@
 // Spline sampling and planning benchmarks: ns per sample for bezier, slerp and c2 (orientation only,
 // full State, full Setpoint with Euler and joints) against a baseline of six Eigen slerps per
 // sample; planning time against the number of waypoints (reported complexity should be O(N)).
+#include <optional>
 #include <random>
 #include <vector>
 
@@ -106,6 +107,49 @@ void BM_Plan(benchmark::State& state) {
   state.SetComplexityN(state.range(0));
 }
 BENCHMARK(BM_Plan)->RangeMultiplier(10)->Range(10, 100000)->Unit(benchmark::kMillisecond)->Complexity();
+
+// Issue 12 item 5: planning with both limits (w = 2 rad/s, a = 8 rad/s^2, ends: rest, bezier),
+// on a random walk of steps of about 0.26 rad (the issue's walk): derived times (the planner picks
+// every duration), and given times 0.05 s apart with enforce: stretch (every segment too fast).
+std::vector<Eigen::Quaterniond> small_walk(std::size_t n) {
+  std::mt19937 rng(12);
+  std::normal_distribution<double> d(0.0, 0.15);
+  std::vector<Eigen::Quaterniond> q{Eigen::Quaterniond::Identity()};
+  while (q.size() < n) q.push_back(q.back() * from_rotvec(Eigen::Vector3d(d(rng), d(rng), d(rng))));
+  return q;
+}
+
+PlanRequest limited_request(std::size_t n, bool timed, Method m) {
+  PlanRequest r;
+  const auto q = small_walk(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    Waypoint w{std::nullopt, q[i], {}};
+    if (timed) w.t = 0.05 * static_cast<double>(i);
+    r.waypoints.push_back(w);
+  }
+  r.method = m;
+  r.ends = Ends::rest;
+  r.limits.max_angular_velocity = 2.0;
+  r.limits.max_angular_acceleration = 8.0;
+  r.limits.enforce = Limits::Enforce::stretch;
+  return r;
+}
+
+void BM_Plan_Derived(benchmark::State& state, Method m) {
+  const PlanRequest r = limited_request(static_cast<std::size_t>(state.range(0)), false, m);
+  for (auto _ : state) benchmark::DoNotOptimize(plan(r).duration());
+  state.SetComplexityN(state.range(0));
+}
+BENCHMARK_CAPTURE(BM_Plan_Derived, bezier, Method::bezier)
+    ->RangeMultiplier(10)->Range(100, 100000)->Unit(benchmark::kMillisecond)->Complexity(benchmark::oN);
+
+void BM_Plan_Stretch(benchmark::State& state, Method m) {
+  const PlanRequest r = limited_request(static_cast<std::size_t>(state.range(0)), true, m);
+  for (auto _ : state) benchmark::DoNotOptimize(plan(r).duration());
+  state.SetComplexityN(state.range(0));
+}
+BENCHMARK_CAPTURE(BM_Plan_Stretch, bezier, Method::bezier)
+    ->RangeMultiplier(10)->Range(100, 100000)->Unit(benchmark::kMillisecond)->Complexity(benchmark::oN);
 
 // Building the c2 spline with given times (the rate equations: block tridiagonal, iterated).
 void BM_C2_Build(benchmark::State& state) {
