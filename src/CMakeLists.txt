@@ -13,6 +13,7 @@ add_subdirectory(math)
 add_subdirectory(plan)
 add_subdirectory(control)
 add_subdirectory(io)
+add_subdirectory(online)
 
 install(TARGETS rotrax_core EXPORT rotraxTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})

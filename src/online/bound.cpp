@@ -1,0 +1,181 @@
+// Certified peaks of the online generator's motion; the derivation is in bound.hpp.
+#include "bound.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "profile.hpp"
+
+namespace rotrax::online::detail {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kRefine = 1.0 + 1e-10;  // a piece within limit * kRefine is not refined
+
+struct Iv {
+  double lo = 0.0, hi = 0.0;
+};
+inline Iv mul(Iv a, Iv b) noexcept {
+  const double p1 = a.lo * b.lo, p2 = a.lo * b.hi, p3 = a.hi * b.lo, p4 = a.hi * b.hi;
+  return {std::min(std::min(p1, p2), std::min(p3, p4)), std::max(std::max(p1, p2), std::max(p3, p4))};
+}
+inline Iv sub(Iv a, Iv b) noexcept { return {a.lo - b.hi, a.hi - b.lo}; }
+inline double mag(Iv a) noexcept { return std::max(std::abs(a.lo), std::abs(a.hi)); }
+inline double mig(Iv a) noexcept { return a.lo > 0.0 ? a.lo : (a.hi < 0.0 ? -a.hi : 0.0); }
+inline void include(Iv& r, double x) noexcept {
+  r.lo = std::min(r.lo, x);
+  r.hi = std::max(r.hi, x);
+}
+
+using Iv3 = std::array<Iv, 3>;
+inline double norm_hi(const Iv3& x) noexcept {
+  return std::sqrt(mag(x[0]) * mag(x[0]) + mag(x[1]) * mag(x[1]) + mag(x[2]) * mag(x[2]));
+}
+inline double norm_lo(const Iv3& x) noexcept {
+  return std::sqrt(mig(x[0]) * mig(x[0]) + mig(x[1]) * mig(x[1]) + mig(x[2]) * mig(x[2]));
+}
+inline Iv3 cross(const Iv3& a, const Iv3& b) noexcept {
+  return {sub(mul(a[1], b[2]), mul(a[2], b[1])), sub(mul(a[2], b[0]), mul(a[0], b[2])),
+          sub(mul(a[0], b[1]), mul(a[1], b[0]))};
+}
+
+// Ranges over tau in [0, h] of p + v tau + a tau^2/2 + z tau^3/6 and of its derivatives.
+struct Ranges {
+  Iv p, v, w, z;
+};
+Ranges ranges(double p, double v, double a, double z, double h) noexcept {
+  const auto pos = [&](double t) { return p + t * (v + t * (0.5 * a + t * z / 6.0)); };
+  const auto vel = [&](double t) { return v + t * (a + 0.5 * t * z); };
+  Ranges r;
+  r.z = {z, z};
+  r.w = {std::min(a, a + z * h), std::max(a, a + z * h)};
+  r.v = {v, v};
+  include(r.v, vel(h));
+  r.p = {p, p};
+  include(r.p, pos(h));
+  if (z != 0.0) {
+    const double tc = -a / z;  // extremum of v
+    if (tc > 0.0 && tc < h) include(r.v, vel(tc));
+    // roots of v(t) = z t^2/2 + a t + v: extrema of p
+    const double disc = a * a - 2.0 * z * v;
+    if (disc >= 0.0) {
+      const double sq = std::sqrt(disc);
+      const double q = -(a + std::copysign(sq, a));
+      const double t1 = q != 0.0 ? 2.0 * v / q : 0.0;  // = q / (z/2) / ... (stable pair)
+      const double t2 = q / z;
+      for (double t : {t1, t2}) {
+        if (t > 0.0 && t < h) include(r.p, pos(t));
+      }
+    }
+  } else if (a != 0.0) {
+    const double tc = -v / a;
+    if (tc > 0.0 && tc < h) include(r.p, pos(tc));
+  }
+  return r;
+}
+
+// Bounds of a, b, |A1|, |B1|, |A2|, |B2| for theta in [lo, hi] (bound.hpp): the first series terms on
+// [0, pi], the closed forms with |sin|, |cos| <= 1 (decreasing in theta) on [pi, inf).
+struct Coefficients {
+  double a, b, A1, B1, A2, B2;
+};
+Coefficients coefficient_bounds(double lo, double hi) noexcept {
+  const auto closed = [](double t) {
+    const double t2 = t * t, t4 = t2 * t2;
+    return Coefficients{2.0 / t2, (t + 1.0) / (t2 * t), (t + 4.0) / t4, (3.0 + 3.0 * t) / (t4 * t),
+                        (t2 + 5.0 * t + 16.0) / (t4 * t2), (t2 + 15.0 * t + 15.0) / (t4 * t2 * t)};
+  };
+  constexpr Coefficients series{0.5, 1.0 / 6.0, 1.0 / 12.0, 1.0 / 60.0, 1.0 / 90.0, 1.0 / 630.0};
+  if (hi <= kPi) return series;
+  const Coefficients c = closed(std::max(lo, kPi));
+  if (lo >= kPi) {
+    return {std::min(c.a, series.a), std::min(c.b, series.b), c.A1, c.B1, c.A2, c.B2};
+  }
+  return {series.a, series.b, std::max(c.A1, series.A1), std::max(c.B1, series.B1), std::max(c.A2, series.A2),
+          std::max(c.B2, series.B2)};
+}
+
+Peaks piece(const std::array<Profile, 3>& axes, double t0, double t1) noexcept {
+  const double h = t1 - t0, mid = 0.5 * (t0 + t1);
+  Iv3 r, v, w, z;
+  for (int i = 0; i < 3; ++i) {
+    const Sample s0 = sample(axes[i], t0);
+    const double jerk = sample(axes[i], mid).j;
+    const Ranges g = ranges(s0.p, s0.v, s0.a, jerk, h);
+    r[i] = g.p;
+    v[i] = g.v;
+    w[i] = g.w;
+    z[i] = g.z;
+  }
+  const double theta = norm_hi(r);
+  if (!std::isfinite(theta)) return {INFINITY, INFINITY, INFINITY};
+  const double theta_lo = norm_lo(r);
+  const Coefficients k = coefficient_bounds(theta_lo, theta);
+  const double V = norm_hi(v), W = norm_hi(w), Z = norm_hi(z);
+  const Iv3 rv = cross(r, v);
+  const double rho = norm_hi(rv), rho_lo = norm_lo(rv), rho_w = norm_hi(cross(r, w)), mu = norm_hi(cross(v, w));
+  const double k1 = k.A1 * theta + k.B1 * theta * theta + k.b;
+  const double eps = k.a + k.b * theta;
+  Peaks b;
+  // |omega|: sigma_max >= sigma over the piece.
+  double omega2 = V * V;
+  if (rho_lo > 0.0 && theta > 0.0) {
+    const double sigma = theta_lo <= kPi ? (theta_lo > 1e-4 ? 2.0 * std::sin(0.5 * theta_lo) / theta_lo : 1.0)
+                                         : std::min(1.0, 2.0 / theta_lo);
+    const double perp = rho_lo / theta;
+    omega2 = std::max(0.0, V * V - (1.0 - sigma * sigma) * perp * perp);
+  }
+  b.omega = std::sqrt(omega2);
+  b.alpha = W + rho * V * k1;
+  const double bd = k.B1 * theta * V;  // |b'|
+  const double app = k.A2 * theta * theta * V * V + k.A1 * (V * V + theta * W);
+  const double bpp = k.B2 * theta * theta * V * V + k.B1 * (V * V + theta * W);
+  const double jp_w = rho_w * V * k1 + mu * eps;
+  const double jpp_v = app * rho + k.a * mu + bpp * theta * rho + 2.0 * bd * V * rho + k.b * (W * rho + theta * mu);
+  const double cross_term = mu + eps * (rho * W + V * rho_w) + eps * eps * rho * rho_w + V * V * rho * k1;
+  b.jerk = Z + 2.0 * jp_w + jpp_v + cross_term;
+  return b;
+}
+
+void refine(const std::array<Profile, 3>& axes, double t0, double t1, const Peaks& limit, int depth, Peaks& out) noexcept {
+  const Peaks b = piece(axes, t0, t1);
+  const bool over = b.omega > limit.omega * kRefine || b.alpha > limit.alpha * kRefine || b.jerk > limit.jerk * kRefine;
+  if (over && depth < 4 && std::isfinite(b.jerk) && t1 - t0 > 1e-12) {
+    const double m = 0.5 * (t0 + t1);
+    refine(axes, t0, m, limit, depth + 1, out);
+    refine(axes, m, t1, limit, depth + 1, out);
+    return;
+  }
+  out.omega = std::max(out.omega, b.omega);
+  out.alpha = std::max(out.alpha, b.alpha);
+  out.jerk = std::max(out.jerk, b.jerk);
+}
+
+}  // namespace
+
+Peaks certify(const std::array<Profile, 3>& axes, double T, const Peaks& limit) noexcept {
+  // Merged phase switches of the three axes within [0, T] (at most 3 * 8 + 1 points).
+  std::array<double, 3 * (Profile::kMaxPhases + 1) + 1> knots{};
+  int n = 0;
+  knots[n++] = T;
+  for (const Profile& pr : axes) {
+    for (int k = 0; k <= pr.n; ++k) {
+      if (pr.t[k] > 0.0 && pr.t[k] < T) knots[n++] = pr.t[k];
+    }
+  }
+  std::sort(knots.begin(), knots.begin() + n);
+  Peaks out;
+  double t0 = 0.0;
+  for (int k = 0; k < n; ++k) {
+    const double t1 = knots[k];
+    if (t1 > t0) refine(axes, t0, t1, limit, 0, out);
+    t0 = std::max(t0, t1);
+  }
+  if (T <= 0.0) {
+    const Peaks b = piece(axes, 0.0, 0.0);
+    out = b;
+  }
+  return out;
+}
+
+}  // namespace rotrax::online::detail

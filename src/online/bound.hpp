@@ -1,0 +1,41 @@
+// Certified upper bounds of |omega|, |alpha|, |jerk| (SO(3), world frame) of the chart motion
+// q(t) = q_T Exp(M x(t)) over [0, T], x the three axis profiles, M orthonormal (norms and cross
+// products of x and of M x agree). A proof, not sampling; the derivation:
+//
+// On an interval between phase switches each component of x, x', x'', x''' is a polynomial of
+// degree <= 3 in t; its exact range comes from its values at the ends and at its critical points
+// in the interval. Cross products r x v (r = x, v = x', w = x'', z = x''') are enclosed by interval
+// products of the component ranges; |.| by the root sum of the squared magnitudes. theta = |r|.
+//
+// For theta <= pi the series of a, b (J_r = I - a K + b K^2) and of A1 = a_theta / theta, A2, B1, B2
+// (rotrax/plan/c2_spline.hpp) alternate with decreasing terms (term ratio <= pi^2 / 12 < 1), so
+// each lies between 0 and its first term: 0 < a <= 1/2, 0 < b <= 1/6, |A1| <= 1/12,
+// |B1| <= 1/60, |A2| <= 1/90, |B2| <= 1/630. With s = r.v (|s| <= theta V), s' = V^2 + r.w:
+//   |a'| <= theta V / 12, |b'| <= theta V / 60, |a''| <= theta^2 V^2 / 90 + (V^2 + theta W) / 12,
+//   |b''| <= theta^2 V^2 / 630 + (V^2 + theta W) / 60, |E y| <= (1/2 + theta/6) |r x y| (J = I + E),
+// and with rho = |r x v|, rho_w = |r x w|, mu = |v x w|, k1 = 1/6 + theta/12 + theta^2/60:
+//   |omega|^2 = |J v|^2 = V^2 - (1 - sigma^2) |v_perp|^2 <= V^2 - (1 - sigma(theta_lo)^2) (rho_lo / theta)^2
+//              (sigma = 2 sin(theta/2) / theta, the singular value of J across r; |v_perp| = rho / theta)
+//   |alpha| <= W + rho V k1                                      (|J' v| <= rho V k1)
+//   |jerk| <= Z + 2 (rho_w V k1 + mu (1/2 + theta/6))              (2 |J' w|)
+//            + |a''| rho + mu/2 + |b''| theta rho + theta V^2 rho / 30 + (W rho + theta mu) / 6   (|J'' v|)
+//            + mu + (1/2 + theta/6)(rho W + V rho_w) + (1/2 + theta/6)^2 rho rho_w + V^2 rho k1  (|omega x alpha|)
+// Every curvature term carries rho, rho_w or mu: on a line through the target all vanish and the
+// bounds are the chart's |x'|, |x''|, |x'''| exactly. theta > pi anywhere: the bound is +inf.
+// An interval whose bound exceeds a limit is halved, to depth 4 (at most 16 pieces per interval).
+#pragma once
+
+#include <array>
+
+#include "rotrax/online/generator.hpp"
+
+namespace rotrax::online::detail {
+
+struct Peaks {
+  double omega = 0.0, alpha = 0.0, jerk = 0.0;
+};
+
+// Bounds over [0, T] of the motion of the three profiles; `limit` decides where to refine.
+[[nodiscard]] Peaks certify(const std::array<Profile, 3>& axes, double T, const Peaks& limit) noexcept;
+
+}  // namespace rotrax::online::detail

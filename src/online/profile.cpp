@@ -1,0 +1,166 @@
+// 1-D jerk-limited profiles; the derivation is in profile.hpp, the code follows it.
+#include "profile.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace rotrax::online::detail {
+namespace {
+
+struct Phase {
+  double t = 0.0, j = 0.0;
+};
+
+// Up to three phases from (v0, a0) to (v1, 0).
+struct Change {
+  std::array<Phase, 3> ph{};
+};
+
+Change velocity_change(double v0, double a0, double v1, double A, double J) noexcept {
+  const double v_stop = v0 + a0 * std::abs(a0) / (2.0 * J);
+  const double s = v1 >= v_stop ? 1.0 : -1.0;
+  const double w0 = s * v0, b0 = s * a0, w1 = s * v1;
+  double ap = std::sqrt(std::max(0.0, J * (w1 - w0) + 0.5 * b0 * b0));
+  double hold = 0.0;
+  if (ap > A) {
+    ap = A;
+    const double dv1 = ap >= b0 ? (ap * ap - b0 * b0) / (2.0 * J) : (b0 * b0 - ap * ap) / (2.0 * J);
+    hold = std::max(0.0, (w1 - w0 - dv1 - A * A / (2.0 * J)) / A);
+  }
+  Change c;
+  c.ph[0] = {std::abs(ap - b0) / J, s * (ap >= b0 ? J : -J)};
+  c.ph[1] = {hold, 0.0};
+  c.ph[2] = {ap / J, -s * J};
+  return c;
+}
+
+struct Candidate {
+  Change first, second;
+  double distance = 0.0, time = 0.0;
+};
+
+Candidate evaluate(const Request& r, double vc) noexcept {
+  Candidate c;
+  c.first = velocity_change(r.v0, r.a0, vc, r.A, r.J);
+  c.second = velocity_change(vc, 0.0, r.vT, r.A, r.J);
+  Kinematics k{0.0, r.v0, r.a0};
+  for (const Phase& ph : c.first.ph) {
+    k = advance(k, ph.j, ph.t);
+    c.time += ph.t;
+  }
+  k.a = 0.0;  // exactly 0 at vc by construction
+  for (const Phase& ph : c.second.ph) {
+    k = advance(k, ph.j, ph.t);
+    c.time += ph.t;
+  }
+  c.distance = k.p;
+  return c;
+}
+
+void build(const Request& r, const Candidate& c, double vc, double cruise, Profile& out) noexcept {
+  std::array<Phase, 7> ph{c.first.ph[0], c.first.ph[1], c.first.ph[2], Phase{cruise, 0.0},
+                          c.second.ph[0], c.second.ph[1], c.second.ph[2]};
+  const double drift = out.drift;
+  out = Profile{};
+  out.drift = drift;
+  Kinematics k{r.p0, r.v0, r.a0};
+  double t = 0.0;
+  int n = 0;
+  for (int i = 0; i < 7; ++i) {
+    if (!(ph[i].t > 0.0)) continue;
+    out.t[n] = t;
+    out.p[n] = k.p;
+    out.v[n] = k.v;
+    out.a[n] = k.a;
+    out.j[n] = ph[i].j;
+    k = advance(k, ph[i].j, ph[i].t);
+    if (i == 2) {
+      k.a = 0.0;  // the end of the first change: a = 0, v = vc (removes rounding drift)
+      k.v = vc;
+    }
+    t += ph[i].t;
+    ++n;
+  }
+  out.n = n;
+  out.t[n] = t;
+  out.p[n] = k.p;
+  out.v[n] = r.vT;  // the end state is the target's rate and a = 0 by construction
+  out.a[n] = 0.0;
+}
+
+}  // namespace
+
+bool plan_profile(const Request& r, Profile& out) noexcept {
+  const double dist = r.pT - r.p0;
+  const auto f = [&](double vc) { return evaluate(r, vc).distance - dist; };
+  const double f_hi = f(r.vhi);
+  if (f_hi <= 0.0) {
+    build(r, evaluate(r, r.vhi), r.vhi, -f_hi / r.vhi, out);
+  } else if (const double f_lo = f(r.vlo); f_lo >= 0.0) {
+    build(r, evaluate(r, r.vlo), r.vlo, -f_lo / r.vlo, out);
+  } else {
+    // Grid: the ends, the kinks and their thirds, 0 and uniform points (12 in all), sorted.
+    const double v_stop = r.v0 + r.a0 * std::abs(r.a0) / (2.0 * r.J);
+    constexpr int kGrid = 12;
+    std::array<double, kGrid> g{r.vlo, r.vhi, v_stop, r.vT, v_stop / 3.0, r.vT / 3.0, 0.0};
+    for (int i = 7; i < kGrid; ++i) g[i] = r.vlo + (r.vhi - r.vlo) * (i - 6) / 6.0;
+    for (double& x : g) x = std::clamp(x, r.vlo, r.vhi);
+    std::sort(g.begin(), g.end());
+    std::array<double, kGrid> fg{};
+    for (int i = 0; i < kGrid; ++i) fg[i] = i == 0 ? f_lo : (i == kGrid - 1 ? f_hi : f(g[i]));
+    double best_time = INFINITY, best_vc = 0.0;
+    for (int i = 0; i + 1 < kGrid; ++i) {
+      double x0 = g[i], x1 = g[i + 1], f0 = fg[i], f1 = fg[i + 1];
+      if (f0 == 0.0) {
+        x1 = x0;
+        f1 = f0;
+      } else if (!(f0 < 0.0 && f1 >= 0.0) && !(f0 > 0.0 && f1 <= 0.0)) {
+        continue;
+      }
+      // Illinois (modified regula falsi), at most 64 steps.
+      int side = 0;
+      for (int it = 0; it < 64 && f1 != 0.0 && x1 != x0; ++it) {
+        const double x = (x0 * f1 - x1 * f0) / (f1 - f0);
+        if (!(x > std::min(x0, x1) && x < std::max(x0, x1))) break;
+        const double fx = f(x);
+        if ((fx < 0.0) == (f1 < 0.0)) {
+          x1 = x;
+          f1 = fx;
+          if (side == -1) f0 *= 0.5;
+          side = -1;
+        } else {
+          x0 = x;
+          f0 = fx;
+          if (side == 1) f1 *= 0.5;
+          side = 1;
+        }
+        if (std::abs(fx) <= 1e-15 * (std::abs(dist) + 1e-300)) {
+          x1 = x;
+          f1 = 0.0;
+          break;
+        }
+      }
+      const double root = std::abs(f1) <= std::abs(f0) ? x1 : x0;
+      const double time = evaluate(r, root).time;
+      if (time < best_time) {
+        best_time = time;
+        best_vc = root;
+      }
+    }
+    build(r, evaluate(r, best_vc), best_vc, 0.0, out);
+  }
+  return std::isfinite(out.t[out.n]) && std::isfinite(out.p[out.n]);
+}
+
+Sample sample(const Profile& pr, double t) noexcept {
+  int i = 0;
+  while (i < pr.n && t >= pr.t[i + 1]) ++i;
+  if (i >= pr.n) {
+    const double dt = t - pr.t[pr.n];
+    return {pr.p[pr.n] + pr.v[pr.n] * dt + pr.drift * t, pr.v[pr.n] + pr.drift, 0.0, 0.0};
+  }
+  const Kinematics k = advance({pr.p[i], pr.v[i], pr.a[i]}, pr.j[i], t - pr.t[i]);
+  return {k.p + pr.drift * t, k.v + pr.drift, k.a, pr.j[i]};
+}
+
+}  // namespace rotrax::online::detail
