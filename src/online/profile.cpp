@@ -117,12 +117,23 @@ bool plan_profile(const Request& r, Profile& out) noexcept {
       } else if (!(f0 < 0.0 && f1 >= 0.0) && !(f0 > 0.0 && f1 <= 0.0)) {
         continue;
       }
-      // Illinois (modified regula falsi), at most 64 steps.
+      // Illinois (modified regula falsi) with a bisection whenever two steps did not halve the
+      // bracket; at most 100 steps, until the bracket is a few ulp wide.
       int side = 0;
-      for (int it = 0; it < 64 && f1 != 0.0 && x1 != x0; ++it) {
-        const double x = (x0 * f1 - x1 * f0) / (f1 - f0);
-        if (!(x > std::min(x0, x1) && x < std::max(x0, x1))) break;
+      double width = std::abs(x1 - x0);
+      for (int it = 0; it < 100 && f1 != 0.0 && f0 != 0.0; ++it) {
+        const double lo = std::min(x0, x1), hi = std::max(x0, x1);
+        if (hi - lo <= 4e-16 * std::max(std::abs(lo), std::abs(hi))) break;
+        double x = (x0 * f1 - x1 * f0) / (f1 - f0);
+        const bool bisect = it % 2 == 1 && std::abs(x1 - x0) > 0.5 * width;
+        if (it % 2 == 1) width = std::abs(x1 - x0);
+        if (bisect || !(x > lo && x < hi)) x = 0.5 * (lo + hi);
         const double fx = f(x);
+        if (fx == 0.0) {
+          x1 = x;
+          f1 = 0.0;
+          break;
+        }
         if ((fx < 0.0) == (f1 < 0.0)) {
           x1 = x;
           f1 = fx;
@@ -133,11 +144,6 @@ bool plan_profile(const Request& r, Profile& out) noexcept {
           f0 = fx;
           if (side == 1) f1 *= 0.5;
           side = 1;
-        }
-        if (std::abs(fx) <= 1e-15 * (std::abs(dist) + 1e-300)) {
-          x1 = x;
-          f1 = 0.0;
-          break;
         }
       }
       const double root = std::abs(f1) <= std::abs(f0) ? x1 : x0;

@@ -14,8 +14,8 @@
 // (tc = 0) is continuous in vc; if pT - p0 >= D(vhi) it cruises at vhi, if <= D(vlo) at vlo, else
 // vc is a root of D(vc) = pT - p0 in (vlo, vhi) (it exists: intermediate values). D is not
 // monotone in general, so the roots of every sign change on a grid of 12 points (the kinks
-// v_stop, vT and their thirds, 0, and uniform points) are found by Illinois steps (<= 64 each)
-// and the fastest is kept. From rest to rest D is monotone: the unique root, the double S.
+// v_stop, vT and their thirds, 0, and uniform points) are found by Illinois steps
+// (bisecting when two steps did not halve the bracket, <= 100 steps) and the fastest is kept. From rest to rest D is monotone: the unique root, the double S.
 #pragma once
 
 #include "rotrax/online/generator.hpp"

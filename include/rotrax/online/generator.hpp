@@ -15,7 +15,7 @@
 // axis is a 1-D jerk-limited profile (src/online/profile.hpp): the time-optimal velocity change
 // to a cruise velocity vc (jerk, constant acceleration, jerk; a = 0 at vc), a cruise at the
 // velocity limit if the distance needs it, and the velocity change from vc to the target rate.
-// vc solves the distance equation by a bracketed root search (at most 64 Illinois steps per
+// vc solves the distance equation by a bracketed root search (at most 100 Illinois or bisection steps per
 // bracket, 12 brackets); from rest to rest this is the 7-phase "double S" profile, time-optimal.
 // An axis with a non-zero target rate that finishes before the slowest axis is planned to meet
 // the target point moving at that rate and follows it (at most 6 synchronisation rounds).
