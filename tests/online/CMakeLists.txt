@@ -8,3 +8,6 @@ endif()
 rotrax_add_test(rotrax_online_generator_property_test SOURCES generator_property_test.cpp)
 target_compile_definitions(rotrax_online_generator_property_test PRIVATE ROTRAX_ONLINE_DIVISOR=${ROTRAX_ONLINE_DIVISOR})
 rotrax_add_test(rotrax_online_generator_test SOURCES generator_test.cpp)
+if(NOT ROTRAX_SANITIZE)  # ASan replaces operator new itself
+  rotrax_add_test(rotrax_online_generator_allocation_test SOURCES generator_allocation_test.cpp)
+endif()
