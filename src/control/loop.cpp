@@ -328,6 +328,7 @@ RunReport ControlLoop::run() {
         break;
       }
       if (command.speed >= 0.0) change_speed(command.speed);
+      if (command.finish) scale_.finish_at(due_tick_);
     }
 
     const TimeScale::Tick tick = scale_.at(cycle_ + 1);

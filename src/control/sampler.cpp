@@ -49,9 +49,13 @@ double Sampler::tick_time(std::size_t k) const noexcept {
 Setpoint Sampler::at(double t, const Setpoint* previous) const noexcept {
   const double d = trajectory_->duration();
   const double tc = t > d ? d : (t > 0.0 ? t : 0.0);  // NaN -> 0
-  const State s = trajectory_->at(tc);
+  return to_setpoint(tc, trajectory_->at(tc), options_.euler, joints_ ? &*joints_ : nullptr, previous);
+}
+
+Setpoint to_setpoint(double t, const State& s, EulerConvention euler, const JointMapping* joints,
+                     const Setpoint* previous) noexcept {
   Setpoint sp;
-  sp.t = tc;
+  sp.t = t;
   sp.q = s.q;
   if (previous != nullptr && previous->q.dot(sp.q) < 0.0) sp.q.coeffs() = -sp.q.coeffs();
   sp.omega = s.omega;
@@ -59,23 +63,22 @@ Setpoint Sampler::at(double t, const Setpoint* previous) const noexcept {
   sp.jerk = s.jerk;
   // One decomposition serves the setpoint's Euler angles and, when the mount's chain is the same
   // convention (the usual pan-tilt: ZYX), the joints.
-  const EulerAngles principal = to_euler(sp.q, options_.euler);
-  const EulerAngles e =
-      previous != nullptr ? nearest_equivalent(sp.q, principal, options_.euler, previous->euler) : principal;
+  const EulerAngles principal = to_euler(sp.q, euler);
+  const EulerAngles e = previous != nullptr ? nearest_equivalent(sp.q, principal, euler, previous->euler) : principal;
   sp.euler = e.angles;
   // Euler rates from omega through the inverse Euler-rate Jacobian (damped near gimbal lock):
   // the one velocity feed-forward of an Euler stream.
   Eigen::Vector3d rates;
-  (void)euler_rates(sp.euler, options_.euler, sp.omega, rates);
+  (void)euler_rates(sp.euler, euler, sp.omega, rates);
   sp.euler_vel = rates;
-  const bool shared = joints_ && joints_->chain() == options_.euler;
+  const bool shared = joints != nullptr && joints->chain() == euler;
   // With a shared convention the joints' flag below is the same test on an equivalent middle angle.
-  sp.gimbal_lock = e.gimbal_lock || (!shared && near_gimbal_lock(e.angles[1], options_.euler));
-  if (joints_) {
-    const std::size_t n = joints_->size();
+  sp.gimbal_lock = e.gimbal_lock || (!shared && near_gimbal_lock(e.angles[1], euler));
+  if (joints != nullptr) {
+    const std::size_t n = joints->size();
     const double* prev = previous != nullptr && previous->joint_count == n ? previous->joint_pos.data() : nullptr;
     const JointSolution j =
-        shared ? joints_->solve(sp.q, principal, sp.omega, prev) : joints_->solve(sp.q, sp.omega, prev);
+        shared ? joints->solve(sp.q, principal, sp.omega, prev) : joints->solve(sp.q, sp.omega, prev);
     sp.joint_count = static_cast<std::uint8_t>(n);
     for (std::size_t i = 0; i < n; ++i) {
       sp.joint_pos[i] = j.pos[i];

@@ -99,6 +99,15 @@ void TimeScale::retarget(std::uint64_t tick, double target, double d_max, double
   changed_ = true;
 }
 
+void TimeScale::finish_at(std::uint64_t tick) noexcept {
+  const Tick now = at(tick);
+  ref_tick_ = tick;
+  ref_tau_ = now.tau;
+  duration_ = now.tau;
+  profile_ = ScaleProfile(0.0);
+  changed_ = true;
+}
+
 ScaleBounds scale_bounds(const SetpointSource& source, double tau0, double s_from, double s_to, double max_acceleration,
                          double max_jerk, double rate_hz) noexcept {
   ScaleBounds b;
@@ -121,12 +130,18 @@ ScaleBounds scale_bounds(const SetpointSource& source, double tau0, double s_fro
     w = std::max(w, 1e-12);
     // s' bound: the acceleration budget left by the path's own alpha_p s^2, and at most half of
     // the jerk budget for the cross term 3 alpha_p s s'.
+    // Where the path alone uses (nearly) all of a limit, D and J are floored at 5 % of it: the stop
+    // must still end (flagged `saturated`; the limits can then be exceeded by the cross terms).
+    const double d_floor = 0.05 * a_lim / w;
     const double room_a = a_lim - ap * s_hi * s_hi;
     double d = room_a / w;
     b.saturated = room_a <= 0.05 * a_lim;
-    if (b.saturated) d = 0.05 * a_lim / w;
-    if (max_jerk > 0.0 && ap > 0.0) d = std::min(d, std::max(0.0, j_lim - jp * s_hi * s_hi * s_hi) / (6.0 * ap * s_hi));
-    d = std::clamp(d, 1e-9, d_cap);
+    if (max_jerk > 0.0 && ap > 0.0) {
+      const double room = j_lim - jp * s_hi * s_hi * s_hi;
+      b.saturated = b.saturated || room <= 0.05 * j_lim;
+      d = std::min(d, std::max(0.0, room) / (6.0 * ap * s_hi));
+    }
+    d = std::clamp(std::max(d, d_floor), 1e-9, d_cap);
     double j = d * rate_hz;
     if (max_jerk > 0.0) {
       const double room_j = j_lim - jp * s_hi * s_hi * s_hi - 3.0 * ap * s_hi * d;

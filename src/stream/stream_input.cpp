@@ -52,6 +52,9 @@ LoopCommand StreamInput::poll(double time, const Setpoint& due) noexcept {
     ++(applied ? counts_.applied : counts_.refused);
     if (command.stop) return command;
   }
+  if (sink_ != nullptr && reader_.state() == ReaderState::ended && q.front() == nullptr && sink_->finished(due.t)) {
+    command.finish = true;  // the stream is over and its last target reached: the run can complete
+  }
   if (timeout_ > 0.0 && reader_.state() != ReaderState::ended && time - last_line_time_ > timeout_) {
     command.stop = true;
     command.reason = StopReason::target_timeout;

@@ -121,6 +121,38 @@ TEST(ScaleProfile, reaches_its_target_at_rest_within_the_bounds_in_the_optimal_t
   EXPECT_NEAR(back.at(back.duration() - 1e-9).ds, 0.0, 1e-6);
 }
 
+// A path that uses its whole acceleration and jerk budget (a time-optimal plan): no room is left
+// for a change of s, but a stop must still end; the bounds are floored and flagged.
+class SaturatedSource final : public SetpointSource {
+ public:
+  [[nodiscard]] double duration() const noexcept override { return 100.0; }
+  [[nodiscard]] Setpoint at(double t, const Setpoint*) const noexcept override {
+    Setpoint sp;
+    sp.t = t;
+    sp.omega = Eigen::Vector3d(0, 0, 1.0);
+    sp.alpha = Eigen::Vector3d(kA, 0, 0);
+    sp.jerk = Eigen::Vector3d(0, kJ, 0);
+    return sp;
+  }
+};
+
+TEST(ScaleBounds, a_path_at_its_limits_still_gets_a_finite_stop_and_says_so) {
+  const SaturatedSource source;
+  const ScaleBounds b = scale_bounds(source, 1.0, 1.0, 0.0, kA, kJ, kRate);
+  EXPECT_TRUE(b.saturated);
+  EXPECT_GE(b.d_max, 0.05 * 0.97 * kA - 1e-12);
+  EXPECT_GT(b.j_max, 0.0);
+  const ScaleProfile stop(1.0, 0.0, 0.0, b.d_max, b.j_max);
+  EXPECT_LT(stop.duration(), 60.0);
+  // With room (the sweep's alpha = jerk = 0) nothing is floored.
+  const Sweep sweep;
+  const SamplerSource free_path = sweep.source();
+  const ScaleBounds f = scale_bounds(free_path, 1.0, 1.0, 0.0, kA, kJ, kRate);
+  EXPECT_FALSE(f.saturated);
+  EXPECT_NEAR(f.d_max, 0.97 * kA, 1e-9);
+  EXPECT_NEAR(f.j_max, 0.97 * kJ, 1e-9);
+}
+
 TEST(PathSpeed, speed_one_to_point_three_to_one_stays_on_the_path_within_the_limits) {
   const Sweep sweep;
   const SamplerSource source = sweep.source();

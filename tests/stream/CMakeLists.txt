@@ -1,2 +1,3 @@
 # Tests for the target stream (issue 14).
 rotrax_add_test(rotrax_stream_target_line_test SOURCES target_line_test.cpp)
+rotrax_add_test(rotrax_stream_follow_test SOURCES follow_test.cpp LIBS rotrax::sim)

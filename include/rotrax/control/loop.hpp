@@ -67,6 +67,8 @@ struct LoopCommand {
   double speed = -1.0;  // a new rate of plan time in [0, 1] (0: pause on the path); < 0: none
   bool stop = false;    // a controlled stop, for `reason`
   StopReason reason = StopReason::stop_command;  // stop_command or target_timeout
+  bool finish = false;  // the source's motion is over (a target stream ended and its last target is reached):
+                        // the plan's end is the command due, the goal phase follows
 };
 // Polled once per cycle on the loop's thread, after the checks and before the next setpoint is
 // sampled: no allocation, no lock, no blocking. `time` [s] loop time of the cycle, `due` the command

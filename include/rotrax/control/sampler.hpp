@@ -62,6 +62,12 @@ class Sampler {
   std::size_t ticks_ = 0;  // number of ticks strictly before the duration
 };
 
+// The setpoint of state `s` at time t [s]: what Sampler::at does with its trajectory's state (sign
+// continuity, Euler angles nearest `previous`, Euler rates, joints from `joints` when not null). Also
+// used by sources that are not a planned trajectory (the target follower). No allocation.
+[[nodiscard]] Setpoint to_setpoint(double t, const State& s, EulerConvention euler, const JointMapping* joints,
+                                   const Setpoint* previous) noexcept;
+
 // Walks a sampler's ticks in order and threads `previous` (Euler and joint continuity) for the
 // caller. Points to the sampler, which must outlive it: a temporary sampler does not compile.
 // No allocation.

@@ -80,6 +80,8 @@ class TimeScale {
   [[nodiscard]] Tick at(std::uint64_t tick) const noexcept;
   // From the state at `tick` on, s moves to `target` (>= 0) as fast as D and J allow.
   void retarget(std::uint64_t tick, double target, double d_max, double j_max) noexcept;
+  // The plan ends at the plan time of `tick`: from there on every tick is the end (held).
+  void finish_at(std::uint64_t tick) noexcept;
   [[nodiscard]] double target() const noexcept { return profile_.target(); }
   // [s] loop time the current change takes (0 for a constant s).
   [[nodiscard]] double change_duration() const noexcept { return profile_.duration(); }

@@ -25,6 +25,8 @@ class TargetSink {
  public:
   virtual ~TargetSink() = default;
   [[nodiscard]] virtual bool target(const TargetLine& line, double time, const Setpoint& due) noexcept = 0;
+  // The last target is reached at plan time tau (then a stream that has ended finishes the run).
+  [[nodiscard]] virtual bool finished(double /*tau*/) const noexcept { return false; }
 };
 
 struct StreamCounts {

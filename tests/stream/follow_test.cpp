@@ -1,0 +1,96 @@
+// Following a 50 Hz target stream in a 1 kHz loop on the sim backend (issue 14): a subject sweeping
+// about a fixed axis at a constant 1 rad/s, one target every 20 ms (its orientation then, with its
+// angular velocity as the feed-forward). After the first second the commanded |omega| never drops
+// below 0.8 rad/s (no stop-and-go between targets) and the command lags the subject by at most two
+// target periods (lag = the angle between command and subject / 1 rad/s). Manual clock: no real
+// time passes, so nothing here depends on the machine.
+#include "rotrax/stream/target_follower.hpp"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <vector>
+
+#include "../control/test_sources.hpp"
+#include "backend/sim_backend.hpp"
+#include "rotrax/control/loop.hpp"
+#include "rotrax/math/rotation.hpp"
+
+namespace rotrax::stream {
+namespace {
+
+constexpr double kRate = 1000.0;
+constexpr double kTargetPeriod = 0.02;  // 50 Hz
+
+const Eigen::Vector3d kAxis = Eigen::Vector3d(0.2, 0.1, 1.0).normalized();
+Eigen::Quaterniond subject(double t) { return from_rotvec(kAxis * t); }  // 1 rad/s
+
+// Hands the subject's orientation to the follower every 20 ms of loop time.
+class SubjectStream final : public LoopInput {
+ public:
+  explicit SubjectStream(TargetFollower& f) : follower_(f) {}
+  LoopCommand poll(double time, const Setpoint& due) noexcept override {
+    if (time + 1e-9 >= next_) {
+      TargetLine line;
+      line.kind = LineKind::orientation;
+      line.q = subject(time);
+      line.omega = kAxis;
+      if (follower_.target(line, time, due)) ++accepted;
+      next_ += kTargetPeriod;
+    }
+    return {};
+  }
+  int accepted = 0;
+
+ private:
+  TargetFollower& follower_;
+  double next_ = 0.0;
+};
+
+TEST(Follow, a_50_hz_stream_at_1_rad_s_is_followed_without_stop_and_go_lagging_at_most_two_periods) {
+  OnlineConfig config;
+  config.max_angular_velocity = 3.0;
+  config.max_angular_acceleration = 20.0;
+  config.max_angular_jerk = 400.0;
+  TargetFollower follower(config, SamplerOptions{kRate, EulerConvention{}, std::nullopt}, subject(0.0));
+  sim::SimBackend sim;
+  testing::WatchBackend watch(sim);
+  ManualClock clock;
+  std::atomic<int> requests{0};
+  double min_omega = 1e9, max_lag = 0.0, max_alpha = 0.0, max_jerk = 0.0;
+  watch.on_write = [&](std::size_t n, const Setpoint& sp) {
+    const double t = static_cast<double>(n + 1) / kRate;  // write n carries tick n + 1
+    if (t >= 1.0 && t < 5.0) {
+      min_omega = std::min(min_omega, sp.omega.norm());
+      max_lag = std::max(max_lag, angular_distance(sp.q, subject(t)) / 1.0);
+    }
+    if (n <= 5000) {  // while following (the stop after it is the loop's, path_speed_test.cpp)
+      max_alpha = std::max(max_alpha, sp.alpha.norm());
+      max_jerk = std::max(max_jerk, sp.jerk.norm());
+    }
+    if (n == 5000) requests = 1;
+  };
+  SubjectStream stream(follower);
+  LoopSetup setup;
+  setup.stream = hal::CommandKind::euler;
+  setup.axis_names = {"e1", "e2", "e3"};
+  setup.rate_hz = kRate;
+  setup.controller.path_tolerance = per_axis(0.0);
+  setup.stop_requests = &requests;
+  setup.input = &stream;
+  setup.stop_along_path = true;
+  setup.path_limits = PathLimits{config.max_angular_velocity, config.max_angular_acceleration, config.max_angular_jerk};
+  ControlLoop loop(follower, watch, clock, setup);
+  const RunReport r = loop.run();
+  EXPECT_EQ(r.reason, StopReason::signal) << r.message;
+  EXPECT_GE(stream.accepted, 250);
+  EXPECT_EQ(follower.counts().replans, static_cast<std::uint64_t>(stream.accepted));
+  EXPECT_GE(min_omega, 0.8);
+  EXPECT_LE(max_lag, 2.0 * kTargetPeriod);
+  EXPECT_LE(max_alpha, config.max_angular_acceleration * (1 + 1e-6));
+  EXPECT_LE(max_jerk, config.max_angular_jerk * (1 + 1e-6));
+}
+
+}  // namespace
+}  // namespace rotrax::stream
