@@ -100,30 +100,6 @@ inline double inverse_g(double x) noexcept {
   return 1.0 / x - std::cos(0.5 * theta) / (2.0 * theta * std::sin(0.5 * theta));
 }
 
-// Delta(r, v) = J'(r, v) v and its Jacobian d Delta / d v (Delta is quadratic in v).
-inline Eigen::Vector3d delta(const Eigen::Vector3d& r, const Eigen::Vector3d& v, const Coefficients& k) noexcept {
-  const double s = r.dot(v);
-  const Eigen::Vector3d rv = r.cross(v);
-  return -k.A1 * s * rv + k.B1 * s * r.cross(rv) + k.b * v.cross(rv);
-}
-inline Eigen::Matrix3d delta_jacobian(const Eigen::Vector3d& r, const Eigen::Vector3d& v, const Coefficients& k) {
-  const double s = r.dot(v);
-  const Eigen::Vector3d rv = r.cross(v);
-  const Eigen::Vector3d rrv = r.cross(rv);
-  Eigen::Matrix3d d;
-  for (int i = 0; i < 3; ++i) {
-    const Eigen::Vector3d e = Eigen::Vector3d::Unit(i);
-    const Eigen::Vector3d re = r.cross(e);
-    d.col(i) = -k.A1 * (r(i) * rv + s * re) + k.B1 * (r(i) * rrv + s * r.cross(re)) + k.b * (e.cross(rv) + v.cross(re));
-  }
-  return d;
-}
-
-struct Knot {
-  Eigen::Matrix3d lower, inv, upper_c;  // L_i, (D_i - L_i C_{i-1})^-1, C_i = inv U_i
-  Eigen::Vector3d rhs0, y;
-};
-
 }  // namespace
 
 Eigen::Matrix3d right_jacobian(const Eigen::Vector3d& r) noexcept {
@@ -188,38 +164,96 @@ Motion evaluate(const Segment& s, double u) noexcept {
   return m;
 }
 
+namespace {
+
+// Per segment: what the rate equations need (A = J_r^-1 applied as I + K/2 + g K^2).
+struct Chord {
+  Eigen::Vector3d rho;  // rotvec(q_n^* q_{n+1}) [rad]
+  double h;             // [s]
+  double a, b, A1, B1, g;
+};
+
+inline Eigen::Vector3d apply_j(const Chord& c, const Eigen::Vector3d& w) noexcept {
+  const Eigen::Vector3d rw = c.rho.cross(w);
+  return w - c.a * rw + c.b * c.rho.cross(rw);
+}
+inline Eigen::Vector3d apply_a(const Chord& c, const Eigen::Vector3d& w) noexcept {
+  const Eigen::Vector3d rw = c.rho.cross(w);
+  return w + 0.5 * rw + c.g * c.rho.cross(rw);
+}
+// J = I - a K + b K^2 and A = I + K/2 + g K^2 as matrices, with K^2 = rho rho^T - |rho|^2 I.
+inline Eigen::Matrix3d matrix_j(const Chord& c) noexcept {
+  const Eigen::Matrix3d K = skew(c.rho);
+  return (1.0 - c.b * c.rho.squaredNorm()) * Eigen::Matrix3d::Identity() - c.a * K + c.b * (c.rho * c.rho.transpose());
+}
+inline Eigen::Matrix3d matrix_a(const Chord& c) noexcept {
+  const Eigen::Matrix3d K = skew(c.rho);
+  return (1.0 - c.g * c.rho.squaredNorm()) * Eigen::Matrix3d::Identity() + 0.5 * K + c.g * (c.rho * c.rho.transpose());
+}
+// Delta(rho, v) = J'(rho, v) v (quadratic in v) and its derivative along e.
+inline Eigen::Vector3d delta(const Chord& c, const Eigen::Vector3d& v) noexcept {
+  const double s = c.rho.dot(v);
+  const Eigen::Vector3d rv = c.rho.cross(v);
+  return -c.A1 * s * rv + c.B1 * s * c.rho.cross(rv) + c.b * v.cross(rv);
+}
+// d Delta / d v: with w = rho x v, d(s w)/dv = w rho^T + s K, d(s rho x w)/dv = (rho x w) rho^T + s K^2,
+// d(v x w)/dv = -[w]x + [v]x K and [v]x K = rho v^T - s I.
+inline Eigen::Matrix3d delta_jacobian(const Chord& c, const Eigen::Vector3d& v) noexcept {
+  const Eigen::Vector3d& r = c.rho;
+  const double s = r.dot(v), x = r.squaredNorm();
+  const Eigen::Vector3d rv = r.cross(v);
+  const Eigen::Vector3d m = -c.A1 * rv + c.B1 * r.cross(rv);  // the columns' common rho^T factor
+  Eigen::Matrix3d d = m * r.transpose() + c.b * (r * v.transpose()) + (c.B1 * s) * (r * r.transpose());
+  d.diagonal().array() -= c.B1 * s * x + c.b * s;
+  d += skew(-c.A1 * s * r - c.b * rv);
+  return d;
+}
+
+// One unknown rate's row of the Newton system (fixed parts) and its factorization.
+struct Row {
+  double diag;                 // the scalar part of the diagonal block [1/s]
+  Eigen::Vector3d rhs;         // 6 rho / h^2 terms (12 next to a rest quartic) [rad/s^2]
+  double lower, upper;         // 2/h coefficients of J_{k-1} w_{k-1} and A_k w_{k+1} (0: none)
+  Eigen::Matrix3d inv, upper_c;  // S_j^-1 and C_j = S_j^-1 U_j of the block elimination
+  Eigen::Vector3d y;
+};
+
+}  // namespace
+
 std::vector<Segment> build(const std::vector<Eigen::Quaterniond>& q, const std::vector<double>& t, EndRule ends,
                            BuildReport* report) {
   const std::size_t n_knots = q.size();
   if (n_knots < 2 || t.size() != n_knots) throw std::invalid_argument("c2: needs >= 2 waypoints with one time each");
   const std::size_t n_seg = n_knots - 1;
-  std::vector<double> h(n_seg);
-  std::vector<Eigen::Vector3d> rho(n_seg);
-  std::vector<Coefficients> kc(n_seg);
-  std::vector<Eigen::Matrix3d> jac(n_seg), inv_jac(n_seg);
+  std::vector<Chord> ch(n_seg);
   double chord_rate = 0.0;  // largest |rho| / h [rad/s]
   for (std::size_t i = 0; i < n_seg; ++i) {
-    h[i] = t[i + 1] - t[i];
+    Chord& c = ch[i];
+    c.h = t[i + 1] - t[i];
     Eigen::Quaterniond d = q[i].conjugate() * q[i + 1];
     if (d.w() < 0.0) d.coeffs() = -d.coeffs();
-    rho[i] = 2.0 * rotrax::log(d);
-    kc[i] = coefficients(rho[i].squaredNorm());
-    const Eigen::Matrix3d K = skew(rho[i]);
-    jac[i] = Eigen::Matrix3d::Identity() - kc[i].a * K + kc[i].b * K * K;
-    inv_jac[i] = right_jacobian_inverse(rho[i]);
-    chord_rate = std::max(chord_rate, rho[i].norm() / h[i]);
+    c.rho = 2.0 * rotrax::log(d);
+    const double x = c.rho.squaredNorm();
+    const Coefficients k = coefficients(x);
+    c.a = k.a;
+    c.b = k.b;
+    c.A1 = k.A1;
+    c.B1 = k.B1;
+    // g of A = I + K/2 + g K^2 from the half-angle sine and cosine already at hand (inverse_g).
+    c.g = x < 1e-2 ? inverse_g(x) : 1.0 / x - k.half_cos / (2.0 * std::sqrt(x) * k.half_sin);
+    chord_rate = std::max(chord_rate, std::sqrt(x) / c.h);
   }
   const bool rest = ends == EndRule::rest;
   // Quartic (rest) segments: the first starts at rest, the last ends at rest.
   const auto rest_start = [&](std::size_t i) { return rest && i == 0; };
   const auto rest_end = [&](std::size_t i) { return rest && i + 1 == n_seg; };
 
-  // Rates at the knots; the unknown ones are knots lo..hi.
+  // Rates at the knots; the unknown ones are knots lo..hi (the others are fixed by the end rule).
   std::vector<Eigen::Vector3d> w(n_knots, Eigen::Vector3d::Zero());
   std::size_t lo = 1, hi = n_seg - 1;  // inclusive; empty when hi < lo
   if (ends == EndRule::chord) {
-    w[0] = rho[0] / h[0];
-    w[n_seg] = rho[n_seg - 1] / h[n_seg - 1];
+    w[0] = ch[0].rho / ch[0].h;
+    w[n_seg] = ch[n_seg - 1].rho / ch[n_seg - 1].h;
   } else if (ends == EndRule::natural) {
     lo = 0;
     hi = n_seg;
@@ -227,107 +261,102 @@ std::vector<Segment> build(const std::vector<Eigen::Quaterniond>& q, const std::
   // Initial guess: the mean chord rate of the neighbouring segments.
   for (std::size_t k = lo; k <= hi && k <= n_seg; ++k) {
     if (k == 0) {
-      w[k] = rho[0] / h[0];
+      w[k] = ch[0].rho / ch[0].h;
     } else if (k == n_seg) {
-      w[k] = rho[n_seg - 1] / h[n_seg - 1];
+      w[k] = ch[n_seg - 1].rho / ch[n_seg - 1].h;
     } else {
-      w[k] = (rho[k - 1] + rho[k]) / (h[k - 1] + h[k]);
+      w[k] = (ch[k - 1].rho + ch[k].rho) / (ch[k - 1].h + ch[k].h);
     }
   }
 
   BuildReport rep;
   if (hi >= lo && hi <= n_seg) {
     const std::size_t m = hi - lo + 1;
-    std::vector<Knot> row(m);
-    // Fixed parts: the rows' blocks and right-hand sides without Delta.
-    std::vector<double> diag(m);
-    std::vector<Eigen::Matrix3d> upper(m);
+    std::vector<Row> row(m);
     for (std::size_t j = 0; j < m; ++j) {
       const std::size_t k = lo + j;
-      double d = 0.0;
-      Eigen::Vector3d b = Eigen::Vector3d::Zero();
-      row[j].lower.setZero();
-      upper[j].setZero();
+      Row& r = row[j];
+      r.diag = 0.0;
+      r.rhs.setZero();
+      r.lower = r.upper = 0.0;
       if (k >= 1) {  // left segment k-1
-        const std::size_t i = k - 1;
-        const bool q4 = rest_start(i);
-        d += (q4 ? 6.0 : 4.0) / h[i];
-        b += (q4 ? 12.0 : 6.0) / (h[i] * h[i]) * rho[i];
-        if (!q4) {
-          const Eigen::Matrix3d L = (2.0 / h[i]) * jac[i];
-          if (k - 1 >= lo) {
-            row[j].lower = L;
-          } else {
-            b -= L * w[k - 1];
-          }
-        }
+        const Chord& c = ch[k - 1];
+        const bool q4 = rest_start(k - 1);
+        r.diag += (q4 ? 6.0 : 4.0) / c.h;
+        r.rhs += (q4 ? 12.0 : 6.0) / (c.h * c.h) * c.rho;
+        if (!q4) r.lower = 2.0 / c.h;
       }
       if (k + 1 <= n_seg) {  // right segment k
-        const std::size_t i = k;
-        const bool q4 = rest_end(i);
-        d += (q4 ? 6.0 : 4.0) / h[i];
-        b += (q4 ? 12.0 : 6.0) / (h[i] * h[i]) * rho[i];
-        if (!q4) {
-          const Eigen::Matrix3d U = (2.0 / h[i]) * inv_jac[i];
-          if (k + 1 <= hi) {
-            upper[j] = U;
+        const Chord& c = ch[k];
+        const bool q4 = rest_end(k);
+        r.diag += (q4 ? 6.0 : 4.0) / c.h;
+        r.rhs += (q4 ? 12.0 : 6.0) / (c.h * c.h) * c.rho;
+        if (!q4) r.upper = 2.0 / c.h;
+      }
+    }
+    // F_k(w) = lower J_{k-1} w_{k-1} + diag w_k + upper A_k w_{k+1} + Delta(rho_{k-1}, A_{k-1} w_k) - rhs
+    // (fixed end rates enter through w itself). The Newton matrix: blocks lower J_{k-1} (when
+    // w_{k-1} is unknown), diag I + G_k with G_k = d Delta / d w_k, upper A_k (when w_{k+1} is).
+    const double tolerance = kRateTolerance * std::max(chord_rate, 1e-300);
+    double previous_change = 0.0;
+    bool refactor = true;
+    Eigen::Matrix3d a_left = Eigen::Matrix3d::Identity();  // A of the segment left of the current row
+    for (;;) {
+      // Forward: the residual, (when refactoring) S_j = D_j - L_j C_{j-1}, and y_j = S_j^-1 (-F_j - L_j y_{j-1}).
+      for (std::size_t j = 0; j < m; ++j) {
+        const std::size_t k = lo + j;
+        Row& r = row[j];
+        Eigen::Vector3d f = r.diag * w[k] - r.rhs;
+        if (r.lower != 0.0) f += r.lower * apply_j(ch[k - 1], w[k - 1]);
+        if (r.upper != 0.0) f += r.upper * apply_a(ch[k], w[k + 1]);
+        Eigen::Vector3d v = Eigen::Vector3d::Zero();
+        if (k >= 1) {
+          v = apply_a(ch[k - 1], w[k]);
+          f += delta(ch[k - 1], v);
+        }
+        const bool coupled = j > 0 && r.lower != 0.0;
+        if (refactor) {
+          Eigen::Matrix3d S = r.diag * Eigen::Matrix3d::Identity();
+          if (k >= 1) {
+            if (j == 0) a_left = matrix_a(ch[k - 1]);
+            S.noalias() += delta_jacobian(ch[k - 1], v) * a_left;
+          }
+          if (coupled) S.noalias() -= r.lower * (matrix_j(ch[k - 1]) * row[j - 1].upper_c);
+          r.inv = S.inverse();
+          if (k + 1 <= n_seg) a_left = matrix_a(ch[k]);  // A_k: this row's upper block, the next row's G
+          if (r.upper != 0.0 && j + 1 < m) {
+            r.upper_c.noalias() = r.inv * (r.upper * a_left);
           } else {
-            b -= U * w[k + 1];
+            r.upper_c.setZero();
           }
         }
+        if (coupled) f += r.lower * apply_j(ch[k - 1], row[j - 1].y);
+        r.y = -(r.inv * f);
       }
-      diag[j] = d;
-      row[j].rhs0 = b;
-    }
-    std::vector<Eigen::Matrix3d> newton(m);  // d Delta_{k-1} / d w_k at the factorization's rates
-    const auto factor = [&]() {
-      for (std::size_t j = 0; j < m; ++j) {
-        const std::size_t k = lo + j;
-        Eigen::Matrix3d D = diag[j] * Eigen::Matrix3d::Identity();
-        newton[j].setZero();
-        if (k >= 1) {
-          const std::size_t i = k - 1;
-          newton[j] = delta_jacobian(rho[i], inv_jac[i] * w[k], kc[i]) * inv_jac[i];
-          D += newton[j];
-        }
-        if (j > 0) D -= row[j].lower * row[j - 1].upper_c;
-        row[j].inv = D.inverse();
-        row[j].upper_c = row[j].inv * upper[j];
-      }
-      ++rep.factorizations;
-    };
-    factor();
-    double previous_change = 0.0;
-    for (;;) {
-      // Forward: y_j = inv_j (rhs_j - L_j y_{j-1}), rhs = rhs0 - Delta(w) + G w.
-      for (std::size_t j = 0; j < m; ++j) {
-        const std::size_t k = lo + j;
-        Eigen::Vector3d b = row[j].rhs0;
-        if (k >= 1) {
-          const std::size_t i = k - 1;
-          b += newton[j] * w[k] - delta(rho[i], inv_jac[i] * w[k], kc[i]);
-        }
-        if (j > 0) b -= row[j].lower * row[j - 1].y;
-        row[j].y = row[j].inv * b;
-      }
-      // Back: w_j = y_j - C_j w_{j+1}.
+      if (refactor) ++rep.factorizations;
+      // Back: delta_j = y_j - C_j delta_{j+1}; w += delta.
       double change = 0.0;
       Eigen::Vector3d next = Eigen::Vector3d::Zero();
       for (std::size_t jj = m; jj-- > 0;) {
-        const Eigen::Vector3d wn = jj + 1 < m ? Eigen::Vector3d(row[jj].y - row[jj].upper_c * next) : row[jj].y;
-        change = std::max(change, (wn - w[lo + jj]).cwiseAbs().maxCoeff());
-        w[lo + jj] = wn;
-        next = wn;
+        const Eigen::Vector3d d = jj + 1 < m ? Eigen::Vector3d(row[jj].y - row[jj].upper_c * next) : row[jj].y;
+        change = std::max(change, d.cwiseAbs().maxCoeff());
+        w[lo + jj] += d;
+        next = d;
       }
       ++rep.iterations;
-      rep.last_change = change;
+          rep.last_change = change;
       if (!std::isfinite(change)) break;
-      if (change <= kRateTolerance * std::max(chord_rate, 1e-300)) break;
-      if (rep.iterations >= kMaxIterations) break;
-      if (rep.iterations > 1 && change > 0.25 * previous_change) factor();
+      // A chord step contracts the error by about rate = change / previous change, so the error
+      // left is about change * rate / (1 - rate) (the a-posteriori bound of a contraction).
+      const double rate = refactor || previous_change == 0.0 ? 1.0 : change / previous_change;
+      rep.remaining = rate < 0.5 ? change * rate / (1.0 - rate) : change;
+      if (change <= tolerance || rep.remaining <= tolerance || rep.iterations >= kMaxIterations) break;
+      // Newton (refactor) while far from the solution or when the frozen matrix contracts too
+      // slowly; a chord step (the same factors) once the change is small.
+      refactor = change > kNewtonUntil * chord_rate || change > 0.25 * previous_change;
       previous_change = change;
     }
-    if (!(rep.last_change <= kRateTolerance * std::max(chord_rate, 1e-300))) {
+    if (!(rep.last_change <= tolerance || rep.remaining <= tolerance)) {
       throw std::invalid_argument("c2: the angular-rate equations did not converge after " +
                                   std::to_string(rep.iterations) +
                                   " iterations (rotations close to 180 degrees in short segments): add waypoints "
@@ -339,12 +368,13 @@ std::vector<Segment> build(const std::vector<Eigen::Quaterniond>& q, const std::
   std::vector<Segment> seg(n_seg);
   for (std::size_t i = 0; i < n_seg; ++i) {
     Segment& s = seg[i];
+    const Chord& c = ch[i];
     s.base = q[i];
-    s.h = h[i];
-    const Eigen::Vector3d& P = rho[i];
-    const Eigen::Vector3d a = h[i] * w[i];                   // r'(0) in u
-    const Eigen::Vector3d b = h[i] * (inv_jac[i] * w[i + 1]);  // r'(1) in u
-    for (auto& c : s.c) c.setZero();
+    s.h = c.h;
+    const Eigen::Vector3d& P = c.rho;
+    const Eigen::Vector3d a = c.h * w[i];                     // r'(0) in u
+    const Eigen::Vector3d b = c.h * apply_a(c, w[i + 1]);     // r'(1) in u
+    for (auto& x : s.c) x.setZero();
     if (rest_start(i) && rest_end(i)) {  // rho (10 u^3 - 15 u^4 + 6 u^5)
       s.c[2] = 10.0 * P;
       s.c[3] = -15.0 * P;

@@ -115,6 +115,6 @@ void BM_C2_Build(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(Trajectory(Method::c2, q, t, Ends::scipy).duration());
   state.SetComplexityN(state.range(0));
 }
-BENCHMARK(BM_C2_Build)->RangeMultiplier(10)->Range(10, 100000)->Unit(benchmark::kMillisecond)->Complexity();
+BENCHMARK(BM_C2_Build)->RangeMultiplier(10)->Range(10, 100000)->Unit(benchmark::kMillisecond)->Complexity(benchmark::oN);
 
 }  // namespace

@@ -44,13 +44,18 @@
 // scipy fixes w_0 = rho_0 / h_0 and w_N = rho_{N-1} / h_{N-1}; rest fixes w_0 = w_N = 0.
 // Solve: block tridiagonal (3x3 blocks), block Thomas elimination without pivoting (block
 // diagonally dominant: |J| <= 1 and |A| <= pi/2 for theta <= pi, against a diagonal of 4/h + 4/h).
-// The nonlinear term is iterated by a chord (frozen Newton) method: the matrix holds
-// d Delta / d w at the current rates and is factored once; each iteration is one O(N)
-// substitution with Delta at the latest rates; when an iteration shrinks the change by less
-// than 4x, the matrix is refactored at the latest rates (a Newton step). Converged when the
-// largest change of any rate is below kRateTolerance times the largest chord rate |rho|/h
-// (then the alpha jump it leaves is of the same relative order); after kMaxIterations the
-// build throws std::invalid_argument. Cost O(N) per iteration, typically 3-6 iterations.
+// The nonlinear term is handled by Newton's method on the residual F(w) of the rate equations:
+// each iteration is one O(N) forward pass (residual, and when refactoring the blocks
+// S_j = D_j + G_j - L_j C_{j-1} with G_j = d Delta / d w_j in closed form, S_j^-1, C_j = S_j^-1 U_j)
+// and one O(N) back substitution. Newton steps (refactor) while the largest change is above
+// kNewtonUntil times the largest chord rate |rho|/h or shrank by less than 4x; after that chord
+// steps with the same factors (each costs about a third of a Newton step and contracts the
+// error by the change ratio, ~1e-3 on a random walk). Converged when the largest change of any
+// rate, or its a-posteriori estimate of the error left, change * q / (1 - q) with q the ratio of
+// the last two changes, is below kRateTolerance times the largest chord rate (then the alpha
+// jump it leaves is of the same relative order); after kMaxIterations the build throws
+// std::invalid_argument. Typically 2 Newton and 3 chord steps (100 000 random-walk knots);
+// memory: one row of 27 doubles per unknown rate, allocated once, nothing per iteration.
 #pragma once
 
 #include <array>
@@ -62,6 +67,7 @@
 namespace rotrax::c2 {
 
 inline constexpr double kRateTolerance = 1e-13;  // relative, see above
+inline constexpr double kNewtonUntil = 1e-1;     // relative change below which chord steps follow
 inline constexpr int kMaxIterations = 60;
 
 enum class EndRule {
@@ -89,6 +95,7 @@ struct BuildReport {
   int iterations = 0;        // substitutions done
   int factorizations = 0;    // matrix factorizations done
   double last_change = 0.0;  // largest rate change in the last iteration [rad/s]
+  double remaining = 0.0;    // estimated rate error left after it [rad/s] (see above)
 };
 
 // The spline through unit, sign-aligned waypoints q (q_n . q_{n+1} >= 0) at strictly increasing
