@@ -6,9 +6,6 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
-#ifdef ROTRAX_DEBUG_ONLINE
-#include <cstdio>
-#endif
 
 #include "bound.hpp"
 #include "profile.hpp"
@@ -134,9 +131,6 @@ double plan_axes(const Chart& c, const Limits& lim, const Scale& sc, std::array<
     double scale = 1.0 + std::abs(c.vT(i)) * total;  // rounding grows with the largest |p| on the way
     for (int k = 0; k <= axes[i].n; ++k) scale = std::max(scale, std::abs(axes[i].p[k]));
     if (!(std::abs(s.p) <= 1e-12 * scale) || !(std::abs(s.v - c.vT(i)) <= 1e-9 * (1.0 + std::abs(c.vT(i))))) {
-#ifdef ROTRAX_DEBUG_ONLINE
-      std::printf("axis %d p %g v %g vT %g T_i %g total %g drift %g x0 %g v0 %g a0 %g\n", i, s.p, s.v, c.vT(i), T[i], total, axes[i].drift, c.x0(i), c.v0(i), c.a0(i));
-#endif
       return -1.0;
     }
   }
@@ -219,10 +213,6 @@ Result Generator::update(const State& current, const Target& target) noexcept {
     const double T = plan_axes(c, limits_, sc, axes);
     if (T < 0.0) continue;
     const detail::Peaks p = detail::certify(axes, T, limit);
-#ifdef ROTRAX_DEBUG_ONLINE
-    std::printf("attempt %d scale %g %g %g T %g peaks %g %g %g limit %g %g %g\n", k, sc.v, sc.a, sc.j, T, p.omega, p.alpha,
-                p.jerk, limit.omega, limit.alpha, limit.jerk);
-#endif
     const double ew = p.omega / limit.omega, ea = p.alpha / limit.alpha, ej = p.jerk / limit.jerk;
     const double excess = std::max({ew, ea, ej});
     if (excess < best_excess || excess <= 1.0) {

@@ -11,3 +11,6 @@ rotrax_add_test(rotrax_online_generator_test SOURCES generator_test.cpp)
 if(NOT ROTRAX_SANITIZE)  # ASan replaces operator new itself
   rotrax_add_test(rotrax_online_generator_allocation_test SOURCES generator_allocation_test.cpp)
 endif()
+if(TARGET rotrax_bench)
+  target_sources(rotrax_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/bench/bench_online.cpp)
+endif()
