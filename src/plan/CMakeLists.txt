@@ -3,4 +3,6 @@ target_sources(rotrax_core PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/c2_spline.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/plan.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/peaks.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/trajectory.cpp)
+  ${CMAKE_CURRENT_SOURCE_DIR}/time_warp.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/trajectory.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/trajectory_warp.cpp)

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "rotrax/plan/trajectory.hpp"
+#include "warp_detail.hpp"
 
 namespace rotrax {
 namespace {
@@ -329,7 +330,7 @@ SegmentEnclosure enclose_segment(const Trajectory& tr, std::size_t n, double u0,
     const QJ s1 = slerp_j(r1, r2, uu, ok);
     q = slerp_j(s0, s1, uu, ok);
   }
-  const double h = tr.knot_times()[n + 1] - tr.knot_times()[n];
+  const double h = tr.nominal_duration(n);  // the geometry's (warped: not the plan's)
   const double k1 = 2.0 / h, k2 = 2.0 / (h * h);
   out.omega = scaled(k1, vec_conj(q.d, q.v));
   const IV3 ddq = vec_conj(q.dd, q.v);
@@ -385,6 +386,7 @@ PeakResult c2_sampled_peak(const Trajectory& tr, std::size_t n, Rate rate) {
 
 PeakResult certified_peak(const Trajectory& tr, std::size_t n, Rate rate, const PeakQuery& query) {
   // c2: omega and alpha are certified by the enclosure above; only jerk is still sampled.
+  if (tr.warped()) return certified_warped_peak(tr, n, rate, query);
   if (tr.method() == Method::c2 && rate == Rate::jerk) return c2_sampled_peak(tr, n, rate);
   if (rate == Rate::jerk) {
     PeakResult r;

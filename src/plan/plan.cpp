@@ -1,6 +1,9 @@
 // Planning: validate the request once, time the segments, build the spline, then check the
 // curve's certified peaks (rotrax/plan/peaks.hpp: bounds that cannot miss a maximum) against the
 // limits and stretch time until it complies to limit * (1 + 1e-9) (or refuse given times).
+// Bezier under limits (derived times, or given times with enforce: stretch): time warping inside
+// segments (time_warp.hpp, src/plan/time_warp.cpp), certified by its construction; the stretching
+// below is its fallback (a segment without an enclosure) and the timing of slerp and c2.
 // Timing: without times, h_n = max(theta_n / w_max, 2 sqrt(theta_n / a_max)) (the rest-to-rest
 // bang-bang time for a_max), then per-segment stretching by r_n = max(peak_w / w_max,
 // sqrt(peak_a / a_max)); if that has not converged after a few rounds, all durations are scaled
@@ -11,10 +14,13 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
+#include <optional>
 
 #include "rotrax/math/rotation.hpp"
 #include "rotrax/plan/bounds.hpp"
 #include "rotrax/plan/peaks.hpp"
+#include "warp_detail.hpp"
 
 namespace rotrax {
 namespace {
@@ -205,7 +211,8 @@ Trajectory within_bounds(Trajectory tr, const std::vector<Waypoint>& wp) {
     throw PlanError("trajectory: the plan lasts " + num(duration) + " s, above the bound " + num(bounds::kMaxDuration) +
                     " s (README \"Bounds\"); split the job or give fewer, closer waypoint times");
   }
-  for (std::size_t n = 0; n < tr.segment_count(); ++n) {
+  // A warped plan's time map certifies |omega| <= the bound already (plan_warped caps it there).
+  for (std::size_t n = 0; n < tr.segment_count() && !tr.warped(); ++n) {
     // Decide mode: stop refining once the peak is certified on one side of the bound; refuse on
     // an attained value (the lower bound) beyond it.
     PeakQuery q;
@@ -220,6 +227,21 @@ Trajectory within_bounds(Trajectory tr, const std::vector<Waypoint>& wp) {
     }
   }
   return tr;
+}
+
+// Bezier under limits, by time warping (time_warp.hpp): the geometry is the spline through q at
+// the nominal times t (derived: the cumulative angles, so the nominal speed is about 1 rad/s;
+// given: the given times), and the time map follows the limits inside every segment, never faster
+// than max_rate (1 with given times: stretch only slows). Without a velocity limit the map keeps
+// |omega| below the documented bound instead. nullopt when a segment has no enclosure.
+constexpr std::size_t kGrid = 32;  // grid intervals per segment
+std::optional<Trajectory> plan_warped(const std::vector<Eigen::Quaterniond>& q, std::vector<double> t, Ends ends,
+                                      const Limits& l, double max_rate) {
+  const Trajectory geometry(Method::bezier, q, std::move(t), ends);
+  const double w = l.max_angular_velocity > 0.0 ? l.max_angular_velocity : bounds::kMaxAngularVelocity;
+  std::optional<TimeMap> map = plan_time_map(geometry, w, l.max_angular_acceleration, max_rate, kGrid);
+  if (!map) return std::nullopt;
+  return Trajectory(geometry, std::move(*map));
 }
 
 }  // namespace
@@ -282,6 +304,13 @@ Trajectory plan(const PlanRequest& request) {
       h[n] = d;  // derived from the limits (bounded): no shortest-segment rule here
     }
     if (p2p) return within_bounds(plan_p2p(q, nullptr, wp, l), wp);
+    if (request.method == Method::bezier) {
+      std::vector<double> nominal(wp.size(), 0.0);
+      for (std::size_t n = 0; n < segments; ++n) nominal[n + 1] = nominal[n] + angular_distance(q[n], q[n + 1]);
+      if (auto tr = plan_warped(q, std::move(nominal), request.ends, l, std::numeric_limits<double>::infinity())) {
+        return within_bounds(std::move(*tr), wp);
+      }
+    }
     return within_bounds(stretch(q, std::move(h), request.method, request.ends, l), wp);
   }
 
@@ -309,6 +338,9 @@ Trajectory plan(const PlanRequest& request) {
   for (std::size_t n = 0; n < segments; ++n) {
     if (ratio(segment_peak(tr, n, l, true), l, request.method) <= kAccept) continue;
     if (l.enforce == Limits::Enforce::stretch) {
+      if (request.method == Method::bezier) {
+        if (auto warped = plan_warped(q, t, request.ends, l, 1.0)) return within_bounds(std::move(*warped), wp);
+      }
       std::vector<double> h(segments);
       for (std::size_t k = 0; k < segments; ++k) h[k] = t[k + 1] - t[k];
       return within_bounds(stretch(q, std::move(h), request.method, request.ends, l), wp);

@@ -326,6 +326,10 @@ std::size_t Trajectory::segment_at(double t) const noexcept {
 
 Eigen::Quaterniond Trajectory::segment_orientation(std::size_t n, double u) const noexcept {
   if (method_ == Method::c2) return c2::evaluate(c2_[n], u).q;
+  if (warped()) {
+    const double t = times_[n] + u * (times_[n + 1] - times_[n]);
+    u = geometry_u(grid_at(n, t), t);
+  }
   const Segment& s = seg_[n];
   if (!warp_.empty()) {
     double dx, ddx;
@@ -365,7 +369,7 @@ State Trajectory::eval(std::size_t n, double u, Frame frame) const noexcept {
     return st;
   }
   const Segment& s = seg_[n];
-  const double h = times_[n + 1] - times_[n];  // [s]
+  const double h = nominal_duration(n);  // [s] (warped: the geometry's, see warped_state)
   if (!warp_.empty()) {
     // Point-to-point slerp: q = q_n exp(x v) with x(t) the trapezoidal arc fraction; the tangent
     // q v is along the fixed axis, so omega = 2 x' vec(q v q^*), alpha = 2 x'' vec(q v q^*)
@@ -421,6 +425,7 @@ State Trajectory::at(double t, Frame frame) const noexcept {
     return st;
   }
   const std::size_t n = segment_at(t);
+  if (warped()) return warped_state(n, std::min(t, times_[n + 1]), frame);
   const double u = std::min(1.0, (t - times_[n]) / (times_[n + 1] - times_[n]));
   return eval(n, u, frame);
 }

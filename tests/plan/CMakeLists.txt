@@ -15,6 +15,7 @@ if(TARGET rotrax_bench)
 endif()
 rotrax_add_test(rotrax_plan_peaks_test SOURCES peaks_test.cpp)
 rotrax_add_test(rotrax_plan_certification_test SOURCES plan_certification_test.cpp)
+rotrax_add_test(rotrax_plan_time_warp_test SOURCES time_warp_test.cpp)
 rotrax_add_test(rotrax_plan_sampler_api_test SOURCES sampler_api_test.cpp)
 
 # method c2 (ends: scipy) against a live independent peer (Debian python3-scipy's RotationSpline).

@@ -203,7 +203,8 @@ enum class Rate { omega, alpha, jerk };
 
 // Enclosures of omega [rad/s], alpha [rad/s^2] and their u-derivatives on [u0, u1] of segment n
 // (bezier and slerp; the same formulas as Trajectory's evaluation, in interval arithmetic to third
-// order). Declared here, defined in src/plan/peaks.cpp.
+// order). Declared here, defined in src/plan/peaks.cpp. For a time-warped trajectory this encloses
+// its geometry (u the nominal parameter, rates per nominal second; time_warp.hpp).
 struct SegmentEnclosure {
   IVec3 omega, domega, alpha, dalpha;
   bool ok = true;
@@ -211,6 +212,8 @@ struct SegmentEnclosure {
 [[nodiscard]] SegmentEnclosure enclose_segment(const Trajectory& tr, std::size_t n, double u0, double u1) noexcept;
 
 // The certified peak of |omega| or |alpha| over segment n; PeakResult::u is the segment parameter.
+// Time-warped segments: the same branch and bound per grid interval of the time map, on the
+// geometry's enclosure chained through the map (src/plan/time_warp.cpp).
 // Method c2: |omega| and |alpha| are certified like the others (enclose_segment's c2 branch). Its
 // |jerk| is NOT certified yet (no enclosure of the third derivative): it comes from 257 samples
 // plus a golden-section refinement around the best one, with lower = upper and converged = false.

@@ -38,8 +38,9 @@ class PlanError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// Validates once, times the segments (from the limits when times are absent, stretching until the
-// sampled curve complies), builds the spline. Throws PlanError.
+// Validates once, times the segments (from the limits when times are absent; bezier by time
+// warping inside segments, slerp and c2 by stretching segments until their certified peaks comply),
+// builds the spline. Throws PlanError.
 [[nodiscard]] Trajectory plan(const PlanRequest& request);
 
 }  // namespace rotrax

@@ -12,6 +12,7 @@
 #include <Eigen/Geometry>
 
 #include "rotrax/plan/c2_spline.hpp"
+#include "rotrax/plan/time_warp.hpp"
 
 namespace rotrax {
 
@@ -61,7 +62,24 @@ class Trajectory {
   Trajectory(Method method, std::vector<Eigen::Quaterniond> waypoints, std::vector<double> times,
              double max_acceleration);
 
+  // Time-warped bezier (issue 12 item 2, rotrax/plan/time_warp.hpp): the curve of `geometry` (a
+  // bezier trajectory, not itself warped), run through the time map: knot_times() become the map's
+  // times at the segment boundaries, at(t) chains the map's rate into omega and alpha. Throws
+  // std::invalid_argument unless the geometry is bezier and unwarped, the map has K >= 1 grid
+  // intervals per segment, increasing times from 0 and rates >= 0 (positive on every interval).
+  Trajectory(const Trajectory& geometry, TimeMap map);
+
   [[nodiscard]] double duration() const noexcept { return times_.back(); }  // [s]
+  // True for a time-warped trajectory; its map, and the geometry's nominal duration of segment n [s]
+  // (for an unwarped trajectory the map is empty and the nominal duration is the segment's).
+  [[nodiscard]] bool warped() const noexcept { return tmap_.per_segment > 0; }
+  [[nodiscard]] const TimeMap& time_map() const noexcept { return tmap_; }
+  [[nodiscard]] double nominal_duration(std::size_t n) const noexcept {
+    return warped() ? nominal_[n + 1] - nominal_[n] : times_[n + 1] - times_[n];
+  }
+  // The geometry at its nominal parameter u in [0, 1] of segment n: derivatives per nominal second
+  // (for an unwarped trajectory the same as segment_state). The certified peaks enclose this.
+  [[nodiscard]] State geometry_state(std::size_t n, double u) const noexcept { return eval(n, u, Frame::world); }
   [[nodiscard]] Method method() const noexcept { return method_; }
   [[nodiscard]] Ends ends() const noexcept { return ends_; }
   // True for the point-to-point slerp constructor (rest at every waypoint, trapezoidal speed).
@@ -91,10 +109,11 @@ class Trajectory {
   [[nodiscard]] State at(double t, Frame frame) const noexcept;
   // Orientation only (no derivatives), same curve as at(t).q to rounding.
   [[nodiscard]] Eigen::Quaterniond orientation(double t) const noexcept;
-  // Orientation, and the full state, of segment n at its own parameter u in [0, 1] (no lookup).
+  // Orientation, and the full state, of segment n at its own parameter u in [0, 1] (no lookup):
+  // the fraction u of the segment's time (warped: of its plan time, mapped through the time map).
   [[nodiscard]] Eigen::Quaterniond segment_orientation(std::size_t n, double u) const noexcept;
   [[nodiscard]] State segment_state(std::size_t n, double u, Frame frame = Frame::world) const noexcept {
-    return eval(n, u, frame);
+    return warped() ? warped_state(n, times_[n] + u * (times_[n + 1] - times_[n]), frame) : eval(n, u, frame);
   }
 
  private:
@@ -112,6 +131,10 @@ class Trajectory {
   // Arc fraction x, dx/dt, d2x/dt2 at local time tau [s] of segment n (point-to-point only).
   void warp_at(std::size_t n, double tau, double& x, double& dx, double& ddx) const noexcept;
   [[nodiscard]] State eval(std::size_t n, double u, Frame frame) const noexcept;
+  // Warped: grid interval holding plan time t within segment n, and the state there.
+  [[nodiscard]] std::size_t grid_at(std::size_t n, double t) const noexcept;
+  [[nodiscard]] double geometry_u(std::size_t i, double t) const noexcept;
+  [[nodiscard]] State warped_state(std::size_t n, double t, Frame frame) const noexcept;
 
   Method method_;
   Ends ends_;
@@ -121,6 +144,8 @@ class Trajectory {
   std::vector<double> sign_;  // +-1 per segment: keeps at(t).q sign continuous across knots
   std::vector<c2::Segment> c2_;  // c2 only
   std::vector<Warp> warp_;    // point-to-point slerp only (else empty)
+  TimeMap tmap_;              // time-warped bezier only (else per_segment = 0)
+  std::vector<double> nominal_;  // warped: the geometry's knot times [s] (times_ are the plan's)
 };
 
 }  // namespace rotrax
