@@ -16,6 +16,7 @@
 
 #include "interval_jet.hpp"
 #include "rotrax/plan/trajectory.hpp"
+#include "warp_detail.hpp"
 
 namespace rotrax {
 namespace {
@@ -149,7 +150,7 @@ SegmentEnclosure enclose_segment(const Trajectory& tr, std::size_t n, double u0,
     const QJ s1 = slerp_j(r1, r2, uu, ok);
     q = slerp_j(s0, s1, uu, ok);
   }
-  const double h = tr.knot_times()[n + 1] - tr.knot_times()[n];
+  const double h = tr.nominal_duration(n);  // the geometry's (warped: not the plan's)
   const double k1 = 2.0 / h, k2 = 2.0 / (h * h);
   out.omega = scaled(k1, vec_conj(q.c[1], q.c[0]));
   const IV3 ddq = vec_conj(q.c[2], q.c[0]);
@@ -162,6 +163,7 @@ SegmentEnclosure enclose_segment(const Trajectory& tr, std::size_t n, double u0,
 }
 
 PeakResult certified_peak(const Trajectory& tr, std::size_t n, Rate rate, const PeakQuery& query) {
+  if (tr.warped()) return certified_warped_peak(tr, n, rate, query);
   if (tr.method() == Method::c2 && rate == Rate::jerk) {
     return certify_peak([&](double a, double b) { return enclose_c2_jerk(tr, n, a, b); }, query);
   }
