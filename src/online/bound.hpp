@@ -21,7 +21,11 @@
 //            + |a''| rho + mu/2 + |b''| theta rho + theta V^2 rho / 30 + (W rho + theta mu) / 6   (|J'' v|)
 //            + mu + (1/2 + theta/6)(rho W + V rho_w) + (1/2 + theta/6)^2 rho rho_w + V^2 rho k1  (|omega x alpha|)
 // Every curvature term carries rho, rho_w or mu: on a line through the target all vanish and the
-// bounds are the chart's |x'|, |x''|, |x'''| exactly. theta > pi anywhere: the bound is +inf.
+// bounds are the chart's |x'|, |x''|, |x'''| exactly. Where theta exceeds pi the coefficients are
+// bounded by their closed forms with |sin|, |cos| <= 1 (a <= 2/theta^2, b <= (theta+1)/theta^3,
+// |A1| <= (theta+4)/theta^4, |B1| <= 3(1+theta)/theta^5, |A2| <= (theta^2+5theta+16)/theta^6,
+// |B2| <= (theta^2+15theta+15)/theta^7, all decreasing, taken at the least theta of the piece),
+// and |omega| uses sigma <= min(1, 2/theta).
 // An interval whose bound exceeds a limit is halved, to depth 4 (at most 16 pieces per interval).
 #pragma once
 

@@ -35,7 +35,8 @@
 // Invariants: after update() returned ok or recovering, at(0) reproduces the state planned from
 // (|dq| ~ 1e-16 rad, omega and alpha to rounding); at(t) for t >= duration() is the target moving
 // at its omega (q_T Exp(R_T^T omega_T (t - T))). No allocation, no exception, bounded iteration
-// counts in update() and at(); both are O(1) (a few microseconds and ~100 ns).
+// counts in update() and at(); both are O(1) (measured: update 1.4 us p50 from rest, up to ~60 us
+// p99 when certificates fail and plans are redone; at() ~0.2 us; README "Benchmarks").
 #pragma once
 
 #include <array>
