@@ -203,7 +203,8 @@ enum class Rate { omega, alpha, jerk };
 
 // Enclosures of omega [rad/s], alpha [rad/s^2] and their u-derivatives on [u0, u1] of segment n
 // (bezier and slerp; the same formulas as Trajectory's evaluation, in interval arithmetic to third
-// order). Declared here, defined in src/plan/peaks.cpp.
+// order). Declared here, defined in src/plan/peaks.cpp. For a time-warped trajectory this encloses
+// its geometry (u the nominal parameter, rates per nominal second; time_warp.hpp).
 struct SegmentEnclosure {
   IVec3 omega, domega, alpha, dalpha;
   bool ok = true;
@@ -214,6 +215,8 @@ struct SegmentEnclosure {
 // segment parameter. Method c2: |omega| and |alpha| are certified like the others (enclose_segment's
 // c2 branch), |jerk| by the same branch and bound on enclosures of the jerk and d jerk/du
 // (q = base exp(r(u)) on fourth-order interval jets). bezier, slerp: |jerk| has upper = infinity.
+// Time-warped segments: the same branch and bound per grid interval of the time map, on the
+// geometry's enclosure chained through the map (src/plan/time_warp.cpp).
 [[nodiscard]] PeakResult certified_peak(const Trajectory& tr, std::size_t n, Rate rate, const PeakQuery& query = {});
 
 }  // namespace rotrax
