@@ -24,6 +24,7 @@
 #include <cstdint>
 #include <memory>
 #include <mutex>
+#include <numbers>
 #include <span>
 #include <string>
 #include <string_view>
@@ -55,8 +56,8 @@ inline constexpr std::uint16_t kFaultRegister = 200;       // GimbalFault value
 inline constexpr std::uint16_t kFaultParamRegister = 201;  // its parameter
 
 struct AxisLimits {
-  double min = -3.141592653589793;  // [rad]
-  double max = 3.141592653589793;   // [rad]
+  double min = -std::numbers::pi;  // [rad]
+  double max = std::numbers::pi;   // [rad]
 };
 
 struct GimbalOptions {

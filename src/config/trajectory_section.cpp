@@ -2,6 +2,7 @@
 #include <charconv>
 #include <cmath>
 #include <fstream>
+#include <numbers>
 #include <string_view>
 
 #include "rotrax/math/euler.hpp"
@@ -14,8 +15,6 @@
 
 namespace rotrax::config {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 std::string origin_of(const YAML::Node& node, const std::string& file) { return location(node, file); }
 
@@ -47,7 +46,7 @@ Eigen::Quaterniond euler_waypoint(const YAML::Node& node, const std::string& fil
   const EulerConvention c = convention(required(node, file, key, "seq"), file, key + ".seq");
   const auto a = as_doubles(required(node, file, key, "angles"), file, key + ".angles", 3);
   const bool degrees = optional_bool(node, file, key, "degrees").value_or(false);
-  const double k = degrees ? kPi / 180.0 : 1.0;
+  const double k = degrees ? std::numbers::pi / 180.0 : 1.0;
   return from_euler(Eigen::Vector3d(a[0] * k, a[1] * k, a[2] * k), c);
 }
 

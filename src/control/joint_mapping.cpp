@@ -22,19 +22,11 @@
 namespace rotrax {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
-constexpr double kTwoPi = 2.0 * kPi;
+using std::numbers::pi;
 // sin(m) = m - m^3/6 + m^5/120 - ..., the next term is below 1e-22 for m = 1e-3.
 constexpr double kSineOfMargin = kGimbalLockMargin - kGimbalLockMargin * kGimbalLockMargin * kGimbalLockMargin / 6.0 +
                                  kGimbalLockMargin * kGimbalLockMargin * kGimbalLockMargin * kGimbalLockMargin *
                                      kGimbalLockMargin / 120.0;
-
-Axis remaining_axis(Axis a, Axis b) noexcept {
-  return static_cast<Axis>(3 - static_cast<int>(a) - static_cast<int>(b));
-}
-
-// +1 if (i, j, .) is a cyclic permutation of (0, 1, 2) (e_i x e_j = +e_k), -1 otherwise; i != j.
-double parity(int i, int j) noexcept { return (j - i + 3) % 3 == 1 ? 1.0 : -1.0; }
 
 // Closed-form rates for rotating axes (ia, ib, ic), first angle a1, middle angle by its sine and
 // cosine (see the header comment); the singularity sine must be nonzero.
@@ -53,7 +45,7 @@ Eigen::Vector3d rotating_rates(int ia, int ib, int ic, double a1, double s2, dou
     r[2] = w[ic] / c2;
     r[0] = w[ia] - parity(ia, ib) * s2 * r[2];
   } else {
-    const int l = 3 - ia - ib;
+    const int l = remaining_axis(ia, ib);
     r[2] = -parity(ia, ib) * w[l] / s2;
     r[0] = w[ia] - c2 * r[2];
   }
@@ -145,7 +137,7 @@ JointSolution JointMapping::solve(const Eigen::Quaterniond& q, const EulerAngles
     double pos = j.sign * e.angles[k] + j.offset;
     if (previous == nullptr && (pos < j.min || pos > j.max)) {
       // Whole turns into the limits when the principal angle is outside them.
-      const double shifted = pos + kTwoPi * std::ceil((j.min - pos) / kTwoPi);
+      const double shifted = pos + 2.0 * pi * std::ceil((j.min - pos) / (2.0 * pi));
       if (shifted >= j.min && shifted <= j.max) pos = shifted;
     }
     double vel = j.sign * rates[k];

@@ -12,16 +12,13 @@ namespace rotrax {
 
 namespace {
 
-constexpr double pi = std::numbers::pi;
+using std::numbers::pi;
 // Distance [rad] of the middle angle from its singular value below which the decomposition
 // reports gimbal lock (scipy's threshold). Closer than this the split between a1 and a3 is not
 // determined by q to better than ~1e-9 rad anyway.
 constexpr double lock_tolerance = 1e-7;
 
 int index(Axis a) noexcept { return static_cast<int>(a); }
-
-// +1 if (i, j, k) is a cyclic permutation of (0, 1, 2), -1 otherwise (i, j, k distinct).
-int parity(int i, int j, int k) noexcept { return (j - i + 3) % 3 == 1 && (k - j + 3) % 3 == 1 ? 1 : -1; }
 
 Eigen::Quaterniond elemental_quaternion(Axis a, double t) noexcept {
   Eigen::Quaterniond q(std::cos(0.5 * t), 0.0, 0.0, 0.0);
@@ -68,8 +65,8 @@ Decomposition decompose(const Eigen::Quaterniond& q, EulerConvention c) noexcept
   const int j = index(c.axes[1]);
   const int k = index(rotating ? c.axes[0] : c.axes[2]);
   const bool proper = i == k;
-  const int l = proper ? 3 - i - j : k;  // the axis that is neither i nor j
-  const double eps = parity(i, j, l);    // e_i e_j = eps e_l (quaternion product)
+  const int l = proper ? remaining_axis(i, j) : k;  // the axis that is neither i nor j
+  const double eps = parity(i, j);                  // e_i e_j = eps e_l (quaternion product)
   const double w = q.w();
   const Eigen::Vector3d v = q.vec();
   // Proper sequences (i, j, i), with h2 = e2/2, sigma = (e1 + e3)/2, delta = (e3 - e1)/2:

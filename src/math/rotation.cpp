@@ -10,15 +10,6 @@
 
 namespace rotrax {
 
-namespace {
-
-// sin(x) / x, x >= 0. Below 1e-8 the series 1 - x^2/6 is exact to double precision (the next
-// term x^4/120 < 1e-34); above it the quotient loses nothing (sin is correctly rounded to ~1 ulp
-// and there is no cancellation).
-double sinc(double x) noexcept { return x < 1e-8 ? 1.0 - x * x / 6.0 : std::sin(x) / x; }
-
-}  // namespace
-
 Eigen::Matrix3d to_matrix(const Eigen::Quaterniond& q) noexcept {
   return q.normalized().toRotationMatrix();
 }

@@ -5,6 +5,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <numbers>
 #include <optional>
 #include <string_view>
 
@@ -13,8 +14,6 @@
 
 namespace rotrax {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 bool is_frame_number(std::string_view s) {
   if (s.empty()) return false;
@@ -99,7 +98,7 @@ std::vector<Waypoint> read_amc_waypoints(const std::filesystem::path& file, cons
                      std::to_string(expected - 1) + (root ? " (tx ty tz rx ry rz)" : " (rx ry rz)"));
     }
     const std::size_t k = root ? 4 : 1;
-    const double deg = kPi / 180.0;
+    const double deg = std::numbers::pi / 180.0;
     const Eigen::Vector3d a(number(tok[k], where) * deg, number(tok[k + 1], where) * deg,
                             number(tok[k + 2], where) * deg);
     Waypoint w;

@@ -38,15 +38,6 @@ constexpr double kHold = 1e-15;  // [rad] waypoints closer than this are a repea
 Quat to_quat(const Eigen::Quaterniond& q) noexcept { return {q.w(), q.x(), q.y(), q.z()}; }
 Eigen::Quaterniond to_eigen(const Quat& q) noexcept { return Eigen::Quaterniond(q.w, q.x, q.y, q.z); }
 
-// sin(x) / x; Taylor 1 - x^2/6 + x^4/120 below 1e-4 (next term x^6/5040 < 1e-27).
-double sinc(double x) noexcept {
-  if (std::abs(x) < 1e-4) {
-    const double x2 = x * x;
-    return 1.0 - x2 / 6.0 * (1.0 - x2 / 20.0);
-  }
-  return std::sin(x) / x;
-}
-
 // sin and cos for |x| <= pi/2 [rad] (every angle the spline evaluates: half angles of shortest
 // arcs times u in [0, 1]) by their Taylor series to x^21 / x^22, Horner in x^2: the first
 // omitted terms are below (pi/2)^23 / 23! = 1.3e-18, so the error is rounding only (a few ulp).

@@ -17,6 +17,16 @@ namespace rotrax {
 enum class Axis : std::uint8_t { X = 0, Y = 1, Z = 2 };
 enum class AxesFrame : std::uint8_t { Static, Rotating };
 
+// Axes as indices x, y, z = 0, 1, 2 (the one copy of each helper: Euler decomposition and rates,
+// the mount's joint chain). parity: +1 if e_a x e_b = +e_c for the remaining axis c (a, b in the
+// cyclic order x -> y -> z -> x), else -1; so for distinct (a, b, c) the sign of the permutation.
+// a != b for both.
+[[nodiscard]] constexpr int parity(int a, int b) noexcept { return (b - a + 3) % 3 == 1 ? 1 : -1; }
+[[nodiscard]] constexpr int remaining_axis(int a, int b) noexcept { return 3 - a - b; }
+[[nodiscard]] constexpr Axis remaining_axis(Axis a, Axis b) noexcept {
+  return static_cast<Axis>(remaining_axis(static_cast<int>(a), static_cast<int>(b)));
+}
+
 // One of the 24 conventions. Invariant: axes[0] != axes[1] and axes[1] != axes[2].
 struct EulerConvention {
   std::array<Axis, 3> axes{Axis::Z, Axis::Y, Axis::X};

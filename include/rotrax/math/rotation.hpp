@@ -8,9 +8,23 @@
 //   - rotvec = theta n = 2 log(q) on the shortest arc (theta in [0, pi]).
 #pragma once
 
+#include <cmath>
+
 #include <Eigen/Geometry>
 
 namespace rotrax {
+
+// sin(x) / x, finite for every x (1 at 0): the one sinc of the tree (exp, slerp weights, the
+// spline's derivatives). Below |x| = 1e-4 the Taylor series 1 - x^2/6 + x^4/120 (the next term,
+// x^6/5040 < 2e-28, is below double precision); above it the quotient has no cancellation (sin is
+// correctly rounded to ~1 ulp). Inline: the sampler calls it per tick.
+[[nodiscard]] inline double sinc(double x) noexcept {
+  if (std::abs(x) < 1e-4) {
+    const double x2 = x * x;
+    return 1.0 - x2 / 6.0 * (1.0 - x2 / 20.0);
+  }
+  return std::sin(x) / x;
+}
 
 struct AxisAngle {
   Eigen::Vector3d axis = Eigen::Vector3d::UnitX();  // unit
