@@ -16,6 +16,11 @@ function(rotrax_add_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 endfunction()
 
+# The one allocation counter (tests/support/alloc_counter.hpp): linked by every allocation test,
+# an object library so that its replacements of operator new and delete are always linked in.
+add_library(rotrax_test_alloc_counter OBJECT ${CMAKE_CURRENT_SOURCE_DIR}/support/alloc_counter.cpp)
+target_link_libraries(rotrax_test_alloc_counter PRIVATE rotrax_warnings)
+
 if(ROTRAX_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
   add_executable(rotrax_bench ${CMAKE_CURRENT_SOURCE_DIR}/bench/bench_math.cpp)
@@ -27,8 +32,10 @@ add_subdirectory(plan)
 add_subdirectory(config)
 add_subdirectory(control)
 add_subdirectory(app)
+add_subdirectory(io)
 add_subdirectory(integration)
 add_subdirectory(run)
+add_subdirectory(sim)
 if(ROTRAX_WITH_CAN)
   add_subdirectory(can)
 endif()
@@ -36,8 +43,13 @@ if(ROTRAX_WITH_MODBUS)
   add_subdirectory(modbus)
 endif()
 
-# find_package(rotrax) from an outside project, against an install of this build tree.
+# An outside project (tests/package) that plans, samples and runs a job on the sim backend, built
+# against an install of this build tree (find_package with COMPONENTS) and with add_subdirectory.
 add_test(NAME package_export_is_usable_from_an_outside_project
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package/check.sh ${PROJECT_BINARY_DIR}
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package/check.sh install ${PROJECT_BINARY_DIR}
           ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/package-check)
-set_tests_properties(package_export_is_usable_from_an_outside_project PROPERTIES LABELS package)
+add_test(NAME package_add_subdirectory_leaves_the_parent_alone
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package/check.sh subdir ${PROJECT_BINARY_DIR}
+          ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/package-subdir)
+set_tests_properties(package_export_is_usable_from_an_outside_project package_add_subdirectory_leaves_the_parent_alone
+  PROPERTIES LABELS package)

@@ -1,4 +1,4 @@
-# CLI tests
+# The rotrax command line (src/app): each command as a user runs it, text forms, documented defaults.
 rotrax_add_test(rotrax_app_text_io_test SOURCES text_io_test.cpp LIBS rotrax_text_io)
 rotrax_add_test(rotrax_app_convert_test SOURCES convert_test.cpp)
 add_dependencies(rotrax_app_convert_test rotrax)
@@ -16,7 +16,6 @@ set_tests_properties(convert_agrees_with_live_scipy PROPERTIES LABELS peer)
 # Security and I/O integrity of the CLI (issue 16): injection, clobbered inputs, special files, I/O errors.
 rotrax_add_test(rotrax_app_secio_cli_test SOURCES secio_cli_test.cpp)
 add_dependencies(rotrax_app_secio_cli_test rotrax)
-rotrax_add_test(rotrax_io_input_test SOURCES io_input_test.cpp LIBS rotrax::core)
 rotrax_add_test(rotrax_docs_defaults_test SOURCES docs_defaults_test.cpp LIBS rotrax::config)
 # Hostile numbers: the documented bounds (README "Bounds") through check, plan, run and convert.
 rotrax_add_test(rotrax_app_bounds_test SOURCES bounds_cli_test.cpp)

@@ -20,12 +20,12 @@
 
 namespace {
 
-using rotrax::testing::Result;
-using rotrax::testing::run_rotrax;
+using rotrax::test::Result;
+using rotrax::test::run_rotrax;
 using ::testing::HasSubstr;
 using ::testing::Not;
 
-class Bounds : public rotrax::testing::CliDirTest {
+class Bounds : public rotrax::test::CliDirTest {
  protected:
   // check, plan and run of one job: each must refuse it with exit 2 and `expect` in the message.
   void refused_by_all(const std::string& job, const std::string& expect) {

@@ -19,9 +19,9 @@
 
 namespace {
 
-using rotrax::testing::Result;
-using rotrax::testing::run_rotrax;
-using rotrax::testing::slurp;
+using rotrax::test::Result;
+using rotrax::test::run_rotrax;
+using rotrax::test::slurp;
 
 constexpr double pi = std::numbers::pi;
 

@@ -10,6 +10,7 @@
 
 #include <chrono>
 #include <csignal>
+#include <numbers>
 #include <thread>
 
 #include <algorithm>
@@ -27,9 +28,9 @@
 
 namespace {
 
-using rotrax::testing::Result;
-using rotrax::testing::run_rotrax;
-using rotrax::testing::slurp;
+using rotrax::test::Result;
+using rotrax::test::run_rotrax;
+using rotrax::test::slurp;
 
 namespace fs = std::filesystem;
 
@@ -126,8 +127,8 @@ TEST_F(RunCli, clean_run_exits_0_with_report_and_log) {
   EXPECT_EQ(j["stats"]["log_dropped"].get<int>(), 0);
   EXPECT_TRUE(j["stats"]["wake_latency_us"].contains("p99"));
   EXPECT_TRUE(j["stats"]["tracking_error"]["tilt"].contains("rms_rad"));
-  EXPECT_NEAR(j["final"]["tilt"]["command_rad"].get<double>(), 10.0 * M_PI / 180.0, 1e-9);
-  EXPECT_NEAR(j["final"]["tilt"]["position_rad"].get<double>(), 10.0 * M_PI / 180.0, 0.002 + 1e-9);
+  EXPECT_NEAR(j["final"]["tilt"]["command_rad"].get<double>(), 10.0 * std::numbers::pi / 180.0, 1e-9);
+  EXPECT_NEAR(j["final"]["tilt"]["position_rad"].get<double>(), 10.0 * std::numbers::pi / 180.0, 0.002 + 1e-9);
   EXPECT_GT(j["backend_counters"]["writes"].get<double>(), 0.0);
 
   std::ifstream log(dir_ / "log.csv");

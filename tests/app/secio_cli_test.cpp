@@ -21,7 +21,7 @@
 namespace {
 
 namespace fs = std::filesystem;
-using rotrax::testing::slurp;
+using rotrax::test::slurp;
 
 struct Res {
   int status = -1;

@@ -17,15 +17,15 @@
 
 namespace {
 
-using rotrax::testing::Result;
-using rotrax::testing::run_rotrax;
-using rotrax::testing::slurp;
+using rotrax::test::Result;
+using rotrax::test::run_rotrax;
+using rotrax::test::slurp;
 
 using ::testing::HasSubstr;
 using ::testing::StartsWith;
 
 
-class CliPlan : public rotrax::testing::CliDirTest {
+class CliPlan : public rotrax::test::CliDirTest {
  protected:
 };
 

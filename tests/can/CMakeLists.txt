@@ -2,7 +2,7 @@
 rotrax_add_test(canopen_codec_test SOURCES canopen_codec_test.cpp LIBS rotrax::can)
 rotrax_add_test(cia402_test SOURCES cia402_test.cpp LIBS rotrax::can)
 rotrax_add_test(candump_log_test SOURCES candump_log_test.cpp LIBS rotrax::can)
-rotrax_add_test(candump_ring_test SOURCES candump_ring_test.cpp LIBS rotrax::can rotrax::sim_can_drive)
+rotrax_add_test(candump_ring_test SOURCES candump_ring_test.cpp LIBS rotrax::can rotrax::sim_can_drive rotrax_test_alloc_counter)
 rotrax_add_test(bus_load_test SOURCES bus_load_test.cpp LIBS rotrax::can)
 rotrax_add_test(raw_profile_test SOURCES raw_profile_test.cpp LIBS rotrax::can)
 rotrax_add_test(virtual_bus_test SOURCES virtual_bus_test.cpp LIBS rotrax::can)
@@ -10,10 +10,9 @@ rotrax_add_test(socketcan_test SOURCES socketcan_test.cpp LIBS rotrax::can)
 rotrax_add_test(can_backend_test SOURCES can_backend_test.cpp LIBS rotrax::can rotrax::sim_can_drive)
 rotrax_add_test(can_backend_faults_test SOURCES can_backend_faults_test.cpp LIBS rotrax::can rotrax::sim_can_drive)
 rotrax_add_test(can_quick_stop_test SOURCES can_quick_stop_test.cpp LIBS rotrax::can rotrax::sim_can_drive)
-rotrax_add_test(can_backend_alloc_test SOURCES can_backend_alloc_test.cpp LIBS rotrax::can rotrax::sim_can_drive)
+rotrax_add_test(can_backend_alloc_test SOURCES can_backend_alloc_test.cpp LIBS rotrax::can rotrax::sim_can_drive rotrax_test_alloc_counter)
 rotrax_add_test(can_config_test SOURCES config_test.cpp LIBS rotrax::config rotrax::can)
 rotrax_add_test(can_config_validate_test SOURCES config_validate_lines_test.cpp LIBS rotrax::config rotrax::can)
-rotrax_add_test(can_sim_drive_test SOURCES sim_drive_test.cpp LIBS rotrax::sim_can_drive)
 rotrax_add_test(can_loop_test SOURCES loop_can_test.cpp LIBS rotrax::can rotrax::sim_can_drive)
 
 # Without can-utils the vm tests fail with the missing file named (configuring still works).
@@ -55,6 +54,3 @@ rotrax_add_vm_test(can_vm_peer SUITE ${CMAKE_CURRENT_SOURCE_DIR}/vm_peer_suite.s
   HOST_CHECK /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_vm_peer.py
   TIMEOUT 600)
 
-rotrax_add_test(can_sim_drive_cli_test SOURCES sim_drive_cli_test.cpp LIBS rotrax::can)
-target_compile_definitions(can_sim_drive_cli_test PRIVATE ROTRAX_SIM_DRIVE="$<TARGET_FILE:rotrax-sim-drive>")
-add_dependencies(can_sim_drive_cli_test rotrax-sim-drive)

@@ -1,11 +1,12 @@
 // Bad input and faults on the in-process bus: each gives a clear message (or status) and leaves
 // no drive enabled. Faults during a run latch; deactivate() disables whatever can still be reached.
 #include <cmath>
+#include <numbers>
 
 #include "can_fixture.hpp"
 #include "rotrax/can/canopen.hpp"
 
-namespace rotrax::can::testing {
+namespace rotrax::can::test {
 namespace {
 
 Setpoint hold(std::size_t n) {
@@ -232,8 +233,8 @@ TEST_F(CanFaultTest, an_enobufs_storm_drops_and_counts_but_never_sends_stale_tar
   fresh.joint_pos = {0.01, 0.02};
   EXPECT_EQ(cycle(*b, fresh, fb), hal::Status::ok);
   // The drive got the fresh target; the dropped one was never re-sent.
-  EXPECT_EQ(drives[0]->drive().target_counts(), std::lround(0.01 * 4096 / (2 * M_PI)));
-  EXPECT_EQ(drives[1]->drive().target_counts(), std::lround(0.02 * 4096 / (2 * M_PI)));
+  EXPECT_EQ(drives[0]->drive().target_counts(), std::lround(0.01 * 4096 / (2 * std::numbers::pi)));
+  EXPECT_EQ(drives[1]->drive().target_counts(), std::lround(0.02 * 4096 / (2 * std::numbers::pi)));
   // A short storm is absorbed by the retries within the cycle budget.
   bus.fail_sends(2);
   EXPECT_EQ(cycle(*b, fresh, fb), hal::Status::ok);
@@ -374,4 +375,4 @@ TEST(CanValidation, timeouts_that_would_overflow_nanoseconds_are_refused_by_key)
 }
 
 }  // namespace
-}  // namespace rotrax::can::testing
+}  // namespace rotrax::can::test

@@ -3,12 +3,13 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <numbers>
 #include <regex>
 
 #include "can_fixture.hpp"
 #include "rotrax/can/canopen.hpp"
 
-namespace rotrax::can::testing {
+namespace rotrax::can::test {
 namespace {
 
 Setpoint joints(std::initializer_list<double> q, std::initializer_list<double> v = {}) {
@@ -36,8 +37,8 @@ TEST_F(CanBusTest, bring_up_enables_every_drive_and_holds_the_measured_position)
   }
   hal::Feedback fb;
   ASSERT_EQ(cycle(*b, joints({0.5, -1.25}), fb), hal::Status::ok) << b->fault_message();
-  EXPECT_NEAR(fb.position[0], 0.5, 2 * M_PI / 4096);
-  EXPECT_NEAR(fb.position[1], -1.25, 2 * M_PI / 4096);
+  EXPECT_NEAR(fb.position[0], 0.5, 2 * std::numbers::pi / 4096);
+  EXPECT_NEAR(fb.position[1], -1.25, 2 * std::numbers::pi / 4096);
   EXPECT_TRUE(fb.fresh);
   b->deactivate();
   EXPECT_FALSE(any_enabled());
@@ -69,8 +70,8 @@ TEST_F(CanBusTest, targets_are_scaled_by_counts_gear_sign_and_offset) {
   const double qa = 0.01, qb = 0.3;
   ASSERT_EQ(cycle(*b, joints({qb, qa}), fb), hal::Status::ok) << b->fault_message();
   // counts = sign * (q - offset) * gear * cpr / (2 pi), rounded.
-  EXPECT_EQ(a.drive().target_counts(), std::lround(qa * 50.0 * 10000.0 / (2 * M_PI)));
-  EXPECT_EQ(c.drive().target_counts(), std::lround(-(qb - 0.25) * 4096.0 / (2 * M_PI)));
+  EXPECT_EQ(a.drive().target_counts(), std::lround(qa * 50.0 * 10000.0 / (2 * std::numbers::pi)));
+  EXPECT_EQ(c.drive().target_counts(), std::lround(-(qb - 0.25) * 4096.0 / (2 * std::numbers::pi)));
 }
 
 TEST_F(CanBusTest, streaming_follows_the_setpoints_and_reports_fresh_feedback) {
@@ -80,13 +81,13 @@ TEST_F(CanBusTest, streaming_follows_the_setpoints_and_reports_fresh_feedback) {
   hal::Feedback fb;
   double q = 0.0;
   for (int k = 0; k < 400; ++k) {
-    q = 0.2 * std::sin(2 * M_PI * 0.5 * k * kPeriod);
+    q = 0.2 * std::sin(2 * std::numbers::pi * 0.5 * k * kPeriod);
     const hal::Status s = cycle(*b, joints({q}), fb);
     ASSERT_TRUE(s == hal::Status::ok) << k << " " << hal::to_string(s) << " " << b->fault_message();
   }
   EXPECT_TRUE(fb.fresh);
   EXPECT_NEAR(fb.position[0], q, 0.02);  // the servo model lags the target a little
-  EXPECT_EQ(drives[0]->drive().target_counts(), std::lround(q * 4096.0 / (2 * M_PI)));
+  EXPECT_EQ(drives[0]->drive().target_counts(), std::lround(q * 4096.0 / (2 * std::numbers::pi)));
   const auto counters = b->counters();
   const auto find = [&](const std::string& n) {
     for (const auto& [k, v] : counters) {
@@ -113,7 +114,7 @@ TEST_F(CanBusTest, velocity_offset_and_velocity_feedback_use_the_second_pdos) {
   for (int k = 0; k < 300; ++k) ASSERT_EQ(cycle(*b, joints({0.1 * k * kPeriod}, {0.1}), fb), hal::Status::ok);
   // 0.1 rad/s feed-forward -> counts/s, and the drive's own velocity comes back through TPDO2.
   EXPECT_NEAR(fb.velocity[0], 0.1, 0.01);
-  EXPECT_NEAR(d.drive().target_counts(), 0.1 * 299 * kPeriod * (1 << 20) / (2 * M_PI), 0.5);
+  EXPECT_NEAR(d.drive().target_counts(), 0.1 * 299 * kPeriod * (1 << 20) / (2 * std::numbers::pi), 0.5);
 }
 
 TEST_F(CanBusTest, stop_quick_stops_and_deactivate_disables_every_drive) {
@@ -219,8 +220,8 @@ TEST_F(CanBusTest, raw_profile_sends_one_frame_of_scaled_fields_per_cycle) {
   c.raw_command.len = 4;
   c.raw_command.count = 2;
   c.raw_command.big_endian = true;
-  c.raw_command.fields[0] = {0, 2, true, 100.0 * 180.0 / M_PI};
-  c.raw_command.fields[1] = {2, 2, true, 100.0 * 180.0 / M_PI};
+  c.raw_command.fields[0] = {0, 2, true, 100.0 * 180.0 / std::numbers::pi};
+  c.raw_command.fields[1] = {2, 2, true, 100.0 * 180.0 / std::numbers::pi};
   auto b = std::make_unique<CanBackend>(c, factory());
   hal::BackendSetup setup;
   setup.stream = hal::CommandKind::euler;
@@ -228,7 +229,7 @@ TEST_F(CanBusTest, raw_profile_sends_one_frame_of_scaled_fields_per_cycle) {
   b->configure(setup);
   b->activate();
   Setpoint sp;
-  sp.euler = {M_PI / 180 * 12.34, -M_PI / 180 * 1.0, 0.0};  // pitch, roll (axis order)
+  sp.euler = {std::numbers::pi / 180 * 12.34, -std::numbers::pi / 180 * 1.0, 0.0};  // pitch, roll (axis order)
   ASSERT_EQ(b->write(now(), sp), hal::Status::ok);
   Frame f;
   ASSERT_FALSE(device->receive(f));
@@ -269,4 +270,4 @@ TEST_F(CanBusTest, raw_profile_reads_feedback_frames) {
 }
 
 }  // namespace
-}  // namespace rotrax::can::testing
+}  // namespace rotrax::can::test

@@ -12,7 +12,7 @@
 #include "rotrax/can/virtual_bus.hpp"
 #include "sim_drive.hpp"
 
-namespace rotrax::can::testing {
+namespace rotrax::can::test {
 
 inline constexpr double kPeriod = 1e-3;  // [s]
 
@@ -83,4 +83,4 @@ class CanBusTest : public ::testing::Test {
   }
 };
 
-}  // namespace rotrax::can::testing
+}  // namespace rotrax::can::test

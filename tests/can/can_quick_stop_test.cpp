@@ -15,7 +15,7 @@
 #include "can_fixture.hpp"
 #include "rotrax/can/canopen.hpp"
 
-namespace rotrax::can::testing {
+namespace rotrax::can::test {
 namespace {
 
 double counter(const CanBackend& b, const std::string& name) {
@@ -157,4 +157,4 @@ TEST(CanQuickStopConfig, the_timeout_is_bounded) {
 }
 
 }  // namespace
-}  // namespace rotrax::can::testing
+}  // namespace rotrax::can::test

@@ -2,31 +2,16 @@
 // drained by the log's own thread; a full ring drops and counts, never blocks; the cyclic calls of
 // CanBackend with a log open and a fault latching in the cycle do not allocate (the fault text is
 // formatted later, in last_error()).
-#include <atomic>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <new>
 #include <string>
 #include <vector>
 
+#include "../support/alloc_counter.hpp"
 #include "can_fixture.hpp"
 #include "rotrax/can/candump_log.hpp"
 
-namespace {
-std::atomic<long> g_allocations{0};
-}  // namespace
-
-// Not inlined, so that GCC does not see malloc and free behind new and delete (-Wmismatched-new-delete).
-[[gnu::noinline]] void* operator new(std::size_t n) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-[[gnu::noinline]] void operator delete(void* p) noexcept { std::free(p); }
-[[gnu::noinline]] void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-
-namespace rotrax::can::testing {
+namespace rotrax::can::test {
 namespace {
 
 std::vector<std::string> lines_of(const std::filesystem::path& path) {
@@ -87,8 +72,8 @@ TEST_F(CanBusTest, cycles_with_a_log_and_a_latching_fault_do_not_allocate) {
   Setpoint sp;
   sp.joint_count = 2;
   for (int k = 0; k < 50; ++k) ASSERT_EQ(cycle(*b, sp, fb), hal::Status::ok);  // warm-up
-  const long before = g_allocations.load();
-  ASSERT_GT(before, 0) << "the counting operator new is not in use";
+  const std::size_t before = rotrax::test::allocations();
+  ASSERT_GT(before, 0u) << "the counting operator new is not in use";
   for (int k = 0; k < 100; ++k) {
     sp.joint_pos = {0.001 * k, -0.001 * k};
     ASSERT_EQ(cycle(*b, sp, fb), hal::Status::ok);
@@ -96,7 +81,7 @@ TEST_F(CanBusTest, cycles_with_a_log_and_a_latching_fault_do_not_allocate) {
   sp.joint_pos[1] = 1e9;  // outside int32 counts: target_range latches inside write()
   EXPECT_EQ(b->write(now(), sp), hal::Status::device_fault);
   (void)b->read(now(), fb);
-  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_EQ(rotrax::test::allocations() - before, 0u);
   EXPECT_EQ(b->fault(), CanFault::target_range);
   EXPECT_NE(b->last_error().find("node 2 (joint 'b'): command 1e+09 is outside the int32 counts"), std::string::npos)
       << b->last_error();
@@ -115,4 +100,4 @@ TEST_F(CanBusTest, cycles_with_a_log_and_a_latching_fault_do_not_allocate) {
 }
 
 }  // namespace
-}  // namespace rotrax::can::testing
+}  // namespace rotrax::can::test

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <numbers>
 #include <string>
 
 #include <gmock/gmock.h>
@@ -31,7 +32,7 @@ backend:
   stream: joints
 )";
 
-class CanSection : public testing::JobFileTest {
+class CanSection : public rotrax::test::JobFileTest {
  protected:
   CanSection() : JobFileTest("can_config", kHead) {}
   static const can::CanConfig& config(const JobConfig& job, std::unique_ptr<hal::Backend>& keep) {
@@ -78,7 +79,7 @@ TEST_F(CanSection, the_raw_example_loads_with_its_frame_layout) {
   EXPECT_TRUE(c.raw_command.big_endian);
   EXPECT_EQ(c.raw_command.len, 6);
   EXPECT_EQ(c.raw_command.count, 3);
-  EXPECT_DOUBLE_EQ(c.raw_command.fields[1].scale, 100.0 * 180.0 / M_PI);  // 100 per degree, in per radian
+  EXPECT_DOUBLE_EQ(c.raw_command.fields[1].scale, 100.0 * 180.0 / std::numbers::pi);  // 100 per degree, in per radian
   ASSERT_TRUE(c.raw_feedback);
   EXPECT_EQ(c.raw_feedback->id, 0x121u);
   EXPECT_EQ(c.joints[1].scale.sign, -1.0);

@@ -30,7 +30,7 @@ backend:
   stream: joints
 )";
 
-class CanValidateLines : public testing::JobFileTest {
+class CanValidateLines : public rotrax::test::JobFileTest {
  protected:
   CanValidateLines() : JobFileTest("can_validate_lines", kHead) {}
 };

@@ -10,7 +10,7 @@
 #include "rotrax/control/clock.hpp"
 #include "rotrax/control/loop.hpp"
 
-namespace rotrax::can::testing {
+namespace rotrax::can::test {
 namespace {
 
 using ::testing::HasSubstr;
@@ -72,8 +72,8 @@ TEST_F(LoopOverCan, a_run_completes_at_the_goal_and_ends_with_the_drives_disable
   EXPECT_EQ(r.outcome, Outcome::completed) << r.message;
   EXPECT_EQ(r.stats.overruns, 0u);
   // The last targets the drives got are the plan's end, in counts.
-  EXPECT_EQ(drives[0]->drive().target_counts(), std::lround(0.3 * (1 << 16) / (2 * M_PI)));
-  EXPECT_EQ(drives[1]->drive().target_counts(), std::lround(-0.2 * (1 << 16) / (2 * M_PI)));
+  EXPECT_EQ(drives[0]->drive().target_counts(), std::lround(0.3 * (1 << 16) / (2 * std::numbers::pi)));
+  EXPECT_EQ(drives[1]->drive().target_counts(), std::lround(-0.2 * (1 << 16) / (2 * std::numbers::pi)));
   EXPECT_FALSE(any_enabled());
   EXPECT_EQ(drives[0]->drive().nmt_state(), canopen::NmtState::pre_operational);
 }
@@ -120,4 +120,4 @@ TEST_F(LoopOverCan, a_missing_drive_refuses_the_run_and_enables_nothing) {
 }
 
 }  // namespace
-}  // namespace rotrax::can::testing
+}  // namespace rotrax::can::test

@@ -3,6 +3,7 @@
 
 #include <array>
 #include <cmath>
+#include <numbers>
 #include <stdexcept>
 
 #include <gtest/gtest.h>
@@ -16,13 +17,13 @@ RawLayout two_int16(bool big_endian) {
   l.len = 4;
   l.big_endian = big_endian;
   l.count = 2;
-  l.fields[0] = {0, 2, true, 100.0 * 180.0 / M_PI};  // centidegrees
-  l.fields[1] = {2, 2, true, 100.0 * 180.0 / M_PI};
+  l.fields[0] = {0, 2, true, 100.0 * 180.0 / std::numbers::pi};  // centidegrees
+  l.fields[1] = {2, 2, true, 100.0 * 180.0 / std::numbers::pi};
   return l;
 }
 
 TEST(RawProfile, fields_are_rounded_scaled_integers_in_the_configured_byte_order) {
-  const std::array<double, 2> v{M_PI / 2, -M_PI / 180};  // 90 deg -> 9000 = 0x2328; -1 deg -> -100 = 0xFF9C
+  const std::array<double, 2> v{std::numbers::pi / 2, -std::numbers::pi / 180};  // 90 deg -> 9000 = 0x2328; -1 deg -> -100 = 0xFF9C
   const Frame le = encode_raw(two_int16(false), v);
   EXPECT_EQ(le.id, 0x120u);
   EXPECT_EQ(le.len, 4);
@@ -37,8 +38,8 @@ TEST(RawProfile, fields_are_rounded_scaled_integers_in_the_configured_byte_order
   EXPECT_EQ(be.data[3], 0x9C);
   std::array<double, 2> back{};
   ASSERT_TRUE(decode_raw(two_int16(true), be, back));
-  EXPECT_NEAR(back[0], M_PI / 2, 1e-12);
-  EXPECT_NEAR(back[1], -M_PI / 180, 1e-12);
+  EXPECT_NEAR(back[0], std::numbers::pi / 2, 1e-12);
+  EXPECT_NEAR(back[1], -std::numbers::pi / 180, 1e-12);
 }
 
 TEST(RawProfile, values_beyond_the_field_saturate) {

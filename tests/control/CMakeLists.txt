@@ -1,5 +1,8 @@
-# Tests for control.
-rotrax_add_test(rotrax_control_servo_model_test SOURCES servo_model_test.cpp LIBS rotrax::sim)
+# The runtime (src/control): sampler and joint mapping, loop, statistics, log ring, controller config.
+rotrax_add_test(rotrax_control_sampler_test SOURCES sampler_test.cpp)
+rotrax_add_test(rotrax_control_sampler_allocation_test SOURCES sampler_allocation_test.cpp LIBS rotrax_test_alloc_counter)
+rotrax_add_test(rotrax_control_sampler_api_test SOURCES sampler_api_test.cpp)
+rotrax_add_test(rotrax_control_joint_mapping_test SOURCES joint_mapping_test.cpp)
 rotrax_add_test(rotrax_control_stats_test SOURCES stats_test.cpp)
 rotrax_add_test(rotrax_control_log_ring_test SOURCES log_ring_test.cpp)
 rotrax_add_test(rotrax_control_loop_test SOURCES loop_test.cpp LIBS rotrax::sim)
@@ -8,5 +11,4 @@ if(TARGET rotrax_bench)
   target_link_libraries(rotrax_bench PRIVATE rotrax::sim)
 endif()
 rotrax_add_test(rotrax_control_controller_config_test SOURCES controller_config_test.cpp LIBS rotrax::config)
-rotrax_add_test(rotrax_control_sim_backend_test SOURCES sim_backend_test.cpp LIBS rotrax::sim)
 rotrax_add_test(rotrax_control_loop_bounds_test SOURCES loop_bounds_test.cpp LIBS rotrax::sim)

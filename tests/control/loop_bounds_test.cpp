@@ -16,9 +16,9 @@
 namespace rotrax {
 namespace {
 
-using testing::joint_setup;
-using testing::RampSource;
-using testing::WatchBackend;
+using test::joint_setup;
+using test::RampSource;
+using test::WatchBackend;
 
 struct StopRun {
   RunReport report;

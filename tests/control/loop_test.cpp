@@ -13,9 +13,9 @@
 namespace rotrax {
 namespace {
 
-using testing::joint_setup;
-using testing::RampSource;
-using testing::WatchBackend;
+using test::joint_setup;
+using test::RampSource;
+using test::WatchBackend;
 
 constexpr std::int64_t kPeriodNs = 1'000'000;  // 1 kHz
 

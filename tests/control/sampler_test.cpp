@@ -6,7 +6,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "reference_data.hpp"
+#include "../plan/reference_data.hpp"
 #include "rotrax/control/sampler.hpp"
 #include "rotrax/math/rotation.hpp"
 #include "rotrax/plan/plan.hpp"

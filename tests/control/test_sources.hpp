@@ -12,7 +12,7 @@
 #include "rotrax/control/loop.hpp"
 #include "rotrax/hal/backend.hpp"
 
-namespace rotrax::testing {
+namespace rotrax::test {
 
 // Axis i moves from start[i] at constant velocity[i] [rad/s] for `duration` [s], then holds.
 // Joints carry position and feed-forward; Euler angles carry the same values on the first 3 axes.
@@ -82,4 +82,4 @@ inline LoopSetup joint_setup(std::size_t axes, double rate_hz = 1000.0) {
   return s;
 }
 
-}  // namespace rotrax::testing
+}  // namespace rotrax::test

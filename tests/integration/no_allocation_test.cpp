@@ -4,9 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
-#include <cstdlib>
-#include <new>
 
+#include "../support/alloc_counter.hpp"
 #include "../control/test_sources.hpp"
 #include "backend/sim_backend.hpp"
 #include "rotrax/control/loop.hpp"
@@ -14,21 +13,6 @@
 #include "rotrax/control/sampler_source.hpp"
 #include "rotrax/math/euler.hpp"
 #include "rotrax/plan/plan.hpp"
-
-namespace {
-std::atomic<std::size_t> g_allocations{0};
-}  // namespace
-
-void* operator new(std::size_t size) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t size) { return operator new(size); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 namespace rotrax {
 namespace {
@@ -40,12 +24,12 @@ struct Counted {
 };
 
 Counted run_counting(LoopSetup setup, const std::vector<sim::Fault>& faults, int stop_at_write) {
-  const testing::RampSource source(2, 1.0, 0.0, 1.0);
+  const test::RampSource source(2, 1.0, 0.0, 1.0);
   sim::SimConfig config;
   config.faults = faults;
   config.servo.noise_stddev = 1e-5;
   sim::SimBackend sim(config);
-  testing::WatchBackend watch(sim);
+  test::WatchBackend watch(sim);
   ManualClock clock;
   LogRing ring(8192);
   std::atomic<int> requests{0};
@@ -53,7 +37,7 @@ Counted run_counting(LoopSetup setup, const std::vector<sim::Fault>& faults, int
   setup.stop_requests = &requests;
   Counted c;
   watch.on_write = [&](std::size_t n, const Setpoint&) {
-    const std::size_t now = g_allocations.load(std::memory_order_relaxed);
+    const std::size_t now = test::allocations();
     if (n == 0) c.first = now;
     c.last = now;
     c.writes = n + 1;
@@ -66,13 +50,13 @@ Counted run_counting(LoopSetup setup, const std::vector<sim::Fault>& faults, int
 }
 
 TEST(NoAllocation, loop_cycles_do_not_allocate_through_motion_and_goal) {
-  const Counted c = run_counting(testing::joint_setup(2), {}, -1);
+  const Counted c = run_counting(test::joint_setup(2), {}, -1);
   EXPECT_GE(c.writes, 1000U);
   EXPECT_EQ(c.last - c.first, 0U);
 }
 
 TEST(NoAllocation, controlled_stop_does_not_allocate) {
-  LoopSetup setup = testing::joint_setup(2);
+  LoopSetup setup = test::joint_setup(2);
   setup.controller.stop_policy = StopPolicy::decelerate;
   const Counted c = run_counting(setup, {}, 400);
   EXPECT_GT(c.writes, 440U);
@@ -80,7 +64,7 @@ TEST(NoAllocation, controlled_stop_does_not_allocate) {
 }
 
 TEST(NoAllocation, faults_and_watchdog_do_not_allocate) {
-  const Counted c = run_counting(testing::joint_setup(2),
+  const Counted c = run_counting(test::joint_setup(2),
                                  {sim::Fault{.kind = sim::FaultKind::feedback_delayed, .at_cycle = 100, .cycles = 100,
                                              .delay_cycles = 5},
                                   sim::Fault{.kind = sim::FaultKind::feedback_frozen, .at_cycle = 300}},
@@ -104,15 +88,15 @@ TEST(NoAllocation, planned_bezier_through_the_sampler_and_a_pan_tilt_mount_does_
   const SamplerSource source(sampler);
 
   sim::SimBackend sim;
-  testing::WatchBackend watch(sim);
+  test::WatchBackend watch(sim);
   ManualClock clock;
   LogRing ring(4096);
-  LoopSetup setup = testing::joint_setup(2);
+  LoopSetup setup = test::joint_setup(2);
   setup.axis_names = {"pan", "tilt"};
   setup.log = &ring;
   Counted c;
   watch.on_write = [&](std::size_t n, const Setpoint&) {
-    const std::size_t now = g_allocations.load(std::memory_order_relaxed);
+    const std::size_t now = test::allocations();
     if (n == 0) c.first = now;
     c.last = now;
     c.writes = n + 1;
@@ -125,10 +109,10 @@ TEST(NoAllocation, planned_bezier_through_the_sampler_and_a_pan_tilt_mount_does_
 }
 
 TEST(NoAllocation, the_counter_sees_allocations) {
-  const std::size_t before = g_allocations.load();
-  auto* p = new std::vector<int>(10);
+  const std::size_t before = test::allocations();
+  std::vector<int>* volatile p = new std::vector<int>(10);  // volatile: the allocations are not elided
   delete p;
-  EXPECT_GE(g_allocations.load() - before, 2U);
+  EXPECT_GE(test::allocations() - before, 2U);
 }
 
 }  // namespace

@@ -10,10 +10,10 @@ namespace rotrax {
 namespace {
 
 TEST(RealClock, one_kilohertz_for_two_seconds_produces_statistics) {
-  const testing::RampSource source(2, 2.0, 0.0, 0.25);
+  const test::RampSource source(2, 2.0, 0.0, 0.25);
   sim::SimBackend sim;
   MonotonicClock clock;
-  LoopSetup setup = testing::joint_setup(2);
+  LoopSetup setup = test::joint_setup(2);
   setup.controller.realtime.enabled = true;  // may be refused here: a notice, the run goes on
   ControlLoop loop(source, sim, clock, setup);
   const RunReport r = loop.run();

@@ -24,10 +24,10 @@ struct SimRun {
     ControlLoop loop(source, *backend, clock, setup);
     return loop.run();
   }
-  testing::RampSource source{2, 1.0, 0.0, 1.0};
+  test::RampSource source{2, 1.0, 0.0, 1.0};
   std::unique_ptr<sim::SimBackend> backend;
   ManualClock clock;
-  LoopSetup setup = testing::joint_setup(2);
+  LoopSetup setup = test::joint_setup(2);
 };
 
 void expect_at_rest_where_commanded(const SimRun& run, const RunReport& r, double tol = 0.01) {

@@ -3,6 +3,7 @@
 // quaternions) and from scipy's rows in tests/data/euler24.csv, never from rotrax itself.
 #include "rotrax/math/rotation.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -31,6 +32,22 @@ Eigen::Quaterniond half_angle(const Eigen::Vector3d& n, double t) {
 // |q . p| = 1 means the same rotation; returns 1 - |q . p| scaled to a component-sized error.
 double sign_free_error(const Eigen::Quaterniond& q, const Eigen::Quaterniond& p) {
   return std::min((q.coeffs() - p.coeffs()).cwiseAbs().maxCoeff(), (q.coeffs() + p.coeffs()).cwiseAbs().maxCoeff());
+}
+
+// sinc against long double sinl(x) / x (64-bit mantissa: exact to double precision away from 0),
+// on both sides of the series threshold 1e-4, at 0, tiny, negative and large arguments.
+TEST(Rotation, sinc_is_accurate_and_even_through_its_series_threshold) {
+  EXPECT_EQ(sinc(0.0), 1.0);
+  EXPECT_EQ(sinc(-0.0), 1.0);
+  EXPECT_EQ(sinc(1e-300), 1.0);
+  for (double x : {1e-12, 1e-8, 5e-5, 9.9999999e-5, 1e-4, 1.0000001e-4, 2e-4, 1e-2, 0.5, 1.0, pi / 2, 3.0, pi, 10.0}) {
+    SCOPED_TRACE(x);
+    const long double lx = x;
+    const double reference = static_cast<double>(std::sin(lx) / lx);
+    EXPECT_NEAR(sinc(x), reference, 2.5e-16 * std::max(1.0, std::abs(reference)));
+    EXPECT_EQ(sinc(-x), sinc(x));
+  }
+  EXPECT_NEAR(sinc(pi), 0.0, 1e-16);
 }
 
 TEST(Rotation, matrix_and_quaternion_agree_with_every_scipy_row) {

@@ -1,28 +1,15 @@
 // The Modbus backend's cyclic calls allocate nothing: operator new is counted per thread while
 // read() / write() run against the simulated gimbal (whose own thread is not counted).
-#include <cstdlib>
-#include <new>
 
 #include <gtest/gtest.h>
 
+#include "../support/alloc_counter.hpp"
 #include "gimbal_fixture.hpp"
-
-namespace {
-thread_local std::size_t allocations = 0;
-}  // namespace
-
-void* operator new(std::size_t n) {
-  ++allocations;
-  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace rotrax::modbus {
 namespace {
 
-using namespace rotrax::modbus::testing;
+using namespace rotrax::modbus::test;
 
 std::size_t cyclic_allocations(bool rtu, bool fc23, hal::CommandKind stream) {
   sim::ModbusGimbal g(rtu ? rtu_gimbal() : tcp_gimbal());
@@ -37,7 +24,7 @@ std::size_t cyclic_allocations(bool rtu, bool fc23, hal::CommandKind stream) {
   hal::Feedback fb;
   Setpoint sp = joints({0.1, 0.2, 0.3});
   sp.euler = Eigen::Vector3d(0.1, 0.2, 0.3);
-  const std::size_t before = allocations;
+  const std::size_t before = rotrax::test::thread_allocations();
   for (int i = 0; i < 200; ++i) {
     sp.joint_pos[0] += 1e-4;
     sp.euler.x() += 1e-4;
@@ -45,7 +32,7 @@ std::size_t cyclic_allocations(bool rtu, bool fc23, hal::CommandKind stream) {
     EXPECT_EQ(b.write(rotrax::test::monotonic_now(), sp), hal::Status::ok);
   }
   b.stop();
-  const std::size_t during = allocations - before;
+  const std::size_t during = rotrax::test::thread_allocations() - before;
   b.deactivate();
   return during;
 }
@@ -60,10 +47,10 @@ TEST(BackendAllocations, rtu_cycles_do_not_allocate) {
 }
 
 TEST(BackendAllocations, the_counter_sees_allocations) {
-  const std::size_t before = allocations;
-  auto* p = new int(3);
+  const std::size_t before = rotrax::test::thread_allocations();
+  int* volatile p = new int(3);  // volatile: the pair is not elided
   delete p;
-  EXPECT_EQ(allocations - before, 1u);
+  EXPECT_EQ(rotrax::test::thread_allocations() - before, 1u);
 }
 
 }  // namespace

@@ -19,10 +19,10 @@
 namespace rotrax::modbus {
 namespace {
 
-using testing::config_for;
-using testing::joints;
-using testing::joints_setup;
-using testing::tcp_gimbal;
+using test::config_for;
+using test::joints;
+using test::joints_setup;
+using test::tcp_gimbal;
 
 double counter(const ModbusBackend& b, const std::string& name) {
   for (const auto& [k, v] : b.counters()) {

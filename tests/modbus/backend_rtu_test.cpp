@@ -12,7 +12,7 @@ namespace rotrax::modbus {
 namespace {
 
 using ::testing::HasSubstr;
-using namespace rotrax::modbus::testing;
+using namespace rotrax::modbus::test;
 using hal::Status;
 
 constexpr double kPeriod = 0.02;  // [s] 50 Hz: within the 115200 baud budget of 3 axes (15.3 ms)

@@ -13,7 +13,7 @@ namespace rotrax::modbus {
 namespace {
 
 using ::testing::HasSubstr;
-using namespace rotrax::modbus::testing;
+using namespace rotrax::modbus::test;
 using hal::Status;
 
 class BackendTcp : public ::testing::Test {

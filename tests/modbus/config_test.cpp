@@ -26,7 +26,7 @@ backend:
   type: modbus
 )";
 
-class ModbusSection : public testing::JobFileTest {
+class ModbusSection : public rotrax::test::JobFileTest {
  protected:
   ModbusSection() : JobFileTest("modbus_config", kHead) {}
 };

@@ -12,7 +12,7 @@
 #include "rotrax/hal/backend.hpp"
 #include "rotrax/modbus/backend.hpp"
 
-namespace rotrax::modbus::testing {
+namespace rotrax::modbus::test {
 
 inline sim::GimbalOptions tcp_gimbal(std::size_t axes = 3) {
   sim::GimbalOptions o;
@@ -73,4 +73,4 @@ inline bool cycle_until(hal::Backend& b, const Setpoint& sp, const std::function
   return false;
 }
 
-}  // namespace rotrax::modbus::testing
+}  // namespace rotrax::modbus::test

@@ -16,7 +16,7 @@
 namespace rotrax::modbus {
 namespace {
 
-using namespace rotrax::modbus::testing;
+using namespace rotrax::modbus::test;
 using ::testing::HasSubstr;
 
 // Three joints: q_i(t) = a_i (1 - cos(pi t / T)) / 2, from rest to rest [rad].

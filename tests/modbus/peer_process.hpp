@@ -15,7 +15,7 @@
 
 extern char** environ;
 
-namespace rotrax::modbus::testing {
+namespace rotrax::modbus::test {
 
 class PeerProcess {
  public:
@@ -84,4 +84,4 @@ inline int run_program(const std::vector<std::string>& argv, const std::string& 
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
-}  // namespace rotrax::modbus::testing
+}  // namespace rotrax::modbus::test

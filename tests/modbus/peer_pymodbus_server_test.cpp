@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <numbers>
 #include <regex>
 #include <set>
 #include <sstream>
@@ -20,7 +21,7 @@ namespace rotrax::modbus {
 namespace {
 
 using hal::Status;
-using testing::PeerProcess;
+using test::PeerProcess;
 
 struct Entry {
   int cw = -1, seq = -1;
@@ -141,7 +142,7 @@ TEST(PymodbusServerRun, a_rotrax_run_leaves_the_planned_targets_in_the_registers
       << "mount:\n  joints:\n    - {name: pan, axis: z}\n    - {name: tilt, axis: y}\n    - {name: roll, axis: x}\n"
       << "backend:\n  type: modbus\n  stream: joints\n  port: " << hello.substr(5)
       << "\n  response_timeout_s: 0.5\n  frozen_time_s: 0\n";
-  const int rc = testing::run_program({std::string(ROTRAX_BINARY_DIR) + "/rotrax", "run", (dir / "run.yaml").string(),
+  const int rc = test::run_program({std::string(ROTRAX_BINARY_DIR) + "/rotrax", "run", (dir / "run.yaml").string(),
                                        "--log", (dir / "run.csv").string()},
                                       (dir / "run.txt").string());
   ASSERT_EQ(rc, 0) << std::ifstream(dir / "run.txt").rdbuf();
@@ -176,7 +177,7 @@ TEST(PymodbusServerRun, a_rotrax_run_leaves_the_planned_targets_in_the_registers
   for (std::size_t k = 1; k < streamed.size(); ++k) {  // [0]: activation, at the measured position
     EXPECT_TRUE(commanded.count(streamed[k]->pos) == 1) << "write " << k << " is no command of the run";
   }
-  const double deg = 3.14159265358979323846 / 180.0;
+  const double deg = std::numbers::pi / 180.0;
   EXPECT_EQ(streamed.back()->pos, (std::vector<long long>{std::llround(20 * deg * 1e4), std::llround(-10 * deg * 1e4),
                                                           std::llround(5 * deg * 1e4)}));
 }

@@ -3,6 +3,7 @@
 // registers left in the gimbal are read back at the end.
 #include <filesystem>
 #include <fstream>
+#include <numbers>
 #include <sstream>
 #include <string>
 
@@ -15,8 +16,8 @@
 namespace {
 
 using ::testing::HasSubstr;
-using rotrax::modbus::testing::PeerProcess;
-using rotrax::modbus::testing::run_program;
+using rotrax::modbus::test::PeerProcess;
+using rotrax::modbus::test::run_program;
 
 const std::string kBin = ROTRAX_BINARY_DIR;
 
@@ -110,7 +111,7 @@ class RotraxRun : public ::testing::Test {
   int port_ = 0;
 };
 
-constexpr double kDeg = 3.14159265358979323846 / 180.0;
+constexpr double kDeg = std::numbers::pi / 180.0;
 
 TEST_F(RotraxRun, over_tcp_the_run_completes_and_the_gimbal_is_left_disabled_at_the_planned_end) {
   const RunResult r = run(job(start_sim(false), 100, false));

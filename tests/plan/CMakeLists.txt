@@ -1,21 +1,17 @@
-# Tests for plan.
+# The planner (src/plan): waypoints, timing, splines, certification, mocap input.
 rotrax_add_test(rotrax_plan_bezier_reference_test SOURCES bezier_reference_test.cpp)
 rotrax_add_test(rotrax_plan_trajectory_test SOURCES trajectory_test.cpp)
 rotrax_add_test(rotrax_plan_c2_spline_test SOURCES c2_spline_test.cpp)
 rotrax_add_test(rotrax_plan_c2_mocap_test SOURCES c2_mocap_test.cpp)
 rotrax_add_test(rotrax_plan_c2_plan_test SOURCES c2_plan_test.cpp)
 rotrax_add_test(rotrax_plan_plan_test SOURCES plan_test.cpp)
-rotrax_add_test(rotrax_plan_sampler_test SOURCES sampler_test.cpp)
-rotrax_add_test(rotrax_plan_sampler_allocation_test SOURCES sampler_allocation_test.cpp)
 rotrax_add_test(rotrax_plan_amc_test SOURCES amc_test.cpp)
 rotrax_add_test(rotrax_plan_eigen_baseline_test SOURCES eigen_baseline_test.cpp)
-rotrax_add_test(rotrax_plan_joint_mapping_test SOURCES joint_mapping_test.cpp)
 if(TARGET rotrax_bench)
   target_sources(rotrax_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../bench/bench_plan.cpp)
 endif()
 rotrax_add_test(rotrax_plan_peaks_test SOURCES peaks_test.cpp)
 rotrax_add_test(rotrax_plan_certification_test SOURCES plan_certification_test.cpp)
-rotrax_add_test(rotrax_plan_sampler_api_test SOURCES sampler_api_test.cpp)
 
 # method c2 (ends: scipy) against a live independent peer (Debian python3-scipy's RotationSpline).
 add_test(NAME c2_agrees_with_live_scipy_rotationspline

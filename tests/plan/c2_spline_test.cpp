@@ -4,6 +4,7 @@
 // closed-form switch at |r| = 1, |r| near pi). Seeded: ROTRAX_TEST_SEED, ROTRAX_TEST_COUNT.
 #include <cmath>
 #include <cstdlib>
+#include <numbers>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -15,7 +16,7 @@
 namespace rotrax {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+constexpr double kPi = std::numbers::pi;
 
 std::uint64_t env_or(const char* name, std::uint64_t fallback) {
   const char* v = std::getenv(name);

@@ -1,5 +1,6 @@
 // plan(): validation messages and timing under limits.
 #include <cmath>
+#include <numbers>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -74,12 +75,12 @@ TEST(PlanValidation, mixed_times_are_refused) {
 
 TEST(PlanValidation, consecutive_waypoints_180_degrees_apart_are_refused) {
   const Eigen::Quaterniond a = from_rotvec(Eigen::Vector3d(0.2, 0.1, 0.0));
-  const Eigen::Quaterniond b = a * from_rotvec(Eigen::Vector3d(0.0, 0.0, M_PI));
+  const Eigen::Quaterniond b = a * from_rotvec(Eigen::Vector3d(0.0, 0.0, std::numbers::pi));
   const auto msg = plan_error(request({Eigen::Quaterniond::Identity(), a, b}, true));
   EXPECT_THAT(msg, HasSubstr("job.yaml:12:7: waypoints 1 and 2 are 180 degrees apart"));
   EXPECT_THAT(msg, HasSubstr("ambiguous"));
   // Just short of 180 degrees is a valid (if fast) path.
-  const Eigen::Quaterniond c = a * from_rotvec(Eigen::Vector3d(0.0, 0.0, M_PI - 1e-6));
+  const Eigen::Quaterniond c = a * from_rotvec(Eigen::Vector3d(0.0, 0.0, std::numbers::pi - 1e-6));
   EXPECT_NO_THROW((void)plan(request({Eigen::Quaterniond::Identity(), a, c}, true)));
 }
 

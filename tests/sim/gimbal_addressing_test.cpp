@@ -16,13 +16,13 @@
 #include <gtest/gtest.h>
 #include <modbus/modbus.h>
 
-#include "gimbal_fixture.hpp"
+#include "../modbus/gimbal_fixture.hpp"
 
 namespace rotrax::sim {
 namespace {
 
-using modbus::testing::rtu_gimbal;
-using modbus::testing::tcp_gimbal;
+using modbus::test::rtu_gimbal;
+using modbus::test::tcp_gimbal;
 
 TEST(GimbalRtuAddressing, a_request_for_another_unit_leaves_the_line_for_the_next_one) {
   ModbusGimbal g(rtu_gimbal());
@@ -138,16 +138,16 @@ TEST(GimbalTcpAddressing, the_backend_reaches_a_gimbal_with_another_unit_id) {
   o.unit_id = 17;
   ModbusGimbal g(o);
   g.start();
-  modbus::ModbusConfig c = modbus::testing::config_for(g, false);
+  modbus::ModbusConfig c = modbus::test::config_for(g, false);
   c.unit_id = 17;
   modbus::ModbusBackend b(c);
-  b.configure(modbus::testing::joints_setup());
+  b.configure(modbus::test::joints_setup());
   EXPECT_NO_THROW(b.activate());
   b.deactivate();
   c.unit_id = 16;
   c.enable_timeout_s = 0.2;
   modbus::ModbusBackend wrong(c);
-  wrong.configure(modbus::testing::joints_setup());
+  wrong.configure(modbus::test::joints_setup());
   EXPECT_THROW(wrong.activate(), hal::BackendError);
 }
 

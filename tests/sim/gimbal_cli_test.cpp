@@ -11,12 +11,12 @@
 
 #include <gtest/gtest.h>
 
-#include "peer_process.hpp"
+#include "../modbus/peer_process.hpp"
 
 namespace {
 
-using rotrax::modbus::testing::PeerProcess;
-using rotrax::modbus::testing::run_program;
+using rotrax::modbus::test::PeerProcess;
+using rotrax::modbus::test::run_program;
 namespace fs = std::filesystem;
 
 const std::string kSim = std::string(ROTRAX_BINARY_DIR) + "/rotrax-sim-modbus";

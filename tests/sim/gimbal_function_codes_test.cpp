@@ -12,14 +12,14 @@
 #include <gtest/gtest.h>
 #include <modbus/modbus.h>
 
-#include "gimbal_fixture.hpp"
+#include "../modbus/gimbal_fixture.hpp"
 #include "request.hpp"
 
 namespace rotrax::sim {
 namespace {
 
-using modbus::testing::rtu_gimbal;
-using modbus::testing::tcp_gimbal;
+using modbus::test::rtu_gimbal;
+using modbus::test::tcp_gimbal;
 
 // Register classes of the default map with three axes.
 constexpr std::uint16_t kReadOnly = 100;   // statusword, in the feedback block 100..116

@@ -5,12 +5,12 @@
 #include <gtest/gtest.h>
 #include <modbus/modbus.h>
 
-#include "gimbal_fixture.hpp"
+#include "../modbus/gimbal_fixture.hpp"
 
 namespace rotrax::sim {
 namespace {
 
-using modbus::testing::tcp_gimbal;
+using modbus::test::tcp_gimbal;
 
 class Gimbal : public ::testing::Test {
  protected:

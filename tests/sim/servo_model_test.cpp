@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
 #include <stdexcept>
 
 namespace rotrax::sim {
@@ -16,7 +17,7 @@ TEST(ServoModel, step_response_converges_to_the_target) {
   m.command(1.0);
   // Without lag the loop is first order: e(t) = exp(-2 pi f t), exactly at the steps.
   for (int k = 0; k < 100; ++k) m.step(kDt);
-  EXPECT_NEAR(1.0 - m.position(), std::exp(-2.0 * M_PI * 10.0 * 0.1), 1e-12);
+  EXPECT_NEAR(1.0 - m.position(), std::exp(-2.0 * std::numbers::pi * 10.0 * 0.1), 1e-12);
   for (int k = 0; k < 2000; ++k) m.step(kDt);
   EXPECT_NEAR(m.position(), 1.0, 1e-9);
 }

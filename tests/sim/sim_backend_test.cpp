@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
 
 #include "rotrax/control/clock.hpp"
 
@@ -97,7 +98,7 @@ TEST(SimBackend, with_the_loop_clock_axes_catch_up_on_missed_periods) {
   sim.configure(joints(1));
   sim.activate();
   // Without lag or limits a step to 0.1 rad closes by x = exp(-2 pi 25 Hz * 1 ms) per period.
-  const double x = std::exp(-2.0 * M_PI * 25.0 * 1e-3);
+  const double x = std::exp(-2.0 * std::numbers::pi * 25.0 * 1e-3);
   (void)sim.write(at_clock(clock), at(0.1, 0.0));  // simulated up to 1 ms
   EXPECT_NEAR(sim.axis(0).position(), 0.1 * (1.0 - x), 1e-12);
   clock.advance(6'000'000);       // the next write comes at 6 ms: 1 -> 6 ms caught up, then to 7 ms

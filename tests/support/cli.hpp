@@ -14,7 +14,7 @@
 
 #include <gtest/gtest.h>
 
-namespace rotrax::testing {
+namespace rotrax::test {
 
 struct Result {
   int status = -1;  // exit status, or -1 when rotrax did not exit normally
@@ -58,4 +58,4 @@ class CliDirTest : public ::testing::Test {
   std::filesystem::path dir_;
 };
 
-}  // namespace rotrax::testing
+}  // namespace rotrax::test

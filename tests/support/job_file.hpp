@@ -11,7 +11,7 @@
 
 #include "rotrax/config/job.hpp"
 
-namespace rotrax::testing {
+namespace rotrax::test {
 
 class JobFileTest : public ::testing::Test {
  protected:
@@ -40,4 +40,4 @@ class JobFileTest : public ::testing::Test {
   std::string head_;
 };
 
-}  // namespace rotrax::testing
+}  // namespace rotrax::test
