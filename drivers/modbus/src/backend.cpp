@@ -166,14 +166,17 @@ hal::Status ModbusBackend::read(const hal::CycleTime& time, hal::Feedback& out) 
   if (!active_) return hal::Status::not_active;
   cycle_now_ns_ = time.now_ns;
   have_cycle_time_ = true;
-  hal::Status s = hal::Status::ok;
+  // A resync still connecting is this cycle's timeout (or the lost link); once connected, read.
+  hal::Status s = link_ == Link::resyncing ? poll_resync() : hal::Status::ok;
   out.fresh = false;
-  if (link_ == Link::down) {
-    s = try_reconnect();
-  } else if (rx_fresh_) {
-    rx_fresh_ = false;
-  } else {
-    s = transact_read();
+  if (s == hal::Status::ok) {
+    if (link_ == Link::down) {
+      s = try_reconnect();
+    } else if (rx_fresh_) {
+      rx_fresh_ = false;
+    } else {
+      s = transact_read();
+    }
   }
   if (s == hal::Status::disconnected && riding_through()) return hal::Status::no_data;
   if (s != hal::Status::ok) {
@@ -197,6 +200,14 @@ hal::Status ModbusBackend::write(const hal::CycleTime& time, const Setpoint& sp)
   if (!active_) return hal::Status::not_active;
   cycle_now_ns_ = time.now_ns;
   have_cycle_time_ = true;
+  if (link_ == Link::resyncing) {
+    const hal::Status s = poll_resync();
+    if (s == hal::Status::disconnected && riding_through()) {
+      ++counts_.dropped_while_down;
+      return hal::Status::ok;
+    }
+    if (s != hal::Status::ok) return s;
+  }
   if (link_ == Link::down) {
     const hal::Status s = try_reconnect();
     if (s == hal::Status::disconnected && riding_through()) {
@@ -249,6 +260,8 @@ hal::Status ModbusBackend::write(const hal::CycleTime& time, const Setpoint& sp)
 
 void ModbusBackend::stop() noexcept {
   if (!active_) return;
+  // A resync's connect in flight is finished as a reconnect: the feedback read, then the hold.
+  if (link_ == Link::resyncing) link_ = Link::down;
   if (link_ == Link::down) {
     // One attempt now, whatever the backoff says: reaching the device to command the hold is
     // worth a response timeout.
@@ -264,6 +277,7 @@ void ModbusBackend::stop() noexcept {
 }
 
 void ModbusBackend::deactivate() noexcept {
+  if (link_ == Link::resyncing) (void)poll_resync(response_timeout_s_);  // to send the disable
   if (link_ == Link::up && codec_) {
     hold_at_measured();
     cmd_.controlword = kControlDisable;

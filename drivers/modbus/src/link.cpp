@@ -1,9 +1,10 @@
 // The Modbus backend's link: the transactions of a cycle, what an error means for the link
 // (exception, timeout, CRC), resynchronisation after a timeout or a bad reply, and reconnecting
-// with an exponential backoff of our own (never libmodbus' MODBUS_ERROR_RECOVERY_LINK). A TCP
-// reconnect is a state machine across cycles: a non-blocking connect, polled for writability once
-// per cycle (at most max(enable_timeout_s, the response timeout) in all), then the bring-back
-// transactions, each bounded by the cycle's response timeout.
+// with an exponential backoff of our own (never libmodbus' MODBUS_ERROR_RECOVERY_LINK). Nothing
+// here waits for a TCP connection inside a cycle: a reconnect, and the fresh connection a resync
+// makes, is a non-blocking connect polled for writability once per cycle (at most
+// max(enable_timeout_s, the response timeout) in all, on the loop's clock), then the transactions,
+// each bounded by the cycle's response timeout.
 #include <arpa/inet.h>
 #include <netinet/in.h>
 #include <netinet/tcp.h>
@@ -29,24 +30,57 @@ void ModbusBackend::open_link() {
 }
 
 void ModbusBackend::close_link() noexcept {
-  if (link_ == Link::up) {
-    modbus_close(ctx_->mb);
-    link_ = Link::down;
-  }
+  if (link_ == Link::up) modbus_close(ctx_->mb);
+  abandon_connect();  // a resync's connect in flight
+  link_ = Link::down;
 }
 
+// A TCP reply may still be in flight after a timeout or a mismatched reply; flushing races with it
+// and would shift every later reply by one, so a fresh connection leaves it behind. The connect is
+// only started here (Link::resyncing); poll_resync() finishes it in a later cycle. RTU has no
+// transaction ids: drop what arrived (a late tail fails its CRC).
 bool ModbusBackend::resync() noexcept {
   if (cfg_.transport == Transport::rtu) {
-    modbus_flush(ctx_->mb);  // RTU has no transaction ids: drop what arrived, a late tail fails its CRC
+    modbus_flush(ctx_->mb);
     return true;
   }
-  // A TCP reply may still be in flight after a timeout or a mismatched reply; flushing races with
-  // it and would shift every later reply by one. A fresh connection leaves it behind.
   ++counts_.resyncs;
   modbus_close(ctx_->mb);
-  if (modbus_connect(ctx_->mb) == 0) return true;
-  link_ = Link::down;
-  return false;
+  abandon_connect();
+  link_ = Link::resyncing;
+  const int c = poll_connect(0.0);
+  if (c < 0) return false;
+  if (c > 0) link_ = Link::up;  // loopback often connects at once
+  return true;
+}
+
+// Link::resyncing, once per cycle (stop() may wait `wait_s`): ok once connected (the cycle
+// transacts), timeout while the connect is in flight (it counts toward timeouts_before_disconnect
+// like the timeout that started it), disconnected when it failed or passed its deadline.
+hal::Status ModbusBackend::poll_resync(double wait_s) noexcept {
+  const int c = poll_connect(wait_s);
+  if (c > 0) {
+    link_ = Link::up;
+    return hal::Status::ok;
+  }
+  if (c < 0) return lose_link(errno, "resync: reconnecting");
+  ++counts_.connect_pending;
+  if (++timeout_run_ >= cfg_.timeouts_before_disconnect && cfg_.timeouts_before_disconnect > 0) {
+    return lose_link(ETIMEDOUT, "resync: reconnecting");
+  }
+  error_ = {hal::Status::timeout, ETIMEDOUT, 0, "resync: reconnecting"};
+  return hal::Status::timeout;
+}
+
+// The link is lost: close it, schedule the first reconnect after the initial backoff.
+hal::Status ModbusBackend::lose_link(int errnum, const char* op) noexcept {
+  ++counts_.disconnects;
+  close_link();
+  timeout_run_ = 0;
+  backoff_s_ = cfg_.reconnect_initial_s;
+  next_reconnect_ns_ = now_ns() + static_cast<std::int64_t>(backoff_s_ * 1e9);
+  error_ = {hal::Status::disconnected, errnum, 0, op};
+  return hal::Status::disconnected;
 }
 
 hal::Status ModbusBackend::fail(int errnum, const char* op) noexcept {
@@ -72,14 +106,7 @@ hal::Status ModbusBackend::fail(int errnum, const char* op) noexcept {
       break;
     default: break;
   }
-  if (s == hal::Status::disconnected) {
-    ++counts_.disconnects;
-    close_link();
-    link_ = Link::down;
-    timeout_run_ = 0;
-    backoff_s_ = cfg_.reconnect_initial_s;
-    next_reconnect_ns_ = now_ns() + static_cast<std::int64_t>(backoff_s_ * 1e9);
-  }
+  if (s == hal::Status::disconnected) return lose_link(errnum, op);
   error_ = {s, errnum, fault, op};
   return s;
 }

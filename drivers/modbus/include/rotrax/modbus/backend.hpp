@@ -9,6 +9,9 @@
 //  - on: the outage is ridden through: read() reports `no_data` (the loop's feedback watchdog
 //    bounds the outage), write() drops the setpoint and reports `ok` (counted in
 //    `dropped_while_down`); once reconnected, faults are reset and streaming resumes.
+// No cyclic call waits for a TCP connection: a reconnect, and the fresh connection that
+// resynchronises the link after a timeout or a bad reply, is a non-blocking connect polled once
+// per cycle on the loop's clock (a cycle whose resync is still connecting reports `timeout`).
 #pragma once
 
 #include <array>
@@ -109,7 +112,9 @@ class ModbusBackend final : public hal::Backend {
   [[nodiscard]] double response_timeout_s() const noexcept { return response_timeout_s_; }
 
  private:
-  enum class Link : std::uint8_t { down, up };
+  // down: no connection (reconnect with backoff); up: transacting; resyncing (TCP): the connection
+  // was closed after a timeout or a bad reply and a fresh one is being connected, polled each cycle.
+  enum class Link : std::uint8_t { down, up, resyncing };
   enum class Mode : std::uint8_t { following, holding, held_after_reconnect };
   struct Error {
     hal::Status status = hal::Status::ok;
@@ -124,6 +129,8 @@ class ModbusBackend final : public hal::Backend {
   [[nodiscard]] hal::Status transact_read() noexcept;
   [[nodiscard]] hal::Status fail(int errnum, const char* op) noexcept;
   [[nodiscard]] bool resync() noexcept;  // after a timeout or bad reply; false: the link is gone
+  [[nodiscard]] hal::Status poll_resync(double wait_s = 0.0) noexcept;  // ok: up again; timeout: pending
+  hal::Status lose_link(int errnum, const char* op) noexcept;           // -> down, backoff; disconnected
   [[nodiscard]] hal::Status absorb_feedback() noexcept;  // decode + device checks
   [[nodiscard]] hal::Status try_reconnect(double wait_s = 0.0) noexcept;
   [[nodiscard]] int poll_connect(double wait_s) noexcept;  // tcp: 1 connected, 0 pending, -1 failed
