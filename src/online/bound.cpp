@@ -3,13 +3,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include "profile.hpp"
 
 namespace rotrax::online::detail {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+constexpr double kPi = std::numbers::pi;
 constexpr double kRefine = 1.0 + 1e-10;  // a piece within limit * kRefine is not refined
 
 struct Iv {

@@ -4,6 +4,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <numbers>
 #include <optional>
 #include <string>
 
@@ -127,7 +128,7 @@ std::optional<Fail> body(Cursor& c, TargetLine& t) {
     if (auto f = fields(c, a, 3)) return f;
     double scale = 1.0;
     if (c.eat(",deg")) {
-      scale = M_PI / 180.0;
+      scale = std::numbers::pi / 180.0;
     }
     for (double& x : a) {
       x *= scale;

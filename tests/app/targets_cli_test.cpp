@@ -28,8 +28,8 @@
 
 namespace {
 
-using rotrax::testing::CliDirTest;
-using rotrax::testing::slurp;
+using rotrax::test::CliDirTest;
+using rotrax::test::slurp;
 
 constexpr double kA = 2.0, kJ = 10.0;
 
@@ -121,7 +121,7 @@ class TargetsCli : public CliDirTest {
 TEST_F(TargetsCli, speed_one_to_point_three_to_one_over_stdin_stays_on_the_path) {
   const std::string cfg = write("job.yaml", job());
   const std::string stream = write("targets.txt", "# speed changes\n@0.5,speed,0.3\nquat,1,0,0\nbogus\n@1.5,speed,1\n");
-  const auto r = rotrax::testing::run_rotrax(args(cfg, "-"), dir_, stream);
+  const auto r = rotrax::test::run_rotrax(args(cfg, "-"), dir_, stream);
   ASSERT_EQ(r.status, 0) << r.out << r.err;
   EXPECT_NE(r.out.find("targets: received 2, applied 2, rejected 2"), std::string::npos) << r.out;
   const auto j = report();
@@ -150,7 +150,7 @@ TEST_F(TargetsCli, speed_one_to_point_three_to_one_over_stdin_stays_on_the_path)
 TEST_F(TargetsCli, a_stop_line_stops_along_the_path_in_near_minimal_time) {
   const std::string cfg = write("job.yaml", job());
   const std::string stream = write("targets.txt", "@1.0,stop\n");
-  const auto r = rotrax::testing::run_rotrax(args(cfg, "-"), dir_, stream);
+  const auto r = rotrax::test::run_rotrax(args(cfg, "-"), dir_, stream);
   ASSERT_EQ(r.status, 1) << r.out << r.err;
   const auto j = report();
   EXPECT_EQ(j["outcome"], "interrupted");

@@ -21,7 +21,7 @@
 namespace rotrax {
 namespace {
 
-using testing::WatchBackend;
+using test::WatchBackend;
 
 constexpr double kRate = 1000.0;
 constexpr double kA = 2.0;   // [rad/s^2]

@@ -1,8 +1,8 @@
 // update() and at() allocate nothing: this binary counts every global operator new
-// (tests/support/counting_new.hpp) while the generator replans and samples a random stream.
+// (tests/support/alloc_counter.hpp) while the generator replans and samples a random stream.
 #include <gtest/gtest.h>
 
-#include "../support/counting_new.hpp"
+#include "../support/alloc_counter.hpp"
 #include "online_support.hpp"
 
 namespace rotrax::test {

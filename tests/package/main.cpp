@@ -1,23 +1,27 @@
-// Uses the installed public API of rotrax::core, rotrax::can and rotrax::modbus.
-#include <cmath>
+// An outside project's whole use of rotrax: plan a quarter turn, sample it, run it on the simulated
+// backend through the library runner. Built against an install (find_package) and as a
+// subproject (add_subdirectory) by tests/package/check.sh; exit 0 when the run completed.
 #include <cstdio>
+#include <memory>
 
-#include <rotrax/can/bus_load.hpp>
-#include <rotrax/math/rotation.hpp>
-#include <rotrax/math/slerp.hpp>
-#include <rotrax/modbus/register_map.hpp>
+#include "backend/sim_backend.hpp"
+#include "rotrax/planning.hpp"
+#include "rotrax/run/runner.hpp"
 
 int main() {
-  // A quarter turn about z, halfway by slerp, is an eighth turn.
-  const Eigen::Quaterniond a = Eigen::Quaterniond::Identity();
-  const Eigen::Quaterniond b = rotrax::from_rotvec(Eigen::Vector3d(0.0, 0.0, M_PI / 2));
-  const double angle = rotrax::angular_distance(a, rotrax::slerp(a, b, 0.5));
-  // 1000 standard 8-byte frames per second, at worst 135 bit each with stuffing, on 1 Mbit/s.
-  const auto load = rotrax::can::estimate_bus_load({{"RPDO1", 8, false, 1000.0}}, 1e6);
-  // 0.25 rad at 1e4 counts per rad is 2500 counts.
-  bool saturated = false;
-  const auto counts = rotrax::modbus::to_counts(0.25, 1e4, saturated);
-  std::printf("angle %.17g, bus load %.3f, counts %d\n", angle, load.fraction, static_cast<int>(counts));
-  return (std::abs(angle - M_PI / 4) < 1e-15 && std::abs(load.fraction - 0.135) < 1e-12 &&
-          counts == 2500 && !saturated) ? 0 : 1;
+  rotrax::JobConfig job;
+  job.plan.waypoints = {{0.0, Eigen::Quaterniond::Identity(), ""},
+                        {1.0, Eigen::Quaterniond(Eigen::AngleAxisd(1.5707963267948966, Eigen::Vector3d::UnitZ())), ""}};
+  job.rate_hz = 100.0;
+  job.stream = rotrax::hal::CommandKind::euler;
+  job.make_backend = [] { return std::make_unique<rotrax::sim::SimBackend>(); };
+  const rotrax::Sampler sampler(rotrax::plan(job.plan), {.rate_hz = job.rate_hz, .euler = rotrax::EulerConvention::ZYX});
+  rotrax::SampleCursor cursor(sampler);
+  rotrax::Setpoint last;
+  while (!cursor.done()) last = cursor.next();
+  rotrax::Runner runner(job, {.sim_time = true});
+  const rotrax::RunReport report = runner.run();
+  std::printf("%zu ticks, final yaw %.6f rad, run: %s\n", sampler.tick_count(), last.euler[0],
+              report.message.c_str());
+  return sampler.tick_count() == 101 && last.euler[0] > 1.5707 && report.outcome == rotrax::Outcome::completed ? 0 : 1;
 }

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
 #include <string>
 
 #include "rotrax/math/euler.hpp"
@@ -27,7 +28,7 @@ TEST(TargetLine, quaternions_are_normalised_w_first) {
   EXPECT_FALSE(p.line.has_time);
   EXPECT_DOUBLE_EQ(p.line.q.w(), 1.0);
   const ParsedLine r = ok("quat,0.7071067811865476,0,0,0.7071067811865476");
-  EXPECT_NEAR(angular_distance(r.line.q, from_rotvec(Eigen::Vector3d(0, 0, M_PI / 2))), 0.0, 1e-12);
+  EXPECT_NEAR(angular_distance(r.line.q, from_rotvec(Eigen::Vector3d(0, 0, std::numbers::pi / 2))), 0.0, 1e-12);
   EXPECT_EQ(r.line.omega, Eigen::Vector3d::Zero());
 }
 

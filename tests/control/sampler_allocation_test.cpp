@@ -1,9 +1,10 @@
 // Sampling allocates nothing: this binary replaces the global operator new and counts calls
 // while every tick of a Bezier and a slerp trajectory is sampled with Euler angles and joints.
+
 #include <gtest/gtest.h>
 
-#include "../support/counting_new.hpp"
-#include "reference_data.hpp"
+#include "../support/alloc_counter.hpp"
+#include "../plan/reference_data.hpp"
 #include "rotrax/control/sampler.hpp"
 
 namespace rotrax {
