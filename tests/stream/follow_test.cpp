@@ -55,7 +55,7 @@ TEST(Follow, a_50_hz_stream_at_1_rad_s_is_followed_without_stop_and_go_lagging_a
   config.max_angular_jerk = 400.0;
   TargetFollower follower(config, SamplerOptions{kRate, EulerConvention{}, std::nullopt}, subject(0.0));
   sim::SimBackend sim;
-  testing::WatchBackend watch(sim);
+  test::WatchBackend watch(sim);
   ManualClock clock;
   std::atomic<int> requests{0};
   double min_omega = 1e9, max_lag = 0.0, max_alpha = 0.0, max_jerk = 0.0;
