@@ -29,4 +29,7 @@ if(ROTRAX_WITH_CAN)
 endif()
 if(ROTRAX_WITH_MODBUS)
   rotrax_add_fuzz(fuzz_modbus_codec SOURCES fuzz_modbus_codec.cpp LIBS rotrax::modbus)
+  # The simulated gimbal's request decoder alone (pure, no libmodbus context or socket).
+  rotrax_add_fuzz(fuzz_gimbal_request SOURCES fuzz_gimbal_request.cpp ${PROJECT_SOURCE_DIR}/sim/modbus_gimbal/request.cpp)
+  target_include_directories(fuzz_gimbal_request PRIVATE ${PROJECT_SOURCE_DIR}/sim/modbus_gimbal)
 endif()
