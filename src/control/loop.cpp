@@ -12,7 +12,6 @@ namespace rotrax {
 
 namespace {
 
-
 bool hard_error(hal::Status s) noexcept {
   return s != hal::Status::ok && s != hal::Status::no_data && s != hal::Status::timeout;
 }
