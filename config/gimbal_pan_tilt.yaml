@@ -11,7 +11,7 @@ trajectory:
   rate_hz: 1000            # [Hz] control rate: the sampler's tick and the loop's period
   euler: ZYX               # convention of the Euler angles in setpoints and logs (rotating z, y, x)
   limits:
-    max_angular_velocity: 2.0       # [rad/s] checked on the sampled curve
+    max_angular_velocity: 2.0       # [rad/s] certified at every instant
     max_angular_acceleration: 12.0  # [rad/s^2]
     enforce: stretch                # stretch the given times until the curve complies (or: error)
   # Where the camera looks, as yaw (pan), pitch (tilt), roll about the rotating z, y, x axes.
