@@ -16,6 +16,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <iostream>
@@ -33,6 +34,7 @@
 #include "rotrax/config/job.hpp"
 #include "rotrax/control/log_ring.hpp"
 #include "rotrax/control/stop_signal.hpp"
+#include "rotrax/io/input.hpp"
 #include "rotrax/plan/bounds.hpp"
 #include "rotrax/run/runner.hpp"
 #include "rotrax/stream/stream_input.hpp"
@@ -381,6 +383,17 @@ int run_job(const RunOptions& opt) {
       csv->close();
     }
     print_summary(std::cout, report, job, figures);
+    for (const auto& [name, value] : report.counters) {
+      if (name == "can_log_write_errors" && value > 0) {
+        std::filesystem::path path = opt.can_log;
+        for (const JobFile& f : job.outputs) {
+          if (path.empty() && f.role == "backend.log") path = f.path;
+        }
+        std::cerr << "rotrax run: writing the CAN log " << io::show_path(path) << " failed (" << value
+                  << " failed writes): it is incomplete\n";
+        status = 1;
+      }
+    }
     if (outputs.report) outputs.report->write(report_json(report, job, opt, figures).dump(2) + "\n");
     outputs.commit();
   } catch (const std::exception& e) {

@@ -60,6 +60,29 @@ TEST(CandumpRing, the_drain_thread_writes_while_the_log_is_open_and_flush_waits_
   EXPECT_EQ(log.dropped(), 0u);
 }
 
+// Issue 16.4: a failed write is counted, never ignored. /dev/full takes the open and fails every
+// write (ENOSPC); the stdio buffer hides that until the flush, which must then report it.
+TEST(CandumpRing, writes_to_a_full_device_are_counted_as_failed) {
+  if (!std::filesystem::exists("/dev/full")) GTEST_SKIP() << "no /dev/full";
+  CandumpLog log("/dev/full", "can0", 8, std::chrono::hours(1));
+  for (std::uint32_t id = 0x300; id < 0x304; ++id) ASSERT_TRUE(log.write(frame_with_id(id), 0));
+  EXPECT_EQ(log.write_errors(), 0u);  // nothing written yet: the drain thread sleeps
+  log.flush();
+  EXPECT_GT(log.write_errors(), 0u);
+}
+
+TEST(CandumpRing, a_log_written_in_full_has_no_write_errors) {
+  const auto path = std::filesystem::temp_directory_path() / "rotrax_candump_ring_ok.log";
+  {
+    CandumpLog log(path.string(), "can0", 8, std::chrono::hours(1));
+    for (std::uint32_t id = 0x300; id < 0x304; ++id) ASSERT_TRUE(log.write(frame_with_id(id), 0));
+    log.flush();
+    EXPECT_EQ(log.write_errors(), 0u);
+  }
+  EXPECT_EQ(lines_of(path).size(), 4u);
+  std::filesystem::remove(path);
+}
+
 TEST_F(CanBusTest, cycles_with_a_log_and_a_latching_fault_do_not_allocate) {
   add_drive(1);
   add_drive(2);

@@ -212,6 +212,7 @@ std::vector<std::pair<std::string, double>> CanBackend::counters() const {
   if (log_) {
     c.emplace_back("can_log_frames", static_cast<double>(log_->queued()));
     c.emplace_back("can_log_dropped", static_cast<double>(log_->dropped()));
+    c.emplace_back("can_log_write_errors", static_cast<double>(log_->write_errors()));
   }
   c.emplace_back("can_fault", static_cast<double>(fault_));
   return c;

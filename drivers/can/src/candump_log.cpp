@@ -107,7 +107,7 @@ void CandumpLog::drain() noexcept {
     const std::size_t n = format_candump(s.frame, s.realtime_ns, iface_, line);
     tail_.store(tail + 1, std::memory_order_release);  // the slot is copied out into `line`
     line[n] = '\n';
-    std::fwrite(line, 1, n + 1, file_);
+    if (std::fwrite(line, 1, n + 1, file_) != n + 1) write_errors_.fetch_add(1, std::memory_order_relaxed);
     written_.fetch_add(1, std::memory_order_release);
   }
 }
@@ -136,7 +136,8 @@ void CandumpLog::flush() noexcept {
     wake_.notify_one();
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
-  std::fflush(file_);  // stdio locks the FILE against the drain thread's fwrite
+  // stdio locks the FILE against the drain thread's fwrite. A full device shows here at the latest.
+  if (std::fflush(file_) != 0 || std::ferror(file_) != 0) write_errors_.fetch_add(1, std::memory_order_relaxed);
 }
 
 }  // namespace rotrax::can

@@ -52,6 +52,10 @@ class CandumpLog {
   [[nodiscard]] std::uint64_t dropped() const noexcept { return dropped_.load(std::memory_order_relaxed); }
   [[nodiscard]] std::uint64_t queued() const noexcept { return head_.load(std::memory_order_relaxed); }
   [[nodiscard]] std::size_t capacity() const noexcept { return slots_.size(); }
+  // Failed writes (a short fwrite, or an fflush/stream error at flush()): non-zero means the log on
+  // disk is incomplete. The CAN backend reports it as the counter can_log_write_errors, and
+  // `rotrax run` then fails (exit 1) naming the log.
+  [[nodiscard]] std::uint64_t write_errors() const noexcept { return write_errors_.load(std::memory_order_relaxed); }
 
  private:
   struct Slot {
@@ -71,6 +75,7 @@ class CandumpLog {
   alignas(64) std::atomic<std::uint64_t> tail_{0};     // next read (drain thread)
   alignas(64) std::atomic<std::uint64_t> written_{0};  // frames handed to fwrite (drain thread)
   std::atomic<std::uint64_t> dropped_{0};
+  std::atomic<std::uint64_t> write_errors_{0};
   std::mutex wake_mutex_;  // only the drain thread's sleep and stop use it, never write()
   std::condition_variable wake_;
   bool stopping_ = false;         // under wake_mutex_
