@@ -405,20 +405,7 @@ void ControlLoop::controlled_stop() noexcept {
       cycle_ + hold_cycles + bounds::to_count(ramp, max_cycles_ / 4).value_or(static_cast<std::uint64_t>(max_cycles_ / 4));
   std::uint64_t held = 0;
   while (held < hold_cycles && cycle_ < last_cycle) {
-    ++cycle_;
-    const std::int64_t deadline = t0_ns_ + static_cast<std::int64_t>(cycle_) * period_ns_;
-    clock_.sleep_until(deadline);
-    const std::int64_t wake = clock_.now_ns();
-    report_.stats.wake_latency.record(wake - deadline);
-    ++report_.stats.cycles;
-    if (stop_requests() > requests_at_start) {
-      report_.action = StopAction::immediate;
-      backend_.stop();
-      return;
-    }
-    read_feedback(wake);
-    log(cycle_, static_cast<double>(cycle_) * period_s_, LoopPhase::stop, due_);
-
+    if (!next_stop_cycle(requests_at_start)) return;
     bool moving = false;
     for (std::size_t i = 0; i < axes_; ++i) {
       // Constant deceleration toward zero velocity; trapezoidal position update (exact for it).
@@ -455,6 +442,25 @@ void ControlLoop::controlled_stop() noexcept {
   backend_.stop();
 }
 
+// One cycle of a controlled stop, up to the command: wait for the tick, count it, read feedback and
+// log. A new stop request since the stop began ends it at once (backend stop()): false.
+bool ControlLoop::next_stop_cycle(int requests_at_start) noexcept {
+  ++cycle_;
+  const std::int64_t deadline = t0_ns_ + static_cast<std::int64_t>(cycle_) * period_ns_;
+  clock_.sleep_until(deadline);
+  const std::int64_t wake = clock_.now_ns();
+  report_.stats.wake_latency.record(wake - deadline);
+  ++report_.stats.cycles;
+  if (stop_requests() > requests_at_start) {
+    report_.action = StopAction::immediate;
+    backend_.stop();
+    return false;
+  }
+  read_feedback(wake);
+  log(cycle_, static_cast<double>(cycle_) * period_s_, LoopPhase::stop, due_);
+  return true;
+}
+
 // The rate s goes to 0 along the current path (time_scale.hpp), from the state due; each cycle
 // streams the next tick of the scaled plan, as the motion did; once s is 0 (or the plan's end is
 // reached: hold) the command rests on the path for the hold time.
@@ -473,19 +479,7 @@ void ControlLoop::stop_on_path() noexcept {
   std::uint64_t tick = due_tick_;
   std::uint64_t held = 0;
   while (held < hold_cycles_ && cycle_ < last_cycle) {
-    ++cycle_;
-    const std::int64_t deadline = t0_ns_ + static_cast<std::int64_t>(cycle_) * period_ns_;
-    clock_.sleep_until(deadline);
-    const std::int64_t wake = clock_.now_ns();
-    report_.stats.wake_latency.record(wake - deadline);
-    ++report_.stats.cycles;
-    if (stop_requests() > requests_at_start) {
-      report_.action = StopAction::immediate;
-      backend_.stop();
-      return;
-    }
-    read_feedback(wake);
-    log(cycle_, static_cast<double>(cycle_) * period_s_, LoopPhase::stop, due_);
+    if (!next_stop_cycle(requests_at_start)) return;
     const TimeScale::Tick k = scale_.at(++tick);
     Setpoint command = source_.at(k.tau, &due_);
     scale_setpoint(command, k);

@@ -139,6 +139,7 @@ class ControlLoop {
   void fault(StopReason reason, hal::Status status, int axis, double value, double limit) noexcept;
   void controlled_stop() noexcept;  // ends with stop(); at once on a new stop request or a failed write
   void stop_on_path() noexcept;     // controlled_stop() for decelerate with stop_along_path
+  bool next_stop_cycle(int requests_at_start) noexcept;  // false: a new stop request ended the stop
   void finish() noexcept;
 
   const SetpointSource& source_;
