@@ -6,3 +6,4 @@ endif()
 if(ROTRAX_WITH_MODBUS)
   add_subdirectory(modbus_gimbal)  # simulated Modbus gimbal, rotrax-sim-modbus
 endif()
+add_subdirectory(target)         # rotrax-sim-target: a subject on a figure of eight, as a UDP target stream

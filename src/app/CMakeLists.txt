@@ -17,6 +17,7 @@ add_executable(rotrax
   ${CMAKE_CURRENT_SOURCE_DIR}/cmd_plot.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/output_file.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/run_outputs.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/run_stream.cpp
 )
 target_link_libraries(rotrax PRIVATE rotrax::core rotrax::config rotrax_text_io CLI11::CLI11 rotrax_warnings)
 find_package(nlohmann_json 3.10 REQUIRED)  # the run report (JSON)

@@ -37,8 +37,7 @@
 #include "rotrax/io/input.hpp"
 #include "rotrax/plan/bounds.hpp"
 #include "rotrax/run/runner.hpp"
-#include "rotrax/stream/stream_input.hpp"
-#include "rotrax/stream/target_reader.hpp"
+#include "run_stream.hpp"
 #include "text_io.hpp"
 
 namespace rotrax::app {
@@ -55,11 +54,6 @@ struct RunOptions {
   std::string targets;
 };
 
-// The stream's figures for the summary and the report.
-struct TargetFigures {
-  const stream::ReaderCounts* reader = nullptr;
-  const stream::StreamCounts* input = nullptr;
-};
 
 
 std::string_view phase_name(LoopPhase p) {
@@ -136,27 +130,6 @@ nlohmann::json durations(const DurationHistogram& h) {
           {"resolution", us(h.bin_ns())}};
 }
 
-nlohmann::json targets_json(const TargetFigures& t) {
-  if (t.reader == nullptr || t.input == nullptr) return nullptr;
-  const auto& rc = *t.reader;
-  const auto& in = *t.input;
-  nlohmann::json errors = nlohmann::json::object();
-  for (std::size_t e = 1; e < rc.by_error.size(); ++e) {
-    if (rc.by_error[e] > 0) errors[std::string(stream::to_string(static_cast<stream::LineError>(e)))] = rc.by_error[e];
-  }
-  nlohmann::json j = {{"lines", rc.lines},     {"ignored", rc.ignored},   {"received", in.received},
-                      {"applied", in.applied}, {"rejected", rc.rejected}, {"refused", in.refused},
-                      {"rejected_by_error", errors}, {"replans", 0}, {"peak_replan_us", 0.0},
-                      {"sim_waits_capped", in.sim_waits_capped}};
-  if (rc.first_error_line > 0) {
-    j["first_rejected"] = {{"line", rc.first_error_line},
-                           {"column", rc.first_error_column + 1},
-                           {"error", std::string(stream::to_string(rc.first_error))}};
-  }
-  if (!rc.read_error.empty()) j["read_error"] = rc.read_error;
-  return j;
-}
-
 nlohmann::json report_json(const RunReport& r, const JobConfig& job, const RunOptions& opt, const TargetFigures& t) {
   nlohmann::json j;
   j["config"] = opt.config;
@@ -215,12 +188,6 @@ nlohmann::json report_json(const RunReport& r, const JobConfig& job, const RunOp
   return j;
 }
 
-std::string fixed(double v, int decimals) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
-  return buf;
-}
-
 std::string axis_list(const std::vector<std::string>& axes) {
   std::string s;
   for (const auto& a : axes) s += (s.empty() ? "" : ", ") + a;
@@ -253,15 +220,7 @@ void print_summary(std::ostream& out, const RunReport& r, const JobConfig& job, 
                   s.tracking.max_abs[i] * 1e3, s.tracking.rms(i) * 1e3, r.final_command[i], r.final_position[i]);
     out << line;
   }
-  if (t.reader != nullptr && t.input != nullptr) {
-    out << "  targets: received " << t.input->received << ", applied " << t.input->applied << ", rejected "
-        << t.reader->rejected << " (bad lines), refused " << t.input->refused << ", replans 0\n";
-    if (t.reader->first_error_line > 0) {
-      out << "  first bad line: " << t.reader->first_error_line << ", column " << t.reader->first_error_column + 1
-          << ": " << stream::to_string(t.reader->first_error) << "\n";
-    }
-    if (!t.reader->read_error.empty()) out << "  reading the targets failed: " << t.reader->read_error << "\n";
-  }
+  print_targets(out, t);
   if (!r.counters.empty()) {
     out << "  backend " << job.backend_type << ":";
     const char* sep = " ";
@@ -314,8 +273,7 @@ int run_job(const RunOptions& opt) {
   // Everything that can be refused is checked before the backend is activated.
   std::unique_ptr<CsvLog> csv;
   std::unique_ptr<Runner> runner;
-  std::unique_ptr<stream::TargetReader> reader;
-  std::unique_ptr<stream::StreamInput> input;
+  RunStream stream;
   RunOutputs outputs;
   RunnerOptions ro;
   ro.speed = opt.speed;
@@ -337,12 +295,14 @@ int run_job(const RunOptions& opt) {
     // the CSV sink writes only while running.
     outputs = open_run_outputs(job, opt.report, opt.log, opt.can_log);
     if (!opt.targets.empty()) {
-      reader = std::make_unique<stream::TargetReader>(opt.targets);
-      input = std::make_unique<stream::StreamInput>(*reader, job.controller.target_timeout, opt.sim_time);
-      ro.input = input.get();
+      // With online.follow the stream's targets and plans are followed (the follower is the run's
+      // source, starting with the job's plan); without, the stream changes the plan's speed and stops it.
+      stream = open_run_stream(job, opt.targets, opt.sim_time);
+      ro.input = stream.input.get();
     }
     if (outputs.log) ro.log = [&csv](const LogRecord& r) { csv->write(r); };
-    runner = std::make_unique<Runner>(std::move(job), std::move(ro));
+    runner = stream.source ? std::make_unique<Runner>(std::move(job), std::move(stream.source), std::move(ro))
+                           : std::make_unique<Runner>(std::move(job), std::move(ro));
     if (outputs.log) csv = std::make_unique<CsvLog>(*outputs.log, runner->axes());
   } catch (const std::exception& e) {
     std::cerr << "rotrax run: " << e.what() << '\n';
@@ -353,8 +313,14 @@ int run_job(const RunOptions& opt) {
 
   const bool tty = isatty(STDOUT_FILENO) == 1;
   const double duration = runner->duration();
-  std::cout << "rotrax run: " << opt.config << ": " << job.plan.waypoints.size() << " waypoints, "
-            << fixed(duration, 2) << " s at " << fixed(job.rate_hz, 0) << " Hz";
+  std::cout << "rotrax run: " << opt.config << ": ";
+  if (stream.follower != nullptr) {
+    std::cout << job.plan.waypoints.size() << " waypoints, then following targets (at most "
+              << format_double(bounds::kMaxDuration) << " s)";
+  } else {
+    std::cout << job.plan.waypoints.size() << " waypoints, " << fixed(duration, 2) << " s";
+  }
+  std::cout << " at " << fixed(job.rate_hz, 0) << " Hz";
   if (opt.speed != 1.0) std::cout << " (speed " << format_double(opt.speed) << ")";
   if (opt.sim_time) std::cout << " on simulated time";
   std::cout << ", backend " << job.backend_type << " streaming " << hal::to_string(job.stream) << " ("
@@ -362,9 +328,9 @@ int run_job(const RunOptions& opt) {
   // The handlers are in place before "started" is printed: a signal sent on seeing it is a stop request.
   stop_requests().store(0);
   install_stop_signal_handlers();
-  if (reader) {
-    if (reader->udp()) std::cout << "  targets: listening on UDP port " << reader->port() << "\n";
-    reader->start();
+  if (stream.reader) {
+    if (stream.reader->udp()) std::cout << "  targets: listening on UDP port " << stream.reader->port() << "\n";
+    stream.reader->start();
   }
   if (!tty) std::cout << "  started\n";
   std::cout.flush();
@@ -373,8 +339,8 @@ int run_job(const RunOptions& opt) {
   const RunReport report =
       runner->run([&](const RunProgress& p) { line(p); }, std::chrono::milliseconds(tty ? 100 : 20));
   line.finish();
-  if (reader) reader->stop();
-  const TargetFigures figures{reader ? &reader->counts() : nullptr, input ? &input->counts() : nullptr};
+  if (stream.reader) stream.reader->stop();
+  const TargetFigures figures = stream.figures();
 
   int status = report.outcome == Outcome::completed ? 0 : 1;
   try {

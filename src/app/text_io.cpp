@@ -1,6 +1,7 @@
 // Text forms of numbers, quaternions and rows of numbers (see text_io.hpp).
 #include "text_io.hpp"
 
+#include <cstdio>
 #include <algorithm>
 #include <array>
 #include <charconv>
@@ -132,6 +133,12 @@ std::vector<double> RowReader::numbers(std::size_t count, std::string_view what)
 void RowReader::fail(std::size_t i, const std::string& message) const {
   const std::size_t column = i < fields_.size() ? fields_[i].column : end_column_;
   throw TextError(source_, line_, column, message);
+}
+
+std::string fixed(double v, int decimals) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
+  return buf;
 }
 
 }  // namespace rotrax::app

@@ -21,6 +21,8 @@ namespace rotrax::app {
 // 17 significant digits, shortest exponent form (printf "%.17g"): parsing the text gives back
 // the same double. -0 is written as 0.
 [[nodiscard]] std::string format_double(double v);
+// v with `decimals` digits after the point (printf's %.*f), for the summaries.
+[[nodiscard]] std::string fixed(double v, int decimals);
 // Values joined by ',' (no trailing separator).
 [[nodiscard]] std::string format_row(std::span<const double> values);
 // "w,x,y,z": the only place that decides the text order of a quaternion.

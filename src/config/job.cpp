@@ -1,5 +1,7 @@
 #include "rotrax/config/job.hpp"
 
+#include <sstream>
+
 #include "backend_registry.hpp"
 #include "controller_section.hpp"
 #include "sections.hpp"
@@ -46,6 +48,23 @@ JobConfig parse_job(const config::YamlFile& yaml, const std::filesystem::path& p
 
 JobConfig load_job(const std::filesystem::path& path, const JobOverrides& overrides) {
   return parse_job(config::load_yaml_file(path), path, overrides);
+}
+
+PlanRequest load_plan_file(const std::filesystem::path& path, const JobConfig& job) {
+  const config::YamlFile yaml = config::load_yaml_file(path);
+  const std::string& file = yaml.name;
+  config::check_keys(yaml.root, file, "", {"trajectory"});
+  const YAML::Node node = config::required(yaml.root, file, "", "trajectory");
+  JobConfig spliced;
+  config::parse_trajectory(node, file, path, spliced);
+  if (node.IsMap() && node["rate_hz"].IsDefined() && spliced.rate_hz != job.rate_hz) {
+    config::fail(node["rate_hz"], file, "trajectory.rate_hz",
+                 "a spliced plan runs at the job's rate, " + (std::ostringstream() << job.rate_hz).str() + " Hz");
+  }
+  if (node.IsMap() && node["euler"].IsDefined() && !(spliced.euler == job.euler)) {
+    config::fail(node["euler"], file, "trajectory.euler", "a spliced plan uses the job's Euler convention");
+  }
+  return spliced.plan;
 }
 
 JobConfig load_job_text(const std::string& text, const std::filesystem::path& path, const JobOverrides& overrides) {

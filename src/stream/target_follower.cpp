@@ -1,32 +1,67 @@
-// Following orientation targets with the online generator (rotrax/stream/target_follower.hpp).
+// Following orientation targets and plans with the online generator (rotrax/stream/target_follower.hpp).
 #include "rotrax/stream/target_follower.hpp"
 
 #include <algorithm>
 #include <chrono>
+#include <stdexcept>
 
 #include "rotrax/math/euler.hpp"
 #include "rotrax/plan/bounds.hpp"
 
 namespace rotrax::stream {
 
+namespace {
+
+online::Limits limits_of(const OnlineConfig& c) {
+  return online::Limits{c.max_angular_velocity, c.max_angular_acceleration, c.max_angular_jerk};
+}
+
+// The generator stored a new trajectory (ok, recovering, target_clamped).
+bool stored(online::Result r) noexcept {
+  return r != online::Result::invalid_input && r != online::Result::uncertified;
+}
+
+}  // namespace
+
 TargetFollower::TargetFollower(const OnlineConfig& config, const SamplerOptions& options,
-                               const Eigen::Quaterniond& start)
-    : config_(config),
-      options_(options),
-      generator_(online::Limits{config.max_angular_velocity, config.max_angular_acceleration, config.max_angular_jerk}) {
+                               const Eigen::Quaterniond& start, const PlanStore* plans)
+    : config_(config), options_(options), generator_(limits_of(config)), tail_(limits_of(config)), plans_(plans) {
   if (options_.mount) joints_.emplace(*options_.mount);
   State rest;
   rest.q = start.normalized();
   (void)generator_.update(rest, online::Target{rest.q, Eigen::Vector3d::Zero()});
 }
 
-double TargetFollower::duration() const noexcept { return bounds::kMaxDuration; }
-
-Setpoint TargetFollower::at(double t, const Setpoint* previous) const noexcept {
-  return to_setpoint(t, generator_.at(t - origin_), options_.euler, joints_ ? &*joints_ : nullptr, previous);
+TargetFollower::TargetFollower(const OnlineConfig& config, const SamplerOptions& options, Sampler initial,
+                               const PlanStore* plans)
+    : TargetFollower(config, options, initial.trajectory().at(0.0).q, plans) {
+  initial_.emplace(std::move(initial));
+  // The job's plan starts the run as planned (no approach: the loop starts at its first state).
+  const State end = initial_->trajectory().at(initial_->trajectory().duration());
+  if (!stored(tail_.update(end, online::Target{end.q, Eigen::Vector3d::Zero()}))) {
+    throw std::invalid_argument("online: the plan ends moving and no stop within the online: limits could be certified");
+  }
+  plan_ = &*initial_;
+  plan_start_ = 0.0;
+  plan_end_ = initial_->trajectory().duration();
 }
 
-bool TargetFollower::finished(double tau) const noexcept { return tau - origin_ >= generator_.duration(); }
+double TargetFollower::duration() const noexcept { return bounds::kMaxDuration; }
+
+State TargetFollower::state(double t) const noexcept {
+  if (plan_ == nullptr || t < plan_start_) return generator_.at(t - origin_);
+  if (t < plan_end_) return plan_->trajectory().at(t - plan_start_);
+  return tail_.at(t - plan_end_);
+}
+
+Setpoint TargetFollower::at(double t, const Setpoint* previous) const noexcept {
+  return to_setpoint(t, state(t), options_.euler, joints_ ? &*joints_ : nullptr, previous);
+}
+
+bool TargetFollower::finished(double tau) const noexcept {
+  if (plan_ == nullptr) return tau - origin_ >= generator_.duration();
+  return tau >= plan_end_ + tail_.duration();
+}
 
 // A joint chain's forward map (the inverse of JointMapping::solve): angle = (joint - offset) / sign
 // per joint, the orientation from_euler of the angles in the chain's convention; a 2-joint mount's
@@ -55,12 +90,11 @@ bool TargetFollower::within_limits(Eigen::Quaterniond& q, const Setpoint& due) n
   return true;
 }
 
-bool TargetFollower::target(const TargetLine& line, double /*time*/, const Setpoint& due) noexcept {
-  if (line.kind != LineKind::orientation) return false;  // plan splicing: not in this version
+bool TargetFollower::follow(const TargetLine& line, const Setpoint& due) noexcept {
   online::Target goal{line.q, line.omega};
   if (!within_limits(goal.q, due)) return false;
-  // The plan-time state in force: the current trajectory at the plan time of the command due.
-  const State current = generator_.at(due.t - origin_);
+  // The plan-time state in force: the current piece at the plan time of the command due.
+  const State current = state(due.t);
   const auto t0 = std::chrono::steady_clock::now();
   const online::Result r = generator_.update(current, goal);
   const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - t0).count();
@@ -69,10 +103,55 @@ bool TargetFollower::target(const TargetLine& line, double /*time*/, const Setpo
     ++counts_.failed;
     return false;
   }
-  if (r == online::Result::uncertified) ++counts_.uncertified;
+  if (r == online::Result::uncertified) {
+    // The generator kept the previous trajectory, whose time origin stays: the motion goes on
+    // unchanged toward the previous target, and the next target is tried afresh.
+    ++counts_.uncertified;
+    return false;
+  }
   origin_ = due.t;
+  plan_ = nullptr;
   ++counts_.replans;
   return true;
+}
+
+bool TargetFollower::splice(const Sampler& plan, double tau) noexcept {
+  const Trajectory& tr = plan.trajectory();
+  // The way to rest after the plan's end first: nothing is replaced unless both pieces are certified.
+  online::Generator tail = tail_;
+  const State end = tr.at(tr.duration());
+  const State first = tr.at(0.0);
+  online::Generator approach = generator_;
+  const State current = state(tau);
+  const auto t0 = std::chrono::steady_clock::now();
+  const online::Result ra = approach.update(current, online::Target{first.q, first.omega});
+  const online::Result rt = tail.update(end, online::Target{end.q, Eigen::Vector3d::Zero()});
+  const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - t0).count();
+  counts_.peak_replan_ns = std::max<std::int64_t>(counts_.peak_replan_ns, ns);
+  if (!stored(ra) || !stored(rt)) {
+    ++counts_.plans_refused;
+    return false;
+  }
+  generator_ = approach;
+  tail_ = tail;
+  origin_ = tau;
+  plan_ = &plan;
+  plan_start_ = tau + generator_.duration();
+  plan_end_ = plan_start_ + tr.duration();
+  ++counts_.plans;
+  ++counts_.replans;
+  return true;
+}
+
+bool TargetFollower::target(const TargetLine& line, double /*time*/, const Setpoint& due) noexcept {
+  if (line.kind == LineKind::orientation) return follow(line, due);
+  if (line.kind != LineKind::plan) return false;
+  const Sampler* plan = plans_ != nullptr ? plans_->get(line.plan_slot) : nullptr;
+  if (plan == nullptr || !config_.allow_plan) {
+    ++counts_.plans_refused;
+    return false;
+  }
+  return splice(*plan, due.t);
 }
 
 }  // namespace rotrax::stream

@@ -25,4 +25,4 @@ rotrax_add_test(rotrax_app_memory_test SOURCES memory_limits_test.cpp)
 add_dependencies(rotrax_app_memory_test rotrax)
 # The target stream of `rotrax run --targets` (issue 14): stdin and UDP on simulated time.
 rotrax_add_test(rotrax_app_targets_cli_test SOURCES targets_cli_test.cpp LIBS nlohmann_json::nlohmann_json Eigen3::Eigen)
-add_dependencies(rotrax_app_targets_cli_test rotrax)
+add_dependencies(rotrax_app_targets_cli_test rotrax rotrax-sim-target)

@@ -49,6 +49,7 @@ online:
   max_angular_velocity: 2.0
   max_angular_acceleration: 2.0
   max_angular_jerk: 10.0
+  follow: false
 backend:
   type: sim
 )";
@@ -225,6 +226,80 @@ TEST_F(TargetsCli, udp_on_localhost_with_bad_datagrams) {
   EXPECT_LE(worst, 1e-9);
 }
 
+TEST_F(TargetsCli, orientation_targets_are_followed_and_the_run_completes_when_stdin_ends) {
+  // A subject about z at 1 rad/s for 1 s, a target every 20 ms with its rate, then the end of input.
+  std::string cfg_text = job();
+  cfg_text.replace(cfg_text.find("  follow: false\n"), 16, "");
+  const std::string cfg = write("follow.yaml", cfg_text);
+  std::string lines;
+  for (int k = 0; k <= 50; ++k) {
+    const double t = 0.02 * k;
+    lines += "@" + std::to_string(t) + ",rotvec,0,0," + std::to_string(t) + ";omega,0,0," + (k < 50 ? "1" : "0") + "\n";
+  }
+  const std::string stream = write("targets.txt", lines);
+  const auto r = rotrax::test::run_rotrax(args(cfg, "-"), dir_, stream);
+  ASSERT_EQ(r.status, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("replans 51"), std::string::npos) << r.out;
+  const auto j = report();
+  EXPECT_EQ(j["outcome"], "completed");
+  EXPECT_EQ(j["targets"]["received"], 51);
+  EXPECT_EQ(j["targets"]["applied"], 51);
+  EXPECT_EQ(j["targets"]["replans"], 51);
+  EXPECT_GT(j["targets"]["peak_replan_us"].get<double>(), 0.0);
+  // Ends on the last target (1 rad about z): the Euler ZYX yaw e1.
+  EXPECT_NEAR(j["final"]["e1"]["command_rad"].get<double>(), 1.0, 1e-6);
+  double worst = 0.0;
+  for (const Row& row : read_log(dir_ / "log.csv")) worst = std::max(worst, deviation(row.q));
+  EXPECT_LE(worst, 1e-9);  // every target lies on the great circle about z, so does the motion
+}
+
+TEST_F(TargetsCli, a_plan_line_is_spliced_and_bad_plan_files_are_refused_and_counted) {
+  // Follows targets (held at rest until the first line), may load plans. Three plan lines: a missing
+  // file, a file at another rate (refused, naming the key), a c2 plan of 1 rad about z (spliced).
+  std::string cfg_text = job();
+  cfg_text.replace(cfg_text.find("  follow: false\n"), 16, "  allow_plan: true\n");
+  cfg_text.replace(cfg_text.find("    - {t: 3.0, rotvec: [0, 0, 3.0]}"), 35, "    - {t: 0.1, quat: [1, 0, 0, 0]}");
+  const std::string cfg = write("splice.yaml", cfg_text);
+  write("next.yaml", "trajectory:\n  method: c2\n  ends: rest\n  limits: {max_angular_velocity: 1.0, "
+                     "max_angular_acceleration: 1.5, max_angular_jerk: 8.0}\n  waypoints:\n"
+                     "    - {quat: [1, 0, 0, 0]}\n    - {rotvec: [0, 0, 0.4]}\n    - {rotvec: [0, 0, 1.0]}\n");
+  write("rate.yaml", "trajectory:\n  rate_hz: 500\n  waypoints:\n    - {t: 0, quat: [1, 0, 0, 0]}\n"
+                     "    - {t: 1, rotvec: [0, 0, 1]}\n");
+  const std::string stream = write("targets.txt", "@0.1,plan," + (dir_ / "missing.yaml").string() + "\n@0.15,plan," +
+                                                      (dir_ / "rate.yaml").string() + "\n@0.2,plan," +
+                                                      (dir_ / "next.yaml").string() + "\n");
+  const auto r = rotrax::test::run_rotrax(args(cfg, "-"), dir_, stream);
+  ASSERT_EQ(r.status, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("plans: spliced 1, refused 2"), std::string::npos) << r.out;
+  const auto j = report();
+  EXPECT_EQ(j["outcome"], "completed");
+  EXPECT_EQ(j["targets"]["received"], 3);
+  EXPECT_EQ(j["targets"]["applied"], 1);
+  EXPECT_EQ(j["targets"]["refused"], 2);
+  EXPECT_EQ(j["targets"]["plans_loaded"], 1);
+  EXPECT_EQ(j["targets"]["plans_failed"], 2);
+  EXPECT_EQ(j["targets"]["plans_spliced"], 1);
+  const std::string why = j["targets"]["first_plan_error"];
+  EXPECT_NE(why.find("missing.yaml"), std::string::npos) << why;
+  // Ends at rest on the plan's last waypoint (1 rad about z: the ZYX yaw e1), on the path all along,
+  // with |alpha| (from the commanded omega) within the plan's and the approach's limits.
+  EXPECT_NEAR(j["final"]["e1"]["command_rad"].get<double>(), 1.0, 1e-9);
+  const auto rows = read_log(dir_ / "log.csv");
+  double worst = 0.0, max_alpha = 0.0;
+  for (std::size_t k = 1; k < rows.size(); ++k) {
+    worst = std::max(worst, deviation(rows[k].q));
+    max_alpha = std::max(max_alpha, (rows[k].omega - rows[k - 1].omega).norm() * 1000.0);
+  }
+  EXPECT_LE(worst, 1e-9);
+  EXPECT_LE(max_alpha, kA * (1 + 1e-6));
+  EXPECT_NEAR(rows.back().omega.norm(), 0.0, 1e-9);
+  // The error for a plan at another rate names the file's key (checked on its own).
+  const std::string only_rate = write("rate_only.txt", "@0.1,plan," + (dir_ / "rate.yaml").string() + "\n");
+  const auto r2 = rotrax::test::run_rotrax(args(cfg, "-"), dir_, only_rate);
+  ASSERT_EQ(r2.status, 0) << r2.out << r2.err;
+  EXPECT_NE(report()["targets"]["first_plan_error"].get<std::string>().find("trajectory.rate_hz"), std::string::npos);
+}
+
 TEST_F(TargetsCli, a_bad_source_or_config_is_refused_before_anything_runs) {
   const std::string cfg = write("job.yaml", job());
   for (const char* source : {"udp:127.0.0.1", "udp:localhost:5000", "udp:127.0.0.1:70000", "tcp:1", "file.txt"}) {
@@ -241,6 +316,19 @@ TEST_F(TargetsCli, a_bad_source_or_config_is_refused_before_anything_runs) {
   const auto r2 = run("run " + write("nojerk.yaml", no_jerk) + " --sim-time");
   EXPECT_EQ(r2.status, 2);
   EXPECT_NE(r2.err.find("online.max_angular_jerk"), std::string::npos) << r2.err;
+}
+
+TEST_F(TargetsCli, the_target_simulator_refuses_bad_arguments_with_exit_2) {
+  const std::string bin = "'" + std::string(ROTRAX_BINARY_DIR) + "/rotrax-sim-target'";
+  for (const char* bad : {"", "--udp nonsense", "--udp 127.0.0.1:0", "--udp 127.0.0.1:70000", "--udp ::1:5000",
+                          "--udp 127.0.0.1:5005 --rate 0", "--udp 127.0.0.1:5005 --period -1",
+                          "--udp 127.0.0.1:5005 --amplitude nan", "--udp 127.0.0.1:5005 --bogus"}) {
+    const int raw = std::system((bin + " " + bad + " > /dev/null 2>&1").c_str());
+    EXPECT_TRUE(WIFEXITED(raw) && WEXITSTATUS(raw) == 2) << bad;
+  }
+  // A short valid run sends its datagrams (nobody listens: UDP does not care) and exits 0.
+  const int raw = std::system((bin + " --udp 127.0.0.1:9 --rate 100 --duration 0.05 --stop > /dev/null 2>&1").c_str());
+  EXPECT_TRUE(WIFEXITED(raw) && WEXITSTATUS(raw) == 0);
 }
 
 }  // namespace

@@ -1,3 +1,4 @@
 # Tests for the target stream (issue 14).
 rotrax_add_test(rotrax_stream_target_line_test SOURCES target_line_test.cpp)
 rotrax_add_test(rotrax_stream_follow_test SOURCES follow_test.cpp LIBS rotrax::sim)
+rotrax_add_test(rotrax_stream_splice_test SOURCES splice_test.cpp)

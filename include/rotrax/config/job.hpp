@@ -71,6 +71,12 @@ struct JobOverrides {
 [[nodiscard]] JobConfig load_job_text(const std::string& text, const std::filesystem::path& path,
                                       const JobOverrides& overrides = {});
 
+// The file of a `plan,FILE` line of the target stream (issue 14): a YAML mapping with one key,
+// `trajectory:`, written like a job's (waypoints, method, ends, limits; relative waypoint files
+// resolve against the file's folder). It runs at the job's rate and in its Euler convention: a
+// `rate_hz` or `euler` that differs from the job's is refused. Throws ConfigError.
+[[nodiscard]] PlanRequest load_plan_file(const std::filesystem::path& path, const JobConfig& job);
+
 // The streamed axes: the mount's joint names for CommandKind::joints, else "e1", "e2", "e3".
 [[nodiscard]] std::vector<std::string> streamed_axis_names(const JobConfig& job);
 

@@ -19,6 +19,8 @@ struct OnlineConfig {
   double max_angular_velocity = 0.0;      // [rad/s] of the motion toward targets; > 0
   double max_angular_acceleration = 0.0;  // [rad/s^2]; > 0
   double max_angular_jerk = 0.0;          // [rad/s^3]; > 0
+  bool follow = true;                     // follow orientation targets (false: the stream only changes
+                                          // the plan's speed and stops it; targets are refused)
   bool allow_plan = false;                // may a `plan,FILE` line load a waypoint plan
   OutOfLimits out_of_limits = OutOfLimits::refuse;
 };

@@ -1,13 +1,22 @@
-// Following a stream of orientation targets (issue 14): a SetpointSource whose plan is the online
-// generator's current trajectory (rotrax/online/generator.hpp), replanned from the commanded state
-// each time a target takes effect, and the TargetSink that receives those targets from the stream.
-// Plan time is the loop's (TimeScale): a replan at plan time tau0 makes at(tau) = generator(tau -
-// tau0), so the hand-off is the generator's (the state replanned from is the old trajectory's at
-// tau0). Its setpoints are built like the planned path's (Euler angles nearest the previous, Euler
-// rates, joints from the mount), so the loop streams them the same way. The plan is open-ended:
-// duration() is bounds::kMaxDuration; finished() says when the last target is reached.
-// A target whose joints leave the mount's position limits is refused or clamped (OnlineConfig), and
-// counted. Everything here runs on the loop's thread; no allocation after construction.
+// Following a stream of orientation targets and plans (issue 14): a SetpointSource whose motion
+// is a sequence of pieces, each replacing the last from the commanded state:
+//  - a target: the online generator's trajectory (rotrax/online/generator.hpp), replanned from the
+//    state in force each time a target takes effect;
+//  - a plan (the job's own at the start, or a `plan,FILE` line's, loaded off the loop by a
+//    PlanStore): the generator first brings the state in force to the plan's first state (q and
+//    omega, alpha 0) within the online limits, then the plan runs as planned, then a second
+//    generator piece brings its end to rest at its last waypoint.
+// Plan time is the loop's (TimeScale): a replan at plan time tau0 starts the new piece there, so
+// the hand-off is the generator's (the state replanned from is the old piece's at tau0: |dq| ~1e-15
+// rad, |d omega| ~1e-14 rad/s, |d alpha| ~1e-12 rad/s^2). At the junction from the approach to the
+// plan, q and omega meet to the generator's precision and alpha steps from 0 to the plan's first
+// alpha (0 for c2 with ends rest or natural), as when the plan starts a job.
+// Setpoints are built like the planned path's (to_setpoint), so the loop streams them the same way.
+// The motion is open-ended: duration() is bounds::kMaxDuration; finished() says when the last
+// piece is over. A target whose joints leave the mount's position limits is refused or clamped
+// (OnlineConfig), a target or plan the generator cannot certify is refused (the motion goes on),
+// and all of it is counted. Everything here runs on the loop's thread; no allocation after
+// construction.
 #pragma once
 
 #include <cstdint>
@@ -18,6 +27,7 @@
 #include "rotrax/control/sampler.hpp"
 #include "rotrax/online/generator.hpp"
 #include "rotrax/stream/online_config.hpp"
+#include "rotrax/stream/plan_store.hpp"
 #include "rotrax/stream/stream_input.hpp"
 
 namespace rotrax::stream {
@@ -27,14 +37,23 @@ struct FollowCounts {
   std::uint64_t refused_limits = 0;  // outside the joint limits, refused
   std::uint64_t clamped = 0;         // outside the joint limits, clamped into them
   std::uint64_t failed = 0;          // the generator refused the input (invalid_input)
-  std::uint64_t uncertified = 0;     // replans the generator could not certify (followed anyway)
+  std::uint64_t uncertified = 0;     // targets the generator could not certify within the limits (refused:
+                                     // the previous trajectory goes on)
+  std::uint64_t plans = 0;           // plans spliced in (`plan,` lines)
+  std::uint64_t plans_refused = 0;   // `plan,` lines refused: not loaded, or no certified approach
   std::int64_t peak_replan_ns = 0;   // [ns] the longest update() (steady clock)
 };
 
 class TargetFollower final : public SetpointSource, public TargetSink {
  public:
-  // Holds `start` until the first target. Throws std::invalid_argument for bad limits.
-  TargetFollower(const OnlineConfig& config, const SamplerOptions& options, const Eigen::Quaterniond& start);
+  // Holds `start` until the first target. `plans`: where `plan,` lines were loaded (nullptr: they
+  // are refused); not owned. Throws std::invalid_argument for bad limits.
+  TargetFollower(const OnlineConfig& config, const SamplerOptions& options, const Eigen::Quaterniond& start,
+                 const PlanStore* plans = nullptr);
+  // Runs `initial` (the job's plan) from its start, then brings it to rest at its end, until the
+  // first target. Throws std::invalid_argument when that stop cannot be certified.
+  TargetFollower(const OnlineConfig& config, const SamplerOptions& options, Sampler initial,
+                 const PlanStore* plans = nullptr);
 
   [[nodiscard]] double duration() const noexcept override;
   [[nodiscard]] Setpoint at(double t, const Setpoint* previous) const noexcept override;
@@ -43,17 +62,35 @@ class TargetFollower final : public SetpointSource, public TargetSink {
   [[nodiscard]] bool finished(double tau) const noexcept override;
 
   [[nodiscard]] const FollowCounts& counts() const noexcept { return counts_; }
+  // The plan piece in force: plan time [s] its t = 0 runs at and its end; nullopt for a target piece.
+  struct PlanWindow {
+    double start = 0.0, end = 0.0;
+  };
+  [[nodiscard]] std::optional<PlanWindow> plan_window() const noexcept {
+    if (plan_ == nullptr) return std::nullopt;
+    return PlanWindow{plan_start_, plan_end_};
+  }
   [[nodiscard]] const online::Generator& generator() const noexcept { return generator_; }
 
  private:
   // The target's orientation inside the joint limits: false when refused.
   bool within_limits(Eigen::Quaterniond& q, const Setpoint& due) noexcept;
+  // The commanded state at plan time t (world frame).
+  [[nodiscard]] State state(double t) const noexcept;
+  bool follow(const TargetLine& line, const Setpoint& due) noexcept;
+  bool splice(const Sampler& plan, double tau) noexcept;
 
   OnlineConfig config_;
   SamplerOptions options_;
   std::optional<JointMapping> joints_;
-  online::Generator generator_;
-  double origin_ = 0.0;  // [s] plan time of the last update
+  online::Generator generator_;   // the target piece, or a plan piece's approach
+  online::Generator tail_;        // a plan piece's way to rest after its end
+  double origin_ = 0.0;           // [s] plan time of the last update of generator_
+  const Sampler* plan_ = nullptr; // the plan piece's plan; nullptr: a target piece
+  double plan_start_ = 0.0;       // [s] plan time its t = 0 runs at
+  double plan_end_ = 0.0;         // [s] plan time of its end, where tail_ starts
+  std::optional<Sampler> initial_;  // the job's plan, when it started the run
+  const PlanStore* plans_ = nullptr;
   FollowCounts counts_;
 };
 

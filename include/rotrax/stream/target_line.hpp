@@ -60,6 +60,7 @@ struct TargetLine {
   double speed = 1.0;                                        // for speed
   std::uint16_t path_length = 0;                             // for plan: bytes of path
   std::array<char, kMaxLineLength> path{};                   // not NUL-terminated
+  std::int16_t plan_slot = -1;  // for plan: the PlanStore slot the reader loaded it into (-1: none)
   [[nodiscard]] std::string_view plan_path() const noexcept { return {path.data(), path_length}; }
 };
 

@@ -15,6 +15,7 @@
 #include <string_view>
 #include <thread>
 
+#include "rotrax/stream/plan_store.hpp"
 #include "rotrax/stream/spsc_queue.hpp"
 #include "rotrax/stream/target_line.hpp"
 
@@ -47,6 +48,10 @@ class TargetReader {
   TargetReader(const TargetReader&) = delete;
   TargetReader& operator=(const TargetReader&) = delete;
 
+  // `plan,` lines are loaded into `plans` on the reader's thread before they are queued (their
+  // TargetLine::plan_slot names the slot; -1 when refused). Without it they pass as they are (and
+  // the loop refuses them). Before start().
+  void set_plans(PlanStore* plans) noexcept { plans_ = plans; }
   void start();          // starts the thread (once)
   void stop() noexcept;  // wakes the thread and joins it
 
@@ -66,6 +71,7 @@ class TargetReader {
   void read_udp() noexcept;
 
   SpscQueue<TargetLine> queue_;
+  PlanStore* plans_ = nullptr;
   bool udp_ = false;
   int fd_ = -1;
   int wake_[2] = {-1, -1};  // a pipe: stop() writes to wake the thread
