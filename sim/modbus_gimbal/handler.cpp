@@ -13,6 +13,25 @@
 
 namespace rotrax::sim {
 
+namespace {
+
+// An exception reply: the request's function code + 0x80 (Modbus Application Protocol V1.1b3,
+// 7). libmodbus adds 0x80 in 8 bits, so a request with a code of 0x80 or more (reserved for
+// exception replies, 4.1) would come back as code - 0x80, another function; here its reply carries
+// the request's own code (code | 0x80), through a copy of the request with the high bit cleared.
+void reply_exception(modbus_t* ctx, const std::uint8_t* req, int len, int h, unsigned code) {
+  if ((req[h] & 0x80) == 0) {
+    modbus_reply_exception(ctx, req, code);
+    return;
+  }
+  std::array<std::uint8_t, MODBUS_MAX_ADU_LENGTH> copy{};
+  std::copy(req, req + std::min<int>(len, static_cast<int>(copy.size())), copy.begin());
+  copy[static_cast<std::size_t>(h)] = static_cast<std::uint8_t>(req[h] & 0x7F);
+  modbus_reply_exception(ctx, copy.data(), code);
+}
+
+}  // namespace
+
 void ModbusGimbal::handle(int fd, const std::uint8_t* req, int len) {
   Server& s = *srv_;
   const int h = modbus_get_header_length(s.ctx);  // rtu: address; tcp: MBAP header
@@ -58,7 +77,7 @@ void ModbusGimbal::handle(int fd, const std::uint8_t* req, int len) {
   switch (f) {
     case GimbalFault::exception:
       if (reply) {
-        modbus_reply_exception(s.ctx, req, param != 0 ? param : static_cast<unsigned>(MODBUS_EXCEPTION_SLAVE_OR_SERVER_FAILURE));
+        reply_exception(s.ctx, req, len, h, param != 0 ? param : static_cast<unsigned>(MODBUS_EXCEPTION_SLAVE_OR_SERVER_FAILURE));
       }
       return;
     case GimbalFault::no_reply:
@@ -88,7 +107,7 @@ void ModbusGimbal::handle(int fd, const std::uint8_t* req, int len) {
   }
   if (!reply) return;
   if (exception != 0) {
-    modbus_reply_exception(s.ctx, req, exception);
+    reply_exception(s.ctx, req, len, h, exception);
     return;
   }
   // modbus_reply() formats the normal response from the mapping. For a write it stores the same

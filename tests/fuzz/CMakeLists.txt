@@ -32,4 +32,6 @@ if(ROTRAX_WITH_MODBUS)
   # The simulated gimbal's request decoder alone (pure, no libmodbus context or socket).
   rotrax_add_fuzz(fuzz_gimbal_request SOURCES fuzz_gimbal_request.cpp ${PROJECT_SOURCE_DIR}/sim/modbus_gimbal/request.cpp)
   target_include_directories(fuzz_gimbal_request PRIVATE ${PROJECT_SOURCE_DIR}/sim/modbus_gimbal)
+  # The whole simulated gimbal over TCP (framing, handler, device model, faults, libmodbus replies).
+  rotrax_add_fuzz(fuzz_gimbal_server SOURCES fuzz_gimbal_server.cpp LIBS rotrax::sim_modbus)
 endif()

@@ -131,6 +131,22 @@ TEST_P(FunctionCodes, bad_quantities_get_exception_3) {
   EXPECT_EQ(exchange({0x17, 0, 100, 0, 0, 0, 50, 0, 1, 2, 0, 0}), kIllegalDataValue);  // FC23 reading 0
 }
 
+TEST_P(FunctionCodes, a_code_of_0x80_or_more_gets_exception_1_under_its_own_code) {
+  // Codes 128..255 are reserved for exception replies (4.1): illegal function, and the reply's code
+  // is the request's | 0x80, itself (libmodbus alone adds 0x80 in 8 bits and answers another code).
+  for (const std::uint8_t fc : {std::uint8_t{0x80}, std::uint8_t{0x83}, std::uint8_t{0xF6}, std::uint8_t{0xFF}}) {
+    const std::uint8_t raw[] = {1, fc, 0, 0, 0, 1};
+    ASSERT_GE(modbus_send_raw_request(ctx, raw, sizeof raw), 0);
+    std::uint8_t rsp[MODBUS_MAX_ADU_LENGTH];
+    const int n = modbus_receive_confirmation(ctx, rsp);
+    const int h = modbus_get_header_length(ctx);
+    ASSERT_GT(n, h + 1) << "FC" << int{fc};
+    EXPECT_EQ(rsp[h], fc) << "FC" << int{fc};
+    EXPECT_EQ(rsp[h + 1], MODBUS_EXCEPTION_ILLEGAL_FUNCTION) << "FC" << int{fc};
+  }
+  EXPECT_EQ(reg(kReadOnly), 0);  // and the link still answers
+}
+
 TEST_P(FunctionCodes, a_refused_write_and_read_changes_nothing) {
   // The read half is out of range: the write half (controlword = enable) must not be applied.
   EXPECT_EQ(exchange({0x17, 0x01, 0x2C, 0, 1, 0, 0, 0, 1, 2, 0, 1}), kIllegalDataAddress);
