@@ -96,6 +96,27 @@ struct Written {
   }
 };
 
+constexpr std::size_t kNoStop = static_cast<std::size_t>(-1);
+
+// Runs the sweep on the sim backend on a manual clock, a stop requested at write `stop_write`
+// (kNoStop: none) and `input` polled every cycle; every written setpoint goes into `w`.
+RunReport run_sweep(const Sweep& sweep, Written& w, std::size_t stop_write, LoopInput* input = nullptr) {
+  const SamplerSource source = sweep.source();
+  sim::SimBackend sim;
+  WatchBackend watch(sim);
+  ManualClock clock;
+  std::atomic<int> requests{0};
+  watch.on_write = [&](std::size_t n, const Setpoint& sp) {
+    if (n == stop_write) requests = 1;
+    w.add(sweep, sp);
+  };
+  LoopSetup setup = euler_setup();
+  setup.stop_requests = &requests;
+  setup.input = input;
+  ControlLoop loop(source, watch, clock, setup);
+  return loop.run();
+}
+
 TEST(ScaleProfile, reaches_its_target_at_rest_within_the_bounds_in_the_optimal_time) {
   // From s = 1 at rest to 0 with |s'| <= 2, |s''| <= 10: 1 >= 2^2 / 10, so 1/2 + 2/10 = 0.7 s.
   const ScaleProfile p(1.0, 0.0, 0.0, 2.0, 10.0);
@@ -155,17 +176,9 @@ TEST(ScaleBounds, a_path_at_its_limits_still_gets_a_finite_stop_and_says_so) {
 
 TEST(PathSpeed, speed_one_to_point_three_to_one_stays_on_the_path_within_the_limits) {
   const Sweep sweep;
-  const SamplerSource source = sweep.source();
-  sim::SimBackend sim;
-  WatchBackend watch(sim);
-  ManualClock clock;
   Written w;
-  watch.on_write = [&](std::size_t, const Setpoint& sp) { w.add(sweep, sp); };
   SpeedSchedule speeds({{0.5, 0.3}, {1.5, 1.0}});
-  LoopSetup setup = euler_setup();
-  setup.input = &speeds;
-  ControlLoop loop(source, watch, clock, setup);
-  const RunReport r = loop.run();
+  const RunReport r = run_sweep(sweep, w, kNoStop, &speeds);
   ASSERT_EQ(r.outcome, Outcome::completed) << r.message;
   EXPECT_EQ(r.speed_changes, 2U);
   EXPECT_LE(w.max_deviation, 1e-9);
@@ -189,24 +202,9 @@ TEST(PathSpeed, speed_one_to_point_three_to_one_stays_on_the_path_within_the_lim
 
 TEST(PathSpeed, a_stop_request_stops_on_the_path_within_the_limits_in_near_minimal_time) {
   const Sweep sweep;
-  const SamplerSource source = sweep.source();
-  sim::SimBackend sim;
-  WatchBackend watch(sim);
-  ManualClock clock;
-  std::atomic<int> requests{0};
   Written w;
-  std::size_t stop_write = 0;
-  watch.on_write = [&](std::size_t n, const Setpoint& sp) {
-    if (n == 1000) {
-      requests = 1;
-      stop_write = n;
-    }
-    w.add(sweep, sp);
-  };
-  LoopSetup setup = euler_setup();
-  setup.stop_requests = &requests;
-  ControlLoop loop(source, watch, clock, setup);
-  const RunReport r = loop.run();
+  const std::size_t stop_write = 1000;
+  const RunReport r = run_sweep(sweep, w, stop_write);
   EXPECT_EQ(r.reason, StopReason::signal);
   EXPECT_EQ(r.action, StopAction::decelerated);
   EXPECT_LE(w.max_deviation, 1e-9);
@@ -233,20 +231,8 @@ TEST(PathSpeed, a_stop_request_stops_on_the_path_within_the_limits_in_near_minim
 TEST(PathSpeed, a_stop_that_would_run_past_the_plans_end_holds_the_end_point) {
   // At 2.8 rad of 3 the stop needs 0.35 rad of path: it meets the end (issue 16.6) and holds it.
   const Sweep sweep;
-  const SamplerSource source = sweep.source();
-  sim::SimBackend sim;
-  WatchBackend watch(sim);
-  ManualClock clock;
-  std::atomic<int> requests{0};
   Written w;
-  watch.on_write = [&](std::size_t n, const Setpoint& sp) {
-    if (n == 2800) requests = 1;
-    w.add(sweep, sp);
-  };
-  LoopSetup setup = euler_setup();
-  setup.stop_requests = &requests;
-  ControlLoop loop(source, watch, clock, setup);
-  const RunReport r = loop.run();
+  const RunReport r = run_sweep(sweep, w, 2800);
   EXPECT_EQ(r.action, StopAction::decelerated);
   EXPECT_LE(w.max_deviation, 1e-9);
   EXPECT_LE(w.max_phi, sweep.angle + 1e-12);  // never beyond the end
@@ -257,20 +243,9 @@ TEST(PathSpeed, a_stop_that_would_run_past_the_plans_end_holds_the_end_point) {
 
 TEST(PathSpeed, a_stop_after_the_end_holds_without_moving) {
   const Sweep sweep;
-  const SamplerSource source = sweep.source();
-  sim::SimBackend sim;
-  WatchBackend watch(sim);
-  ManualClock clock;
-  std::atomic<int> requests{0};
   Written w;
-  watch.on_write = [&](std::size_t n, const Setpoint& sp) {
-    if (n == 2999) requests = 1;  // the write carrying the end (tick 3000)
-    w.add(sweep, sp);
-  };
-  LoopSetup setup = euler_setup();
-  setup.stop_requests = &requests;
-  ControlLoop loop(source, watch, clock, setup);
-  const RunReport r = loop.run();
+  // at the write carrying the end (tick 3000)
+  const RunReport r = run_sweep(sweep, w, 2999);
   EXPECT_EQ(r.action, StopAction::held);
   EXPECT_NEAR(w.max_phi, sweep.angle, 1e-9);
   EXPECT_LE(w.max_phi, sweep.angle + 1e-12);
@@ -278,22 +253,9 @@ TEST(PathSpeed, a_stop_after_the_end_holds_without_moving) {
 
 TEST(PathSpeed, speed_zero_pauses_on_the_path_and_a_stop_then_holds_there) {
   const Sweep sweep;
-  const SamplerSource source = sweep.source();
-  sim::SimBackend sim;
-  WatchBackend watch(sim);
-  ManualClock clock;
-  std::atomic<int> requests{0};
   Written w;
-  watch.on_write = [&](std::size_t n, const Setpoint& sp) {
-    if (n == 2500) requests = 1;
-    w.add(sweep, sp);
-  };
   SpeedSchedule speeds({{0.2, 0.0}});
-  LoopSetup setup = euler_setup();
-  setup.stop_requests = &requests;
-  setup.input = &speeds;
-  ControlLoop loop(source, watch, clock, setup);
-  const RunReport r = loop.run();
+  const RunReport r = run_sweep(sweep, w, 2500, &speeds);
   EXPECT_EQ(r.reason, StopReason::signal);
   EXPECT_LE(w.max_deviation, 1e-9);
   EXPECT_LE(w.max_alpha, kA * (1 + 1e-9));

@@ -132,24 +132,44 @@ RegisterCodec::RegisterCodec(const RegisterMap& map, std::span<const AxisScaling
   limit_offset_ = static_cast<std::uint16_t>(lim - f0);
 }
 
-bool RegisterCodec::encode(const Command& cmd, std::span<std::uint16_t> out) const noexcept {
-  if (out.size() < command_.count) return false;
-  out[cmd_.w0] = cmd.controlword;
-  out[cmd_.w1] = cmd.mode;
-  out[cmd_.w2] = cmd.sequence;
-  out[cmd_.w3] = cmd.watchdog_ms;
+bool RegisterCodec::encode_axes(const std::array<double, kMaxAxes>& position,
+                                const std::array<double, kMaxAxes>& velocity, std::uint16_t axes,
+                                std::span<std::uint16_t> out) const noexcept {
   bool saturated = false;
   for (std::size_t i = 0; i < axis_count_; ++i) {
     const AxisScaling& s = scaling_[i];
-    const auto p = encode_i32(to_counts(s.sign * cmd.position[i] + s.offset, s.scale, saturated), order_);
-    const auto v = encode_i32(to_counts(s.sign * cmd.velocity[i], s.velocity_scale, saturated), order_);
-    const std::size_t o = cmd_.axes + 4 * i;
+    const auto p = encode_i32(to_counts(s.sign * position[i] + s.offset, s.scale, saturated), order_);
+    const auto v = encode_i32(to_counts(s.sign * velocity[i], s.velocity_scale, saturated), order_);
+    const std::size_t o = axes + 4 * i;
     out[o] = p[0];
     out[o + 1] = p[1];
     out[o + 2] = v[0];
     out[o + 3] = v[1];
   }
   return !saturated;
+}
+
+void RegisterCodec::decode_axes(std::span<const std::uint16_t> in, std::uint16_t axes,
+                                std::array<double, kMaxAxes>& position,
+                                std::array<double, kMaxAxes>& velocity) const noexcept {
+  for (std::size_t i = 0; i < axis_count_; ++i) {
+    const AxisScaling& s = scaling_[i];
+    const std::size_t o = axes + 4 * i;
+    // Inverse of device = sign * value + offset with sign = +-1: value = sign * (device - offset).
+    const double p = static_cast<double>(decode_i32(in[o], in[o + 1], order_)) / s.scale;
+    const double v = static_cast<double>(decode_i32(in[o + 2], in[o + 3], order_)) / s.velocity_scale;
+    position[i] = s.sign * (p - s.offset);
+    velocity[i] = s.sign * v;
+  }
+}
+
+bool RegisterCodec::encode(const Command& cmd, std::span<std::uint16_t> out) const noexcept {
+  if (out.size() < command_.count) return false;
+  out[cmd_.w0] = cmd.controlword;
+  out[cmd_.w1] = cmd.mode;
+  out[cmd_.w2] = cmd.sequence;
+  out[cmd_.w3] = cmd.watchdog_ms;
+  return encode_axes(cmd.position, cmd.velocity, cmd_.axes, out);
 }
 
 DeviceState RegisterCodec::decode(std::span<const std::uint16_t> in) const noexcept {
@@ -160,15 +180,7 @@ DeviceState RegisterCodec::decode(std::span<const std::uint16_t> in) const noexc
   st.echo = in[fb_.w2];
   st.error_code = in[fb_.w3];
   st.limit_flags = in[limit_offset_];
-  for (std::size_t i = 0; i < axis_count_; ++i) {
-    const AxisScaling& s = scaling_[i];
-    const std::size_t o = fb_.axes + 4 * i;
-    // Inverse of device = sign * value + offset with sign = +-1: value = sign * (device - offset).
-    const double p = static_cast<double>(decode_i32(in[o], in[o + 1], order_)) / s.scale;
-    const double v = static_cast<double>(decode_i32(in[o + 2], in[o + 3], order_)) / s.velocity_scale;
-    st.position[i] = s.sign * (p - s.offset);
-    st.velocity[i] = s.sign * v;
-  }
+  decode_axes(in, fb_.axes, st.position, st.velocity);
   return st;
 }
 
@@ -179,14 +191,7 @@ Command RegisterCodec::decode_command(std::span<const std::uint16_t> in) const n
   cmd.mode = in[cmd_.w1];
   cmd.sequence = in[cmd_.w2];
   cmd.watchdog_ms = in[cmd_.w3];
-  for (std::size_t i = 0; i < axis_count_; ++i) {
-    const AxisScaling& s = scaling_[i];
-    const std::size_t o = cmd_.axes + 4 * i;
-    const double p = static_cast<double>(decode_i32(in[o], in[o + 1], order_)) / s.scale;
-    const double v = static_cast<double>(decode_i32(in[o + 2], in[o + 3], order_)) / s.velocity_scale;
-    cmd.position[i] = s.sign * (p - s.offset);
-    cmd.velocity[i] = s.sign * v;
-  }
+  decode_axes(in, cmd_.axes, cmd.position, cmd.velocity);
   return cmd;
 }
 
@@ -197,18 +202,7 @@ bool RegisterCodec::encode_state(const DeviceState& st, std::span<std::uint16_t>
   out[fb_.w2] = st.echo;
   out[fb_.w3] = st.error_code;
   out[limit_offset_] = st.limit_flags;
-  bool saturated = false;
-  for (std::size_t i = 0; i < axis_count_; ++i) {
-    const AxisScaling& s = scaling_[i];
-    const auto p = encode_i32(to_counts(s.sign * st.position[i] + s.offset, s.scale, saturated), order_);
-    const auto v = encode_i32(to_counts(s.sign * st.velocity[i], s.velocity_scale, saturated), order_);
-    const std::size_t o = fb_.axes + 4 * i;
-    out[o] = p[0];
-    out[o + 1] = p[1];
-    out[o + 2] = v[0];
-    out[o + 3] = v[1];
-  }
-  return !saturated;
+  return encode_axes(st.position, st.velocity, fb_.axes, out);
 }
 
 double rtu_char_time(const SerialFormat& f) noexcept {

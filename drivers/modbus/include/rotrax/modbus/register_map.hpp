@@ -133,6 +133,13 @@ class RegisterCodec {
   struct Offsets {  // offsets inside a block
     std::uint16_t w0 = 0, w1 = 0, w2 = 0, w3 = 0, axes = 0;
   };
+  // The axes' position and velocity pairs at `axes` (4 registers an axis): written from values in
+  // rad and rad/s (false if one saturated), or read back into them.
+  [[nodiscard]] bool encode_axes(const std::array<double, kMaxAxes>& position, const std::array<double, kMaxAxes>& velocity,
+                                 std::uint16_t axes, std::span<std::uint16_t> out) const noexcept;
+  void decode_axes(std::span<const std::uint16_t> in, std::uint16_t axes, std::array<double, kMaxAxes>& position,
+                   std::array<double, kMaxAxes>& velocity) const noexcept;
+
   std::size_t axis_count_ = 0;
   std::array<AxisScaling, kMaxAxes> scaling_{};
   WordOrder order_ = WordOrder::high_first;
