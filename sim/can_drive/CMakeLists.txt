@@ -1,5 +1,5 @@
 # The simulated CiA 402 drive (library for in-process tests) and rotrax-sim-drive (real SocketCAN).
-add_library(rotrax_sim_can_drive ${CMAKE_CURRENT_SOURCE_DIR}/sim_drive.cpp)
+add_library(rotrax_sim_can_drive ${CMAKE_CURRENT_SOURCE_DIR}/sim_drive.cpp ${CMAKE_CURRENT_SOURCE_DIR}/sim_drive_wire.cpp)
 add_library(rotrax::sim_can_drive ALIAS rotrax_sim_can_drive)
 target_include_directories(rotrax_sim_can_drive PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>)
 find_package(CLI11 REQUIRED)

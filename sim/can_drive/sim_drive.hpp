@@ -3,6 +3,9 @@
 // 0x1018), PDO mapping, the CiA 402 state machine, cyclic synchronous position with targets taking
 // effect at SYNC, and the servo model of the simulated backend. Faults on command.
 // Transport-free: frames to send are appended to `out`.
+// Files: sim_drive.cpp (the object dictionary, power-on, NMT resets, time, faults, the virtual-bus
+// wrapper), sim_drive_wire.cpp (frames received: NMT, SDO server, RPDOs, the controlword and the
+// CiA 402 state machine, SYNC, the quick-stop ramp, TPDOs).
 //
 // Behaviour a master can rely on (CiA 301 / 402):
 // - the statusword 0x6041 and error register 0x1001 are current at every call (before any SYNC too);
@@ -125,7 +128,11 @@ class SimDrive {
 
   SimDriveOptions options_;
   ServoModel servo_;
-  std::map<std::uint32_t, Entry> od_;  // (index << 8 | sub) -> entry
+  // The object dictionary's key of (index, sub).
+  static constexpr std::uint32_t od_key(std::uint16_t index, std::uint8_t sub) noexcept {
+    return (static_cast<std::uint32_t>(index) << 8) | sub;
+  }
+  std::map<std::uint32_t, Entry> od_;  // od_key(index, sub) -> entry
   can::canopen::NmtState nmt_ = can::canopen::NmtState::pre_operational;
   can::cia402::State state_ = can::cia402::State::switch_on_disabled;
   std::uint16_t controlword_ = can::cia402::kNoCommand;
