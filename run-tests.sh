@@ -21,7 +21,11 @@ echo "== release tests"
 ctest --test-dir build --output-on-failure -j "$jobs" --timeout 900
 
 echo "== sanitizer build (ASan + UBSan)"
-cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DROTRAX_SANITIZE=ON \
+# The sanitizer and fuzz builds use -O1 -g1 (line tables: stack traces keep file and line): about
+# 40 % less compile time than RelWithDebInfo's -O2 -g on this code (measured on src/plan/time_warp.cpp
+# under ASan: 20 s -> 12 s), the usual level for sanitizers and libFuzzer.
+san_flags=(-DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG")
+cmake -S . -B build-asan -G Ninja "${san_flags[@]}" -DROTRAX_SANITIZE=ON \
       -DROTRAX_BUILD_BENCHMARKS=OFF >/dev/null
 cmake --build build-asan -j "$jobs"
 echo "== sanitizer tests"
@@ -41,7 +45,7 @@ for t in "${tsan_tests[@]}"; do
 done
 
 echo "== fuzz build (clang-14, libFuzzer + ASan + UBSan)"
-cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++-14 \
+cmake -S . -B build-fuzz -G Ninja "${san_flags[@]}" -DCMAKE_CXX_COMPILER=clang++-14 \
       -DROTRAX_FUZZ=ON -DROTRAX_BUILD_TESTS=OFF -DROTRAX_BUILD_BENCHMARKS=OFF >/dev/null
 cmake --build build-fuzz -j "$jobs" --target rotrax_fuzz
 echo "== fuzz: 30 s per target"
