@@ -69,6 +69,9 @@ mount:
     # axis: x | y | z
     # min, max: joint-space limits [rad] (after sign and offset)  [default unlimited]
     # max_velocity: [rad/s], > 0  [default unlimited]
+    # max_acceleration: [rad/s^2], in [1e-3, 1e5]  [default unlimited]
+    #   (bezier with derived times or enforce: stretch slows the path where a joint would pass
+    #   either limit, e.g. a pan-tilt near the zenith; see README "Mount joints")
     # sign: 1 or -1, offset [rad]: joint = sign * angle + offset  [defaults 1, 0]
     - {name: pan,  axis: z, min: -3.0, max: 3.0, max_velocity: 4.0}
     - {name: tilt, axis: y, min: -1.2, max: 1.2, max_velocity: 4.0, sign: -1, offset: 0.0}

@@ -1,6 +1,7 @@
 // The `mount:` section: a chain of 2 or 3 rotating joint axes with limits, sign and offset.
 #include <algorithm>
 
+#include "rotrax/plan/bounds.hpp"
 #include "sections.hpp"
 #include "yaml_util.hpp"
 
@@ -16,7 +17,7 @@ Axis parse_axis(const YAML::Node& node, const std::string& file, const std::stri
 }
 
 JointSpec parse_joint(const YAML::Node& node, const std::string& file, const std::string& key) {
-  check_keys(node, file, key, {"name", "axis", "min", "max", "max_velocity", "sign", "offset"});
+  check_keys(node, file, key, {"name", "axis", "min", "max", "max_velocity", "max_acceleration", "sign", "offset"});
   JointSpec j;
   j.name = required_string(node, file, key, "name");
   if (j.name.empty() || j.name.find_first_of(", \t\n\"") != std::string::npos) {
@@ -30,6 +31,12 @@ JointSpec parse_joint(const YAML::Node& node, const std::string& file, const std
   }
   if (const auto v = optional_double(node, file, key, "max_velocity")) {
     j.max_velocity = require_positive(*v, node["max_velocity"], file, key + ".max_velocity");
+  }
+  if (const auto v = optional_double(node, file, key, "max_acceleration")) {
+    const YAML::Node at = node["max_acceleration"];
+    j.max_acceleration = require_within(require_positive(*v, at, file, key + ".max_acceleration"),
+                                        bounds::kMinLimitAcceleration, bounds::kMaxAngularAcceleration, "rad/s^2", at,
+                                        file, key + ".max_acceleration");
   }
   if (const auto s = optional_double(node, file, key, "sign")) {
     if (*s != 1.0 && *s != -1.0) fail(node["sign"], file, key + ".sign", "expected 1 or -1, got " + node["sign"].Scalar());

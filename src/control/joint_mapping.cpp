@@ -100,8 +100,10 @@ JointMapping::JointMapping(const Mount& mount) : mount_(mount), n_(mount.joints.
     if (!(j.min < j.max) || std::isnan(j.min) || std::isnan(j.max)) {
       throw std::invalid_argument("joint '" + j.name + "': min must be below max");
     }
-    if (!std::isfinite(j.offset) || !std::isfinite(j.max_velocity) || j.max_velocity < 0.0) {
-      throw std::invalid_argument("joint '" + j.name + "': offset and max_velocity must be finite, max_velocity >= 0");
+    if (!std::isfinite(j.offset) || !std::isfinite(j.max_velocity) || j.max_velocity < 0.0 ||
+        !std::isfinite(j.max_acceleration) || j.max_acceleration < 0.0) {
+      throw std::invalid_argument("joint '" + j.name +
+                                  "': offset, max_velocity and max_acceleration must be finite, the limits >= 0");
     }
   }
   const Axis a = mount.joints[0].axis, b = mount.joints[1].axis;

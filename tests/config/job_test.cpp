@@ -214,6 +214,25 @@ TEST_F(JobFile, mount_problems_are_refused) {
   EXPECT_THAT(error(text), HasSubstr("duplicate joint name 'pan'"));
 }
 
+TEST_F(JobFile, joint_max_acceleration_is_optional_positive_and_bounded) {
+  EXPECT_EQ(load_job(write("job.yaml", kGood)).mount->joints[0].max_acceleration, 0.0);  // absent: no limit
+  std::string text = kGood;
+  text.replace(text.find("max_velocity: 4.0, sign"), 17, "max_velocity: 4.0, max_acceleration: 12.5");
+  const JobConfig job = load_job(write("job.yaml", text));
+  EXPECT_EQ(job.mount->joints[1].max_acceleration, 12.5);
+  EXPECT_EQ(job.mount->joints[0].max_acceleration, 0.0);
+  for (const char* bad : {"-1", "0", "1e9", "fast"}) {
+    std::string t = kGood;
+    t.replace(t.find("max_velocity: 4.0, sign"), 17, std::string("max_velocity: 4.0, max_acceleration: ") + bad);
+    const std::string e = error(t);
+    EXPECT_THAT(e, HasSubstr(file() + ":")) << bad;
+    EXPECT_THAT(e, HasSubstr("mount.joints[1].max_acceleration")) << bad;
+  }
+  std::string t = kGood;
+  t.replace(t.find("max_velocity: 4.0, sign"), 17, "max_velocity: 4.0, max_acceleration: 1e9");
+  EXPECT_THAT(error(t), HasSubstr("1e+05"));  // the bound is named
+}
+
 TEST_F(JobFile, waypoints_file_resolves_against_the_config_folder) {
   write("data/wp.csv", "t,qw,qx,qy,qz\n0,1,0,0,0\n# comment\n1.5, 0, 1, 0, 0\n");
   const JobConfig job = load_job(write("job.yaml", "trajectory:\n  waypoints_file: data/wp.csv\n"));

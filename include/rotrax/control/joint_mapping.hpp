@@ -41,7 +41,7 @@ struct JointSolution {
 class JointMapping {
  public:
   // Throws std::invalid_argument unless 2 or 3 joints, consecutive axes differ, sign is +-1,
-  // min < max, max_velocity >= 0, all finite.
+  // min < max, max_velocity >= 0, max_acceleration >= 0, all finite.
   explicit JointMapping(const Mount& mount);
 
   [[nodiscard]] std::size_t size() const noexcept { return n_; }
