@@ -19,6 +19,7 @@ JobConfig parse_job(const config::YamlFile& yaml, const std::filesystem::path& p
   job.inputs.push_back({"the job file", path});
   config::parse_trajectory(config::required(root, file, "", "trajectory"), file, path, job);
   if (const YAML::Node mount = root["mount"]; mount.IsDefined()) job.mount = config::parse_mount(mount, file);
+  job.plan.mount = job.mount;  // the timing keeps the joints' rate limits (plan.hpp)
   job.stream = job.mount ? hal::CommandKind::joints : hal::CommandKind::euler;
   // (A missing key is an invalid node in yaml-cpp: IsDefined() first, IsMap() would throw.)
   if (const YAML::Node b = root["backend"]; b.IsDefined() && b.IsMap() && b["stream"].IsDefined()) {

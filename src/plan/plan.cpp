@@ -20,6 +20,7 @@
 #include "rotrax/math/rotation.hpp"
 #include "rotrax/plan/bounds.hpp"
 #include "rotrax/plan/peaks.hpp"
+#include "joint_timing.hpp"
 #include "warp_detail.hpp"
 
 namespace rotrax {
@@ -235,11 +236,14 @@ Trajectory within_bounds(Trajectory tr, const std::vector<Waypoint>& wp) {
 // than max_rate (1 with given times: stretch only slows). Without a velocity limit the map keeps
 // |omega| below the documented bound instead. nullopt when a segment has no enclosure.
 constexpr std::size_t kGrid = 32;  // grid intervals per segment
+// With joint rate limits the map keeps them too (joint_timing.hpp).
 std::optional<Trajectory> plan_warped(const std::vector<Eigen::Quaterniond>& q, std::vector<double> t, Ends ends,
-                                      const Limits& l, double max_rate) {
+                                      const Limits& l, double max_rate, const std::optional<JointRateLimits>& joints) {
   const Trajectory geometry(Method::bezier, q, std::move(t), ends);
   const double w = l.max_angular_velocity > 0.0 ? l.max_angular_velocity : bounds::kMaxAngularVelocity;
-  std::optional<TimeMap> map = plan_time_map(geometry, w, l.max_angular_acceleration, max_rate, kGrid);
+  std::optional<TimeMap> map =
+      joints ? plan_joint_time_map(geometry, w, l.max_angular_acceleration, max_rate, kGrid, *joints)
+             : plan_time_map(geometry, w, l.max_angular_acceleration, max_rate, kGrid);
   if (!map) return std::nullopt;
   return Trajectory(geometry, std::move(*map));
 }
@@ -281,6 +285,9 @@ Trajectory plan(const PlanRequest& request) {
                     std::to_string(wp.size()) + " have one)");
   }
   const bool limited = l.max_angular_velocity > 0.0 || l.max_angular_acceleration > 0.0 || l.max_angular_jerk > 0.0;
+  // Joint rate limits (the mount's, when it has any): only bezier's warp keeps them (plan.hpp).
+  const std::optional<JointRateLimits> joints =
+      request.mount && request.method == Method::bezier ? joint_rate_limits(*request.mount) : std::nullopt;
   const std::size_t segments = wp.size() - 1;
 
   if (timed == 0) {
@@ -307,7 +314,8 @@ Trajectory plan(const PlanRequest& request) {
     if (request.method == Method::bezier) {
       std::vector<double> nominal(wp.size(), 0.0);
       for (std::size_t n = 0; n < segments; ++n) nominal[n + 1] = nominal[n] + angular_distance(q[n], q[n + 1]);
-      if (auto tr = plan_warped(q, std::move(nominal), request.ends, l, std::numeric_limits<double>::infinity())) {
+      if (auto tr = plan_warped(q, std::move(nominal), request.ends, l, std::numeric_limits<double>::infinity(),
+                                joints)) {
         return within_bounds(std::move(*tr), wp);
       }
     }
@@ -335,11 +343,23 @@ Trajectory plan(const PlanRequest& request) {
   if (request.method == Method::slerp && l.max_angular_acceleration > 0.0) return within_bounds(plan_p2p(q, &t, wp, l), wp);
   Trajectory tr(request.method, q, t, request.ends);
   if (!limited) return within_bounds(std::move(tr), wp);
+  // With joint rate limits and stretch, bezier given times that break a joint limit (sampled) or an
+  // angular one are warped for both (never faster than given).
+  if (joints && request.method == Method::bezier && l.enforce == Limits::Enforce::stretch) {
+    bool angular = true;
+    for (std::size_t n = 0; n < segments && angular; ++n) {
+      angular = ratio(segment_peak(tr, n, l, true), l, request.method) <= kAccept;
+    }
+    if (angular && joints_within(tr, *joints, kGrid)) return within_bounds(std::move(tr), wp);
+    if (auto warped = plan_warped(q, t, request.ends, l, 1.0, joints)) return within_bounds(std::move(*warped), wp);
+  }
   for (std::size_t n = 0; n < segments; ++n) {
     if (ratio(segment_peak(tr, n, l, true), l, request.method) <= kAccept) continue;
     if (l.enforce == Limits::Enforce::stretch) {
       if (request.method == Method::bezier) {
-        if (auto warped = plan_warped(q, t, request.ends, l, 1.0)) return within_bounds(std::move(*warped), wp);
+        if (auto warped = plan_warped(q, t, request.ends, l, 1.0, std::nullopt)) {
+          return within_bounds(std::move(*warped), wp);
+        }
       }
       std::vector<double> h(segments);
       for (std::size_t k = 0; k < segments; ++k) h[k] = t[k + 1] - t[k];

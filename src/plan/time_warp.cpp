@@ -117,14 +117,9 @@ bool segment_bounds(const Trajectory& g, std::size_t n, std::size_t k, std::vect
 // at both ends |tan x_e + w_e k| + nor x_e, plus the remainder (d/2) (G max(p, y) + (2 h A + Gw) |k|),
 // at most a. Every term is a maximum of linear functions of (p, y), so the constraint is the
 // 16 linear inequalities cp p + cy y <= a below (both ends, both signs of the three |.| / max).
-struct Lines {
-  double cp[16], cy[16];
-};
-Lines lines(const Cell& c, const Node& l, const Node& r) {
-  Lines out;
+void append_lines(const Cell& c, const Node& l, const Node& r, double a, std::vector<WarpLine>& out) {
   const double sc = 1.0 / (2.0 * c.h * c.d), rem_max = 0.5 * c.d * c.g;
   const double rem_k = 0.5 * c.d * (2.0 * c.h * c.a + c.gw) * sc;  // per unit |y - p|
-  int m = 0;
   for (int e = 0; e < 2; ++e) {
     const Node& nd = e == 0 ? l : r;
     for (int s1 = -1; s1 <= 1; s1 += 2) {
@@ -138,26 +133,23 @@ Lines lines(const Cell& c, const Node& l, const Node& r) {
           (s3 == 0 ? cp : cy) += rem_max;
           cy += s4 * rem_k;
           cp -= s4 * rem_k;
-          out.cp[m] = cp;
-          out.cy[m] = cy;
-          ++m;
+          out.push_back({cp, cy, a});
         }
       }
     }
   }
-  return out;
 }
 
-// The feasible y for a given p: [lo, hi] (empty when lo > hi).
-void y_range(const Lines& ln, double a, double p, double& lo, double& hi) {
+// The feasible y for a given p under lines [b, e): [lo, hi] (empty when lo > hi).
+void y_range(const WarpLine* b, const WarpLine* e, double p, double& lo, double& hi) {
   lo = 0.0;
   hi = kInf;
-  for (int m = 0; m < 16; ++m) {
-    const double rest = a - ln.cp[m] * p;
-    if (ln.cy[m] > 0.0) {
-      hi = std::min(hi, rest / ln.cy[m]);
-    } else if (ln.cy[m] < 0.0) {
-      lo = std::max(lo, rest / ln.cy[m]);
+  for (const WarpLine* ln = b; ln != e; ++ln) {
+    const double rest = ln->rhs - ln->cp * p;
+    if (ln->cy > 0.0) {
+      hi = std::min(hi, rest / ln->cy);
+    } else if (ln->cy < 0.0) {
+      lo = std::max(lo, rest / ln->cy);
     } else if (rest < 0.0) {
       hi = -1.0;
     }
@@ -166,7 +158,8 @@ void y_range(const Lines& ln, double a, double p, double& lo, double& hi) {
 
 }  // namespace
 
-std::optional<TimeMap> plan_time_map(const Trajectory& g, double w, double a, double max_rate, std::size_t k) {
+std::optional<TimeMap> plan_time_map(const Trajectory& g, double w, double a, double max_rate, std::size_t k,
+                                     const ExtraLines* extra) {
   const std::size_t n_seg = g.segment_count(), m = n_seg * k;
   std::vector<Cell> cells(m);
   // Each cell's two end nodes from its own segment (alpha_g jumps at a knot; omega_g does not).
@@ -189,20 +182,33 @@ std::optional<TimeMap> plan_time_map(const Trajectory& g, double w, double a, do
       cap[i + 1] = std::min(cap[i + 1], c);
     }
   }
-  std::vector<Lines> ln;
-  if (a > 0.0) {
-    ln.resize(m);
-    for (std::size_t i = 0; i < m; ++i) ln[i] = lines(cells[i], left[i], right[i]);
+  // Every cell's lines: the acceleration limit's 16, then the extra ones (the joints').
+  std::vector<WarpLine> ln;
+  std::vector<std::size_t> first(m + 1, 0);
+  const bool any_extra = extra != nullptr && !extra->lines.empty();
+  if (a > 0.0 || any_extra) {
+    ln.reserve((a > 0.0 ? 16 * m : 0) + (any_extra ? extra->lines.size() : 0));
+    for (std::size_t i = 0; i < m; ++i) {
+      first[i] = ln.size();
+      if (a > 0.0) append_lines(cells[i], left[i], right[i], al, ln);
+      if (any_extra) ln.insert(ln.end(), extra->lines.begin() + static_cast<std::ptrdiff_t>(extra->first[i]),
+                               extra->lines.begin() + static_cast<std::ptrdiff_t>(extra->first[i + 1]));
+    }
+    first[m] = ln.size();
   }
+  const bool lined = !ln.empty();
+  auto range = [&](std::size_t i, double p, double& lo, double& hi) {
+    y_range(ln.data() + first[i], ln.data() + first[i + 1], p, lo, hi);
+  };
   // Backward: up[i] = the largest x_i from which some x_i+1 in [0, up[i+1]] is feasible. The
   // feasible x_i form an interval containing 0 (x = 0 on the cell is feasible): bisection.
   up[m] = cap[m];
   for (std::size_t i = m; i-- > 0;) {
     up[i] = cap[i];
-    if (a <= 0.0) continue;
+    if (!lined) continue;
     auto feasible = [&](double p) {
       double lo, hi;
-      y_range(ln[i], al, p, lo, hi);
+      range(i, p, lo, hi);
       return lo <= std::min(hi, up[i + 1]);
     };
     if (!std::isfinite(up[i]) || !feasible(up[i])) {
@@ -219,9 +225,9 @@ std::optional<TimeMap> plan_time_map(const Trajectory& g, double w, double a, do
   x[0] = up[0];
   for (std::size_t i = 0; i < m; ++i) {
     x[i + 1] = up[i + 1];
-    if (a > 0.0) {
+    if (lined) {
       double lo, hi;
-      y_range(ln[i], al, x[i], lo, hi);
+      range(i, x[i], lo, hi);
       x[i + 1] = std::max(lo, std::min(x[i + 1], hi));
     }
     if (!std::isfinite(x[i + 1])) return std::nullopt;

@@ -221,6 +221,8 @@ TEST_F(JobFile, joint_max_acceleration_is_optional_positive_and_bounded) {
   const JobConfig job = load_job(write("job.yaml", text));
   EXPECT_EQ(job.mount->joints[1].max_acceleration, 12.5);
   EXPECT_EQ(job.mount->joints[0].max_acceleration, 0.0);
+  ASSERT_TRUE(job.plan.mount);  // the planner's timing sees the joints' limits
+  EXPECT_EQ(job.plan.mount->joints[1].max_acceleration, 12.5);
   for (const char* bad : {"-1", "0", "1e9", "fast"}) {
     std::string t = kGood;
     t.replace(t.find("max_velocity: 4.0, sign"), 17, std::string("max_velocity: 4.0, max_acceleration: ") + bad);

@@ -8,6 +8,7 @@
 
 #include <Eigen/Geometry>
 
+#include "rotrax/control/mount.hpp"
 #include "rotrax/plan/trajectory.hpp"
 
 namespace rotrax {
@@ -30,6 +31,9 @@ struct PlanRequest {
   Method method = Method::bezier;
   Ends ends = Ends::lecture;  // bezier end control points or c2 end rates (trajectory.hpp); rest: at rest at both ends
   Limits limits;
+  // The mount whose joints' max_velocity / max_acceleration the timing keeps (bezier with derived
+  // times or enforce: stretch: slowed where a joint needs it; see plan()). Absent: angular limits only.
+  std::optional<Mount> mount;
 };
 
 // Thrown by plan() for an invalid request; the message names the waypoint or segment and value.
@@ -40,7 +44,9 @@ class PlanError : public std::runtime_error {
 
 // Validates once, times the segments (from the limits when times are absent; bezier by time
 // warping inside segments, slerp and c2 by stretching segments until their certified peaks comply),
-// builds the spline. Throws PlanError.
+// builds the spline. With a mount whose joints have rate limits, bezier's warp also keeps every
+// joint's |velocity| and |acceleration| within them (checked by sampling, joint_timing.hpp) and
+// refuses a path within kGimbalLockMargin of the chain's singularity. Throws PlanError.
 [[nodiscard]] Trajectory plan(const PlanRequest& request);
 
 }  // namespace rotrax

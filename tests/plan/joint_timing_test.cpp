@@ -1,0 +1,204 @@
+// Joint rate limits in the timing (issue 12 item 4): a pan-tilt path passing within 0.5 degrees of
+// the zenith is slowed there, so every joint's rate and acceleration stay within the mount's
+// limits at every tick, with no tick clamped for gimbal lock; a path through the singularity is
+// refused with the reason; position limits stay a refusal.
+// Independent of the planner's joint formulas: rates are the sampler's (JointMapping), the
+// accelerations central differences of them.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <string>
+
+#include "rotrax/control/sampler.hpp"
+#include "rotrax/plan/plan.hpp"
+
+namespace rotrax::test {
+namespace {
+
+using std::numbers::pi;
+constexpr double kDeg = pi / 180.0;
+constexpr double kV = 3.0, kA = 20.0;  // joint limits [rad/s], [rad/s^2]
+
+Mount pan_tilt(double max_velocity, double max_acceleration) {
+  Mount m;
+  m.joints = {JointSpec{.name = "pan", .axis = Axis::Z, .max_velocity = max_velocity, .max_acceleration = max_acceleration},
+              JointSpec{.name = "tilt", .axis = Axis::Y, .max_velocity = max_velocity, .max_acceleration = max_acceleration}};
+  return m;
+}
+
+// The line of sight (body x) on the great circle cos(s) e_y + sin(s) (sin d, 0, cos d), which passes
+// d [rad] from the zenith at s = 90 degrees; the head's orientation Rz(pan) Ry(tilt), no roll.
+PlanRequest zenith_pass(double d) {
+  PlanRequest r;
+  r.method = Method::bezier;
+  r.ends = Ends::rest;
+  r.limits.max_angular_velocity = 2.0;
+  r.limits.max_angular_acceleration = 8.0;
+  for (int deg = 30; deg <= 150; deg += 10) {
+    const double s = deg * kDeg;
+    const Eigen::Vector3d los = std::cos(s) * Eigen::Vector3d::UnitY() +
+                                std::sin(s) * Eigen::Vector3d(std::sin(d), 0.0, std::cos(d));
+    const double pan = std::atan2(los.y(), los.x()), tilt = -std::asin(std::clamp(los.z(), -1.0, 1.0));
+    Waypoint w;
+    w.q = Eigen::AngleAxisd(pan, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(tilt, Eigen::Vector3d::UnitY());
+    r.waypoints.push_back(w);
+  }
+  return r;
+}
+
+struct JointPeaks {
+  double vel = 0.0, acc = 0.0;  // max over joints and ticks of |v| / V and |acc| / A
+  double t_vel = 0.0, t_acc = 0.0;
+};
+
+// Every tick at 1 kHz: the sampler's joint rates, and their central differences over +-1e-5 s.
+JointPeaks every_tick(const Sampler& s) {
+  JointPeaks p;
+  SampleCursor c(s);
+  constexpr double h = 1e-5;
+  while (!c.done()) {
+    const Setpoint* prev = c.previous();
+    const Setpoint before = prev != nullptr ? *prev : s.tick(0, nullptr);
+    const Setpoint sp = c.next();
+    const Setpoint lo = s.at(sp.t - h, &before), hi = s.at(sp.t + h, &before);
+    const double dt = std::min(sp.t + h, s.trajectory().duration()) - std::max(sp.t - h, 0.0);
+    for (std::size_t i = 0; i < sp.joint_count; ++i) {
+      if (const double v = std::abs(sp.joint_vel[i]) / kV; v > p.vel) {
+        p.vel = v;
+        p.t_vel = sp.t;
+      }
+      if (const double a = std::abs(hi.joint_vel[i] - lo.joint_vel[i]) / dt / kA; a > p.acc) {
+        p.acc = a;
+        p.t_acc = sp.t;
+      }
+    }
+  }
+  return p;
+}
+
+TEST(JointTiming, a_zenith_pass_keeps_every_joint_within_its_rate_limits_at_every_tick) {
+  PlanRequest r = zenith_pass(0.3 * kDeg);
+  r.mount = pan_tilt(kV, kA);
+  const Trajectory tr = plan(r);
+  const Sampler s(tr, SamplerOptions{.rate_hz = 1000.0, .euler = EulerConvention::ZYX, .mount = r.mount});
+  const SampleSurvey sv = survey(s);
+  EXPECT_LT(sv.joint_singularity, 0.5 * kDeg);  // the path does pass within 0.5 degrees
+  EXPECT_GT(sv.joint_singularity, 0.0);
+  EXPECT_EQ(sv.gimbal_lock_ticks, 0u);
+  EXPECT_NO_THROW(validate_joints(sv));
+  const JointPeaks p = every_tick(s);
+  EXPECT_LE(p.vel, 1.0 + 1e-9) << "joint velocity " << p.vel * kV << " rad/s at t = " << p.t_vel;
+  EXPECT_LE(p.acc, 1.0 + 1e-6) << "joint acceleration " << p.acc * kA << " rad/s^2 at t = " << p.t_acc;
+  // The limits are used: a joint comes close to one (the slow-down is not a blanket crawl).
+  EXPECT_GT(std::max(p.vel, p.acc), 0.95);
+  // The angular limits still hold (certified by the warp; sampled here).
+  EXPECT_LE(sv.peak_omega, 2.0 * (1.0 + 1e-9));
+  EXPECT_LE(sv.peak_alpha, 8.0 * (1.0 + 1e-9));
+  std::printf("zenith pass at %.3f deg: %.3f s, peak joint velocity %.4f x, acceleration %.4f x the limit\n",
+              sv.joint_singularity / kDeg, tr.duration(), p.vel, p.acc);
+
+  // Without the mount the same path breaks the joint limits near the zenith (so the test can fail).
+  PlanRequest bare = zenith_pass(0.3 * kDeg);
+  const Sampler fast(plan(bare), SamplerOptions{.rate_hz = 1000.0, .euler = EulerConvention::ZYX, .mount = r.mount});
+  const JointPeaks q = every_tick(fast);
+  EXPECT_GT(q.vel, 3.0);
+  EXPECT_THROW(validate_joints(fast), PlanError);
+  EXPECT_LT(fast.trajectory().duration(), tr.duration());
+}
+
+// Closer passes, other limits: each joint's velocity or acceleration limit decides somewhere.
+TEST(JointTiming, closer_passes_and_other_limits_hold_at_every_tick) {
+  struct Case {
+    double d_deg, v, a;
+  };
+  for (const Case c : {Case{0.1, 3.0, 20.0}, Case{0.45, 1.0, 0.0}, Case{0.2, 0.0, 5.0}, Case{0.06, 5.0, 50.0}}) {
+    PlanRequest r = zenith_pass(c.d_deg * kDeg);
+    r.mount = pan_tilt(c.v, c.a);
+    const Trajectory tr = plan(r);
+    const Sampler s(tr, SamplerOptions{.rate_hz = 1000.0, .euler = EulerConvention::ZYX, .mount = r.mount});
+    EXPECT_EQ(survey(s).gimbal_lock_ticks, 0u) << c.d_deg;
+    SampleCursor cur(s);
+    double vel = 0.0, acc = 0.0;
+    constexpr double h = 1e-5;
+    while (!cur.done()) {
+      const Setpoint before = cur.previous() != nullptr ? *cur.previous() : s.tick(0, nullptr);
+      const Setpoint sp = cur.next();
+      const Setpoint lo = s.at(sp.t - h, &before), hi = s.at(sp.t + h, &before);
+      const double dt = std::min(sp.t + h, tr.duration()) - std::max(sp.t - h, 0.0);
+      for (std::size_t i = 0; i < sp.joint_count; ++i) {
+        vel = std::max(vel, std::abs(sp.joint_vel[i]));
+        acc = std::max(acc, std::abs(hi.joint_vel[i] - lo.joint_vel[i]) / dt);
+      }
+    }
+    if (c.v > 0.0) {
+      EXPECT_LE(vel, c.v * (1.0 + 1e-9)) << c.d_deg;
+    }
+    if (c.a > 0.0) {
+      EXPECT_LE(acc, c.a * (1.0 + 1e-6)) << c.d_deg;
+    }
+    std::printf("pass at %.2f deg, limits %.3g rad/s %.3g rad/s^2: %.3f s, peaks %.4f rad/s %.4f rad/s^2\n",
+                c.d_deg, c.v, c.a, tr.duration(), vel, acc);
+  }
+}
+
+TEST(JointTiming, given_times_are_stretched_for_the_joints_only_with_enforce_stretch) {
+  PlanRequest r = zenith_pass(0.3 * kDeg);
+  for (std::size_t i = 0; i < r.waypoints.size(); ++i) r.waypoints[i].t = 0.5 * static_cast<double>(i);
+  r.mount = pan_tilt(kV, kA);
+  r.limits.enforce = Limits::Enforce::stretch;
+  const Trajectory tr = plan(r);
+  const Sampler s(tr, SamplerOptions{.rate_hz = 1000.0, .euler = EulerConvention::ZYX, .mount = r.mount});
+  EXPECT_EQ(survey(s).gimbal_lock_ticks, 0u);
+  const JointPeaks p = every_tick(s);
+  EXPECT_LE(p.vel, 1.0 + 1e-9) << "t = " << p.t_vel;
+  EXPECT_LE(p.acc, 1.0 + 1e-6) << "t = " << p.t_acc;
+  EXPECT_GE(tr.duration(), 6.0);  // never faster than given
+  // enforce: error keeps the given times, and the joint check refuses them.
+  r.limits.enforce = Limits::Enforce::error;
+  r.limits.max_angular_velocity = r.limits.max_angular_acceleration = 0.0;
+  const Sampler given(plan(r), SamplerOptions{.rate_hz = 1000.0, .euler = EulerConvention::ZYX, .mount = r.mount});
+  EXPECT_DOUBLE_EQ(given.trajectory().duration(), 6.0);
+  EXPECT_THROW(validate_joints(given), PlanError);
+}
+
+TEST(JointTiming, a_path_through_the_singularity_is_refused_with_the_reason) {
+  // The line of sight over the zenith in the x-z plane: tilt through -90 degrees.
+  PlanRequest r = zenith_pass(0.3 * kDeg);
+  r.waypoints.clear();
+  for (int deg = -30; deg >= -150; deg -= 30) {
+    Waypoint w;
+    w.q = Eigen::AngleAxisd(deg * kDeg, Eigen::Vector3d::UnitY());
+    r.waypoints.push_back(w);
+  }
+  r.mount = pan_tilt(kV, 0.0);
+  try {
+    (void)plan(r);
+    FAIL() << "a path through the zenith was planned";
+  } catch (const PlanError& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("singularity"));
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("joint 'tilt'"));
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("segment "));
+    std::printf("%s\n", e.what());
+  }
+  // Without joint rate limits nothing changes: planned, rates damped and flagged near the zenith.
+  r.mount = pan_tilt(0.0, 0.0);
+  EXPECT_NO_THROW((void)plan(r));
+}
+
+TEST(JointTiming, position_limits_stay_a_refusal) {
+  PlanRequest r = zenith_pass(0.3 * kDeg);
+  r.mount = pan_tilt(kV, kA);
+  r.mount->joints[1].min = -1.0;  // tilt reaches -89.7 degrees
+  const Sampler s(plan(r), SamplerOptions{.rate_hz = 1000.0, .euler = EulerConvention::ZYX, .mount = r.mount});
+  try {
+    validate_joints(s);
+    FAIL() << "a path beyond a position limit passed";
+  } catch (const PlanError& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("joint 'tilt' would leave its limits"));
+  }
+}
+
+}  // namespace
+}  // namespace rotrax::test
