@@ -26,6 +26,7 @@ RunStream open_run_stream(const JobConfig& job, const std::string& source, bool 
     JobConfig reference;
     reference.rate_hz = job.rate_hz;
     reference.euler = job.euler;
+    reference.mount = job.mount;
     const SamplerOptions options{job.rate_hz, job.euler, job.mount};
     s.plans = std::make_unique<stream::PlanStore>([reference, options](const std::string& path) {
       return planned(load_plan_file(path, reference), options);

@@ -65,6 +65,7 @@ PlanRequest load_plan_file(const std::filesystem::path& path, const JobConfig& j
   if (node.IsMap() && node["euler"].IsDefined() && !(spliced.euler == job.euler)) {
     config::fail(node["euler"], file, "trajectory.euler", "a spliced plan uses the job's Euler convention");
   }
+  spliced.plan.mount = job.mount;  // timed for the job's joints, as the job's own plan
   return spliced.plan;
 }
 

@@ -73,8 +73,9 @@ struct JobOverrides {
 
 // The file of a `plan,FILE` line of the target stream (issue 14): a YAML mapping with one key,
 // `trajectory:`, written like a job's (waypoints, method, ends, limits; relative waypoint files
-// resolve against the file's folder). It runs at the job's rate and in its Euler convention: a
-// `rate_hz` or `euler` that differs from the job's is refused. Throws ConfigError.
+// resolve against the file's folder). It runs at the job's rate and in its Euler convention, and
+// is timed for the job's mount: a `rate_hz` or `euler` that differs from the job's is refused.
+// Throws ConfigError.
 [[nodiscard]] PlanRequest load_plan_file(const std::filesystem::path& path, const JobConfig& job);
 
 // The streamed axes: the mount's joint names for CommandKind::joints, else "e1", "e2", "e3".
