@@ -96,12 +96,12 @@ Coefficients coefficient_bounds(double lo, double hi) noexcept {
           std::max(c.B2, series.B2)};
 }
 
-Peaks piece(const std::array<Profile, 3>& axes, double t0, double t1) noexcept {
+Peaks piece(const std::array<Profile, 3>& axes, double t0, double t1, bool with_jerk = true) noexcept {
   const double h = t1 - t0, mid = 0.5 * (t0 + t1);
   Iv3 r, v, w, z;
   for (int i = 0; i < 3; ++i) {
     const Sample s0 = sample(axes[i], t0);
-    const double jerk = sample(axes[i], mid).j;
+    const double jerk = with_jerk ? sample(axes[i], mid).j : 0.0;
     const Ranges g = ranges(s0.p, s0.v, s0.a, jerk, h);
     r[i] = g.p;
     v[i] = g.v;
@@ -138,23 +138,47 @@ Peaks piece(const std::array<Profile, 3>& axes, double t0, double t1) noexcept {
   return b;
 }
 
-void refine(const std::array<Profile, 3>& axes, double t0, double t1, const Peaks& limit, int depth, Peaks& out) noexcept {
+// False when a piece at the full depth is over the limit (then `out` holds that piece's bound):
+// the certificate has failed and the rest is not looked at.
+bool refine(const std::array<Profile, 3>& axes, double t0, double t1, const Peaks& limit, int depth, Peaks& out) noexcept {
   const Peaks b = piece(axes, t0, t1);
   const bool over = b.omega > limit.omega * kRefine || b.alpha > limit.alpha * kRefine || b.jerk > limit.jerk * kRefine;
-  if (over && depth < 4 && std::isfinite(b.jerk) && t1 - t0 > 1e-12) {
+  if (over && depth < 2 && std::isfinite(b.jerk) && t1 - t0 > 1e-12) {
     const double m = 0.5 * (t0 + t1);
-    refine(axes, t0, m, limit, depth + 1, out);
-    refine(axes, m, t1, limit, depth + 1, out);
-    return;
+    return refine(axes, t0, m, limit, depth + 1, out) && refine(axes, m, t1, limit, depth + 1, out);
   }
   out.omega = std::max(out.omega, b.omega);
   out.alpha = std::max(out.alpha, b.alpha);
   out.jerk = std::max(out.jerk, b.jerk);
+  return !over;
 }
 
 }  // namespace
 
 Peaks certify(const std::array<Profile, 3>& axes, double T, const Peaks& limit) noexcept {
+  // A line through the target (axes 1 and 2 at rest at 0): a rotation about the fixed axis of
+  // axis 0, so |omega|, |alpha|, |jerk| are |x0'|, |x0''|, |x0'''| exactly (bound.hpp): the largest
+  // over the phase ends (v is monotone or has its extremum where a = 0, at a phase end; a is
+  // piecewise linear; j piecewise constant).
+  const auto still = [](const Profile& p) { return p.n == 0 && p.p[0] == 0.0 && p.v[0] == 0.0 && p.drift == 0.0; };
+  if (still(axes[1]) && still(axes[2])) {
+    const Profile& p = axes[0];
+    Peaks out{std::abs(p.v[0] + p.drift), 0.0, 0.0};
+    for (int k = 0; k < p.n; ++k) {
+      if (!(p.t[k] < T)) break;
+      const Sample a = sample(p, p.t[k]), b = sample(p, std::min(p.t[k + 1], T));
+      out.omega = std::max({out.omega, std::abs(a.v), std::abs(b.v)});
+      out.alpha = std::max({out.alpha, std::abs(a.a), std::abs(b.a)});
+      out.jerk = std::max(out.jerk, std::abs(p.j[k]));
+      // v has an extremum inside a phase where a passes 0.
+      if (p.j[k] != 0.0) {
+        const double tc = -p.a[k] / p.j[k];
+        if (tc > 0.0 && p.t[k] + tc < std::min(p.t[k + 1], T)) out.omega = std::max(out.omega, std::abs(sample(p, p.t[k] + tc).v));
+      }
+    }
+    if (T > p.t[p.n]) out.omega = std::max(out.omega, std::abs(p.v[p.n] + p.drift));
+    return out;
+  }
   // Merged phase switches of the three axes within [0, T] (at most 3 * 8 + 1 points).
   std::array<double, 3 * (Profile::kMaxPhases + 1) + 1> knots{};
   int n = 0;
@@ -169,7 +193,7 @@ Peaks certify(const std::array<Profile, 3>& axes, double T, const Peaks& limit) 
   double t0 = 0.0;
   for (int k = 0; k < n; ++k) {
     const double t1 = knots[k];
-    if (t1 > t0) refine(axes, t0, t1, limit, 0, out);
+    if (t1 > t0 && !refine(axes, t0, t1, limit, 0, out)) return out;
     t0 = std::max(t0, t1);
   }
   if (T <= 0.0) {
@@ -178,5 +202,7 @@ Peaks certify(const std::array<Profile, 3>& axes, double T, const Peaks& limit) 
   }
   return out;
 }
+
+Peaks curvature_at_start(const std::array<Profile, 3>& axes) noexcept { return piece(axes, 0.0, 0.0, false); }
 
 }  // namespace rotrax::online::detail

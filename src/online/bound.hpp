@@ -39,7 +39,15 @@ struct Peaks {
   double omega = 0.0, alpha = 0.0, jerk = 0.0;
 };
 
-// Bounds over [0, T] of the motion of the three profiles; `limit` decides where to refine.
+// Bounds over [0, T] of the motion of the three profiles; `limit` decides where to refine. When a
+// piece at the full depth is over the limit the result is that piece's bound (over the limit:
+// the certificate failed; the rest of [0, T] is not looked at).
 [[nodiscard]] Peaks certify(const std::array<Profile, 3>& axes, double T, const Peaks& limit) noexcept;
+
+// The bound at t = 0 without the chart jerk (Z = 0): the curvature terms, fixed by the start
+// state whatever the chart limits. A refined piece at 0 has a bound at least this (its ranges
+// contain those at 0 and the bound grows with every range), so above a limit no plan from this
+// start can be certified.
+[[nodiscard]] Peaks curvature_at_start(const std::array<Profile, 3>& axes) noexcept;
 
 }  // namespace rotrax::online::detail

@@ -9,16 +9,18 @@
 
 #include "bound.hpp"
 #include "profile.hpp"
+#include "stop.hpp"
 #include "rotrax/math/rotation.hpp"
 #include "rotrax/plan/c2_spline.hpp"
 
 namespace rotrax::online {
 namespace {
 
-constexpr int kAttempts = 4;        // plans tried per update
+constexpr int kAttempts = 1;        // plans tried per update
 constexpr double kShrink = 0.8;     // chart A and J scale per failed attempt
 constexpr double kShrinkV = 0.9;    // chart V scale per failed attempt
 constexpr int kSyncRounds = 6;      // synchronisation rounds per plan
+constexpr double kHopeless = 1.3;  // a failed bound this far over a limit ends the scaling
 constexpr double kTol = 1e-10;      // relative slack of the certificate (rounding of the bound)
 constexpr double kLateralFloor = 0.25;  // least share of an axis that has something to do
 
@@ -159,6 +161,73 @@ Generator::Generator(const Limits& limits) : limits_(limits) {
   }
 }
 
+namespace {
+
+// A certified chart plan from (q0, world omega, world alpha) to the target (qT on the same
+// hemisphere as q0, vT = R_T^T omega_T): frame, axes, duration and the certified peaks.
+struct ChartPlan {
+  Eigen::Matrix3d frame = Eigen::Matrix3d::Identity();
+  std::array<detail::Profile, 3> axes{};
+  double T = 0.0;
+  detail::Peaks peaks{};
+  int attempts = 0;
+};
+
+bool plan_chart(const Eigen::Quaterniond& q0, const Eigen::Vector3d& omega, const Eigen::Vector3d& alpha,
+                const Eigen::Quaterniond& qT, const Eigen::Vector3d& vT_world, const Limits& limits,
+                const detail::Peaks& limit, int attempts, ChartPlan& out) noexcept {
+  // Chart at the target (header): e0, e0' = A omega_b, e0'' = A (alpha_b - J' e0').
+  const Eigen::Matrix3d R0 = to_matrix(q0);
+  const Eigen::Vector3d e0 = to_rotvec(qT.conjugate() * q0);
+  const Eigen::Matrix3d Ainv = c2::right_jacobian_inverse(e0);
+  const Eigen::Vector3d de0 = Ainv * (R0.transpose() * omega);
+  const Eigen::Vector3d curvature = c2::rotvec_motion(e0, de0, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()).alpha;
+  const Eigen::Vector3d dde0 = Ainv * (R0.transpose() * alpha - curvature);
+  const Eigen::Vector3d vT = to_matrix(qT).transpose() * vT_world;
+
+  const Eigen::Matrix3d M = make_frame(e0, de0, dde0, vT);
+  Chart c{M.transpose() * e0, M.transpose() * de0, M.transpose() * dde0, M.transpose() * vT};
+  // Rounding noise across the line of the target is removed (|change| <= 1e-12 relative).
+  for (int i = 1; i < 3; ++i) {
+    if (std::abs(c.v0(i)) <= 1e-12 * c.v0.norm()) c.v0(i) = 0.0;
+    if (std::abs(c.a0(i)) <= 1e-12 * c.a0.norm()) c.a0(i) = 0.0;
+    if (std::abs(c.vT(i)) <= 1e-12 * c.vT.norm()) c.vT(i) = 0.0;
+    if (std::abs(c.x0(i)) <= 1e-12 * c.x0.norm()) c.x0(i) = 0.0;
+  }
+  // Certify and scale: after a failed bound the chart limits are lowered (V by kShrinkV, A and J
+  // by kShrink) and the plan redone.
+  std::array<detail::Profile, 3> axes{};
+  Scale sc;
+  for (int k = 0; k < attempts; ++k) {
+    out.attempts = k + 1;
+    const double T = plan_axes(c, limits, sc, axes);
+    if (T >= 0.0) {
+      if (k == 0) {
+        // The start's own curvature terms over a limit: no chart plan can be certified.
+        const detail::Peaks s = detail::curvature_at_start(axes);
+        if (!(s.omega <= limit.omega && s.alpha <= limit.alpha && s.jerk <= limit.jerk)) return false;
+      }
+      const detail::Peaks p = detail::certify(axes, T, limit);
+      if (p.omega <= limit.omega && p.alpha <= limit.alpha && p.jerk <= limit.jerk) {
+        out.frame = M;
+        out.axes = axes;
+        out.T = T;
+        out.peaks = p;
+        return true;
+      }
+      // Lower chart limits do not lower the curvature terms: far over, the fallback is better.
+      if (std::max({p.omega / limit.omega, p.alpha / limit.alpha, p.jerk / limit.jerk}) > kHopeless) return false;
+    }
+    // Larger cuts make the motion longer and its curvature terms larger (measured): modest steps.
+    sc.v *= kShrinkV;
+    sc.a *= kShrink;
+    sc.j *= kShrink;
+  }
+  return false;
+}
+
+}  // namespace
+
 Result Generator::update(const State& current, const Target& target) noexcept {
   if (!finite(current.q) || !current.omega.allFinite() || !current.alpha.allFinite() || !finite(target.q) ||
       !target.omega.allFinite() || current.q.norm() == 0.0 || target.q.norm() == 0.0) {
@@ -178,65 +247,58 @@ Result Generator::update(const State& current, const Target& target) noexcept {
   const bool outside = w0 > V * (1.0 + kTol) || a0n > A * (1.0 + kTol) ||
                        (current.omega + current.alpha * (a0n / (2.0 * J))).norm() > V * (1.0 + kTol);
   if (outside) result = Result::recovering;
-
-  // Chart at the target (header): e0, e0' = A omega_b, e0'' = A (alpha_b - J' e0').
-  const Eigen::Matrix3d R0 = to_matrix(q0);
-  const Eigen::Vector3d e0 = to_rotvec(qT.conjugate() * q0);
-  const Eigen::Matrix3d Ainv = c2::right_jacobian_inverse(e0);
-  const Eigen::Vector3d de0 = Ainv * (R0.transpose() * current.omega);
-  const Eigen::Vector3d curvature = c2::rotvec_motion(e0, de0, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()).alpha;
-  const Eigen::Vector3d dde0 = Ainv * (R0.transpose() * current.alpha - curvature);
-  const Eigen::Vector3d vT = to_matrix(qT).transpose() * omega_T;
-
-  const Eigen::Matrix3d M = make_frame(e0, de0, dde0, vT);
-  Chart c{M.transpose() * e0, M.transpose() * de0, M.transpose() * dde0, M.transpose() * vT};
-  // Rounding noise across the line of the target is removed (|change| <= 1e-12 relative).
-  for (int i = 1; i < 3; ++i) {
-    if (std::abs(c.v0(i)) <= 1e-12 * c.v0.norm()) c.v0(i) = 0.0;
-    if (std::abs(c.a0(i)) <= 1e-12 * c.a0.norm()) c.a0(i) = 0.0;
-    if (std::abs(c.vT(i)) <= 1e-12 * c.vT.norm()) c.vT(i) = 0.0;
-    if (std::abs(c.x0(i)) <= 1e-12 * c.x0.norm()) c.x0(i) = 0.0;
-  }
-
   const detail::Peaks limit{outside ? INFINITY : V * (1.0 + kTol), std::max(A, a0n) * (1.0 + kTol), J * (1.0 + kTol)};
-  std::array<detail::Profile, 3> axes{}, best{};
-  double best_T = -1.0;
-  detail::Peaks best_peaks{};
-  int attempts = 0;
-  bool certified = false;
-  // Certify and scale: after a failed bound the chart limits are lowered (V by kShrinkV, A and J by
-  // kShrink) and the plan redone; the plan with the least excess is kept.
-  Scale sc;
-  double best_excess = INFINITY;
-  for (int k = 0; k < kAttempts; ++k) {
-    ++attempts;
-    const double T = plan_axes(c, limits_, sc, axes);
-    if (T < 0.0) continue;
-    const detail::Peaks p = detail::certify(axes, T, limit);
-    const double ew = p.omega / limit.omega, ea = p.alpha / limit.alpha, ej = p.jerk / limit.jerk;
-    const double excess = std::max({ew, ea, ej});
-    if (excess < best_excess || excess <= 1.0) {
-      best = axes;
-      best_T = T;
-      best_peaks = p;
-      best_excess = excess;
+  ChartPlan plan;
+  if (plan_chart(q0, current.omega, current.alpha, qT, omega_T, limits_, limit, kAttempts, plan)) {
+    stops_[stop_index_].duration = 0.0;  // no stop, no spin (their other fields are unused then)
+    stops_[stop_index_].spin.n = 0;
+    chart_q_ = qT;
+  } else {
+    // Fallback (src/online/stop.hpp): stop in the world frame (exact peaks), then the chart plan
+    // from rest, which starts on the line through the target.
+    const int tried = plan.attempts;
+    detail::Stop& stop = stops_[1 - stop_index_];
+    detail::StopPeaks sp;
+    if (!detail::plan_stop(q0, current.omega, current.alpha, A, J, stop, sp)) return Result::uncertified;
+    if (!(sp.omega <= limit.omega && sp.alpha <= limit.alpha && sp.jerk <= limit.jerk)) return Result::uncertified;
+    Eigen::Quaterniond qb = stop.qs;
+    if (stop.brake.n > 0) qb = from_rotvec(stop.brake.p[stop.brake.n] * stop.n) * stop.qs;
+    if (qT.dot(qb) < 0.0) qT.coeffs() = -qT.coeffs();
+    const detail::Peaks rest_limit{V * (1.0 + kTol), A * (1.0 + kTol), J * (1.0 + kTol)};
+    Eigen::Quaterniond q_chart = qT;
+    Eigen::Vector3d w_chart = omega_T;
+    stop.spin.n = 0;
+    const double wT = omega_T.norm();
+    if (wT > 0.0) {
+      // A moving target: rest to rest to q_pre, behind the target on its own great circle, then the
+      // 1-D spin-up about the target's world axis that ends at (qT, omega_T) (stop.hpp).
+      stop.spin_axis = omega_T / wT;
+      detail::plan_velocity_change(0.0, 0.0, wT, A, J, stop.spin);
+      stop.q_pre = from_rotvec(-stop.spin.p[stop.spin.n] * stop.spin_axis) * qT;
+      if (stop.q_pre.dot(qb) < 0.0) stop.q_pre.coeffs() = -stop.q_pre.coeffs();
+      q_chart = stop.q_pre;
+      w_chart = Eigen::Vector3d::Zero();
     }
-    if (excess <= 1.0) {
-      certified = true;
-      break;
+    if (!plan_chart(qb, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), q_chart, w_chart, limits_, rest_limit,
+                    kAttempts, plan)) {
+      return Result::uncertified;
     }
-    // Larger cuts make the motion longer and its curvature terms larger (measured): modest steps.
-    sc.v *= kShrinkV;
-    sc.a *= kShrink;
-    sc.j *= kShrink;
+    for (int k = 0; k <= stop.spin.n; ++k) sp.alpha = std::max(sp.alpha, std::abs(stop.spin.a[k]));
+    if (stop.spin.n > 0) sp.jerk = std::max(sp.jerk, J);
+    plan.attempts += tried;
+    plan.peaks = {std::max(plan.peaks.omega, sp.omega), std::max(plan.peaks.alpha, sp.alpha),
+                  std::max(plan.peaks.jerk, sp.jerk)};
+    stop_index_ = 1 - stop_index_;
+    chart_q_ = q_chart;
   }
-  if (!certified) return Result::uncertified;  // the previous trajectory is kept
-  axis_ = best;
-  duration_ = best_T;
-  frame_ = M;
+  axis_ = plan.axes;
+  chart_duration_ = plan.T;
+  const detail::Stop& stop_ = stops_[stop_index_];
+  duration_ = stop_.duration + plan.T + stop_.spin.duration();
+  frame_ = plan.frame;
   target_q_ = qT;
-  target_rate_ = vT;
-  certificate_ = {best_peaks.omega, best_peaks.alpha, best_peaks.jerk, attempts};
+  target_rate_ = to_matrix(qT).transpose() * omega_T;
+  certificate_ = {plan.peaks.omega, plan.peaks.alpha, plan.peaks.jerk, plan.attempts, stop_.duration > 0.0};
   return result;
 }
 
@@ -249,7 +311,17 @@ State Generator::at(double t) const noexcept {
     s.omega = to_matrix(s.q) * target_rate_;
     return s;
   }
-  const double tc = std::max(t, 0.0);
+  const detail::Stop& stop_ = stops_[stop_index_];
+  if (t < stop_.duration) return detail::sample_stop(stop_, t);
+  const double tc = std::max(t - stop_.duration, 0.0);
+  if (stop_.spin.n > 0 && tc >= chart_duration_) {
+    const detail::Sample p = detail::sample(stop_.spin, tc - chart_duration_);
+    s.q = from_rotvec(p.p * stop_.spin_axis) * stop_.q_pre;
+    s.omega = p.v * stop_.spin_axis;
+    s.alpha = p.a * stop_.spin_axis;
+    s.jerk = p.j * stop_.spin_axis;
+    return s;
+  }
   Eigen::Vector3d x, v, a, z;
   for (int i = 0; i < 3; ++i) {
     const detail::Sample p = detail::sample(axis_[i], tc);
@@ -260,7 +332,7 @@ State Generator::at(double t) const noexcept {
   }
   const Eigen::Vector3d e = frame_ * x;
   const c2::Motion m = c2::rotvec_motion(e, frame_ * v, frame_ * a, frame_ * z);
-  s.q = target_q_ * from_rotvec(e);
+  s.q = chart_q_ * from_rotvec(e);
   const Eigen::Matrix3d R = to_matrix(s.q);
   s.omega = R * m.omega;
   s.alpha = R * m.alpha;

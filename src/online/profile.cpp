@@ -98,6 +98,14 @@ bool plan_profile(const Request& r, Profile& out) noexcept {
     build(r, evaluate(r, r.vhi), r.vhi, -f_hi / r.vhi, out);
   } else if (const double f_lo = f(r.vlo); f_lo >= 0.0) {
     build(r, evaluate(r, r.vlo), r.vlo, -f_lo / r.vlo, out);
+  } else if (r.v0 == 0.0 && r.a0 == 0.0 && r.vT == 0.0) {
+    // Rest to rest without a cruise: the peak velocity of the double S in closed form (profile.hpp).
+    const double d = std::abs(dist);
+    const double vp = d >= 2.0 * r.A * r.A * r.A / (r.J * r.J)
+                          ? 0.5 * r.A * (std::sqrt(r.A * r.A / (r.J * r.J) + 4.0 * d / r.A) - r.A / r.J)
+                          : std::cbrt(0.25 * d * d * r.J);
+    const double vc = std::clamp(std::copysign(vp, dist), r.vlo, r.vhi);
+    build(r, evaluate(r, vc), vc, 0.0, out);
   } else {
     // Grid: the ends, the kinks and their thirds, 0 and uniform points (12 in all), sorted.
     const double v_stop = r.v0 + r.a0 * std::abs(r.a0) / (2.0 * r.J);
@@ -156,6 +164,30 @@ bool plan_profile(const Request& r, Profile& out) noexcept {
     build(r, evaluate(r, best_vc), best_vc, 0.0, out);
   }
   return std::isfinite(out.t[out.n]) && std::isfinite(out.p[out.n]);
+}
+
+void plan_velocity_change(double v0, double a0, double v1, double A, double J, Profile& out) noexcept {
+  const Change c = velocity_change(v0, a0, v1, A, J);
+  out = Profile{};
+  Kinematics k{0.0, v0, a0};
+  double t = 0.0;
+  int n = 0;
+  for (const Phase& ph : c.ph) {
+    if (!(ph.t > 0.0)) continue;
+    out.t[n] = t;
+    out.p[n] = k.p;
+    out.v[n] = k.v;
+    out.a[n] = k.a;
+    out.j[n] = ph.j;
+    k = advance(k, ph.j, ph.t);
+    t += ph.t;
+    ++n;
+  }
+  out.n = n;
+  out.t[n] = t;
+  out.p[n] = k.p;
+  out.v[n] = v1;  // a = 0 at v1 by construction (removes rounding drift)
+  out.a[n] = 0.0;
 }
 
 Sample sample(const Profile& pr, double t) noexcept {

@@ -15,7 +15,8 @@
 // vc is a root of D(vc) = pT - p0 in (vlo, vhi) (it exists: intermediate values). D is not
 // monotone in general, so the roots of every sign change on a grid of 12 points (the kinks
 // v_stop, vT and their thirds, 0, and uniform points) are found by Illinois steps
-// (bisecting when two steps did not halve the bracket, <= 100 steps) and the fastest is kept. From rest to rest D is monotone: the unique root, the double S.
+// (bisecting when two steps did not halve the bracket, <= 100 steps) and the fastest is kept. From rest to rest D is monotone: the unique root, the double S, in closed form: D(vp) = vp T_a(vp),
+// T_a = vp/A + A/J for vp >= A^2/J (d >= 2 A^3/J^2; a quadratic in vp), else 2 sqrt(vp/J) (vp = (d^2 J/4)^(1/3)).
 #pragma once
 
 #include "rotrax/online/generator.hpp"
@@ -40,6 +41,10 @@ struct Request {
 
 // Plans `r` into `out` (phases, start states, times). Returns false only for non-finite results.
 bool plan_profile(const Request& r, Profile& out) noexcept;
+
+// The time-optimal velocity change (v0, a0) -> (v1, 0) under A, J alone (the first half of a
+// position profile, see above), as a profile from p = 0 that ends at v1 and then moves at v1.
+void plan_velocity_change(double v0, double a0, double v1, double A, double J, Profile& out) noexcept;
 
 // State and jerk of a profile at t (>= 0); past its end it moves at its final velocity.
 struct Sample {

@@ -2,12 +2,17 @@
 // and that holds when the returned trajectory is sampled (|omega|, |alpha|, |jerk| to 1e-9
 // relative), and it reaches the target (q to 1e-9 rad, omega matched) at duration(); or it names
 // an explicit reason (recovering: then alpha and jerk hold; target_clamped; uncertified: the
-// previous trajectory is kept). Starts at rest towards targets at rest are always ok. The share
-// of uncertified cases is printed (see /work/notes/issue-14-online.md for the figures).
+// previous trajectory is kept). Starts at rest towards targets at rest are always ok, and a start
+// within the limits (|omega| <= V, |alpha| <= A, and braking alpha at J does not take |omega|
+// over V; tested here, not asked of the generator) is never uncertified. Printed: the counts, the
+// share of plans that used the fallback (stop, then go), and the duration over the 1-D optimum
+// over the geodesic angle (issue 14's time figure; a lower bound only from rest).
 // Count: ROTRAX_ONLINE_COUNT (default 100000, the CI figure; 1000000 by hand), divided by
 // ROTRAX_ONLINE_COUNT_DIVISOR (the ASan build sets 20, see CMakeLists.txt). Seed: ROTRAX_TEST_SEED.
 #include <cstdio>
+#include <algorithm>
 #include <map>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -21,7 +26,8 @@ TEST(OnlineGeneratorProperty, every_case_is_certified_within_the_limits_or_names
   std::size_t count = env_or("ROTRAX_ONLINE_COUNT", 100000) / std::max<std::uint64_t>(1, env_or("ROTRAX_ONLINE_COUNT_DIVISOR", ROTRAX_ONLINE_DIVISOR));
   const int samples = static_cast<int>(env_or("ROTRAX_ONLINE_SAMPLES", 400));
   std::map<online::Result, std::size_t> seen;
-  std::size_t rest_cases = 0;
+  std::size_t rest_cases = 0, inside_cases = 0, stopped = 0;
+  std::vector<double> ratios;
   double worst_omega = 0.0, worst_alpha = 0.0, worst_jerk = 0.0;
   for (std::size_t n = 0; n < count; ++n) {
     const Case c = random_case(rng);
@@ -37,11 +43,24 @@ TEST(OnlineGeneratorProperty, every_case_is_certified_within_the_limits_or_names
       ++rest_cases;
       ASSERT_EQ(r, online::Result::ok);
     }
+    const double V = c.limits.max_velocity, A = c.limits.max_acceleration, J = c.limits.max_jerk;
+    const Eigen::Vector3d& w0 = c.start.omega;
+    const Eigen::Vector3d& a0 = c.start.alpha;
+    const bool inside = w0.norm() <= V * (1 - 1e-9) && a0.norm() <= A * (1 - 1e-9) &&
+                        (w0 + a0 * (a0.norm() / (2.0 * J))).norm() <= V * (1 - 1e-9);
+    if (inside) {
+      ++inside_cases;
+      ASSERT_NE(r, online::Result::uncertified);
+    }
     if (r == online::Result::uncertified) {  // the previous trajectory (none: rest) is kept
       ASSERT_EQ(g.duration(), 0.0);
       continue;
     }
-    const double V = c.limits.max_velocity, A = c.limits.max_acceleration, J = c.limits.max_jerk;
+    if (g.certificate().stopped) ++stopped;
+    if (r == online::Result::ok) {
+      const double optimum = double_s_time(angular_distance(c.start.q, c.target.q), V, A, J);
+      if (optimum > 0.0) ratios.push_back(g.duration() / optimum);
+    }
     const Peaks p = sampled_peaks(g, samples);
     const double a_lim = std::max(A, c.start.alpha.norm());
     if (r == online::Result::ok || r == online::Result::target_clamped) {
@@ -68,8 +87,15 @@ TEST(OnlineGeneratorProperty, every_case_is_certified_within_the_limits_or_names
   }
   std::printf("cases %zu:", count);
   for (const auto& [r, k] : seen) std::printf(" %s %zu", online::to_string(r), k);
-  std::printf(" (from rest %zu, all ok)\nworst sampled peak / limit: omega %.12f alpha %.12f jerk %.12f\n", rest_cases,
-              worst_omega, worst_alpha, worst_jerk);
+  std::printf(" (from rest %zu, all ok; within the limits %zu, none uncertified; fallback used %zu)\n", rest_cases,
+              inside_cases, stopped);
+  std::printf("worst sampled peak / limit: omega %.12f alpha %.12f jerk %.12f\n", worst_omega, worst_alpha, worst_jerk);
+  std::sort(ratios.begin(), ratios.end());
+  if (!ratios.empty()) {
+    std::printf("ok plans %zu: duration / 1-D optimum over the angle: median %.3f p90 %.3f p99 %.3f worst %.3f\n",
+                ratios.size(), ratios[ratios.size() / 2], ratios[ratios.size() * 9 / 10], ratios[ratios.size() * 99 / 100],
+                ratios.back());
+  }
   EXPECT_GT(rest_cases, 0U);
 }
 

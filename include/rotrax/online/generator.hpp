@@ -32,11 +32,20 @@
 // scaled down (V x 0.9, A and J x 0.8) and the plan is redone (at most 4 attempts). A plan is only reported `ok` when its
 // bound is within the limits (to 1e-10 relative, rounding of the bound itself ~1e-15).
 //
+// Fallback (src/online/stop.hpp), when no chart plan is certified (a start far off the line to the
+// target, or |omega x alpha| large against J: at the chart origin the SO(3) jerk is
+// e''' + (omega x alpha)/2, so every chart plan with |e'''| <= J truly exceeds J there): stop in
+// the world frame (alpha to 0 at constant world jerk, q integrated by a sixth-order Magnus method
+// to 1e-9 rad; then a brake about a fixed axis), whose peaks are exact; then the chart plan from
+// rest, which is on the line through the target (exact); for a moving target that plan goes to
+// q_pre behind the target on its great circle and a 1-D spin-up about the target's axis ends at
+// (q_T, omega_T). Every start within the limits gets a certified plan this way.
+//
 // Invariants: after update() returned ok or recovering, at(0) reproduces the state planned from
 // (|dq| ~ 1e-16 rad, omega and alpha to rounding); at(t) for t >= duration() is the target moving
 // at its omega (q_T Exp(R_T^T omega_T (t - T))). No allocation, no exception, bounded iteration
-// counts in update() and at(); both are O(1) (measured: update 1.4 us p50 from rest, up to ~60 us
-// p99 when certificates fail and plans are redone; at() ~0.2 us; README "Benchmarks").
+// counts in update() and at(); both are O(1) (README "Benchmarks" and /work/notes/issue-14-gen2.md
+// for the measured cost).
 #pragma once
 
 #include <array>
@@ -68,9 +77,10 @@ enum class Result : std::uint8_t {
   invalid_input,  // non-finite state or target, or a zero quaternion: the previous trajectory is kept
   // Added by `online` (after the contract's three):
   target_clamped,  // |target omega| > max_velocity: it was scaled to max_velocity, otherwise as ok
-  uncertified,     // no plan tried (kAttempts, see above) had a bound proving the limits, or the
-                   // axes could not be synchronised: the previous trajectory is kept (never an
-                   // unproven one). Common from fast starts far across the line to the target.
+  uncertified,     // neither the chart plan nor the fallback could be certified: the previous
+                   // trajectory is kept (never an unproven one). Measured only for starts outside
+                   // the limits whose alpha settles over more than ~100 rad of rotation (the
+                   // fallback's integration is refused there; stop.hpp).
 };
 
 [[nodiscard]] const char* to_string(Result r) noexcept;
@@ -85,6 +95,25 @@ struct Profile {
   int n = 0;                               // phases used
   double drift = 0.0;  // [unit/s] the profile is of p - drift t (an axis following a moving target)
   [[nodiscard]] double duration() const noexcept { return t[n]; }
+};
+
+// The fallback (src/online/stop.hpp): settle alpha to 0 at constant world jerk, then brake about
+// a fixed world axis to rest (duration; 0 when the chart plan was used alone); after the chart
+// plan, for a moving target, a spin-up about the target's fixed world axis (spin; n = 0 if none).
+struct Stop {
+  static constexpr int kMaxSteps = 256;
+  Eigen::Vector3d w0 = Eigen::Vector3d::Zero();  // [rad/s] omega at the start (world)
+  Eigen::Vector3d u = Eigen::Vector3d::UnitX();  // direction of alpha_0
+  double a = 0.0, j = 0.0, tau = 0.0, h = 0.0;   // |alpha_0|, jerk, settle time, Magnus step [s]
+  int steps = 0;
+  std::array<Eigen::Quaterniond, kMaxSteps + 1> knots{};  // q at k h, k = 0..steps
+  Eigen::Quaterniond qs = Eigen::Quaterniond::Identity();  // end of the settle
+  Eigen::Vector3d n = Eigen::Vector3d::UnitX();           // brake axis (world)
+  Profile brake{};                                         // brake angle phi(t) from 0
+  double duration = 0.0;                                   // [s] tau + brake
+  Eigen::Quaterniond q_pre = Eigen::Quaterniond::Identity();  // start of the spin-up (at rest)
+  Eigen::Vector3d spin_axis = Eigen::Vector3d::UnitX();       // omega_T / |omega_T| (world)
+  Profile spin{};                                             // spin angle from 0, 0 -> |omega_T|
 };
 }  // namespace detail
 
@@ -105,6 +134,7 @@ class Generator {
   struct Certificate {
     double omega = 0.0, alpha = 0.0, jerk = 0.0;
     int attempts = 0;
+    bool stopped = false;  // the fallback was used: stop first (src/online/stop.hpp), then the chart plan
   };
   [[nodiscard]] const Certificate& certificate() const noexcept { return certificate_; }
 
@@ -114,7 +144,13 @@ class Generator {
   Eigen::Matrix3d frame_ = Eigen::Matrix3d::Identity();  // columns: chart axes of the profiles
   Eigen::Vector3d target_rate_ = Eigen::Vector3d::Zero();  // e'(T) = R_T^T omega_T [rad/s]
   std::array<detail::Profile, 3> axis_{};
+  // The fallback's stop before the chart plan (duration 0 if none), two buffers: update() plans
+  // into the unused one and switches only on success (no copy, the previous plan kept otherwise).
+  std::array<detail::Stop, 2> stops_{};
+  int stop_index_ = 0;
   double duration_ = 0.0;
+  double chart_duration_ = 0.0;                                 // [s] of the chart plan
+  Eigen::Quaterniond chart_q_ = Eigen::Quaterniond::Identity();  // the chart's origin (target_q_ or q_pre)
   Certificate certificate_{};
 };
 
