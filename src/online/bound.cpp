@@ -96,18 +96,7 @@ Coefficients coefficient_bounds(double lo, double hi) noexcept {
           std::max(c.B2, series.B2)};
 }
 
-Peaks piece(const std::array<Profile, 3>& axes, double t0, double t1, bool with_jerk = true) noexcept {
-  const double h = t1 - t0, mid = 0.5 * (t0 + t1);
-  Iv3 r, v, w, z;
-  for (int i = 0; i < 3; ++i) {
-    const Sample s0 = sample(axes[i], t0);
-    const double jerk = with_jerk ? sample(axes[i], mid).j : 0.0;
-    const Ranges g = ranges(s0.p, s0.v, s0.a, jerk, h);
-    r[i] = g.p;
-    v[i] = g.v;
-    w[i] = g.w;
-    z[i] = g.z;
-  }
+Peaks bound_of(const Iv3& r, const Iv3& v, const Iv3& w, const Iv3& z) noexcept {
   const double theta = norm_hi(r);
   if (!std::isfinite(theta)) return {INFINITY, INFINITY, INFINITY};
   const double theta_lo = norm_lo(r);
@@ -136,6 +125,21 @@ Peaks piece(const std::array<Profile, 3>& axes, double t0, double t1, bool with_
   const double cross_term = mu + eps * (rho * W + V * rho_w) + eps * eps * rho * rho_w + V * V * rho * k1;
   b.jerk = Z + 2.0 * jp_w + jpp_v + cross_term;
   return b;
+}
+
+Peaks piece(const std::array<Profile, 3>& axes, double t0, double t1) noexcept {
+  const double h = t1 - t0, mid = 0.5 * (t0 + t1);
+  Iv3 r, v, w, z;
+  for (int i = 0; i < 3; ++i) {
+    const Sample s0 = sample(axes[i], t0);
+    const double jerk = sample(axes[i], mid).j;
+    const Ranges g = ranges(s0.p, s0.v, s0.a, jerk, h);
+    r[i] = g.p;
+    v[i] = g.v;
+    w[i] = g.w;
+    z[i] = g.z;
+  }
+  return bound_of(r, v, w, z);
 }
 
 // False when a piece at the full depth is over the limit (then `out` holds that piece's bound):
@@ -203,6 +207,15 @@ Peaks certify(const std::array<Profile, 3>& axes, double T, const Peaks& limit) 
   return out;
 }
 
-Peaks curvature_at_start(const std::array<Profile, 3>& axes) noexcept { return piece(axes, 0.0, 0.0, false); }
+Peaks curvature_at(const Eigen::Vector3d& x, const Eigen::Vector3d& v, const Eigen::Vector3d& a) noexcept {
+  Iv3 r, dv, w, z;
+  for (int i = 0; i < 3; ++i) {
+    r[i] = {x(i), x(i)};
+    dv[i] = {v(i), v(i)};
+    w[i] = {a(i), a(i)};
+    z[i] = {0.0, 0.0};
+  }
+  return bound_of(r, dv, w, z);
+}
 
 }  // namespace rotrax::online::detail

@@ -44,10 +44,10 @@ struct Peaks {
 // the certificate failed; the rest of [0, T] is not looked at).
 [[nodiscard]] Peaks certify(const std::array<Profile, 3>& axes, double T, const Peaks& limit) noexcept;
 
-// The bound at t = 0 without the chart jerk (Z = 0): the curvature terms, fixed by the start
-// state whatever the chart limits. A refined piece at 0 has a bound at least this (its ranges
-// contain those at 0 and the bound grows with every range), so above a limit no plan from this
-// start can be certified.
-[[nodiscard]] Peaks curvature_at_start(const std::array<Profile, 3>& axes) noexcept;
+// The bound at the chart state (x, x', x'') without the chart jerk (Z = 0): at the start, the
+// curvature terms fixed by the start state whatever the chart limits. A piece containing that
+// instant has a bound at least this (its ranges contain these points and the bound grows with
+// every range; Z >= 0), so above a limit no chart plan from this start can be certified.
+[[nodiscard]] Peaks curvature_at(const Eigen::Vector3d& x, const Eigen::Vector3d& v, const Eigen::Vector3d& a) noexcept;
 
 }  // namespace rotrax::online::detail

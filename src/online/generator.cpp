@@ -196,17 +196,15 @@ bool plan_chart(const Eigen::Quaterniond& q0, const Eigen::Vector3d& omega, cons
   }
   // Certify and scale: after a failed bound the chart limits are lowered (V by kShrinkV, A and J
   // by kShrink) and the plan redone.
+  // The start's own curvature terms over a limit: no chart plan can be certified (bound.hpp).
+  const detail::Peaks cs = detail::curvature_at(c.x0, c.v0, c.a0);
+  if (!(cs.omega <= limit.omega && cs.alpha <= limit.alpha && cs.jerk <= limit.jerk)) return false;
   std::array<detail::Profile, 3> axes{};
   Scale sc;
   for (int k = 0; k < attempts; ++k) {
     out.attempts = k + 1;
     const double T = plan_axes(c, limits, sc, axes);
     if (T >= 0.0) {
-      if (k == 0) {
-        // The start's own curvature terms over a limit: no chart plan can be certified.
-        const detail::Peaks s = detail::curvature_at_start(axes);
-        if (!(s.omega <= limit.omega && s.alpha <= limit.alpha && s.jerk <= limit.jerk)) return false;
-      }
       const detail::Peaks p = detail::certify(axes, T, limit);
       if (p.omega <= limit.omega && p.alpha <= limit.alpha && p.jerk <= limit.jerk) {
         out.frame = M;

@@ -117,6 +117,8 @@ bool plan_profile(const Request& r, Profile& out) noexcept {
     std::array<double, kGrid> fg{};
     for (int i = 0; i < kGrid; ++i) fg[i] = i == 0 ? f_lo : (i == kGrid - 1 ? f_hi : f(g[i]));
     double best_time = INFINITY, best_vc = 0.0;
+    // A root to 1e-14 of the distances is enough (the generator checks the end to 1e-12 of them).
+    const double ftol = 1e-14 * (1.0 + std::abs(r.p0) + std::abs(r.pT));
     for (int i = 0; i + 1 < kGrid; ++i) {
       double x0 = g[i], x1 = g[i + 1], f0 = fg[i], f1 = fg[i + 1];
       if (f0 == 0.0) {
@@ -129,7 +131,7 @@ bool plan_profile(const Request& r, Profile& out) noexcept {
       // bracket; at most 100 steps, until the bracket is a few ulp wide.
       int side = 0;
       double width = std::abs(x1 - x0);
-      for (int it = 0; it < 100 && f1 != 0.0 && f0 != 0.0; ++it) {
+      for (int it = 0; it < 100 && std::abs(f1) > ftol && std::abs(f0) > ftol; ++it) {
         const double lo = std::min(x0, x1), hi = std::max(x0, x1);
         if (hi - lo <= 4e-16 * std::max(std::abs(lo), std::abs(hi))) break;
         double x = (x0 * f1 - x1 * f0) / (f1 - f0);

@@ -52,12 +52,13 @@ bool plan_stop(const Eigen::Quaterniond& q0, const Eigen::Vector3d& omega0, cons
     // the step-doubling estimate asks for, at most twice, at most kMaxSteps.
     const double sweep = out.tau * std::max(omega0.norm(), ws.norm());
     if (!(sweep <= kMaxSweep)) return false;  // beyond what kMaxSteps steps hold (measured)
+    const double tol = kIntegrationTol * std::max(1.0, sweep);
     double want = sweep / kStepAngle;
     double error = INFINITY;
-    for (int round = 0; round < 3 && !(error <= kIntegrationTol); ++round) {
+    for (int round = 0; round < 3 && !(error <= tol); ++round) {
       if (round > 0) {
         if (out.steps == Stop::kMaxSteps) break;
-        want = out.steps * 1.25 * std::pow(error / kIntegrationTol, 1.0 / 6.0);
+        want = out.steps * 1.25 * std::pow(error / tol, 1.0 / 6.0);
         if (want > 1.2 * Stop::kMaxSteps) break;  // the error model says kMaxSteps will not do
       }
       int n = static_cast<int>(std::min(std::ceil(want), double{Stop::kMaxSteps}));
@@ -72,7 +73,7 @@ bool plan_stop(const Eigen::Quaterniond& q0, const Eigen::Vector3d& omega0, cons
       }
       error = angular_distance(out.knots[n], coarse) / 63.0;
     }
-    if (!(error <= kIntegrationTol)) return false;
+    if (!(error <= tol)) return false;
     const int n = out.steps;
     qs = out.knots[n];
     peaks = {std::max(omega0.norm(), ws.norm()), a, J};

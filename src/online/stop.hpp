@@ -11,13 +11,16 @@
 // to omega_s = omega_0 + alpha_0 tau / 2 (the scalar |alpha_0| t - J t^2/2 increases on [0, tau]),
 // so |omega| <= max(|omega_0|, |omega_s|) (a norm is convex): <= V whenever the start is within
 // the limits (the generator's `recovering` test is exactly |omega_s| > V). q' = omega q / 2 has no
-// closed form here; it is integrated with the fourth-order Magnus method (Gauss nodes; Iserles and
-// Norsett 1999; Blanes, Casas, Oteo, Ros, "The Magnus expansion and some of its applications",
-// Phys. Rep. 470, 2009, eq. 4.13): q_{k+1} = Exp(h/2 (w1 + w2) + sqrt(3)/12 h^2 (w2 x w1)) q_k,
-// w_i = omega(t_k + h (1/2 -+ sqrt(3)/6)). At most kMaxSteps steps of equal length, the knots
+// closed form here; it is integrated with the sixth-order Magnus method on three Gauss nodes (Blanes,
+// Casas, Ros, "Improved high order integrators based on the Magnus expansion", BIT 40, 2000; in
+// rotation vectors, where the bracket of so(3) is the cross product): with w1, w2, w3 at
+// t_k + h (1/2 - sqrt(15)/10, 1/2, 1/2 + sqrt(15)/10), a1 = h w2, a2 = sqrt(15)/3 h (w3 - w1),
+// a3 = 10/3 h (w3 - 2 w2 + w1), c1 = a1 x a2, c2 = -(a1 x (2 a3 + c1))/60,
+// q_{k+1} = Exp(a1 + a3/12 + ((-20 a1 - a3 + c1) x (a2 + c2))/240) q_k. At most kMaxSteps steps of equal length, the knots
 // stored; at(t) is one partial step from the knot before t (equal to the next knot at its time).
-// The integration error is estimated by step doubling (order 4: error ~ |q_h - q_2h| / 15) and
-// the stop is refused above kIntegrationTol rad (then the generator says `uncertified`).
+// The integration error is estimated by step doubling (order 6: error ~ |q_h - q_2h| / 63) and
+// the stop is refused above kIntegrationTol times the angle swept (at least 1 rad; so 1e-9
+// relative), or when the sweep exceeds kMaxSweep (then the generator says `uncertified`).
 //
 // Brake: from q_s, omega_s (alpha = 0) a rotation about the fixed world axis n = omega_s / |omega_s|,
 // q = Exp(phi(t) n) q_s, phi the time-optimal 1-D velocity change |omega_s| -> 0 (profile.hpp):
@@ -29,9 +32,9 @@
 
 namespace rotrax::online::detail {
 
-inline constexpr double kIntegrationTol = 1e-9;  // [rad] refused above (step-doubling estimate)
+inline constexpr double kIntegrationTol = 1e-9;  // [rad per rad swept] refused above (step doubling)
 inline constexpr double kMaxSweep = 400.0;  // [rad] refused above without trying
-inline constexpr double kStepAngle = 0.3;          // [rad] target rotation per Magnus step
+inline constexpr double kStepAngle = 1.0;          // [rad] target rotation per Magnus step
 
 struct StopPeaks {
   double omega = 0.0, alpha = 0.0, jerk = 0.0;

@@ -47,19 +47,24 @@ TEST(OnlineStop, the_returned_orientation_is_the_integral_of_the_returned_omega)
     const online::Result r = g.update(c.start, c.target);
     if (r == online::Result::uncertified || !g.certificate().stopped) continue;
     ++checked;
-    // Along the whole motion in 8 pieces, each integrated from the returned q at its start.
+    // Along the whole motion in 8 pieces, each integrated from the returned q at its start. The
+    // generator integrates to 1e-9 of the angle swept (at least 1 rad): allowed here, 1e-8 of T
+    // times the largest sampled |omega| (at least 1e-8 rad).
     const double T = g.duration();
+    double w_max = 0.0;
+    for (int k = 0; k <= 400; ++k) w_max = std::max(w_max, g.at(T * k / 400.0).omega.norm());
+    const double allowed = 1e-8 * std::max(1.0, T * w_max);
     for (int k = 0; k < 8; ++k) {
       const double t0 = T * k / 8.0, t1 = T * (k + 1) / 8.0;
-      const double sweep = (t1 - t0) * c.limits.max_velocity * 2.0;
+      const double sweep = (t1 - t0) * w_max;
       const int steps = std::clamp(static_cast<int>(sweep / 2e-4), 400, 400000);
       const Eigen::Quaterniond q = rk4(g, g.at(t0).q, t0, t1, steps);
       const double d = angular_distance(q, g.at(t1).q);
-      worst = std::max(worst, d);
-      ASSERT_LE(d, 1e-8) << n << " piece " << k;
+      worst = std::max(worst, d / allowed * 1e-8);
+      ASSERT_LE(d, allowed) << n << " piece " << k;
     }
   }
-  std::printf("fallback plans %zu: worst |q - integral of omega| over a piece %.3g rad\n", checked, worst);
+  std::printf("fallback plans %zu: worst |q - integral of omega| over a piece %.3g rad per 1e-8 of the angle swept (or rad)\n", checked, worst);
   EXPECT_GE(checked, 50U);
 }
 
