@@ -29,7 +29,7 @@ Eigen::Quaterniond magnus(const Stop& s, double t0, double dt, const Eigen::Quat
 
 bool plan_stop(const Eigen::Quaterniond& q0, const Eigen::Vector3d& omega0, const Eigen::Vector3d& alpha0, double A,
                double J, Stop& out, StopPeaks& peaks) noexcept {
-  // Every field is set (the knots up to `steps` below): no 8 KB zeroing per update.
+  // Every field is set (the knots up to `steps` below): no zeroing of the knots per update.
   out.w0 = omega0;
   out.u = Eigen::Vector3d::UnitX();
   out.a = out.j = out.tau = out.h = 0.0;
@@ -65,17 +65,17 @@ bool plan_stop(const Eigen::Quaterniond& q0, const Eigen::Vector3d& omega0, cons
       n = std::clamp(n + (n & 1), 2, Stop::kMaxSteps);
       out.steps = n;
       out.h = out.tau / n;
-      out.knots[0] = q0;
-      Eigen::Quaterniond coarse = q0;
+      Eigen::Quaterniond q = q0, coarse = q0;
       for (int k = 0; k < n; ++k) {
-        out.knots[k + 1] = magnus(out, out.h * k, out.h, out.knots[k]);
+        if (k % Stop::kStride == 0) out.knots[k / Stop::kStride] = q;
         if (k % 2 == 0) coarse = magnus(out, out.h * k, 2.0 * out.h, coarse);
+        q = magnus(out, out.h * k, out.h, q);
       }
-      error = angular_distance(out.knots[n], coarse) / 63.0;
+      out.qs = q;
+      error = angular_distance(q, coarse) / 63.0;
     }
     if (!(error <= tol)) return false;
-    const int n = out.steps;
-    qs = out.knots[n];
+    qs = out.qs;
     peaks = {std::max(omega0.norm(), ws.norm()), a, J};
   }
   out.qs = qs;
@@ -94,9 +94,13 @@ State sample_stop(const Stop& s, double t) noexcept {
   State r;
   t = std::clamp(t, 0.0, s.duration);
   if (t < s.tau) {
+    // From the stored knot before t: the full steps update() took (the same arithmetic, so the
+    // same values), then one partial step.
     const int k = std::min(static_cast<int>(t / s.h), s.steps - 1);
-    const double tk = s.h * k;
-    r.q = magnus(s, tk, t - tk, s.knots[k]);
+    int i = k - k % Stop::kStride;
+    Eigen::Quaterniond q = s.knots[i / Stop::kStride];
+    for (; i < k; ++i) q = magnus(s, s.h * i, s.h, q);
+    r.q = magnus(s, s.h * k, t - s.h * k, q);
     r.omega = settle_omega(s, t);
     r.alpha = (s.a - s.j * t) * s.u;
     r.jerk = -s.j * s.u;

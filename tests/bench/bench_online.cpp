@@ -1,4 +1,5 @@
-// Benchmark of the online generator (issue 14): one replan (Generator::update) and one sample
+// Benchmark of the online generator (issue 14): one replan (Generator::update; all cases, only
+// the moving starts, only from rest) and one sample
 // (at) over 4096 seeded random cases (limits, states within them, targets; the property test's
 // kind), each call timed on its own with steady_clock, p50 / p99 in ns; the baseline in the same
 // run is one Eigen slerp plus one quaternion log (rotrax::log), timed the same way.
@@ -76,6 +77,21 @@ void online_replan(benchmark::State& state) {
   timed(state, [&](std::size_t i) { benchmark::DoNotOptimize(g[i].update(cases()[i].start, cases()[i].target)); });
 }
 
+// Only the cases that start moving (omega and alpha random within the limits; the generator calls
+// a third of them `recovering`: braking alpha at the jerk limit overshoots the velocity limit).
+void online_replan_moving(benchmark::State& state) {
+  std::vector<std::size_t> moving;
+  for (std::size_t i = 0; i < kCases; ++i) {
+    if (!cases()[i].start.omega.isZero(0.0)) moving.push_back(i);
+  }
+  std::vector<rotrax::online::Generator> g;
+  for (const Case& c : cases()) g.emplace_back(c.limits);
+  timed(state, [&](std::size_t i) {
+    const std::size_t k = moving[i % moving.size()];
+    benchmark::DoNotOptimize(g[k].update(cases()[k].start, cases()[k].target));
+  });
+}
+
 void online_replan_from_rest(benchmark::State& state) {
   std::vector<rotrax::online::Generator> g;
   for (const Case& c : cases()) g.emplace_back(c.limits);
@@ -103,6 +119,7 @@ void baseline_eigen_slerp_and_log(benchmark::State& state) {
 
 BENCHMARK(baseline_eigen_slerp_and_log);
 BENCHMARK(online_replan);
+BENCHMARK(online_replan_moving);
 BENCHMARK(online_replan_from_rest);
 BENCHMARK(online_sample);
 

@@ -106,7 +106,8 @@ struct Stop {
   Eigen::Vector3d u = Eigen::Vector3d::UnitX();  // direction of alpha_0
   double a = 0.0, j = 0.0, tau = 0.0, h = 0.0;   // |alpha_0|, jerk, settle time, Magnus step [s]
   int steps = 0;
-  std::array<Eigen::Quaterniond, kMaxSteps + 1> knots{};  // q at k h, k = 0..steps
+  static constexpr int kStride = 4;  // steps per stored knot (at() redoes at most kStride - 1)
+  std::array<Eigen::Quaterniond, kMaxSteps / kStride + 1> knots{};  // q at i kStride h
   Eigen::Quaterniond qs = Eigen::Quaterniond::Identity();  // end of the settle
   Eigen::Vector3d n = Eigen::Vector3d::UnitX();           // brake axis (world)
   Profile brake{};                                         // brake angle phi(t) from 0
