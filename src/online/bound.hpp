@@ -26,7 +26,9 @@
 // |A1| <= (theta+4)/theta^4, |B1| <= 3(1+theta)/theta^5, |A2| <= (theta^2+5theta+16)/theta^6,
 // |B2| <= (theta^2+15theta+15)/theta^7, all decreasing, taken at the least theta of the piece),
 // and |omega| uses sigma <= min(1, 2/theta).
-// An interval whose bound exceeds a limit is halved, to depth 4 (at most 16 pieces per interval).
+// An interval whose bound exceeds a limit is halved, to depth 2 (at most 4 pieces per interval).
+// A line through the target (axes 1, 2 at rest at 0) is a rotation about a fixed axis: its peaks
+// are those of axis 0, read from the profile (exact, no pieces).
 #pragma once
 
 #include <array>

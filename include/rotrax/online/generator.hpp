@@ -28,15 +28,16 @@
 // |omega| <= |e'|, |alpha| <= |e''| + |e x e'| |e'| (1/6 + theta/12 + theta^2/60), and a like
 // bound for the jerk (every curvature term carries a cross product of e, e', e''; all vanish on a
 // line through the target, where the chart and SO(3) derivatives agree exactly). If the bound
-// exceeds a limit, the interval is halved (depth <= 4); if it still does, the chart limits are
-// scaled down (V x 0.9, A and J x 0.8) and the plan is redone (at most 4 attempts). A plan is only reported `ok` when its
+// exceeds a limit, the interval is halved (depth <= 2); if it still does, the fallback below is
+// used (kAttempts = 1: lowering the chart limits does not lower the curvature terms, measured), and
+// before any chart plan the bound at the start state alone is checked. A plan is only reported `ok` when its
 // bound is within the limits (to 1e-10 relative, rounding of the bound itself ~1e-15).
 //
 // Fallback (src/online/stop.hpp), when no chart plan is certified (a start far off the line to the
 // target, or |omega x alpha| large against J: at the chart origin the SO(3) jerk is
 // e''' + (omega x alpha)/2, so every chart plan with |e'''| <= J truly exceeds J there): stop in
 // the world frame (alpha to 0 at constant world jerk, q integrated by a sixth-order Magnus method
-// to 1e-9 rad; then a brake about a fixed axis), whose peaks are exact; then the chart plan from
+// to 1e-9 rad per rad swept; then a brake about a fixed axis), whose peaks are exact; then the chart plan from
 // rest, which is on the line through the target (exact); for a moving target that plan goes to
 // q_pre behind the target on its great circle and a 1-D spin-up about the target's axis ends at
 // (q_T, omega_T). Every start within the limits gets a certified plan this way.
