@@ -26,7 +26,9 @@
 // |A1| <= (theta+4)/theta^4, |B1| <= 3(1+theta)/theta^5, |A2| <= (theta^2+5theta+16)/theta^6,
 // |B2| <= (theta^2+15theta+15)/theta^7, all decreasing, taken at the least theta of the piece),
 // and |omega| uses sigma <= min(1, 2/theta).
-// An interval whose bound exceeds a limit is halved, to depth 4 (at most 16 pieces per interval).
+// An interval whose bound exceeds a limit is halved, to depth 2 (at most 4 pieces per interval).
+// A line through the target (axes 1, 2 at rest at 0) is a rotation about a fixed axis: its peaks
+// are those of axis 0, read from the profile (exact, no pieces).
 #pragma once
 
 #include <array>
@@ -39,7 +41,15 @@ struct Peaks {
   double omega = 0.0, alpha = 0.0, jerk = 0.0;
 };
 
-// Bounds over [0, T] of the motion of the three profiles; `limit` decides where to refine.
+// Bounds over [0, T] of the motion of the three profiles; `limit` decides where to refine. When a
+// piece at the full depth is over the limit the result is that piece's bound (over the limit:
+// the certificate failed; the rest of [0, T] is not looked at).
 [[nodiscard]] Peaks certify(const std::array<Profile, 3>& axes, double T, const Peaks& limit) noexcept;
+
+// The bound at the chart state (x, x', x'') without the chart jerk (Z = 0): at the start, the
+// curvature terms fixed by the start state whatever the chart limits. A piece containing that
+// instant has a bound at least this (its ranges contain these points and the bound grows with
+// every range; Z >= 0), so above a limit no chart plan from this start can be certified.
+[[nodiscard]] Peaks curvature_at(const Eigen::Vector3d& x, const Eigen::Vector3d& v, const Eigen::Vector3d& a) noexcept;
 
 }  // namespace rotrax::online::detail
