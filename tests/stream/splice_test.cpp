@@ -132,7 +132,9 @@ TEST(Splice, a_plan_spliced_mid_move_is_continuous_within_the_limits_and_then_ex
     EXPECT_EQ(f.counts().plans, 1u);
   }
   std::printf("spliced %zu of %zu plans; %zu refused (no certified approach)\n", count - refused, count, refused);
-  EXPECT_LT(refused, count);  // most splices from a moving state are accepted
+  // Every state here is within the limits (a certified piece), and the generator certifies every
+  // such start (tests/online): no splice may be refused.
+  EXPECT_EQ(refused, 0u);
 }
 
 TEST(Splice, refused_plans_change_nothing_and_are_counted) {
