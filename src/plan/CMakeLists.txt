@@ -1,6 +1,7 @@
 target_sources(rotrax_core PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/amc.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/c2_spline.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/decasteljau.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/interval_jet.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/plan.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/peaks.cpp

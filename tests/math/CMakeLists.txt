@@ -2,3 +2,4 @@
 rotrax_add_test(rotrax_math_rotation_test SOURCES rotation_test.cpp)
 rotrax_add_test(rotrax_math_slerp_test SOURCES slerp_test.cpp)
 rotrax_add_test(rotrax_math_euler_test SOURCES euler_test.cpp)
+rotrax_add_test(rotrax_math_trig_kernels_test SOURCES trig_kernels_test.cpp)

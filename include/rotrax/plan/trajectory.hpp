@@ -12,6 +12,7 @@
 #include <Eigen/Geometry>
 
 #include "rotrax/plan/c2_spline.hpp"
+#include "rotrax/plan/decasteljau.hpp"
 #include "rotrax/plan/time_warp.hpp"
 
 namespace rotrax {
@@ -117,13 +118,10 @@ class Trajectory {
   }
 
  private:
-  // One segment's four control points and the level-1 chords p_i^-1 p_{i+1} = exp(v_i) that the
-  // fixed control points allow to precompute.
-  struct Segment {
-    Eigen::Quaterniond p[4];
-    Eigen::Vector3d v[3];   // log(p_i^-1 p_{i+1}) on the shortest arc [rad/2]
-    double angle[3];        // |v_i| [rad/2]
-  };
+  // bezier: one segment's control polygon (rotrax/plan/decasteljau.hpp). slerp: p[0] = q_n,
+  // p[3] = q_{n+1}, the points at 1/3 and 2/3 of the arc, and v[0] = log(q_n^* q_{n+1}) the whole
+  // chord (only level 1 is evaluated).
+  using Segment = bezier::Polygon;
   // Point-to-point speed profile of one segment: arc angle theta [rad], ramp time ta [s], speed v, acceleration a.
   struct Warp {
     double theta = 0.0, ta = 0.0, v = 0.0, a = 0.0;

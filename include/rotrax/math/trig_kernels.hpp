@@ -1,0 +1,106 @@
+// Inline trigonometric kernels for the per-tick paths (spline evaluation, Euler decomposition):
+// sin and cos on |x| <= pi/2, atan on [0, 1] and atan2, by Taylor series after an exact or
+// nearly exact argument reduction (the textbook method, e.g. Muller, "Elementary Functions",
+// 3rd ed. 2016, ch. 11: reduce, then a short polynomial). No table, no branch on the data beyond
+// the reduction. Accurate to 4 ulp (tests/math/trig_kernels_test.cpp, against long-double libm:
+// worst 2.8 ulp over 3e6 arguments each).
+// Why: glibc's atan2, asin and acos cost ~20 ns a call here, several times these kernels.
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <numbers>
+
+namespace rotrax::kernel {
+
+namespace detail {
+
+// Taylor coefficients of sin(x)/x, cos(x) and atan(x)/x in y = x^2.
+constexpr std::array<double, 11> sin_taylor() {
+  std::array<double, 11> c{};
+  c[0] = 1.0;
+  for (int k = 1; k < 11; ++k) c[k] = -c[k - 1] / ((2.0 * k) * (2.0 * k + 1));
+  return c;
+}
+constexpr std::array<double, 12> cos_taylor() {
+  std::array<double, 12> c{};
+  c[0] = 1.0;
+  for (int k = 1; k < 12; ++k) c[k] = -c[k - 1] / ((2.0 * k - 1) * (2.0 * k));
+  return c;
+}
+constexpr std::array<double, 10> atan_taylor() {
+  std::array<double, 10> c{};
+  for (int k = 0; k < 10; ++k) c[k] = (k % 2 == 0 ? 1.0 : -1.0) / (2.0 * k + 1);
+  return c;
+}
+inline constexpr auto kSin = sin_taylor();
+inline constexpr auto kCos = cos_taylor();
+inline constexpr auto kAtan = atan_taylor();
+
+// sum_{k >= 1} c[k] y^(k-1) by Estrin's scheme (independent partial sums instead of one Horner
+// chain). The callers add the leading term c[0] last, so the rounding of the tail, a small
+// correction, moves the result by well under an ulp.
+template <std::size_t N>
+[[gnu::always_inline]] inline double estrin_tail(const std::array<double, N>& c, double y) noexcept {
+  static_assert(N >= 10 && N <= 12);
+  const double y2 = y * y, y4 = y2 * y2, y8 = y4 * y4;
+  const double q0 = c[1] + c[2] * y, q1 = c[3] + c[4] * y, q2 = c[5] + c[6] * y, q3 = c[7] + c[8] * y;
+  double q4 = c[9];
+  if constexpr (N >= 11) q4 += c[10] * y;
+  const double q5 = N >= 12 ? c[N - 1] : 0.0;
+  return (q0 + q1 * y2) + (q2 + q3 * y2) * y4 + (q4 + q5 * y2) * y8;
+}
+
+}  // namespace detail
+
+// sin x and cos x for |x| <= pi/2 [rad]: Taylor series to x^21 / x^22 in x^2. The series
+// alternate with decreasing terms there, so the error is below the first omitted term,
+// (pi/2)^23 / 23! = 1.3e-18: rounding only (a few ulp).
+[[gnu::always_inline]] inline void sin_cos_small(double x, double& sn, double& cs) noexcept {
+  const double x2 = x * x;
+  sn = x + (x * x2) * detail::estrin_tail(detail::kSin, x2);
+  cs = 1.0 + x2 * detail::estrin_tail(detail::kCos, x2);
+}
+
+// atan(y / x) [rad] in [0, pi/4] for 0 <= y <= x, x > 0, with one division: the ratio is reduced
+// to the nearest of tan(j pi/12), j = 0..3, by atan t = j pi/12 + atan z with
+// z = (t - c_j) / (1 + c_j t) = (y - c_j x) / (x + c_j y), |z| <= tan(pi/24) = 0.13165; then
+// atan z = z sum (-1)^k z^2k / (2k+1) to z^19: alternating and decreasing, the error is below the
+// first omitted term z^21/21 < 1.2e-19 |z|. j = 0 is no reduction (small results keep their
+// relative accuracy); for j > 0 the result is >= pi/24 and the rounding of c_j (1e-17) is far below
+// an ulp of it.
+[[gnu::always_inline]] inline double atan_ratio(double y, double x) noexcept {
+  using std::numbers::pi;
+  // j from the edges tan(pi/24), tan(3 pi/24), tan(5 pi/24) between the tan(j pi/12), without
+  // branches (the j of consecutive calls is unpredictable); c_0 = 0 leaves y and x exact.
+  static constexpr double kEdge[3] = {0.13165249758739583, 0.41421356237309515, 0.76732698797896040};
+  static constexpr double kTan[4] = {0.0, 0.26794919243112270, 0.57735026918962576, 1.0};  // 0, 2 - sqrt 3, 1/sqrt 3, 1
+  static constexpr double kBase[4] = {0.0, pi / 12.0, pi / 6.0, pi / 4.0};
+  const int j = static_cast<int>(y > kEdge[0] * x) + static_cast<int>(y > kEdge[1] * x) +
+                static_cast<int>(y > kEdge[2] * x);
+  const double z = (y - kTan[j] * x) / (x + kTan[j] * y);
+  const double z2 = z * z;
+  return kBase[j] + (z + (z * z2) * detail::estrin_tail(detail::kAtan, z2));
+}
+
+// atan t [rad] for 0 <= t <= 1.
+[[gnu::always_inline]] inline double atan_unit(double t) noexcept { return atan_ratio(t, 1.0); }
+
+// atan2(y, x) [rad] in [-pi, pi] for finite y, x, with std::atan2's values at signed zeros
+// (atan2(+-0, +0) = +-0, atan2(+-0, -0) = +-pi). The octant by |y| <= |x|, atan2 = pi/2 - atan(x/y)
+// above the diagonal, pi - that for x < 0, and the sign of y.
+[[gnu::always_inline]] inline double atan2(double y, double x) noexcept {
+  using std::numbers::pi;
+  const double ax = std::abs(x), ay = std::abs(y);
+  double r;
+  if (ay <= ax) {
+    r = ax > 0.0 ? atan_ratio(ay, ax) : 0.0;
+  } else {
+    r = pi / 2.0 - atan_ratio(ax, ay);
+  }
+  if (std::signbit(x)) r = pi - r;
+  return std::copysign(r, y);
+}
+
+}  // namespace rotrax::kernel

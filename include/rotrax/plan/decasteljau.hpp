@@ -1,0 +1,55 @@
+// De Casteljau evaluation of one quaternion Bezier segment (Shoemake 1985, "Animating rotation
+// with quaternion curves", SIGGRAPH '85, sec. 4: the cubic from four control points by three levels
+// of slerp, slerp(a, b, u) = a (a^* b)^u on the shortest arc).
+//
+// Level 1 has fixed ends: r_i(u) = slerp(p_i, p_{i+1}, u) = p_i exp(u v_i) with
+// v_i = log(p_i^* p_{i+1}) on the shortest arc, computed once per segment (polygon()); with
+// n_i = p_i (0, v_i / |v_i|) (a unit quaternion orthogonal to p_i, also once per segment)
+// r_i = cos(u |v_i|) p_i + sin(u |v_i|) n_i: one sin/cos per point, no division, no inverse
+// trigonometry, and no small-angle branch (n_i = 0 for v_i = 0). Levels 2 and 3 slerp points
+// that move with u: s_j = slerp(r_j, r_{j+1}, u), q = slerp(s_0, s_1, u), each by its weights
+// q = w0 a + w1 b' (b' = +-b on a's side), w1 = sin(u theta) / sin(theta),
+// w0 = cos(u theta) - cos(theta) w1, with theta = 2 atan(|b' - a| / |b' + a|) in [0, pi/2]
+// (|b' -+ a| = 2 sin, cos(theta/2): well conditioned at every angle, no acos or asin), and
+// sin(theta) = |b' - a| |b' + a| / 2. Below theta = 1e-4 rad, w1 = u sinc(u theta) / sinc(theta)
+// by series (no 0/0 for equal points).
+// Invariants: the result is unit to rounding (~1e-16) and equals the six-slerp De Casteljau of
+// the same control points up to sign (tests/plan/decasteljau_test.cpp: 1e-12, at near-identical,
+// near-antipodal and random points); q(0) = p_0, q(1) = +-p_3. No allocation, noexcept.
+#pragma once
+
+#include <array>
+
+#include <Eigen/Geometry>
+
+namespace rotrax::bezier {
+
+// One segment's control points and the level-1 chords they fix.
+struct Polygon {
+  std::array<Eigen::Quaterniond, 4> p;  // control points (unit, either sign)
+  std::array<Eigen::Vector3d, 3> v;     // log(p_i^* p_{i+1}) on the shortest arc [rad/2]
+  std::array<double, 3> angle{};        // |v_i| [rad/2], in [0, pi/2]
+  std::array<Eigen::Quaterniond, 3> n;  // p_i (0, v_i / |v_i|), 0 for v_i = 0: the unit tangent at p_i
+};
+
+// The polygon of four unit control points (the chords computed here).
+[[nodiscard]] Polygon polygon(const Eigen::Quaterniond& p0, const Eigen::Quaterniond& p1,
+                              const Eigen::Quaterniond& p2, const Eigen::Quaterniond& p3) noexcept;
+
+// Level 1 alone: p exp(u v) for angle = |v| <= pi/2 [rad/2], u in [0, 1] (also the segment of
+// piecewise slerp).
+[[nodiscard]] Eigen::Quaterniond geodesic(const Eigen::Quaterniond& p, const Eigen::Vector3d& v, double angle,
+                                          double u) noexcept;
+
+// The segment's orientation at u in [0, 1] (see above).
+[[nodiscard]] Eigen::Quaterniond decasteljau(const Polygon& s, double u) noexcept;
+
+// The same point with its first two derivatives in u (the same three levels on second-order dual
+// numbers, so the derivatives are exact to rounding). At u = 0 and u = 1 the tangent is the end
+// chord's, dq/du = 3 q v_0 and 3 q v_2 (Shoemake's end condition), so a zero chord gives exactly 0.
+struct PointJet {
+  Eigen::Quaterniond q, dq, ddq;  // q(u), dq/du, d2q/du2 (the last two are not unit)
+};
+[[nodiscard]] PointJet decasteljau_jet(const Polygon& s, double u) noexcept;
+
+}  // namespace rotrax::bezier
