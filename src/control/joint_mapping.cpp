@@ -28,11 +28,10 @@ constexpr double kSineOfMargin = kGimbalLockMargin - kGimbalLockMargin * kGimbal
                                  kGimbalLockMargin * kGimbalLockMargin * kGimbalLockMargin * kGimbalLockMargin *
                                      kGimbalLockMargin / 120.0;
 
-// Closed-form rates for rotating axes (ia, ib, ic), first angle a1, middle angle by its sine and
-// cosine (see the header comment); the singularity sine must be nonzero.
-Eigen::Vector3d rotating_rates(int ia, int ib, int ic, double a1, double s2, double c2,
+// Closed-form rates for rotating axes (ia, ib, ic), first and middle angle by their sines and
+// cosines (see the header comment); the singularity sine must be nonzero.
+Eigen::Vector3d rotating_rates(int ia, int ib, int ic, double s1, double c1, double s2, double c2,
                                const Eigen::Vector3d& omega) noexcept {
-  const double s1 = std::sin(a1), c1 = std::cos(a1);
   // w = R_A(a1)^T omega; (p, q) follow A in cyclic order: R_A(a1)^T e_p = c1 e_p - s1 e_q.
   const int p = (ia + 1) % 3, q = (ia + 2) % 3;
   Eigen::Vector3d w;
@@ -52,16 +51,17 @@ Eigen::Vector3d rotating_rates(int ia, int ib, int ic, double a1, double s2, dou
   return r;
 }
 
-// euler_rates with the middle angle's sine s2 and cosine c2 given.
-bool rates_from(const Eigen::Vector3d& angles, EulerConvention c, const Eigen::Vector3d& omega, double s2, double c2,
+// euler_rates with the angles' sines and cosines given (trig.s[n] = sin(angles[n]), ...).
+bool rates_from(const Eigen::Vector3d& angles, EulerConvention c, const Eigen::Vector3d& omega, const EulerTrig& trig,
                 Eigen::Vector3d& rates) noexcept {
+  const double s2 = trig.s[1], c2 = trig.c[1];
   const double sine = c.proper() ? std::abs(s2) : std::abs(c2);
   if (!(sine < kSineOfMargin)) {
     const int a0 = static_cast<int>(c.axes[0]), a1 = static_cast<int>(c.axes[1]), a2 = static_cast<int>(c.axes[2]);
     if (c.frame == AxesFrame::Rotating) {
-      rates = rotating_rates(a0, a1, a2, angles[0], s2, c2, omega);
+      rates = rotating_rates(a0, a1, a2, trig.s[0], trig.c[0], s2, c2, omega);
     } else {
-      const Eigen::Vector3d r = rotating_rates(a2, a1, a0, angles[2], s2, c2, omega);
+      const Eigen::Vector3d r = rotating_rates(a2, a1, a0, trig.s[2], trig.c[2], s2, c2, omega);
       rates = Eigen::Vector3d(r[2], r[1], r[0]);
     }
     return false;
@@ -86,7 +86,17 @@ bool near_gimbal_lock(double a2, EulerConvention c) noexcept { return singularit
 
 bool euler_rates(const Eigen::Vector3d& angles, EulerConvention c, const Eigen::Vector3d& omega,
                  Eigen::Vector3d& rates) noexcept {
-  return rates_from(angles, c, omega, std::sin(angles[1]), std::cos(angles[1]), rates);
+  EulerTrig trig;
+  for (int n = 0; n < 3; ++n) {
+    trig.s[n] = std::sin(angles[n]);
+    trig.c[n] = std::cos(angles[n]);
+  }
+  return rates_from(angles, c, omega, trig, rates);
+}
+
+bool euler_rates(const Eigen::Vector3d& angles, const EulerTrig& trig, EulerConvention c, const Eigen::Vector3d& omega,
+                 Eigen::Vector3d& rates) noexcept {
+  return rates_from(angles, c, omega, trig, rates);
 }
 
 JointMapping::JointMapping(const Mount& mount) : mount_(mount), n_(mount.joints.size()) {
@@ -110,21 +120,32 @@ JointMapping::JointMapping(const Mount& mount) : mount_(mount), n_(mount.joints.
 
 JointSolution JointMapping::solve(const Eigen::Quaterniond& q, const Eigen::Vector3d& omega,
                                   const double* previous) const noexcept {
-  return solve(q, to_euler(q, chain_), omega, previous);
+  EulerTrig trig;
+  const EulerAngles principal = to_euler(q, chain_, trig);
+  return solve(q, principal, trig, omega, previous);
 }
 
 JointSolution JointMapping::solve(const Eigen::Quaterniond& q, const EulerAngles& principal,
                                   const Eigen::Vector3d& omega, const double* previous) const noexcept {
+  EulerTrig trig;
+  (void)to_euler(q, chain_, trig);  // the sines and cosines of principal's angles, as solve(q, omega, previous)
+  return solve(q, principal, trig, omega, previous);
+}
+
+JointSolution JointMapping::solve(const Eigen::Quaterniond& q, const EulerAngles& principal,
+                                  const EulerTrig& principal_trig, const Eigen::Vector3d& omega,
+                                  const double* previous) const noexcept {
   const auto& js = mount_.joints;
   EulerAngles e = principal;
+  EulerTrig trig = principal_trig;
   if (previous != nullptr) {
     Eigen::Vector3d p = Eigen::Vector3d::Zero();  // 2 joints: the dropped angle is nearest to 0
     for (std::size_t i = 0; i < n_; ++i) p[static_cast<Eigen::Index>(i)] = (previous[i] - js[i].offset) * js[i].sign;
-    e = nearest_equivalent(q, principal, chain_, p);
+    e = nearest_equivalent(q, principal, principal_trig, chain_, p, trig);
   }
-  const double s2 = std::sin(e.angles[1]), c2 = std::cos(e.angles[1]);
+  const double s2 = trig.s[1], c2 = trig.c[1];
   Eigen::Vector3d rates;
-  const bool damped = rates_from(e.angles, chain_, omega, s2, c2, rates);
+  const bool damped = rates_from(e.angles, chain_, omega, trig, rates);
 
   JointSolution s;
   s.gimbal_lock = damped || e.gimbal_lock;

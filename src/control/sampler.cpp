@@ -62,14 +62,18 @@ Setpoint to_setpoint(double t, const State& s, EulerConvention euler, const Join
   sp.alpha = s.alpha;
   sp.jerk = s.jerk;
   // One decomposition serves the setpoint's Euler angles and, when the mount's chain is the same
-  // convention (the usual pan-tilt: ZYX), the joints.
-  const EulerAngles principal = to_euler(sp.q, euler);
-  const EulerAngles e = previous != nullptr ? nearest_equivalent(sp.q, principal, euler, previous->euler) : principal;
+  // convention (the usual pan-tilt: ZYX), the joints; it also gives the angles' sines and cosines,
+  // so the rates below need no trigonometric call.
+  EulerTrig principal_trig, trig;
+  const EulerAngles principal = to_euler(sp.q, euler, principal_trig);
+  EulerAngles e = principal;
+  trig = principal_trig;
+  if (previous != nullptr) e = nearest_equivalent(sp.q, principal, principal_trig, euler, previous->euler, trig);
   sp.euler = e.angles;
   // Euler rates from omega through the inverse Euler-rate Jacobian (damped near gimbal lock):
   // the one velocity feed-forward of an Euler stream.
   Eigen::Vector3d rates;
-  (void)euler_rates(sp.euler, euler, sp.omega, rates);
+  (void)euler_rates(sp.euler, trig, euler, sp.omega, rates);
   sp.euler_vel = rates;
   const bool shared = joints != nullptr && joints->chain() == euler;
   // With a shared convention the joints' flag below is the same test on an equivalent middle angle.
@@ -77,8 +81,8 @@ Setpoint to_setpoint(double t, const State& s, EulerConvention euler, const Join
   if (joints != nullptr) {
     const std::size_t n = joints->size();
     const double* prev = previous != nullptr && previous->joint_count == n ? previous->joint_pos.data() : nullptr;
-    const JointSolution j =
-        shared ? joints->solve(sp.q, principal, sp.omega, prev) : joints->solve(sp.q, sp.omega, prev);
+    const JointSolution j = shared ? joints->solve(sp.q, principal, principal_trig, sp.omega, prev)
+                                   : joints->solve(sp.q, sp.omega, prev);
     sp.joint_count = static_cast<std::uint8_t>(n);
     for (std::size_t i = 0; i < n; ++i) {
       sp.joint_pos[i] = j.pos[i];

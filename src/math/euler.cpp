@@ -8,6 +8,8 @@
 #include <cmath>
 #include <numbers>
 
+#include "rotrax/math/trig_kernels.hpp"
+
 namespace rotrax {
 
 namespace {
@@ -44,7 +46,7 @@ double wrap(double x) noexcept {
 // The equivalent of x (mod 2 pi) nearest to p: x + 2 pi round((p - x) / (2 pi)); the call to round
 // is skipped where its result is 0 (|y| < 1/2, the usual case), which gives the same bits.
 double nearest(double x, double p) noexcept {
-  const double y = (p - x) / (2.0 * pi);
+  const double y = (p - x) * (0.5 / pi);
   return x + 2.0 * pi * (std::abs(y) < 0.5 ? 0.0 : std::round(y));
 }
 
@@ -55,7 +57,17 @@ struct Decomposition {
   Lock lock = Lock::None;
   // At lock a1 + lock_sign * a3 is what the rotation determines (mod 2 pi).
   double lock_sign = 1.0;
+  EulerTrig trig;  // sines and cosines of `angles` (at lock from std::sin and std::cos)
 };
+
+EulerTrig trig_of(const Eigen::Vector3d& a) noexcept {
+  EulerTrig t;
+  for (int n = 0; n < 3; ++n) {
+    t.s[n] = std::sin(a[n]);
+    t.c[n] = std::cos(a[n]);
+  }
+  return t;
+}
 
 Decomposition decompose(const Eigen::Quaterniond& q, EulerConvention c) noexcept {
   // Static-axes view: R = R_k(e3) R_j(e2) R_i(e1). Rotating axes A, B, C with angles (a1, a2, a3)
@@ -91,16 +103,28 @@ Decomposition decompose(const Eigen::Quaterniond& q, EulerConvention c) noexcept
     cc = v[j] + w;
     d = eps * v[k] - v[i];
   }
-  double theta = 2.0 * std::atan2(std::sqrt(cc * cc + d * d), std::sqrt(a * a + b * b));  // [0, pi]
-  const double half_sum = std::atan2(b, a);
-  const double half_diff = std::atan2(d, cc);  // (e3 - e1) / 2
+  const double n1sq = a * a + b * b, n2sq = cc * cc + d * d;
+  const double n1 = std::sqrt(n1sq), n2 = std::sqrt(n2sq);
+  double theta = 2.0 * kernel::atan2(n2, n1);  // [0, pi]
+  const double half_sum = kernel::atan2(b, a);
+  const double half_diff = kernel::atan2(d, cc);  // (e3 - e1) / 2
   Decomposition out;
   out.lock = theta <= lock_tolerance ? Lock::Zero : (theta >= pi - lock_tolerance ? Lock::Pi : Lock::None);
   double e1 = 0.0;
   double e3 = 0.0;
+  // Sines and cosines from the same terms: (a, b) / n1 and (cc, d) / n2 are the cosine and sine of
+  // half_sum and half_diff, so by the addition theorems cos e1 = (a cc + b d) / (n1 n2),
+  // sin e1 = (b cc - a d) / (n1 n2), cos e3 = (a cc - b d) / (n1 n2), sin e3 = (b cc + a d) / (n1 n2);
+  // and with theta/2 = atan2(n2, n1), sin theta = 2 n1 n2 / (n1^2 + n2^2),
+  // cos theta = (n1^2 - n2^2) / (n1^2 + n2^2). Away from lock n1, n2 > 0 (no 0/0).
+  double s1 = 0.0, c1 = 1.0, s3 = 0.0, c3 = 1.0, st = 0.0, ct = 1.0;
   if (out.lock == Lock::None) {
     e1 = half_sum - half_diff;
     e3 = half_sum + half_diff;
+    const double r = 1.0 / (n1 * n2), rn = 1.0 / (n1sq + n2sq);
+    c1 = (a * cc + b * d) * r, s1 = (b * cc - a * d) * r;
+    c3 = (a * cc - b * d) * r, s3 = (b * cc + a * d) * r;
+    st = 2.0 * n1 * n2 * rn, ct = (n1sq - n2sq) * rn;
   } else {
     // At theta = 0 only e1 + e3 = 2 s is determined, at theta = pi only e3 - e1 = 2 half_diff.
     // The angle that ends up third in the caller's order is set to 0 (e3 for static axes, e1 for
@@ -115,11 +139,19 @@ Decomposition decompose(const Eigen::Quaterniond& q, EulerConvention c) noexcept
     // a3 = eps e3 for Tait-Bryan; the reversal swaps a1, a3 and keeps the sign.
     out.lock_sign = (at_zero ? 1.0 : -1.0) * (proper ? 1.0 : eps);
   }
+  double s2 = st, c2 = ct;
   if (!proper) {
     e3 *= eps;
+    s3 *= eps;
     theta -= 0.5 * pi;
+    s2 = -ct, c2 = st;  // sin, cos (theta - pi/2)
   }
   out.angles = rotating ? Eigen::Vector3d(wrap(e3), theta, wrap(e1)) : Eigen::Vector3d(wrap(e1), theta, wrap(e3));
+  if (out.lock == Lock::None) {
+    out.trig = rotating ? EulerTrig{{s3, s2, s1}, {c3, c2, c1}} : EulerTrig{{s1, s2, s3}, {c1, c2, c3}};
+  } else {
+    out.trig = trig_of(out.angles);
+  }
   return out;
 }
 
@@ -257,16 +289,26 @@ EulerAngles to_euler(const Eigen::Quaterniond& q, EulerConvention c) noexcept {
   return EulerAngles{d.angles, d.lock != Lock::None};
 }
 
+EulerAngles to_euler(const Eigen::Quaterniond& q, EulerConvention c, EulerTrig& trig) noexcept {
+  const Decomposition d = decompose(q, c);
+  trig = d.trig;
+  return EulerAngles{d.angles, d.lock != Lock::None};
+}
+
 namespace {
 
 // Away from gimbal lock: the two triples of one rotation are (a1, a2, a3) and
 // (a1 + pi, pi - a2, a3 + pi) for Tait-Bryan, (a1 + pi, -a2, a3 + pi) for proper Euler, each angle
 // also mod 2 pi; the nearer to p wins (the first on a tie).
-EulerAngles nearest_regular(const Eigen::Vector3d& a, EulerConvention c, const Eigen::Vector3d& p) noexcept {
+// `second` tells which was taken.
+EulerAngles nearest_regular(const Eigen::Vector3d& a, EulerConvention c, const Eigen::Vector3d& p,
+                            bool* second = nullptr) noexcept {
   const Eigen::Vector3d one(nearest(a[0], p[0]), nearest(a[1], p[1]), nearest(a[2], p[2]));
   const double mid = c.proper() ? -a[1] : pi - a[1];
   const Eigen::Vector3d two(nearest(a[0] + pi, p[0]), nearest(mid, p[1]), nearest(a[2] + pi, p[2]));
-  return EulerAngles{(one - p).squaredNorm() <= (two - p).squaredNorm() ? one : two, false};
+  const bool first = (one - p).squaredNorm() <= (two - p).squaredNorm();
+  if (second != nullptr) *second = !first;
+  return EulerAngles{first ? one : two, false};
 }
 
 }  // namespace
@@ -275,6 +317,33 @@ EulerAngles nearest_equivalent(const Eigen::Quaterniond& q, const EulerAngles& p
                                const Eigen::Vector3d& previous) noexcept {
   if (principal.gimbal_lock) return to_euler(q, c, previous);
   return nearest_regular(principal.angles, c, previous);
+}
+
+EulerAngles nearest_equivalent(const Eigen::Quaterniond& q, const EulerAngles& principal,
+                               const EulerTrig& principal_trig, EulerConvention c, const Eigen::Vector3d& previous,
+                               EulerTrig& trig) noexcept {
+  if (principal.gimbal_lock) {
+    const EulerAngles e = to_euler(q, c, previous);
+    trig = trig_of(e.angles);
+    return e;
+  }
+  bool second = false;
+  const EulerAngles e = nearest_regular(principal.angles, c, previous, &second);
+  // Whole turns leave sines and cosines as they are; the second triple adds pi to a1 and a3 and
+  // takes pi - a2 (Tait-Bryan) or -a2 (proper).
+  trig = principal_trig;
+  if (second) {
+    for (int n : {0, 2}) {
+      trig.s[n] = -trig.s[n];
+      trig.c[n] = -trig.c[n];
+    }
+    if (c.proper()) {
+      trig.s[1] = -trig.s[1];
+    } else {
+      trig.c[1] = -trig.c[1];
+    }
+  }
+  return e;
 }
 
 EulerAngles to_euler(const Eigen::Quaterniond& q, EulerConvention c, const Eigen::Vector3d& previous) noexcept {

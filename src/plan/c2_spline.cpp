@@ -4,16 +4,18 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <stdexcept>
 #include <string>
 
 #include "rotrax/math/rotation.hpp"
+#include "rotrax/math/trig_kernels.hpp"
 
 namespace rotrax::c2 {
 namespace {
 
 // Taylor coefficients in x = theta^2 of a = sum (-1)^k x^k / (2k+2)! and b = sum (-1)^k x^k / (2k+3)!.
-constexpr int kTerms = 15;
+constexpr int kTerms = 11;  // to x^10: the omitted terms are below 1e-19 relative (header)
 constexpr std::array<double, kTerms> series(int offset) {
   std::array<double, kTerms> c{};
   double f = 1.0;
@@ -52,8 +54,12 @@ inline Coefficients coefficients(double x) noexcept {
   Coefficients k;
   const double theta = std::sqrt(x);
   const double half = 0.5 * theta;
-  k.half_sin = std::sin(half);
-  k.half_cos = std::cos(half);
+  if (half <= 0.5 * std::numbers::pi) {
+    kernel::sin_cos_small(half, k.half_sin, k.half_cos);
+  } else {
+    k.half_sin = std::sin(half);
+    k.half_cos = std::cos(half);
+  }
   if (x < 1.0) {
     const Series3 sa = horner(kA, x), sb = horner(kB, x);
     k.a = sa.f;
@@ -115,30 +121,32 @@ Eigen::Matrix3d right_jacobian_inverse(const Eigen::Vector3d& r) noexcept {
 
 namespace {
 
+// The header's formulas with every double cross product expanded (a x (b x c) = b (a.c) - c (a.b)),
+// so only r x v, r x v', r x v'', v x v' and omega x alpha remain (5 cross products instead of 22):
+//   J w = (1 - b x) w - a (r x w) + b (r.w) r                                     (x = |r|^2)
+//   J' w = -a' (r x w) - a (v x w) + b' ((r.w) r - x w) + b ((v.w) r + (r.w) v - 2 s w)
+//   J'' v = -a'' (r x v) + a (v x v') + b'' (s r - x v) + 2 b' ((v.v) r - s v)
+//           + b ((v'.v) r - 2 (r.v') v + s v')
 inline Motion motion(const Eigen::Vector3d& r, const Eigen::Vector3d& v, const Eigen::Vector3d& vd,
                      const Eigen::Vector3d& vdd, const Coefficients& k) noexcept {
-  // J w = w - a (r x w) + b r x (r x w).
-  const auto J = [&](const Eigen::Vector3d& w) -> Eigen::Vector3d {
-    const Eigen::Vector3d rw = r.cross(w);
-    return w - k.a * rw + k.b * r.cross(rw);
-  };
-  const double s = r.dot(v);
-  const double sd = v.squaredNorm() + r.dot(vd);
+  const double x = r.squaredNorm(), one_bx = 1.0 - k.b * x;
+  const double s = r.dot(v), r_vd = r.dot(vd), r_vdd = r.dot(vdd), vv = v.squaredNorm(), v_vd = v.dot(vd);
+  const double sd = vv + r_vd;
   const double ad = k.A1 * s, bd = k.B1 * s;
   const double add = k.A2 * s * s + k.A1 * sd, bdd = k.B2 * s * s + k.B1 * sd;
-  // J' w = -a' (r x w) - a (v x w) + b' r x (r x w) + b (v x (r x w) + r x (v x w)).
-  const auto Jd = [&](const Eigen::Vector3d& w) -> Eigen::Vector3d {
-    const Eigen::Vector3d rw = r.cross(w);
-    return -ad * rw - k.a * v.cross(w) + bd * r.cross(rw) + k.b * (v.cross(rw) + r.cross(v.cross(w)));
-  };
-  const Eigen::Vector3d rv = r.cross(v);
-  const Eigen::Vector3d vdv = vd.cross(v);
-  const Eigen::Vector3d jdd_v =
-      -add * rv - k.a * vdv + bdd * r.cross(rv) + 2.0 * bd * v.cross(rv) + k.b * (vd.cross(rv) + r.cross(vdv));
+  const Eigen::Vector3d rv = r.cross(v), rvd = r.cross(vd), rvdd = r.cross(vdd), v_x_vd = v.cross(vd);
   Motion m;
-  m.omega = J(v);
-  m.alpha = J(vd) + Jd(v);
-  m.jerk = J(vdd) + 2.0 * Jd(vd) + jdd_v + m.omega.cross(m.alpha);
+  m.omega = one_bx * v - k.a * rv + (k.b * s) * r;
+  // alpha = J v' + J' v, where J' v has v x v = 0 and (v.v) r + s v - 2 s v = (v.v) r - s v.
+  m.alpha = one_bx * vd - k.a * rvd + (k.b * r_vd) * r  // J v'
+            - ad * rv + bd * (s * r - x * v) + k.b * (vv * r - s * v);
+  // jerk = J v'' + 2 J' v' + J'' v + omega x alpha.
+  const Eigen::Vector3d j_vdd = one_bx * vdd - k.a * rvdd + (k.b * r_vdd) * r;
+  const Eigen::Vector3d jd_vd =
+      -ad * rvd - k.a * v_x_vd + bd * (r_vd * r - x * vd) + k.b * (v_vd * r + r_vd * v - 2.0 * s * vd);
+  const Eigen::Vector3d jdd_v = -add * rv + k.a * v_x_vd + bdd * (s * r - x * v) + 2.0 * bd * (vv * r - s * v) +
+                                k.b * (v_vd * r - 2.0 * r_vd * v + s * vd);
+  m.jerk = j_vdd + 2.0 * jd_vd + jdd_v + m.omega.cross(m.alpha);
   return m;
 }
 

@@ -29,6 +29,9 @@ inline constexpr double kGimbalLockMargin = 1e-3;
 // least squares within kGimbalLockMargin of a singularity. Returns true when damped.
 bool euler_rates(const Eigen::Vector3d& angles, EulerConvention c, const Eigen::Vector3d& omega,
                  Eigen::Vector3d& rates) noexcept;
+// The same with the angles' sines and cosines given (e.g. from to_euler(q, c, trig)): no sin or cos.
+bool euler_rates(const Eigen::Vector3d& angles, const EulerTrig& trig, EulerConvention c, const Eigen::Vector3d& omega,
+                 Eigen::Vector3d& rates) noexcept;
 
 struct JointSolution {
   std::array<double, 3> pos{};    // [rad] joint space (sign and offset applied)
@@ -54,9 +57,14 @@ class JointMapping {
   // angles shifted by whole turns into the joint limits where possible. noexcept, no allocation.
   [[nodiscard]] JointSolution solve(const Eigen::Quaterniond& q, const Eigen::Vector3d& omega,
                                     const double* previous) const noexcept;
-  // The same with principal = to_euler(q, chain()) already computed (no second decomposition).
+  // The same with principal = to_euler(q, chain()) already computed (bit for bit the same result;
+  // it decomposes q again for the angles' sines and cosines, which the overload below is given).
   [[nodiscard]] JointSolution solve(const Eigen::Quaterniond& q, const EulerAngles& principal,
                                     const Eigen::Vector3d& omega, const double* previous) const noexcept;
+  // The same with principal = to_euler(q, chain(), principal_trig): no trigonometric call either.
+  [[nodiscard]] JointSolution solve(const Eigen::Quaterniond& q, const EulerAngles& principal,
+                                    const EulerTrig& principal_trig, const Eigen::Vector3d& omega,
+                                    const double* previous) const noexcept;
 
  private:
   Mount mount_;

@@ -99,6 +99,21 @@ struct EulerAngles {
 [[nodiscard]] EulerAngles nearest_equivalent(const Eigen::Quaterniond& q, const EulerAngles& principal,
                                              EulerConvention c, const Eigen::Vector3d& previous) noexcept;
 
+// Sines and cosines of the three angles of a triple, in its order.
+struct EulerTrig {
+  std::array<double, 3> s{}, c{};
+};
+// to_euler(q, c) (the same angles, bit for bit) and the sines and cosines of its angles, from the
+// decomposition's own terms (no sin or cos call; at gimbal lock std::sin and std::cos of the
+// angles): they agree with std::sin and std::cos of the angles to ~1e-15 (tests/math/euler_trig_test.cpp).
+[[nodiscard]] EulerAngles to_euler(const Eigen::Quaterniond& q, EulerConvention c, EulerTrig& trig) noexcept;
+// nearest_equivalent(q, principal, c, previous) (bit for bit), and the sines and cosines of its
+// angles from principal_trig (those of principal) by the exact sign changes between equivalent
+// triples.
+[[nodiscard]] EulerAngles nearest_equivalent(const Eigen::Quaterniond& q, const EulerAngles& principal,
+                                             const EulerTrig& principal_trig, EulerConvention c,
+                                             const Eigen::Vector3d& previous, EulerTrig& trig) noexcept;
+
 // World-frame angular velocity from Euler rates: omega = J(angles) * d(angles)/dt.
 // det J = 0 exactly at gimbal lock.
 [[nodiscard]] Eigen::Matrix3d euler_rate_jacobian(const Eigen::Vector3d& angles, EulerConvention c) noexcept;

@@ -26,8 +26,8 @@
 //   B2 = (theta^2 sin + 7 theta cos + 8 theta - 15 sin) / theta^7
 // Small-angle branch: a and b are even power series in theta, a = sum (-1)^k x^k / (2k+2)!,
 // b = sum (-1)^k x^k / (2k+3)! with x = theta^2, so A1 = 2 da/dx, A2 = 4 d2a/dx2 (B likewise) are
-// the same series differentiated term by term; below theta = 1 [rad] they are summed to x^14
-// (the omitted terms are below 1e-25 relative), above it the closed forms lose at most
+// the same series differentiated term by term; below theta = 1 [rad] they are summed to x^10
+// (the omitted terms are below 1e-19 relative), above it the closed forms lose at most
 // ~1e-15 relative to cancellation. No 0/0 at r = 0; nothing is singular for any |r|.
 // Inverse: A(r) = J_r^-1 = I + K/2 + g K^2, g = 1/theta^2 - cot(theta/2) / (2 theta), finite on
 // [0, 2 pi) (at theta = pi: g = 1/pi^2); below theta = 0.1 g = 1/12 + x/720 + x^2/30240 + x^3/1209600.
