@@ -81,15 +81,16 @@ inline Coefficients coefficients(double x) noexcept {
   const double s = 2.0 * k.half_sin * k.half_cos;   // sin theta
   const double omc = 2.0 * k.half_sin * k.half_sin;  // 1 - cos theta
   const double c = 1.0 - omc;
-  const double t2 = x, t3 = x * theta, t4 = x * x;
-  const double t5 = t4 * theta, t6 = t4 * x, t7 = t6 * theta;
-  k.a = omc / t2;
-  k.b = (theta - s) / t3;
-  k.A1 = (theta * s - 2.0 * omc) / t4;
-  k.A2 = (t2 * c - 5.0 * theta * s + 8.0 * omc) / t6;
-  k.B1 = (3.0 * s - 2.0 * theta - theta * c) / t5;
-  k.B2 = (t2 * s + 7.0 * theta * c + 8.0 * theta - 15.0 * s) / t7;
-  k.sinc_half = k.half_sin / theta;
+  // One division: the powers of 1/theta by products (theta >= 1 here, no overflow).
+  const double i1 = 1.0 / theta, i2 = i1 * i1, i3 = i2 * i1, i4 = i2 * i2;
+  const double i5 = i4 * i1, i6 = i4 * i2, i7 = i6 * i1;
+  k.a = omc * i2;
+  k.b = (theta - s) * i3;
+  k.A1 = (theta * s - 2.0 * omc) * i4;
+  k.A2 = (x * c - 5.0 * theta * s + 8.0 * omc) * i6;
+  k.B1 = (3.0 * s - 2.0 * theta - theta * c) * i5;
+  k.B2 = (x * s + 7.0 * theta * c + 8.0 * theta - 15.0 * s) * i7;
+  k.sinc_half = k.half_sin * i1;
   return k;
 }
 

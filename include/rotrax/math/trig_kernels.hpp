@@ -89,17 +89,16 @@ template <std::size_t N>
 
 // atan2(y, x) [rad] in [-pi, pi] for finite y, x, with std::atan2's values at signed zeros
 // (atan2(+-0, +0) = +-0, atan2(+-0, -0) = +-pi). The octant by |y| <= |x|, atan2 = pi/2 - atan(x/y)
-// above the diagonal, pi - that for x < 0, and the sign of y.
+// above the diagonal, pi - that for x < 0, and the sign of y; written as selects, since the octant
+// of consecutive calls is unpredictable.
 [[gnu::always_inline]] inline double atan2(double y, double x) noexcept {
   using std::numbers::pi;
   const double ax = std::abs(x), ay = std::abs(y);
-  double r;
-  if (ay <= ax) {
-    r = ax > 0.0 ? atan_ratio(ay, ax) : 0.0;
-  } else {
-    r = pi / 2.0 - atan_ratio(ax, ay);
-  }
-  if (std::signbit(x)) r = pi - r;
+  const bool above = ay > ax;
+  const double lo = above ? ax : ay, hi = above ? ay : ax;
+  const double a = atan_ratio(lo, hi > 0.0 ? hi : 1.0);  // 0 / 1 = 0 for y = x = 0
+  double r = above ? pi / 2.0 - a : a;
+  r = std::signbit(x) ? pi - r : r;
   return std::copysign(r, y);
 }
 
