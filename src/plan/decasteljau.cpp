@@ -108,8 +108,6 @@ Polygon polygon(const Eigen::Quaterniond& p0, const Eigen::Quaterniond& p1, cons
     const Eigen::Quaterniond d = s.p[i].conjugate() * s.p[i + 1];
     s.v[i] = rotrax::log(d.w() < 0.0 ? Eigen::Quaterniond(-d.coeffs()) : d);
     s.angle[i] = s.v[i].norm();
-    const Eigen::Vector3d axis = s.angle[i] > 0.0 ? Eigen::Vector3d(s.v[i] / s.angle[i]) : Eigen::Vector3d::Zero();
-    s.n[i] = s.p[i] * Eigen::Quaterniond(0.0, axis.x(), axis.y(), axis.z());
   }
   return s;
 }
@@ -119,13 +117,9 @@ Eigen::Quaterniond geodesic(const Eigen::Quaterniond& p, const Eigen::Vector3d& 
 }
 
 Eigen::Quaterniond decasteljau(const Polygon& s, double u) noexcept {
-  // Level 1 by the precomputed tangents: r_i = cos(u |v_i|) p_i + sin(u |v_i|) n_i.
-  const auto level1 = [&](int i) {
-    double sn, cs;
-    kernel::sin_cos_small(u * s.angle[i], sn, cs);
-    return cs * to_quat(s.p[i]) + sn * to_quat(s.n[i]);
-  };
-  const Quat r0 = level1(0), r1 = level1(1), r2 = level1(2);
+  const Quat r0 = chord(to_quat(s.p[0]), s.v[0], s.angle[0], u);
+  const Quat r1 = chord(to_quat(s.p[1]), s.v[1], s.angle[1], u);
+  const Quat r2 = chord(to_quat(s.p[2]), s.v[2], s.angle[2], u);
   return to_eigen(slerp_plain(slerp_plain(r0, r1, u), slerp_plain(r1, r2, u), u));
 }
 

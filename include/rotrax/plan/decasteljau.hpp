@@ -3,10 +3,10 @@
 // of slerp, slerp(a, b, u) = a (a^* b)^u on the shortest arc).
 //
 // Level 1 has fixed ends: r_i(u) = slerp(p_i, p_{i+1}, u) = p_i exp(u v_i) with
-// v_i = log(p_i^* p_{i+1}) on the shortest arc, computed once per segment (polygon()); with
-// n_i = p_i (0, v_i / |v_i|) (a unit quaternion orthogonal to p_i, also once per segment)
-// r_i = cos(u |v_i|) p_i + sin(u |v_i|) n_i: one sin/cos per point, no division, no inverse
-// trigonometry, and no small-angle branch (n_i = 0 for v_i = 0). Levels 2 and 3 slerp points
+// v_i = log(p_i^* p_{i+1}) on the shortest arc, computed once per segment (polygon()), so level 1
+// costs one sin/cos of u |v_i| per point and no inverse trigonometry (a precomputed unit tangent
+// p_i (0, v_i/|v_i|) would save the product but costs 96 bytes per segment, over the README's
+// memory figure for a million waypoints). Levels 2 and 3 slerp points
 // that move with u: s_j = slerp(r_j, r_{j+1}, u), q = slerp(s_0, s_1, u), each by its weights
 // q = w0 a + w1 b' (b' = +-b on a's side), w1 = sin(u theta) / sin(theta),
 // w0 = cos(u theta) - cos(theta) w1, with theta = 2 atan(|b' - a| / |b' + a|) in [0, pi/2]
@@ -29,7 +29,6 @@ struct Polygon {
   std::array<Eigen::Quaterniond, 4> p;  // control points (unit, either sign)
   std::array<Eigen::Vector3d, 3> v;     // log(p_i^* p_{i+1}) on the shortest arc [rad/2]
   std::array<double, 3> angle{};        // |v_i| [rad/2], in [0, pi/2]
-  std::array<Eigen::Quaterniond, 3> n;  // p_i (0, v_i / |v_i|), 0 for v_i = 0: the unit tangent at p_i
 };
 
 // The polygon of four unit control points (the chords computed here).
