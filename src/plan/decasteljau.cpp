@@ -34,17 +34,27 @@ Quat difference(const Quat& a, const Quat& b) noexcept { return {a.w - b.w, a.x 
   return p * Quat{cx, k * v.x(), k * v.y(), k * v.z()};
 }
 
-// Levels 2 and 3: S(a, b, u) = w0 a + w1 b' by the header's weights.
+// Levels 2 and 3: S(a, b, u) = w0 a + w1 b' by the header's weights, theta = the angle between a
+// and b' in [0, pi/2]. For c = a . b' < 1/2: theta = acos(c) and sin(theta) = sqrt(1 - c^2), both
+// accurate there; above, with x = |b' - a| = 2 sin(theta/2): theta = 2 asin(x/2) (asin of <= 1/2
+// is accurate) and sin(theta) = x sqrt(1 - x^2/4). (Measured: libm's acos/asin here were faster
+// than theta = 2 atan(|b'-a|/|b'+a|) by the atan kernel, which needs a second square root.)
 [[gnu::always_inline]] inline Quat slerp_plain(const Quat& a, Quat b, double u) noexcept {
-  // b' = b on a's side, without a branch (the sign is unpredictable from one call to the next).
-  const double sign = std::copysign(1.0, plan_detail::dot(a, b));
-  b = sign * b;
-  const double c = plan_detail::dot(a, b);
-  const Quat minus = difference(b, a), plus = b + a;
-  // 2 sin(theta/2), 2 cos(theta/2): two independent square roots; 1 / sin(theta) meanwhile.
-  const double sm = std::sqrt(plan_detail::dot(minus, minus)), sp = std::sqrt(plan_detail::dot(plus, plus));
-  const double theta = 2.0 * kernel::atan_ratio(sm, sp);
-  const double inv_st = 2.0 / (sm * sp);
+  double c = plan_detail::dot(a, b);
+  if (c < 0.0) {
+    b = -1.0 * b;
+    c = -c;
+  }
+  double theta, st;
+  if (c < 0.5) {
+    theta = std::acos(c);
+    st = std::sqrt(1.0 - c * c);
+  } else {
+    const Quat diff = difference(b, a);
+    const double x = std::sqrt(plan_detail::dot(diff, diff));
+    theta = 2.0 * std::asin(0.5 * x);
+    st = x * std::sqrt(1.0 - 0.25 * x * x);
+  }
   const double ut = u * theta;
   double w1, cut;
   if (theta < 1e-4) {
@@ -53,7 +63,7 @@ Quat difference(const Quat& a, const Quat& b) noexcept { return {a.w - b.w, a.x 
   } else {
     double sut;
     kernel::sin_cos_small(ut, sut, cut);
-    w1 = sut * inv_st;
+    w1 = sut / st;
   }
   const double w0 = cut - c * w1;
   return w0 * a + w1 * b;

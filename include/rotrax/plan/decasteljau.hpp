@@ -9,10 +9,10 @@
 // memory figure for a million waypoints). Levels 2 and 3 slerp points
 // that move with u: s_j = slerp(r_j, r_{j+1}, u), q = slerp(s_0, s_1, u), each by its weights
 // q = w0 a + w1 b' (b' = +-b on a's side), w1 = sin(u theta) / sin(theta),
-// w0 = cos(u theta) - cos(theta) w1, with theta = 2 atan(|b' - a| / |b' + a|) in [0, pi/2]
-// (|b' -+ a| = 2 sin, cos(theta/2): well conditioned at every angle, no acos or asin), and
-// sin(theta) = |b' - a| |b' + a| / 2. Below theta = 1e-4 rad, w1 = u sinc(u theta) / sinc(theta)
-// by series (no 0/0 for equal points).
+// w0 = cos(u theta) - cos(theta) w1, with theta the angle between a and b' in [0, pi/2]: acos(c)
+// below c = a . b' = 1/2, else 2 asin(|b' - a| / 2) (each accurate on its side), and sin and cos of
+// u theta by the inline Taylor kernel (rotrax/math/trig_kernels.hpp). Below theta = 1e-4 rad,
+// w1 = u sinc(u theta) / sinc(theta) by series (no 0/0 for equal points).
 // Invariants: the result is unit to rounding (~1e-16) and equals the six-slerp De Casteljau of
 // the same control points up to sign (tests/plan/decasteljau_test.cpp: 1e-12, at near-identical,
 // near-antipodal and random points); q(0) = p_0, q(1) = +-p_3. No allocation, noexcept.
