@@ -20,10 +20,12 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <memory>
 #include <vector>
 
@@ -58,9 +60,17 @@ int connect_to_gimbal() {
   a.sin_family = AF_INET;
   a.sin_port = htons(gimbal().port());
   a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  if (::connect(fd, reinterpret_cast<const sockaddr*>(&a), sizeof a) != 0) finding("connect: the server is gone");
+  if (::connect(fd, reinterpret_cast<const sockaddr*>(&a), sizeof a) != 0) {
+    std::fprintf(stderr, "fuzz_gimbal_server: connect: %s\n", std::strerror(errno));
+    finding("connect: the server is gone");
+  }
   const int one = 1;
   ::setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
+  // Closed with a reset, not a FIN: tens of thousands of short connections would otherwise leave
+  // as many local ports in TIME_WAIT and exhaust them (connect then fails with EADDRNOTAVAIL; seen
+  // after about 60 000 inputs of a 10-minute run). The server sees the close either way.
+  const linger reset{1, 0};
+  ::setsockopt(fd, SOL_SOCKET, SO_LINGER, &reset, sizeof reset);
   return fd;
 }
 
@@ -88,14 +98,16 @@ bool read_exact(int fd, std::uint8_t* p, std::size_t n) {
 }
 
 std::vector<std::uint8_t> adu(std::uint16_t tid, std::uint8_t unit, const std::uint8_t* pdu, std::size_t n) {
-  std::vector<std::uint8_t> a{static_cast<std::uint8_t>(tid >> 8), static_cast<std::uint8_t>(tid & 0xFF), 0, 0,
-                              static_cast<std::uint8_t>((n + 1) >> 8), static_cast<std::uint8_t>((n + 1) & 0xFF), unit};
+  std::vector<std::uint8_t> a{
+      static_cast<std::uint8_t>(tid >> 8),     static_cast<std::uint8_t>(tid & 0xFF),     0,   0,
+      static_cast<std::uint8_t>((n + 1) >> 8), static_cast<std::uint8_t>((n + 1) & 0xFF), unit};
   a.insert(a.end(), pdu, pdu + n);
   return a;
 }
 
 // Sends one request and checks the reply's header; returns the reply's PDU (empty: none came).
-std::vector<std::uint8_t> transact(int fd, std::uint16_t tid, std::uint8_t unit, const std::uint8_t* pdu, std::size_t n) {
+std::vector<std::uint8_t> transact(int fd, std::uint16_t tid, std::uint8_t unit, const std::uint8_t* pdu,
+                                   std::size_t n) {
   const std::vector<std::uint8_t> a = adu(tid, unit, pdu, n);
   if (!send_all(fd, a.data(), a.size())) return {};
   std::uint8_t h[7];
