@@ -17,11 +17,12 @@ ROTRAX_BUILD_PACKAGES=(
 # python3-serial-asyncio: pymodbus.client imports it, python3-pymodbus only recommends it.
 # fonts-dejavu-core: `rotrax plot` asks gnuplot for 'DejaVu Sans' (apt's first pick for fontconfig anyway).
 # clang-14 + libclang-rt-14-dev (a Recommends of clang's, so listed): the libFuzzer stage of run-tests.sh.
+# clang-format-14: the test that the tree follows .clang-format.
 ROTRAX_TEST_PACKAGES=(
   python3 python3-scipy python3-numpy python3-pymodbus python3-serial python3-serial-asyncio
   python3-can can-utils gnuplot-nox fonts-dejavu-core
   qemu-system-x86 busybox-static cpio kmod iproute2
-  clang-14 libclang-rt-14-dev
+  clang-14 libclang-rt-14-dev clang-format-14
 )
 
 # Only for the benchmarks run by hand (tests/bench/latency_vs_cyclictest.sh).
@@ -30,7 +31,7 @@ ROTRAX_BENCH_PACKAGES=(rt-tests)
 # Programs the tests and the vcan harness (sim/vcan_vm/vcan_vm.sh) execute; `check` wants each on PATH.
 ROTRAX_TEST_COMMANDS=(
   python3 gnuplot candump cansend qemu-system-x86_64 busybox cpio gzip ip unshare
-  apt-get apt-cache dpkg ldd timeout base64 tar awk clang++-14
+  apt-get apt-cache dpkg ldd timeout base64 tar awk clang++-14 clang-format-14
 )
 
 rotrax_install() {

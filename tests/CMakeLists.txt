@@ -55,3 +55,7 @@ add_test(NAME package_add_subdirectory_leaves_the_parent_alone
           ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/package-subdir)
 set_tests_properties(package_export_is_usable_from_an_outside_project package_add_subdirectory_leaves_the_parent_alone
   PROPERTIES LABELS package)
+
+# The tree follows .clang-format (clang-format-14, .ci/deps.sh).
+add_test(NAME format_the_tree_follows_clang_format COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/format_check.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(format_the_tree_follows_clang_format PROPERTIES LABELS unit)

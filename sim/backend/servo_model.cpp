@@ -12,14 +12,12 @@ namespace {
 
 void require(bool ok, const char* name, double value, const char* expected) {
   if (!ok) {
-    throw std::invalid_argument(std::string("servo parameter ") + name + " = " + std::to_string(value) +
-                                ": expected " + expected);
+    throw std::invalid_argument(std::string("servo parameter ") + name + " = " + std::to_string(value) + ": expected " +
+                                expected);
   }
 }
 
-double clamp_abs(double value, double limit) noexcept {
-  return limit > 0.0 ? std::clamp(value, -limit, limit) : value;
-}
+double clamp_abs(double value, double limit) noexcept { return limit > 0.0 ? std::clamp(value, -limit, limit) : value; }
 
 }  // namespace
 
@@ -28,8 +26,8 @@ void validate(const ServoParams& p) {
   require(std::isfinite(p.lag_s) && p.lag_s >= 0.0, "lag_s", p.lag_s, ">= 0 [s]");
   require(std::isfinite(p.max_velocity) && p.max_velocity >= 0.0, "max_velocity", p.max_velocity,
           ">= 0 [rad/s] (0 = no limit)");
-  require(std::isfinite(p.max_acceleration) && p.max_acceleration >= 0.0, "max_acceleration",
-          p.max_acceleration, ">= 0 [rad/s^2] (0 = no limit)");
+  require(std::isfinite(p.max_acceleration) && p.max_acceleration >= 0.0, "max_acceleration", p.max_acceleration,
+          ">= 0 [rad/s^2] (0 = no limit)");
   require(std::isfinite(p.encoder_resolution) && p.encoder_resolution >= 0.0, "encoder_resolution",
           p.encoder_resolution, ">= 0 [rad] (0 = continuous)");
   require(std::isfinite(p.noise_stddev) && p.noise_stddev >= 0.0, "noise_stddev", p.noise_stddev, ">= 0 [rad]");

@@ -28,13 +28,13 @@
 namespace rotrax::sim {
 
 struct ServoParams {
-  double bandwidth_hz = 25.0;        // [Hz] position-loop bandwidth; > 0
-  double lag_s = 0.002;              // [s] velocity-loop time constant; >= 0 (0 = none)
-  double max_velocity = 0.0;         // [rad/s] >= 0; 0 = no limit
-  double max_acceleration = 0.0;     // [rad/s^2] >= 0; 0 = no limit
-  double encoder_resolution = 0.0;   // [rad] per count, >= 0; 0 = continuous
-  double noise_stddev = 0.0;         // [rad] measurement noise, >= 0
-  std::uint64_t seed = 1;            // noise stream
+  double bandwidth_hz = 25.0;       // [Hz] position-loop bandwidth; > 0
+  double lag_s = 0.002;             // [s] velocity-loop time constant; >= 0 (0 = none)
+  double max_velocity = 0.0;        // [rad/s] >= 0; 0 = no limit
+  double max_acceleration = 0.0;    // [rad/s^2] >= 0; 0 = no limit
+  double encoder_resolution = 0.0;  // [rad] per count, >= 0; 0 = continuous
+  double noise_stddev = 0.0;        // [rad] measurement noise, >= 0
+  std::uint64_t seed = 1;           // noise stream
 };
 
 // Throws std::invalid_argument naming the parameter when one is out of range (NaN included).
@@ -61,11 +61,11 @@ class ServoModel {
   // Advances the model by dt [s] (> 0; other values leave it unchanged) and takes a measurement.
   void step(double dt) noexcept;
 
-  [[nodiscard]] double position() const noexcept { return position_; }              // [rad] true
-  [[nodiscard]] double velocity() const noexcept { return velocity_; }              // [rad/s] true
+  [[nodiscard]] double position() const noexcept { return position_; }               // [rad] true
+  [[nodiscard]] double velocity() const noexcept { return velocity_; }               // [rad/s] true
   [[nodiscard]] double measured_position() const noexcept { return measured_pos_; }  // [rad]
   [[nodiscard]] double measured_velocity() const noexcept { return measured_vel_; }  // [rad/s]
-  [[nodiscard]] double target() const noexcept { return target_; }                  // [rad]
+  [[nodiscard]] double target() const noexcept { return target_; }                   // [rad]
   [[nodiscard]] const ServoParams& params() const noexcept { return params_; }
 
  private:

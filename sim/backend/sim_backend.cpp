@@ -4,7 +4,6 @@
 #include <cmath>
 #include <stdexcept>
 
-
 namespace rotrax::sim {
 
 std::string_view to_string(FaultKind k) noexcept {
@@ -193,8 +192,7 @@ hal::Status SimBackend::write(const hal::CycleTime& time, const Setpoint& sp) no
     // following the previous command meanwhile (bounded to 10 s of catch-up).
     const std::int64_t now = time.now_ns;
     seed_clock(now);
-    const std::int64_t behind = std::min<std::int64_t>((now - stepped_to_ns_) / period_ns_,
-                                                       std::llround(10.0 / dt));
+    const std::int64_t behind = std::min<std::int64_t>((now - stepped_to_ns_) / period_ns_, std::llround(10.0 / dt));
     for (std::int64_t k = 0; k < behind; ++k) {
       for (auto& servo : servos_) servo.step(dt);
     }

@@ -31,11 +31,11 @@ enum class FaultKind : std::uint8_t {
 
 struct Fault {
   FaultKind kind = FaultKind::feedback_dropped;
-  std::uint64_t at_cycle = 0;       // first sim cycle it is active
-  std::uint64_t cycles = 0;         // active for this many cycles; 0 = to the end
-  int axis = -1;                    // joint_stuck / joint_slowed: which axis; -1 = all
-  std::uint32_t delay_cycles = 1;   // feedback_delayed: N >= 1
-  double factor = 0.5;              // joint_slowed: in (0, 1)
+  std::uint64_t at_cycle = 0;                    // first sim cycle it is active
+  std::uint64_t cycles = 0;                      // active for this many cycles; 0 = to the end
+  int axis = -1;                                 // joint_stuck / joint_slowed: which axis; -1 = all
+  std::uint32_t delay_cycles = 1;                // feedback_delayed: N >= 1
+  double factor = 0.5;                           // joint_slowed: in (0, 1)
   hal::Status status = hal::Status::comm_error;  // write_failure: the returned error
 
   [[nodiscard]] bool active(std::uint64_t cycle) const noexcept {

@@ -39,24 +39,35 @@ int main(int argc, char** argv) {
   bool verbose = false;
   app.add_option("--iface", iface, "CAN interface")->capture_default_str();
   app.add_option("--node", node, "CANopen node id")->check(CLI::Range(1, 127))->capture_default_str();
-  app.add_option("--counts-per-rev", o.counts_per_rev, "encoder counts per revolution")->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--counts-per-rev", o.counts_per_rev, "encoder counts per revolution")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   app.add_option("--position", o.initial_position, "initial position [rad]")->capture_default_str();
-  app.add_option("--bandwidth", o.servo.bandwidth_hz, "servo position-loop bandwidth [Hz]")->check(CLI::PositiveNumber)->capture_default_str();
-  app.add_option("--heartbeat-ms", o.heartbeat_ms, "heartbeat producer time before the master sets 0x1017 [ms]")->capture_default_str();
-  app.add_option("--sync-timeout-ms", o.sync_timeout_ms, "fault when enabled and no SYNC for this long (0 = off)")->capture_default_str();
+  app.add_option("--bandwidth", o.servo.bandwidth_hz, "servo position-loop bandwidth [Hz]")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--heartbeat-ms", o.heartbeat_ms, "heartbeat producer time before the master sets 0x1017 [ms]")
+      ->capture_default_str();
+  app.add_option("--sync-timeout-ms", o.sync_timeout_ms, "fault when enabled and no SYNC for this long (0 = off)")
+      ->capture_default_str();
   app.add_flag("--refuse-mode", o.refuse_mode, "abort the SDO write of mode 8 (CSP)");
   app.add_option("--abort-index", abort_index, "abort every SDO on this object index (e.g. 0x1017)");
   app.add_flag("--sdo-silent", o.sdo_silent, "never answer SDO requests");
   app.add_flag("--no-boot-up", o.no_boot_up, "never send the boot-up message");
   app.add_flag("--boot-in-fault", o.boot_in_fault, "come out of every reset in the fault state");
   app.add_flag("--stuck-fault", o.stuck_fault, "a fault reset does not clear a fault");
-  app.add_option("--quick-stop-option", o.quick_stop_option, "quick stop option code 0x605A (0 coast, 1..4 ramp then "
-                 "switch on disabled, 5..8 ramp then hold)")->check(CLI::Range(0, 8))->capture_default_str();
+  app.add_option("--quick-stop-option", o.quick_stop_option,
+                 "quick stop option code 0x605A (0 coast, 1..4 ramp then "
+                 "switch on disabled, 5..8 ramp then hold)")
+      ->check(CLI::Range(0, 8))
+      ->capture_default_str();
   app.add_option("--quick-stop-decel", o.quick_stop_deceleration, "quick-stop deceleration 0x6085 [rad/s^2]")
-      ->check(CLI::PositiveNumber)->capture_default_str();
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   app.add_flag("--ignore-quick-stop", o.ignore_quick_stop, "a faulty drive: never enter quick stop active");
-  app.add_option("--fault", faults,
-                 "KIND@SECONDS after reaching operation enabled; KIND = heartbeat_loss, emcy, fault, following_error, reboot");
+  app.add_option(
+      "--fault", faults,
+      "KIND@SECONDS after reaching operation enabled; KIND = heartbeat_loss, emcy, fault, following_error, reboot");
   app.add_option("--duration", duration, "exit after this many seconds (0 = run until SIGINT/SIGTERM)");
   app.add_flag("-v,--verbose", verbose, "print state changes");
   // Bad input is exit 2 with a named error, like rotrax itself (not CLI11's own exit codes).
@@ -75,7 +86,8 @@ int main(int argc, char** argv) {
     return 2;
   };
   o.node = static_cast<std::uint8_t>(node);
-  if (abort_index > 0xFFFF) return bad("--abort-index: expected an object index 0..0xFFFF, got " + std::to_string(abort_index));
+  if (abort_index > 0xFFFF)
+    return bad("--abort-index: expected an object index 0..0xFFFF, got " + std::to_string(abort_index));
   if (abort_index >= 0) o.abort_index = static_cast<std::uint16_t>(abort_index);
   if (!std::isfinite(o.initial_position)) return bad("--position: expected a finite angle [rad]");
   if (!std::isfinite(o.counts_per_rev)) return bad("--counts-per-rev: expected a finite count");
@@ -97,7 +109,8 @@ int main(int argc, char** argv) {
     }
     const std::string shown = f.size() > 40 ? f.substr(0, 40) + "..." : f;
     if (!kind || at == std::string::npos) {
-      return bad("--fault '" + shown + "': expected KIND@SECONDS, KIND one of heartbeat_loss, emcy, fault, following_error, reboot");
+      return bad("--fault '" + shown +
+                 "': expected KIND@SECONDS, KIND one of heartbeat_loss, emcy, fault, following_error, reboot");
     }
     if (used == 0 || used != when.size() || !(after >= 0.0 && after <= 1e6)) {
       return bad("--fault '" + shown + "': expected a time of 0..1e6 seconds after '@'");
@@ -137,7 +150,8 @@ int main(int argc, char** argv) {
     for (TimedFault& t : timed) {
       if (!t.done && enabled_at >= 0 && now - enabled_at >= static_cast<std::int64_t>(t.after_s * 1e9)) {
         t.done = true;
-        if (verbose) std::fprintf(stderr, "rotrax-sim-drive: node %d: injecting %s\n", node, faults[&t - timed.data()].c_str());
+        if (verbose)
+          std::fprintf(stderr, "rotrax-sim-drive: node %d: injecting %s\n", node, faults[&t - timed.data()].c_str());
         drive.inject(t.fault, now, out);
         flush();
       }
@@ -150,7 +164,8 @@ int main(int argc, char** argv) {
       flush();
     }
     if (verbose && drive.state() != state) {
-      std::fprintf(stderr, "rotrax-sim-drive: node %d: %s\n", node, std::string(can::cia402::to_string(drive.state())).c_str());
+      std::fprintf(stderr, "rotrax-sim-drive: node %d: %s\n", node,
+                   std::string(can::cia402::to_string(drive.state())).c_str());
     }
     state = drive.state();
   }

@@ -39,8 +39,10 @@ void SimDrive::init_communication() {
   // would map them except that every PDO starts disabled (COB-ID bit 31), as many drives ship.
   const std::uint8_t n = options_.node;
   auto add = [&](std::uint16_t index, std::uint8_t sub, std::int64_t value, std::uint8_t size, bool is_signed = false,
-                 bool writable = true) { od_[od_key(index, sub)] = Entry{value, size, is_signed, writable}; };
-  add(0x1000, 0, 0x00020192, 4, false, false);  // device type: CiA 402 servo drive
+                 bool writable = true) {
+    od_[od_key(index, sub)] = Entry{value, size, is_signed, writable};
+  };
+  add(0x1000, 0, 0x00020192, 4, false, false);       // device type: CiA 402 servo drive
   add(0x1001, 0, error_register_, 1, false, false);  // error register
   add(0x1017, 0, options_.heartbeat_ms, 2);
   // Identity: vendor id 0 (none assigned: a simulator), product "402", revision 1.0, serial = node.
@@ -74,7 +76,9 @@ void SimDrive::power_on(std::int64_t now_ns) {
   error_register_ = 0;
   init_communication();
   auto add = [&](std::uint16_t index, std::uint8_t sub, std::int64_t value, std::uint8_t size, bool is_signed = false,
-                 bool writable = true) { od_[od_key(index, sub)] = Entry{value, size, is_signed, writable}; };
+                 bool writable = true) {
+    od_[od_key(index, sub)] = Entry{value, size, is_signed, writable};
+  };
   add(0x6040, 0, 0, 2);
   add(0x6041, 0, 0, 2, false, false);
   add(0x605A, 0, options_.quick_stop_option, 2, true);
@@ -82,7 +86,7 @@ void SimDrive::power_on(std::int64_t now_ns) {
   add(0x6061, 0, 0, 1, true, false);
   add(0x6064, 0, 0, 4, true, false);
   add(0x606C, 0, 0, 4, true, false);
-  add(0x6065, 0, 0, 4);                // following error window [counts], 0 = off
+  add(0x6065, 0, 0, 4);  // following error window [counts], 0 = off
   add(0x607A, 0, 0, 4, true);
   add(0x6085, 0, std::llround(options_.quick_stop_deceleration * counts_per_rad()), 4);
   add(0x607D, 1, std::numeric_limits<std::int32_t>::min(), 4, true);
@@ -121,10 +125,16 @@ void SimDrive::publish() noexcept {
 }
 
 std::int64_t SimDrive::get(std::uint16_t index, std::uint8_t sub) const { return od_.at(od_key(index, sub)).value; }
-void SimDrive::set(std::uint16_t index, std::uint8_t sub, std::int64_t value) { od_.at(od_key(index, sub)).value = value; }
+void SimDrive::set(std::uint16_t index, std::uint8_t sub, std::int64_t value) {
+  od_.at(od_key(index, sub)).value = value;
+}
 
-std::int32_t SimDrive::target_counts() const noexcept { return static_cast<std::int32_t>(od_.at(od_key(0x607A, 0)).value); }
-std::int32_t SimDrive::position_counts() const noexcept { return static_cast<std::int32_t>(od_.at(od_key(0x6064, 0)).value); }
+std::int32_t SimDrive::target_counts() const noexcept {
+  return static_cast<std::int32_t>(od_.at(od_key(0x607A, 0)).value);
+}
+std::int32_t SimDrive::position_counts() const noexcept {
+  return static_cast<std::int32_t>(od_.at(od_key(0x6064, 0)).value);
+}
 
 std::uint16_t SimDrive::statusword() const noexcept {
   std::uint16_t sw = can::cia402::encode(state_) | can::cia402::kRemoteBit;
@@ -142,8 +152,9 @@ std::int64_t SimDrive::next_event_ns() const noexcept {
     const std::int64_t type = get(comm, 2);
     const std::int64_t timer_ms = get(comm, 5);
     if (type >= 254 && timer_ms > 0) {
-      t = std::min(t, tpdo_sent_[static_cast<std::size_t>(p - 1)] ? tpdo_last_ns_[static_cast<std::size_t>(p - 1)] + timer_ms * 1'000'000
-                                                                 : now_ns_);
+      t = std::min(t, tpdo_sent_[static_cast<std::size_t>(p - 1)]
+                          ? tpdo_last_ns_[static_cast<std::size_t>(p - 1)] + timer_ms * 1'000'000
+                          : now_ns_);
     }
   }
   return t;
@@ -165,8 +176,8 @@ void SimDrive::on_time(std::int64_t now_ns, std::vector<can::Frame>& out) {
     if (!silent_) out.push_back(heartbeat(options_.node, nmt_));
     const std::int64_t hb = get(0x1017);
     // Keep the schedule (no drift); if time jumped, resume from now.
-    next_heartbeat_ns_ = hb > 0 ? std::max(next_heartbeat_ns_ + hb * 1'000'000, now_ns + 1)
-                                : std::numeric_limits<std::int64_t>::max();
+    next_heartbeat_ns_ =
+        hb > 0 ? std::max(next_heartbeat_ns_ + hb * 1'000'000, now_ns + 1) : std::numeric_limits<std::int64_t>::max();
   }
   publish();
   send_event_tpdos(out);

@@ -47,27 +47,27 @@ enum class DriveFault : std::uint8_t {
 
 struct SimDriveOptions {
   std::uint8_t node = 1;
-  double counts_per_rev = 4096.0;   // [counts/rev]
-  double initial_position = 0.0;    // [rad]
+  double counts_per_rev = 4096.0;  // [counts/rev]
+  double initial_position = 0.0;   // [rad]
   ServoParams servo{};
   std::uint16_t heartbeat_ms = 100;  // 0x1017 at power-on
   // Communication watchdog: operation enabled and no SYNC for this long -> fault with EMCY 0x8130
   // (as drives do on a lost master: CiA 402 0x6007 abort connection option). 0 = off.
   std::uint16_t sync_timeout_ms = 100;
   // Faults present from power-on.
-  bool refuse_mode = false;          // SDO write 0x6060 = 8 is aborted (0x06090030)
+  bool refuse_mode = false;                  // SDO write 0x6060 = 8 is aborted (0x06090030)
   std::optional<std::uint16_t> abort_index;  // every SDO on this index is aborted (0x08000022)
-  bool sdo_silent = false;           // never answers SDOs (the client times out)
-  bool no_boot_up = false;           // never sends a boot-up message
-  bool boot_in_fault = false;        // comes out of every reset in the fault state
-  bool stuck_fault = false;          // a fault reset does not clear the fault
+  bool sdo_silent = false;                   // never answers SDOs (the client times out)
+  bool no_boot_up = false;                   // never sends a boot-up message
+  bool boot_in_fault = false;                // comes out of every reset in the fault state
+  bool stuck_fault = false;                  // a fault reset does not clear the fault
   // Quick stop (CiA 402 0x605A, 0x6085): after the quick-stop command the drive enters quick stop
   // active and ramps its velocity to 0 at this deceleration, one step per SYNC; then, per the
   // option code, 0 (coast): switch on disabled at once; 1..4: switch on disabled by itself when
   // stopped; 5..8: stays in quick stop active, halted, with statusword bit 10 (target reached).
   std::int16_t quick_stop_option = 2;
   double quick_stop_deceleration = 50.0;  // [rad/s^2] > 0, written to 0x6085 in counts/s^2
-  bool ignore_quick_stop = false;    // a faulty drive: never enters quick stop active
+  bool ignore_quick_stop = false;         // a faulty drive: never enters quick stop active
 };
 
 class SimDrive {
@@ -151,10 +151,10 @@ class SimDrive {
   bool qs_entered_ = false;  // entered quick stop active since the last SYNC
   std::uint32_t quick_stops_completed_ = 0;
   std::uint32_t quick_stops_cut_short_ = 0;
-  std::uint8_t error_register_ = 0;  // 0x1001
-  bool rpdo_cw_pending_ = false;     // a synchronous RPDO brought a controlword since the last SYNC
-  std::array<std::int64_t, 2> tpdo_syncs_{};   // SYNCs since the last TPDO n (types 1..240)
-  std::array<can::Frame, 2> tpdo_last_{};      // last TPDO n sent (types 0, 254, 255)
+  std::uint8_t error_register_ = 0;           // 0x1001
+  bool rpdo_cw_pending_ = false;              // a synchronous RPDO brought a controlword since the last SYNC
+  std::array<std::int64_t, 2> tpdo_syncs_{};  // SYNCs since the last TPDO n (types 1..240)
+  std::array<can::Frame, 2> tpdo_last_{};     // last TPDO n sent (types 0, 254, 255)
   std::array<bool, 2> tpdo_sent_{};
   std::array<std::int64_t, 2> tpdo_last_ns_{};
 };

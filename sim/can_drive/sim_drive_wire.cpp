@@ -99,7 +99,8 @@ void SimDrive::handle_sdo(const SdoMessage& m, std::vector<can::Frame>& out) {
     // Only the objects this drive can move through PDOs.
     const auto obj = static_cast<std::uint16_t>(m.value >> 16);
     const bool rx = m.at.index < 0x1A00;
-    const bool ok = rx ? (obj == 0x6040 || obj == 0x607A || obj == 0x60B1) : (obj == 0x6041 || obj == 0x6064 || obj == 0x606C);
+    const bool ok =
+        rx ? (obj == 0x6040 || obj == 0x607A || obj == 0x60B1) : (obj == 0x6041 || obj == 0x6064 || obj == 0x606C);
     if (!ok) {
       out.push_back(sdo_abort(n, m.at, abort_code::cannot_map, true));
       return;
@@ -156,7 +157,8 @@ void SimDrive::apply_controlword(std::uint16_t cw, std::vector<can::Frame>& out)
   if (!(state_ == State::fault && options_.stuck_fault)) {
     next = can::cia402::transition(state_, cw, controlword_, static_cast<std::int16_t>(get(0x605A)));
   }
-  if (options_.ignore_quick_stop && next == State::quick_stop_active && before != State::quick_stop_active) next = before;
+  if (options_.ignore_quick_stop && next == State::quick_stop_active && before != State::quick_stop_active)
+    next = before;
   if (before == State::quick_stop_active && next != State::quick_stop_active && !qs_halted_) ++quick_stops_cut_short_;
   state_ = next;
   if (state_ != before) cw_history_.push_back(cw);
@@ -279,7 +281,8 @@ can::Frame SimDrive::build_tpdo(int p) const {
   for (std::uint8_t s = 1; s <= get(map, 0); ++s) {
     const auto entry = static_cast<std::uint32_t>(get(map, s));
     const std::size_t bytes = (entry & 0xFF) / 8;
-    const auto raw = static_cast<std::uint64_t>(get(static_cast<std::uint16_t>(entry >> 16), static_cast<std::uint8_t>(entry >> 8)));
+    const auto raw =
+        static_cast<std::uint64_t>(get(static_cast<std::uint16_t>(entry >> 16), static_cast<std::uint8_t>(entry >> 8)));
     for (std::size_t b = 0; b < bytes && at < 8; ++b) f.data[at++] = static_cast<std::uint8_t>(raw >> (8 * b));
   }
   f.len = static_cast<std::uint8_t>(at);

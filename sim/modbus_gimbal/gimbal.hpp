@@ -62,16 +62,16 @@ struct AxisLimits {
 
 struct GimbalOptions {
   bool rtu = false;
-  std::string host = "127.0.0.1";  // tcp: bind address
-  std::uint16_t port = 1502;       // tcp: 0 = a free port (see ModbusGimbal::port())
+  std::string host = "127.0.0.1";    // tcp: bind address
+  std::uint16_t port = 1502;         // tcp: 0 = a free port (see ModbusGimbal::port())
   bool allow_any_interface = false;  // needed for host 0.0.0.0
-  std::uint32_t baud = 115200;     // rtu: what the pty pretends (timing is not simulated)
+  std::uint32_t baud = 115200;       // rtu: what the pty pretends (timing is not simulated)
   int unit_id = 1;
   std::size_t axes = 3;
   std::vector<AxisLimits> limits;  // one per axis, or empty for the defaults
   modbus::WordOrder word_order = modbus::WordOrder::high_first;
   ServoParams servo{25.0, 0.002, 6.0, 60.0, 1e-4, 0.0, 1};
-  double tick_s = 1e-3;            // [s] model step
+  double tick_s = 1e-3;                   // [s] model step
   GimbalFault fault = GimbalFault::none;  // injected after `fault_after` requests
   std::uint16_t fault_param = 0;
   std::uint64_t fault_after = 0;
@@ -85,13 +85,13 @@ struct GimbalSnapshot {
   std::uint16_t watchdog_ms = 0;
   std::uint16_t limit_flags = 0;
   std::uint64_t requests = 0;
-  std::uint64_t commands = 0;      // command-block writes applied
-  std::uint64_t connections = 0;   // tcp connections accepted
-  std::uint64_t ignored = 0;       // frames not for this device: another unit id, protocol id not 0
-  std::uint64_t dropped = 0;       // malformed frames: bad CRC, too short
+  std::uint64_t commands = 0;     // command-block writes applied
+  std::uint64_t connections = 0;  // tcp connections accepted
+  std::uint64_t ignored = 0;      // frames not for this device: another unit id, protocol id not 0
+  std::uint64_t dropped = 0;      // malformed frames: bad CRC, too short
   GimbalFault fault = GimbalFault::none;
-  std::vector<double> target;      // [rad] after clamping
-  std::vector<double> position;    // [rad] measured
+  std::vector<double> target;    // [rad] after clamping
+  std::vector<double> position;  // [rad] measured
 };
 
 class ModbusGimbal {
@@ -105,7 +105,7 @@ class ModbusGimbal {
   void start();  // serves on a thread of its own
   void stop();   // joins it; idempotent
 
-  [[nodiscard]] std::uint16_t port() const noexcept { return port_; }      // tcp: the bound port
+  [[nodiscard]] std::uint16_t port() const noexcept { return port_; }               // tcp: the bound port
   [[nodiscard]] const std::string& pty_path() const noexcept { return pty_path_; }  // rtu: the client end
 
   void inject(GimbalFault fault, std::uint16_t param = 0);
@@ -120,14 +120,14 @@ class ModbusGimbal {
   // The one write path of the device model (FC06, FC16, FC22 and FC23 alike), with lock held:
   // 0, or the exception code (2: beyond the mapping or into the read-only feedback block).
   [[nodiscard]] std::uint8_t write_registers(std::uint32_t start, std::span<const std::uint16_t> values);
-  void apply_command();        // with lock held
-  void step_model(double now_s);  // with lock held
-  void publish_feedback();     // with lock held
+  void apply_command();                                // with lock held
+  void step_model(double now_s);                       // with lock held
+  void publish_feedback();                             // with lock held
   void set_fault(GimbalFault f, std::uint16_t param);  // with lock held
 
   GimbalOptions opt_;
-  modbus::RegisterCodec codec_;     // the configured word order
-  modbus::RegisterCodec swapped_;   // the other one (wrong_word_order fault)
+  modbus::RegisterCodec codec_;    // the configured word order
+  modbus::RegisterCodec swapped_;  // the other one (wrong_word_order fault)
   std::unique_ptr<Server> srv_;
   std::uint16_t port_ = 0;
   std::string pty_path_;
@@ -144,7 +144,7 @@ class ModbusGimbal {
   std::uint64_t requests_ = 0, commands_ = 0, connections_ = 0, ignored_ = 0, dropped_ = 0;
   GimbalFault fault_ = GimbalFault::none;
   std::uint16_t fault_param_ = 0;
-  bool fault_pending_ = false;      // opt_.fault waits for opt_.fault_after requests
+  bool fault_pending_ = false;       // opt_.fault waits for opt_.fault_after requests
   modbus::DeviceState published_{};  // what the feedback block holds
 };
 

@@ -34,7 +34,7 @@ void reply_exception(modbus_t* ctx, const std::uint8_t* req, int len, int h, uns
 
 void ModbusGimbal::handle(int fd, const std::uint8_t* req, int len) {
   Server& s = *srv_;
-  const int h = modbus_get_header_length(s.ctx);  // rtu: address; tcp: MBAP header
+  const int h = modbus_get_header_length(s.ctx);     // rtu: address; tcp: MBAP header
   const int pdu_len = len - h - (opt_.rtu ? 2 : 0);  // an RTU frame ends in its CRC
   if (pdu_len < 1) return;
   const int unit = req[h - 1];
@@ -60,7 +60,8 @@ void ModbusGimbal::handle(int fd, const std::uint8_t* req, int len) {
   // A write that only touches the sim-only fault registers is always served, so a fault can be
   // cleared the way it was injected.
   const bool fault_control = rq.exception == 0 && rq.read.count == 0 && rq.write.count > 0 &&
-                             rq.write.start >= kFaultRegister && rq.write.start + rq.write.count <= kFaultParamRegister + 1;
+                             rq.write.start >= kFaultRegister &&
+                             rq.write.start + rq.write.count <= kFaultParamRegister + 1;
   GimbalFault f;
   std::uint16_t param;
   {
@@ -77,7 +78,8 @@ void ModbusGimbal::handle(int fd, const std::uint8_t* req, int len) {
   switch (f) {
     case GimbalFault::exception:
       if (reply) {
-        reply_exception(s.ctx, req, len, h, param != 0 ? param : static_cast<unsigned>(MODBUS_EXCEPTION_SLAVE_OR_SERVER_FAILURE));
+        reply_exception(s.ctx, req, len, h,
+                        param != 0 ? param : static_cast<unsigned>(MODBUS_EXCEPTION_SLAVE_OR_SERVER_FAILURE));
       }
       return;
     case GimbalFault::no_reply:

@@ -6,16 +6,16 @@
 #include <arpa/inet.h>
 #include <sys/stat.h>
 
+#include <unistd.h>
 #include <cerrno>
 #include <climits>
 #include <cmath>
 #include <csignal>
-#include <cstring>
 #include <cstdio>
+#include <cstring>
 #include <exception>
 #include <iostream>
 #include <string>
-#include <unistd.h>
 
 #include <CLI/CLI.hpp>
 
@@ -42,8 +42,8 @@ unsigned long number(const std::string& text, const char* option, unsigned long 
     used = 0;
   }
   if (used == 0 || used != text.size() || v < lo || v > hi) {
-    throw CLI::ValidationError(option, "expected a number in " + std::to_string(lo) + ".." + std::to_string(hi) +
-                                           ", got '" + text + "'");
+    throw CLI::ValidationError(
+        option, "expected a number in " + std::to_string(lo) + ".." + std::to_string(hi) + ", got '" + text + "'");
   }
   return v;
 }
@@ -64,7 +64,7 @@ double real(const std::string& text, const char* option, const char* unit) {
 
 // Whether `path` is a link this program made: a symlink to a pseudo-terminal (/dev/pts/N).
 bool is_our_link(const std::string& path) {
-  struct stat st{};
+  struct stat st {};
   if (::lstat(path.c_str(), &st) != 0 || !S_ISLNK(st.st_mode)) return false;
   char target[PATH_MAX] = {};
   const ssize_t n = ::readlink(path.c_str(), target, sizeof target - 1);
@@ -90,13 +90,14 @@ void make_link(const std::string& target, const std::string& link) {
 
 int main(int argc, char** argv) {
   CLI::App app{"rotrax-sim-modbus: a simulated Modbus gimbal (default register map, servo model)"};
-  std::string tcp = "127.0.0.1:1502", link, fault = "none", word_order = "high", limit, baud = "115200",
-              unit_id = "1", axes = "3", noise = "0", fault_after = "0";
+  std::string tcp = "127.0.0.1:1502", link, fault = "none", word_order = "high", limit, baud = "115200", unit_id = "1",
+              axes = "3", noise = "0", fault_after = "0";
   bool rtu = false, listen_all = false;
   rotrax::sim::GimbalOptions opt;
   auto* tcp_opt = app.add_option("--tcp", tcp, "serve Modbus TCP on HOST:PORT (IPv4; port 0: any free port)")
                       ->capture_default_str();
-  app.add_flag("--rtu", rtu, "serve Modbus RTU on a new pseudo-terminal instead (its path is printed)")->excludes(tcp_opt);
+  app.add_flag("--rtu", rtu, "serve Modbus RTU on a new pseudo-terminal instead (its path is printed)")
+      ->excludes(tcp_opt);
   app.add_option("--link", link,
                  "rtu: also make a symlink at this path to the pseudo-terminal (replaces only a link this program "
                  "made, a symlink to /dev/pts/N)");
@@ -109,11 +110,13 @@ int main(int argc, char** argv) {
   app.add_option("--axes", axes, "number of axes, 1..6")->capture_default_str();
   app.add_option("--limit", limit, "joint limits for every axis, MIN:MAX [rad] (default -pi:pi)");
   app.add_option("--word-order", word_order, "int32 word order: high (high word first) or low")
-      ->check(CLI::IsMember({"high", "low"}))->capture_default_str();
+      ->check(CLI::IsMember({"high", "low"}))
+      ->capture_default_str();
   app.add_option("--noise", noise, "position measurement noise, standard deviation >= 0 [rad]")->capture_default_str();
   app.add_option("--fault", fault,
                  "inject KIND[:PARAM]: exception[:code 1..255], no-reply, slow-reply[:ms 1..65535], disconnect (tcp), "
-                 "frozen-echo, frozen-feedback, wrong-word-order, bad-crc (rtu)")->capture_default_str();
+                 "frozen-echo, frozen-feedback, wrong-word-order, bad-crc (rtu)")
+      ->capture_default_str();
   app.add_option("--fault-after", fault_after, "requests served normally before the fault, 0..2^64-1")
       ->capture_default_str();
   try {
@@ -129,7 +132,8 @@ int main(int argc, char** argv) {
     std::string kind = fault, param;
     const bool has_param = split(fault, ':', kind, param);
     if (!has_param) kind = fault;
-    if (!rotrax::sim::parse_fault(kind, opt.fault)) throw CLI::ValidationError("--fault", "unknown fault '" + kind + "'");
+    if (!rotrax::sim::parse_fault(kind, opt.fault))
+      throw CLI::ValidationError("--fault", "unknown fault '" + kind + "'");
     using rotrax::sim::GimbalFault;
     if (has_param) {
       if (opt.fault == GimbalFault::exception) {
@@ -152,7 +156,7 @@ int main(int argc, char** argv) {
     opt.word_order = word_order == "low" ? rotrax::modbus::WordOrder::low_first : rotrax::modbus::WordOrder::high_first;
     if (rtu) {
       if (!link.empty()) {
-        struct stat st{};
+        struct stat st {};
         if (::lstat(link.c_str(), &st) == 0 && !is_our_link(link)) {
           throw CLI::ValidationError("--link", "refusing to replace '" + link +
                                                    "': it exists and is not a link this program made (a symlink to "
@@ -163,7 +167,8 @@ int main(int argc, char** argv) {
       if (!link.empty()) throw CLI::ValidationError("--link", "is for --rtu");
       if (app.count("--baud") != 0) throw CLI::ValidationError("--baud", "is for --rtu");
       std::string port;
-      if (!split(tcp, ':', opt.host, port)) throw CLI::ValidationError("--tcp", "expected HOST:PORT, got '" + tcp + "'");
+      if (!split(tcp, ':', opt.host, port))
+        throw CLI::ValidationError("--tcp", "expected HOST:PORT, got '" + tcp + "'");
       in_addr a{};
       if (inet_pton(AF_INET, opt.host.c_str(), &a) != 1) {
         throw CLI::ValidationError("--tcp", "expected an IPv4 address such as 127.0.0.1, got '" + opt.host + "'");

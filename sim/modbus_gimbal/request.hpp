@@ -25,10 +25,10 @@ struct RegisterRange {
 
 struct Request {
   std::uint8_t function = 0;
-  std::uint8_t exception = 0;  // non-zero: answer this exception and do nothing else
-  RegisterRange read{};        // FC03, FC04, the read half of FC23
+  std::uint8_t exception = 0;    // non-zero: answer this exception and do nothing else
+  RegisterRange read{};          // FC03, FC04, the read half of FC23
   bool input_registers = false;  // FC04
-  RegisterRange write{};       // FC06, FC16, FC22, the write half of FC23
+  RegisterRange write{};         // FC06, FC16, FC22, the write half of FC23
   // FC06, FC16, FC23: the values to write, big-endian, 2 * write.count bytes inside the PDU.
   const std::uint8_t* values = nullptr;
   // FC22: result = (current AND and_mask) OR (or_mask AND NOT and_mask) (specification 6.16).

@@ -53,8 +53,14 @@ bool read_exact(int fd, std::uint8_t* p, std::size_t n, int stall_ms) noexcept {
 std::size_t implied_rtu_length(const std::uint8_t* f, std::size_t n) noexcept {
   if (n < 2) return 0;
   switch (f[1]) {
-    case 0x01: case 0x02: case 0x03: case 0x04: case 0x05: case 0x06: return 8;
-    case 0x0F: case 0x10: return n >= 7 ? 9u + f[6] : 0;
+    case 0x01:
+    case 0x02:
+    case 0x03:
+    case 0x04:
+    case 0x05:
+    case 0x06: return 8;
+    case 0x0F:
+    case 0x10: return n >= 7 ? 9u + f[6] : 0;
     case 0x16: return 10;
     case 0x17: return n >= 11 ? 13u + f[10] : 0;
     default: return 0;
@@ -76,12 +82,14 @@ std::uint16_t crc16(std::span<const std::uint8_t> bytes) noexcept {
   std::uint16_t crc = 0xFFFF;
   for (const std::uint8_t b : bytes) {
     crc ^= b;
-    for (int i = 0; i < 8; ++i) crc = (crc & 1u) != 0 ? static_cast<std::uint16_t>((crc >> 1) ^ 0xA001u) : static_cast<std::uint16_t>(crc >> 1);
+    for (int i = 0; i < 8; ++i)
+      crc = (crc & 1u) != 0 ? static_cast<std::uint16_t>((crc >> 1) ^ 0xA001u) : static_cast<std::uint16_t>(crc >> 1);
   }
   return crc;
 }
 
-int open_tcp_listener(const std::string& host, std::uint16_t port, bool allow_any_interface, std::uint16_t& bound_port) {
+int open_tcp_listener(const std::string& host, std::uint16_t port, bool allow_any_interface,
+                      std::uint16_t& bound_port) {
   in_addr addr{};
   if (inet_pton(AF_INET, host.c_str(), &addr) != 1) {
     throw std::runtime_error("gimbal: '" + host + "' is not an IPv4 address");
@@ -130,7 +138,7 @@ Frame read_tcp_adu(int fd, std::span<std::uint8_t> buf, int& length, int stall_m
   if (first <= 0) return first < 0 && errno == EINTR ? Frame::drop : Frame::closed;
   if (!read_exact(fd, p + 1, 6, stall_ms)) return Frame::closed;
   const std::size_t follow = static_cast<std::size_t>((p[4] << 8) | p[5]);  // unit id + PDU
-  if (follow < 2 || follow > 254) return Frame::closed;  // no frame boundary to resynchronise on
+  if (follow < 2 || follow > 254) return Frame::closed;                     // no frame boundary to resynchronise on
   if (!read_exact(fd, p + 7, follow - 1, stall_ms)) return Frame::closed;
   length = static_cast<int>(6 + follow);
   return Frame::ok;

@@ -50,10 +50,12 @@ int main(int argc, char** argv) {
   app.add_option("--udp", udp, "where to send: ADDRESS:PORT (IPv4), e.g. 127.0.0.1:5005")->required();
   app.add_option("--rate", rate, "targets per second")->check(CLI::Range(1.0, 1000.0))->capture_default_str();
   app.add_option("--amplitude", amplitude, "yaw amplitude A [rad]; pitch moves A/2")
-      ->check(CLI::Range(0.0, 1.5))->capture_default_str();
+      ->check(CLI::Range(0.0, 1.5))
+      ->capture_default_str();
   app.add_option("--period", period, "one figure of eight [s]")->check(CLI::Range(0.5, 3600.0))->capture_default_str();
   app.add_option("--duration", duration, "stop sending after this many seconds (0: until SIGINT/SIGTERM)")
-      ->check(CLI::Range(0.0, 86400.0))->capture_default_str();
+      ->check(CLI::Range(0.0, 86400.0))
+      ->capture_default_str();
   app.add_flag("--stop", stop, "send `stop` at the end");
   try {
     app.parse(argc, argv);
@@ -69,7 +71,8 @@ int main(int argc, char** argv) {
   }
   sockaddr_in to{};
   if (!parse_endpoint(udp, to)) {
-    std::fprintf(stderr, "rotrax-sim-target: --udp '%s': expected ADDRESS:PORT with an IPv4 address and a port in 1..65535\n",
+    std::fprintf(stderr,
+                 "rotrax-sim-target: --udp '%s': expected ADDRESS:PORT with an IPv4 address and a port in 1..65535\n",
                  udp.c_str());
     return 2;
   }
@@ -93,8 +96,10 @@ int main(int argc, char** argv) {
     // omega = yaw' z + pitch' (-sin yaw, cos yaw, 0)
     const double wx = -pitch_rate * std::sin(yaw), wy = pitch_rate * std::cos(yaw), wz = yaw_rate;
     char line[200];
-    const int n = std::snprintf(line, sizeof line, "euler:ZYX,%.9f,%.9f,0;omega,%.9f,%.9f,%.9f\n", yaw, pitch, wx, wy, wz);
-    if (::sendto(fd, line, static_cast<std::size_t>(n), 0, reinterpret_cast<const sockaddr*>(&to), sizeof to) < 0) ++failed;
+    const int n =
+        std::snprintf(line, sizeof line, "euler:ZYX,%.9f,%.9f,0;omega,%.9f,%.9f,%.9f\n", yaw, pitch, wx, wy, wz);
+    if (::sendto(fd, line, static_cast<std::size_t>(n), 0, reinterpret_cast<const sockaddr*>(&to), sizeof to) < 0)
+      ++failed;
   }
   if (stop) {
     const char s[] = "stop\n";

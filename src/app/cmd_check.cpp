@@ -88,7 +88,8 @@ std::string timing_line(const JobConfig& job, const Trajectory& tr) {
     near += r >= 0.9 ? 1 : 0;
   }
   char buf[200];
-  std::snprintf(buf, sizeof buf, "duration %.2f s = %.2f x the lower bound %.2f s; a limit is within 10 %% for %.0f %% of the time\n",
+  std::snprintf(buf, sizeof buf,
+                "duration %.2f s = %.2f x the lower bound %.2f s; a limit is within 10 %% for %.0f %% of the time\n",
                 tr.duration(), bound > 0.0 ? tr.duration() / bound : 0.0, bound,
                 ticks > 0 ? 100.0 * static_cast<double>(near) / static_cast<double>(ticks) : 0.0);
   return buf;
@@ -119,16 +120,17 @@ const char* method_name(Method m) {
 void print(std::ostream& out, const JobConfig& job, const Trajectory& tr, const SampleSurvey& s) {
   const Limits& l = job.plan.limits;
   out << "config: " << job.path.string() << '\n';
-  out << "method: " << method_name(tr.method()) << ", waypoints "
-      << tr.waypoints().size() << ", segments " << tr.segment_count() << '\n';
+  out << "method: " << method_name(tr.method()) << ", waypoints " << tr.waypoints().size() << ", segments "
+      << tr.segment_count() << '\n';
   out << "duration: " << num(s.duration) << " s, rate " << num(job.rate_hz) << " Hz, " << s.ticks << " ticks\n";
   out << "peak angular velocity: " << num(s.peak_omega) << " rad/s at t = " << num(s.t_peak_omega) << " s ("
       << against(s.peak_omega, l.max_angular_velocity, "rad/s") << ")\n";
   out << "angular velocity at the start: " << num(s.omega_start) << " rad/s, at the end: " << num(s.omega_end)
       << " rad/s" << ends(tr) << '\n';
   out << "peak angular acceleration: " << num(s.peak_alpha) << " rad/s^2 at t = " << num(s.t_peak_alpha) << " s ("
-      << (tr.method() == Method::slerp && !tr.point_to_point() ? std::string("slerp: unbounded at waypoints, zero between")
-                                       : against(s.peak_alpha, l.max_angular_acceleration, "rad/s^2"))
+      << (tr.method() == Method::slerp && !tr.point_to_point()
+              ? std::string("slerp: unbounded at waypoints, zero between")
+              : against(s.peak_alpha, l.max_angular_acceleration, "rad/s^2"))
       << ")\n";
   out << certified_line(tr) << timing_line(job, tr);
   if (tr.method() == Method::c2) {
@@ -144,9 +146,9 @@ void print(std::ostream& out, const JobConfig& job, const Trajectory& tr, const 
     out << "joints (" << s.joints.size() << "-axis mount): closest to gimbal lock " << num(s.joint_singularity)
         << " rad (" << deg(s.joint_singularity) << ") at t = " << num(s.t_joint_singularity) << " s\n";
     for (const JointSurvey& j : s.joints) {
-      out << "  " << j.name << ": range [" << num(j.min_pos) << ", " << num(j.max_pos) << "] rad (t = "
-          << num(j.t_min) << ", " << num(j.t_max) << " s), " << limits(j) << "; peak velocity " << num(j.peak_vel) << " rad/s at t = " << num(j.t_peak_vel) << " s ("
-          << against(j.peak_vel, j.limit_vel, "rad/s") << ")\n";
+      out << "  " << j.name << ": range [" << num(j.min_pos) << ", " << num(j.max_pos) << "] rad (t = " << num(j.t_min)
+          << ", " << num(j.t_max) << " s), " << limits(j) << "; peak velocity " << num(j.peak_vel)
+          << " rad/s at t = " << num(j.t_peak_vel) << " s (" << against(j.peak_vel, j.limit_vel, "rad/s") << ")\n";
     }
     if (s.joints.size() == 2) {
       out << "  pan-tilt residual (dropped rotation about the third axis): max " << num(s.max_residual) << " rad ("
@@ -154,8 +156,8 @@ void print(std::ostream& out, const JobConfig& job, const Trajectory& tr, const 
     }
   }
   if (s.gimbal_lock_ticks > 0) {
-    out << "gimbal lock: " << s.gimbal_lock_ticks << " ticks flagged (rates damped and clamped), first at t = "
-        << num(s.first_gimbal_lock_t) << " s\n";
+    out << "gimbal lock: " << s.gimbal_lock_ticks
+        << " ticks flagged (rates damped and clamped), first at t = " << num(s.first_gimbal_lock_t) << " s\n";
   } else {
     out << "gimbal lock: no tick within " << num(kGimbalLockMargin) << " rad of a singularity\n";
   }

@@ -72,28 +72,20 @@ std::string check_format(const std::string& text) {
 
 std::size_t value_count(Kind k) {
   switch (k) {
-    case Kind::Matrix:
-      return 9;
+    case Kind::Matrix: return 9;
     case Kind::Rotvec:
-    case Kind::Euler:
-      return 3;
-    default:
-      return 4;
+    case Kind::Euler: return 3;
+    default: return 4;
   }
 }
 
 const char* value_names(Kind k) {
   switch (k) {
-    case Kind::Quat:
-      return "4 values (w,x,y,z)";
-    case Kind::Matrix:
-      return "9 values (a rotation matrix, row-major)";
-    case Kind::Rotvec:
-      return "3 values (rotation vector x,y,z [rad])";
-    case Kind::AxisAngle:
-      return "4 values (axis x,y,z and angle)";
-    default:
-      return "3 values (Euler angles a1,a2,a3)";
+    case Kind::Quat: return "4 values (w,x,y,z)";
+    case Kind::Matrix: return "9 values (a rotation matrix, row-major)";
+    case Kind::Rotvec: return "3 values (rotation vector x,y,z [rad])";
+    case Kind::AxisAngle: return "4 values (axis x,y,z and angle)";
+    default: return "3 values (Euler angles a1,a2,a3)";
   }
 }
 
@@ -114,15 +106,12 @@ Eigen::Quaterniond read_rotation(const RowReader& row, const Format& f, double a
       const Eigen::Matrix3d r = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(v.data());
       const double err = rotation_matrix_error(r);
       if (!(err <= max_matrix_error)) {
-        row.fail(0, "not a rotation matrix: max(|R^T R - I|, |det R - 1|) = " + format_double(err) +
-                        " exceeds 1e-06");
+        row.fail(0, "not a rotation matrix: max(|R^T R - I|, |det R - 1|) = " + format_double(err) + " exceeds 1e-06");
       }
       q = from_matrix(r);
       break;
     }
-    case Kind::Rotvec:
-      q = from_rotvec(Eigen::Vector3d(v[0], v[1], v[2]));
-      break;
+    case Kind::Rotvec: q = from_rotvec(Eigen::Vector3d(v[0], v[1], v[2])); break;
     case Kind::AxisAngle: {
       const Eigen::Vector3d axis(v[0], v[1], v[2]);
       if (!(axis.norm() > 0.0)) {
@@ -131,9 +120,7 @@ Eigen::Quaterniond read_rotation(const RowReader& row, const Format& f, double a
       q = from_axis_angle(AxisAngle{axis, v[3] * angle_unit});
       break;
     }
-    case Kind::Euler:
-      q = from_euler(Eigen::Vector3d(v[0], v[1], v[2]) * angle_unit, f.euler);
-      break;
+    case Kind::Euler: q = from_euler(Eigen::Vector3d(v[0], v[1], v[2]) * angle_unit, f.euler); break;
   }
   if (!q.coeffs().allFinite()) {
     row.fail(0, "values too large to form a rotation");
@@ -195,7 +182,8 @@ class Spool {
 
  private:
   [[noreturn]] static void fail(const char* what) {
-    throw std::runtime_error(std::string("the temporary file of the output: ") + what + " failed: " + std::strerror(errno));
+    throw std::runtime_error(std::string("the temporary file of the output: ") + what +
+                             " failed: " + std::strerror(errno));
   }
   void spill() {
     if (file_ == nullptr && (file_ = std::tmpfile()) == nullptr) fail("creating");

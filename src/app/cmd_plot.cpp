@@ -117,8 +117,7 @@ LogData read_log(const std::string& path) {
   for (std::size_t i = 0; i < cols.size(); ++i) index.emplace(cols[i], i);
   for (const char* c : {"time", "euler1", "euler2", "euler3", "omega_x", "omega_y", "omega_z"}) {
     if (!index.count(c)) {
-      throw io::InputError(name + ":1: column '" + c +
-                           "' missing (expected the header of a `rotrax run --log` file)");
+      throw io::InputError(name + ":1: column '" + c + "' missing (expected the header of a `rotrax run --log` file)");
     }
   }
   LogData d;
@@ -190,9 +189,9 @@ std::string script(const PlotOptions& opt, const LogData& d, const std::string& 
     g << "plot ";
     for (std::size_t i = 0; i < d.axes.size(); ++i) {
       const std::string a = axis_label(d.axes[i]);
-      g << (i ? ", " : "") << "$DATA using 1:($" << 8 + 3 * i << "*180/pi) with lines lc " << i + 1
-        << " dt 1 title " << gnuplot_string(a + " command") << ", $DATA using 1:($" << 9 + 3 * i
-        << "*180/pi) with lines lc " << i + 1 << " dt 2 title " << gnuplot_string(a + " measured");
+      g << (i ? ", " : "") << "$DATA using 1:($" << 8 + 3 * i << "*180/pi) with lines lc " << i + 1 << " dt 1 title "
+        << gnuplot_string(a + " command") << ", $DATA using 1:($" << 9 + 3 * i << "*180/pi) with lines lc " << i + 1
+        << " dt 2 title " << gnuplot_string(a + " measured");
     }
     g << "\n";
   }

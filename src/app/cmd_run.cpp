@@ -30,13 +30,13 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
-#include "run_outputs.hpp"
 #include "rotrax/config/job.hpp"
 #include "rotrax/control/log_ring.hpp"
 #include "rotrax/control/stop_signal.hpp"
 #include "rotrax/io/input.hpp"
 #include "rotrax/plan/bounds.hpp"
 #include "rotrax/run/runner.hpp"
+#include "run_outputs.hpp"
 #include "run_stream.hpp"
 #include "text_io.hpp"
 
@@ -53,8 +53,6 @@ struct RunOptions {
   bool sim_time = false;
   std::string targets;
 };
-
-
 
 std::string_view phase_name(LoopPhase p) {
   switch (p) {
@@ -122,12 +120,8 @@ class CsvLog {
 double us(std::int64_t ns) { return static_cast<double>(ns) * 1e-3; }
 
 nlohmann::json durations(const DurationHistogram& h) {
-  return {{"count", h.count()},
-          {"p50", us(h.percentile_ns(0.5))},
-          {"p99", us(h.percentile_ns(0.99))},
-          {"max", us(h.max_ns())},
-          {"mean", h.mean_ns() * 1e-3},
-          {"resolution", us(h.bin_ns())}};
+  return {{"count", h.count()},    {"p50", us(h.percentile_ns(0.5))}, {"p99", us(h.percentile_ns(0.99))},
+          {"max", us(h.max_ns())}, {"mean", h.mean_ns() * 1e-3},      {"resolution", us(h.bin_ns())}};
 }
 
 nlohmann::json report_json(const RunReport& r, const JobConfig& job, const RunOptions& opt, const TargetFigures& t) {
@@ -150,8 +144,9 @@ nlohmann::json report_json(const RunReport& r, const JobConfig& job, const RunOp
   j["limit"] = r.limit;
   j["stop_cycle"] = r.stop_cycle;
   j["stop_time_s"] = r.stop_time;
-  j["stop_limited_axis"] = r.stop_limited_axis >= 0 ? nlohmann::json(r.axis_names[static_cast<std::size_t>(r.stop_limited_axis)])
-                                                    : nlohmann::json();
+  j["stop_limited_axis"] = r.stop_limited_axis >= 0
+                               ? nlohmann::json(r.axis_names[static_cast<std::size_t>(r.stop_limited_axis)])
+                               : nlohmann::json();
   j["stop_ramp_s"] = r.stop_ramp_time;
   j["stop_minimal_s"] = r.stop_minimal_time;
   j["stop_saturated"] = r.stop_saturated;
@@ -207,7 +202,8 @@ void print_summary(std::ostream& out, const RunReport& r, const JobConfig& job, 
   std::snprintf(line, sizeof line, "  %-22s %9s %9s %9s\n", "", "p50", "p99", "max");
   out << line;
   std::snprintf(line, sizeof line, "  %-22s %9.1f %9.1f %9.1f\n", "wake-up latency [us]",
-                us(s.wake_latency.percentile_ns(0.5)), us(s.wake_latency.percentile_ns(0.99)), us(s.wake_latency.max_ns()));
+                us(s.wake_latency.percentile_ns(0.5)), us(s.wake_latency.percentile_ns(0.99)),
+                us(s.wake_latency.max_ns()));
   out << line;
   std::snprintf(line, sizeof line, "  %-22s %9.1f %9.1f %9.1f\n", "compute time [us]", us(s.compute.percentile_ns(0.5)),
                 us(s.compute.percentile_ns(0.99)), us(s.compute.max_ns()));

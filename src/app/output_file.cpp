@@ -20,9 +20,9 @@ constexpr std::size_t kBuffer = 64 * 1024;
 struct Identity {
   dev_t dev = 0;
   ino_t ino = 0;
-  bool exists = false;     // the file itself exists (dev/ino are its own)
-  bool device = false;     // a character device (/dev/null, a terminal): shared by design
-  std::string leaf;        // when !exists: dev/ino are the folder's and this is the name
+  bool exists = false;  // the file itself exists (dev/ino are its own)
+  bool device = false;  // a character device (/dev/null, a terminal): shared by design
+  std::string leaf;     // when !exists: dev/ino are the folder's and this is the name
 };
 
 std::filesystem::path folder_of(const std::filesystem::path& p) {

@@ -28,9 +28,8 @@ RunStream open_run_stream(const JobConfig& job, const std::string& source, bool 
     reference.euler = job.euler;
     reference.mount = job.mount;
     const SamplerOptions options{job.rate_hz, job.euler, job.mount};
-    s.plans = std::make_unique<stream::PlanStore>([reference, options](const std::string& path) {
-      return planned(load_plan_file(path, reference), options);
-    });
+    s.plans = std::make_unique<stream::PlanStore>(
+        [reference, options](const std::string& path) { return planned(load_plan_file(path, reference), options); });
   }
   s.reader = std::make_unique<stream::TargetReader>(source);
   s.reader->set_plans(s.plans.get());
@@ -57,10 +56,11 @@ nlohmann::json targets_json(const TargetFigures& t) {
   for (std::size_t e = 1; e < rc.by_error.size(); ++e) {
     if (rc.by_error[e] > 0) errors[std::string(stream::to_string(static_cast<stream::LineError>(e)))] = rc.by_error[e];
   }
-  nlohmann::json j = {{"lines", rc.lines},     {"ignored", rc.ignored},   {"received", in.received},
-                      {"applied", in.applied}, {"rejected", rc.rejected}, {"refused", in.refused},
-                      {"rejected_by_error", errors}, {"replans", 0}, {"peak_replan_us", 0.0},
-                      {"sim_waits_capped", in.sim_waits_capped}};
+  nlohmann::json j = {{"lines", rc.lines},           {"ignored", rc.ignored},
+                      {"received", in.received},     {"applied", in.applied},
+                      {"rejected", rc.rejected},     {"refused", in.refused},
+                      {"rejected_by_error", errors}, {"replans", 0},
+                      {"peak_replan_us", 0.0},       {"sim_waits_capped", in.sim_waits_capped}};
   if (t.follow != nullptr) {
     j["replans"] = t.follow->replans;
     j["peak_replan_us"] = static_cast<double>(t.follow->peak_replan_ns) * 1e-3;
@@ -96,10 +96,11 @@ void print_targets(std::ostream& out, const TargetFigures& t) {
   if (t.follow != nullptr && (t.follow->plans > 0 || t.follow->plans_refused > 0)) {
     out << "  plans: spliced " << t.follow->plans << ", refused " << t.follow->plans_refused << "\n";
   }
-  if (t.plans != nullptr && !t.plans->first_error.empty()) out << "  first refused plan: " << t.plans->first_error << "\n";
+  if (t.plans != nullptr && !t.plans->first_error.empty())
+    out << "  first refused plan: " << t.plans->first_error << "\n";
   if (t.reader->first_error_line > 0) {
-    out << "  first bad line: " << t.reader->first_error_line << ", column " << t.reader->first_error_column + 1
-        << ": " << stream::to_string(t.reader->first_error) << "\n";
+    out << "  first bad line: " << t.reader->first_error_line << ", column " << t.reader->first_error_column + 1 << ": "
+        << stream::to_string(t.reader->first_error) << "\n";
   }
   if (!t.reader->read_error.empty()) out << "  reading the targets failed: " << t.reader->read_error << "\n";
 }

@@ -1,11 +1,11 @@
 // Text forms of numbers, quaternions and rows of numbers (see text_io.hpp).
 #include "text_io.hpp"
 
-#include <cstdio>
 #include <algorithm>
 #include <array>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <utility>
 
 namespace rotrax::app {
@@ -119,9 +119,8 @@ double RowReader::number(std::size_t i) const {
 
 std::vector<double> RowReader::numbers(std::size_t count, std::string_view what) const {
   if (fields_.size() != count) {
-    fail(std::min(count, fields_.size()),
-         "expected " + std::string(what) + ", got " + std::to_string(fields_.size()) + " value" +
-             (fields_.size() == 1 ? "" : "s"));
+    fail(std::min(count, fields_.size()), "expected " + std::string(what) + ", got " + std::to_string(fields_.size()) +
+                                              " value" + (fields_.size() == 1 ? "" : "s"));
   }
   std::vector<double> out(count);
   for (std::size_t i = 0; i < count; ++i) {

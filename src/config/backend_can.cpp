@@ -15,14 +15,16 @@ namespace {
 
 using can::CanConfig;
 
-double positive(const YAML::Node& map, const std::string& file, const std::string& s, const char* key, double fallback) {
+double positive(const YAML::Node& map, const std::string& file, const std::string& s, const char* key,
+                double fallback) {
   const auto v = optional_double(map, file, s, key);
   return v ? require_positive(*v, map[key], file, key_path(s, key)) : fallback;
 }
 
 std::int64_t int_in(const YAML::Node& map, const std::string& file, const std::string& s, const char* key,
                     std::int64_t lo, std::int64_t hi, std::optional<std::int64_t> fallback) {
-  const auto v = fallback ? optional_int(map, file, s, key) : std::optional<std::int64_t>(required_int(map, file, s, key));
+  const auto v =
+      fallback ? optional_int(map, file, s, key) : std::optional<std::int64_t>(required_int(map, file, s, key));
   if (!v) return *fallback;
   if (*v < lo || *v > hi) {
     fail(map[key], file, key_path(s, key),
@@ -91,7 +93,8 @@ can::RawLayout parse_layout(const YAML::Node& node, const std::string& file, con
     const double scale = required_double(f, file, fs, "scale");
     if (scale == 0.0) fail(f["scale"], file, key_path(fs, "scale"), "expected a nonzero scale [units per unit angle]");
     const std::string unit = optional_string(f, file, fs, "unit").value_or("rad");
-    if (unit != "rad" && unit != "deg") fail(f["unit"], file, key_path(fs, "unit"), "expected rad or deg, got '" + unit + "'");
+    if (unit != "rad" && unit != "deg")
+      fail(f["unit"], file, key_path(fs, "unit"), "expected rad or deg, got '" + unit + "'");
     // scale is per `unit`; the codec wants [units/rad]: per degree x 180/pi.
     r.scale = unit == "deg" ? scale * 180.0 / std::numbers::pi : scale;
   }
@@ -134,8 +137,8 @@ BackendFactory parse_can_backend(const YAML::Node& backend, const std::string& f
   const std::string s = "backend";
   check_keys(backend, file, s,
              {"type", "stream", "interface", "profile", "bitrate", "bus_load_ceiling", "heartbeat_period_s",
-              "heartbeat_timeout_s", "sdo_timeout_s", "boot_timeout_s", "enable_timeout_s", "quick_stop_timeout_s", "send_budget",
-              "max_dropped_cycles", "velocity_offset", "velocity_feedback", "log", "joints", "raw"});
+              "heartbeat_timeout_s", "sdo_timeout_s", "boot_timeout_s", "enable_timeout_s", "quick_stop_timeout_s",
+              "send_budget", "max_dropped_cycles", "velocity_offset", "velocity_feedback", "log", "joints", "raw"});
   CanConfig c;
   c.interface = required_string(backend, file, s, "interface");
   const std::string profile = optional_string(backend, file, s, "profile").value_or("cia402");
@@ -152,7 +155,8 @@ BackendFactory parse_can_backend(const YAML::Node& backend, const std::string& f
   c.enable_timeout_s = optional_seconds(backend, file, s, "enable_timeout_s", c.enable_timeout_s, false);
   c.quick_stop_timeout_s = positive(backend, file, s, "quick_stop_timeout_s", c.quick_stop_timeout_s);
   c.send_budget = optional_double(backend, file, s, "send_budget").value_or(c.send_budget);
-  c.max_dropped_cycles = static_cast<int>(int_in(backend, file, s, "max_dropped_cycles", 1, 1000, c.max_dropped_cycles));
+  c.max_dropped_cycles =
+      static_cast<int>(int_in(backend, file, s, "max_dropped_cycles", 1, 1000, c.max_dropped_cycles));
   c.velocity_offset = optional_bool(backend, file, s, "velocity_offset").value_or(false);
   c.velocity_feedback = optional_bool(backend, file, s, "velocity_feedback").value_or(false);
   c.log_path = optional_string(backend, file, s, "log").value_or("");

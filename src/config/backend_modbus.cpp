@@ -50,14 +50,21 @@ void parse_registers(const YAML::Node& node, const std::string& file, modbus::Re
   const std::string s = "backend.registers";
   require_map(node, file, s);
   check_keys(node, file, s,
-             {"base", "controlword", "mode", "sequence", "watchdog", "axis_command", "statusword", "mode_display", "echo",
-              "error_code", "axis_feedback"});
-  const std::pair<const char*, std::uint32_t*> fields[] = {
-      {"base", &m.base},           {"controlword", &m.controlword},   {"mode", &m.mode},
-      {"sequence", &m.sequence},   {"watchdog", &m.watchdog},         {"axis_command", &m.axis_command},
-      {"statusword", &m.statusword}, {"mode_display", &m.mode_display}, {"echo", &m.echo},
-      {"error_code", &m.error_code}, {"axis_feedback", &m.axis_feedback}};
-  for (const auto& [key, field] : fields) *field = static_cast<std::uint32_t>(int_in(node, file, s, key, 0, 0x1FFFF, *field));
+             {"base", "controlword", "mode", "sequence", "watchdog", "axis_command", "statusword", "mode_display",
+              "echo", "error_code", "axis_feedback"});
+  const std::pair<const char*, std::uint32_t*> fields[] = {{"base", &m.base},
+                                                           {"controlword", &m.controlword},
+                                                           {"mode", &m.mode},
+                                                           {"sequence", &m.sequence},
+                                                           {"watchdog", &m.watchdog},
+                                                           {"axis_command", &m.axis_command},
+                                                           {"statusword", &m.statusword},
+                                                           {"mode_display", &m.mode_display},
+                                                           {"echo", &m.echo},
+                                                           {"error_code", &m.error_code},
+                                                           {"axis_feedback", &m.axis_feedback}};
+  for (const auto& [key, field] : fields)
+    *field = static_cast<std::uint32_t>(int_in(node, file, s, key, 0, 0x1FFFF, *field));
 }
 
 std::vector<modbus::AxisScaling> parse_axes(const YAML::Node& node, const std::string& file) {
@@ -82,7 +89,8 @@ std::vector<modbus::AxisScaling> parse_axes(const YAML::Node& node, const std::s
     x.velocity_scale = nonzero("velocity_scale", x.velocity_scale);
     x.offset = optional_double(a, file, s, "offset").value_or(0.0);
     x.sign = optional_double(a, file, s, "sign").value_or(1.0);
-    if (x.sign != 1.0 && x.sign != -1.0) fail(a["sign"], file, s + ".sign", "expected 1 or -1, got " + a["sign"].Scalar());
+    if (x.sign != 1.0 && x.sign != -1.0)
+      fail(a["sign"], file, s + ".sign", "expected 1 or -1, got " + a["sign"].Scalar());
     axes.push_back(x);
   }
   return axes;
@@ -93,10 +101,32 @@ std::vector<modbus::AxisScaling> parse_axes(const YAML::Node& node, const std::s
 BackendFactory parse_modbus_backend(const YAML::Node& backend, const std::string& file) {
   const std::string s = "backend";
   check_keys(backend, file, s,
-             {"type", "stream", "transport", "host", "port", "device", "baud", "parity", "data_bits", "stop_bits",
-              "unit_id", "word_order", "write_and_read", "feedback_function", "response_timeout_s", "turnaround_s",
-              "watchdog_ms", "stall_cycles", "frozen_time_s", "frozen_tolerance", "timeouts_before_disconnect",
-              "reconnect_initial_s", "reconnect_max_s", "resume_after_reconnect", "registers", "axes"});
+             {"type",
+              "stream",
+              "transport",
+              "host",
+              "port",
+              "device",
+              "baud",
+              "parity",
+              "data_bits",
+              "stop_bits",
+              "unit_id",
+              "word_order",
+              "write_and_read",
+              "feedback_function",
+              "response_timeout_s",
+              "turnaround_s",
+              "watchdog_ms",
+              "stall_cycles",
+              "frozen_time_s",
+              "frozen_tolerance",
+              "timeouts_before_disconnect",
+              "reconnect_initial_s",
+              "reconnect_max_s",
+              "resume_after_reconnect",
+              "registers",
+              "axes"});
   ModbusConfig c;
   constexpr std::array<std::pair<std::string_view, modbus::Transport>, 2> transports{
       {{"tcp", modbus::Transport::tcp}, {"rtu", modbus::Transport::rtu}}};
@@ -132,8 +162,8 @@ BackendFactory parse_modbus_backend(const YAML::Node& backend, const std::string
   c.stall_cycles = static_cast<int>(int_in(backend, file, s, "stall_cycles", 0, 1'000'000, c.stall_cycles));
   c.frozen_time_s = optional_seconds(backend, file, s, "frozen_time_s", c.frozen_time_s, true);
   c.frozen_tolerance = non_negative(backend, file, s, "frozen_tolerance", c.frozen_tolerance);
-  c.timeouts_before_disconnect =
-      static_cast<int>(int_in(backend, file, s, "timeouts_before_disconnect", 0, 1'000'000, c.timeouts_before_disconnect));
+  c.timeouts_before_disconnect = static_cast<int>(
+      int_in(backend, file, s, "timeouts_before_disconnect", 0, 1'000'000, c.timeouts_before_disconnect));
   if (const auto v = optional_double(backend, file, s, "reconnect_initial_s")) {
     c.reconnect_initial_s = optional_seconds(backend, file, s, "reconnect_initial_s", c.reconnect_initial_s, false);
   }

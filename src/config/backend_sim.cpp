@@ -53,8 +53,9 @@ sim::ServoParams parse_servo(const YAML::Node& node, const std::string& file) {
   if (!node.IsDefined()) return p;
   const std::string s = "backend.servo";
   require_map(node, file, s);
-  check_keys(node, file, s,
-             {"bandwidth_hz", "lag_s", "max_velocity", "max_acceleration", "encoder_resolution", "noise_stddev", "seed"});
+  check_keys(
+      node, file, s,
+      {"bandwidth_hz", "lag_s", "max_velocity", "max_acceleration", "encoder_resolution", "noise_stddev", "seed"});
   if (const auto v = optional_double(node, file, s, "bandwidth_hz")) {
     p.bandwidth_hz = require_positive(*v, node["bandwidth_hz"], file, s + ".bandwidth_hz");
   }
@@ -83,19 +84,21 @@ sim::Fault parse_fault(const YAML::Node& node, const std::string& file, const st
   f.cycles = cycle_count(node, file, s, "cycles", 0);
   if (const auto axis = optional_int(node, file, s, "axis")) {
     if (*axis < -1 || *axis >= static_cast<std::int64_t>(kMaxAxes)) {
-      fail(node["axis"], file, s + ".axis", "expected an axis index 0.." + std::to_string(kMaxAxes - 1) +
-                                                " or -1 (all), got " + node["axis"].Scalar());
+      fail(node["axis"], file, s + ".axis",
+           "expected an axis index 0.." + std::to_string(kMaxAxes - 1) + " or -1 (all), got " + node["axis"].Scalar());
     }
     f.axis = static_cast<int>(*axis);
   }
   if (const auto d = optional_int(node, file, s, "delay_cycles")) {
-    if (*d < 1 || *d > 100'000) fail(node["delay_cycles"], file, s + ".delay_cycles", "expected 1..100000, got " + node["delay_cycles"].Scalar());
+    if (*d < 1 || *d > 100'000)
+      fail(node["delay_cycles"], file, s + ".delay_cycles", "expected 1..100000, got " + node["delay_cycles"].Scalar());
     f.delay_cycles = static_cast<std::uint32_t>(*d);
   } else if (f.kind == sim::FaultKind::feedback_delayed) {
     fail(node, file, s + ".delay_cycles", "required for feedback_delayed");
   }
   if (const auto factor = optional_double(node, file, s, "factor")) {
-    if (!(*factor > 0.0 && *factor < 1.0)) fail(node["factor"], file, s + ".factor", "expected a value in (0, 1), got " + node["factor"].Scalar());
+    if (!(*factor > 0.0 && *factor < 1.0))
+      fail(node["factor"], file, s + ".factor", "expected a value in (0, 1), got " + node["factor"].Scalar());
     f.factor = *factor;
   }
   if (const YAML::Node st = node["status"]; st.IsDefined()) f.status = lookup(kWriteErrors, st, file, s + ".status");

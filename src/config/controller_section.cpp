@@ -40,8 +40,9 @@ std::array<double, kMaxAxes> per_axis_value(const YAML::Node& map, const std::st
       out[static_cast<std::size_t>(it - axes.begin())] = check(as_double(item.second, file, k), item.second, k);
     }
   } else {
-    fail(node, file, path, "expected a number, a list of " + std::to_string(axes.size()) +
-                               " numbers or a map from axis name to number, got " + describe(node));
+    fail(node, file, path,
+         "expected a number, a list of " + std::to_string(axes.size()) +
+             " numbers or a map from axis name to number, got " + describe(node));
   }
   return out;
 }
@@ -71,18 +72,20 @@ ControllerConfig parse_controller(const YAML::Node& node, const std::string& fil
   c.goal_tolerance = per_axis_value(node, file, "goal_tolerance", axis_names, c.goal_tolerance, false);
   c.start_tolerance = per_axis_value(node, file, "start_tolerance", axis_names, c.start_tolerance, false);
   if (const auto v = optional_double(node, file, "controller", "goal_time")) {
-    c.goal_time = require_within(require_non_negative(*v, node["goal_time"], file, "controller.goal_time"), 0.0, bounds::kMaxGoalTime, "s", node["goal_time"], file, "controller.goal_time");
+    c.goal_time = require_within(require_non_negative(*v, node["goal_time"], file, "controller.goal_time"), 0.0,
+                                 bounds::kMaxGoalTime, "s", node["goal_time"], file, "controller.goal_time");
   }
   if (const auto v = optional_double(node, file, "controller", "target_timeout")) {
-    c.target_timeout = require_within(require_non_negative(*v, node["target_timeout"], file, "controller.target_timeout"),
-                                      0.0, bounds::kMaxTimeout, "s", node["target_timeout"], file,
-                                      "controller.target_timeout");
+    c.target_timeout =
+        require_within(require_non_negative(*v, node["target_timeout"], file, "controller.target_timeout"), 0.0,
+                       bounds::kMaxTimeout, "s", node["target_timeout"], file, "controller.target_timeout");
   }
   auto cycles = [&](const char* key, std::uint32_t fallback) {
     const auto v = optional_int(node, file, "controller", key);
     if (!v) return fallback;
     if (*v < 1 || *v > 1'000'000) {
-      fail(node[key], file, key_path("controller", key), "expected a cycle count in 1..1000000, got " + node[key].Scalar());
+      fail(node[key], file, key_path("controller", key),
+           "expected a cycle count in 1..1000000, got " + node[key].Scalar());
     }
     return static_cast<std::uint32_t>(*v);
   };
@@ -102,12 +105,15 @@ ControllerConfig parse_controller(const YAML::Node& node, const std::string& fil
       }
     }
     if (const auto d = optional_double(stop, file, "controller.stop", "deceleration")) {
-      c.stop_deceleration = require_within(require_positive(*d, stop["deceleration"], file, "controller.stop.deceleration"), bounds::kMinStopDeceleration, bounds::kMaxStopDeceleration, "rad/s^2",
-                                           stop["deceleration"], file, "controller.stop.deceleration");
+      c.stop_deceleration =
+          require_within(require_positive(*d, stop["deceleration"], file, "controller.stop.deceleration"),
+                         bounds::kMinStopDeceleration, bounds::kMaxStopDeceleration, "rad/s^2", stop["deceleration"],
+                         file, "controller.stop.deceleration");
     }
     if (const auto h = optional_double(stop, file, "controller.stop", "hold_time")) {
       c.stop_hold_time =
-          require_within(require_non_negative(*h, stop["hold_time"], file, "controller.stop.hold_time"), 0.0, bounds::kMaxHoldTime, "s", stop["hold_time"], file, "controller.stop.hold_time");
+          require_within(require_non_negative(*h, stop["hold_time"], file, "controller.stop.hold_time"), 0.0,
+                         bounds::kMaxHoldTime, "s", stop["hold_time"], file, "controller.stop.hold_time");
     }
   }
 
@@ -118,12 +124,16 @@ ControllerConfig parse_controller(const YAML::Node& node, const std::string& fil
     // turn on SCHED_FIFO and mlockall.
     c.realtime.enabled = optional_bool(rt, file, "controller.realtime", "enabled").value_or(false);
     if (const auto p = optional_int(rt, file, "controller.realtime", "priority")) {
-      if (*p < 1 || *p > 99) fail(rt["priority"], file, "controller.realtime.priority", "expected 1..99, got " + rt["priority"].Scalar());
+      if (*p < 1 || *p > 99)
+        fail(rt["priority"], file, "controller.realtime.priority", "expected 1..99, got " + rt["priority"].Scalar());
       c.realtime.priority = static_cast<int>(*p);
     }
-    c.realtime.lock_memory = optional_bool(rt, file, "controller.realtime", "lock_memory").value_or(c.realtime.lock_memory);
+    c.realtime.lock_memory =
+        optional_bool(rt, file, "controller.realtime", "lock_memory").value_or(c.realtime.lock_memory);
     if (const auto cpu = optional_int(rt, file, "controller.realtime", "cpu")) {
-      if (*cpu < -1 || *cpu > 1023) fail(rt["cpu"], file, "controller.realtime.cpu", "expected -1 (any) or a CPU number, got " + rt["cpu"].Scalar());
+      if (*cpu < -1 || *cpu > 1023)
+        fail(rt["cpu"], file, "controller.realtime.cpu",
+             "expected -1 (any) or a CPU number, got " + rt["cpu"].Scalar());
       c.realtime.cpu = static_cast<int>(*cpu);
     }
   }

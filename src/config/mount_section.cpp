@@ -34,12 +34,13 @@ JointSpec parse_joint(const YAML::Node& node, const std::string& file, const std
   }
   if (const auto v = optional_double(node, file, key, "max_acceleration")) {
     const YAML::Node at = node["max_acceleration"];
-    j.max_acceleration = require_within(require_positive(*v, at, file, key + ".max_acceleration"),
-                                        bounds::kMinLimitAcceleration, bounds::kMaxAngularAcceleration, "rad/s^2", at,
-                                        file, key + ".max_acceleration");
+    j.max_acceleration =
+        require_within(require_positive(*v, at, file, key + ".max_acceleration"), bounds::kMinLimitAcceleration,
+                       bounds::kMaxAngularAcceleration, "rad/s^2", at, file, key + ".max_acceleration");
   }
   if (const auto s = optional_double(node, file, key, "sign")) {
-    if (*s != 1.0 && *s != -1.0) fail(node["sign"], file, key + ".sign", "expected 1 or -1, got " + node["sign"].Scalar());
+    if (*s != 1.0 && *s != -1.0)
+      fail(node["sign"], file, key + ".sign", "expected 1 or -1, got " + node["sign"].Scalar());
     j.sign = *s;
   }
   j.offset = optional_double(node, file, key, "offset").value_or(0.0);

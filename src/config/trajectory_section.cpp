@@ -5,12 +5,12 @@
 #include <numbers>
 #include <string_view>
 
+#include "rotrax/io/input.hpp"
 #include "rotrax/math/euler.hpp"
 #include "rotrax/math/rotation.hpp"
-#include "rotrax/plan/bounds.hpp"
 #include "rotrax/plan/amc.hpp"
+#include "rotrax/plan/bounds.hpp"
 #include "sections.hpp"
-#include "rotrax/io/input.hpp"
 #include "yaml_util.hpp"
 
 namespace rotrax::config {
@@ -35,8 +35,8 @@ EulerConvention convention(const YAML::Node& node, const std::string& file, cons
   const auto c = EulerConvention::parse(text);
   if (!c) {
     fail(node, file, key,
-         "expected an Euler convention (xyz .. zyz static, XYZ .. ZYZ rotating, or e.g. 'ZYX rotating'), got '" +
-             text + "'");
+         "expected an Euler convention (xyz .. zyz static, XYZ .. ZYZ rotating, or e.g. 'ZYX rotating'), got '" + text +
+             "'");
   }
   return *c;
 }
@@ -86,8 +86,7 @@ double csv_number(std::string_view field, const std::string& where, std::size_t 
   double v = 0.0;
   const auto r = std::from_chars(field.data(), field.data() + field.size(), v);
   if (r.ec != std::errc() || r.ptr != field.data() + field.size() || !std::isfinite(v)) {
-    throw ConfigError(where + ":" + std::to_string(column) + ": expected a finite number, got " +
-                      io::excerpt(field));
+    throw ConfigError(where + ":" + std::to_string(column) + ": expected a finite number, got " + io::excerpt(field));
   }
   return v;
 }
@@ -121,7 +120,8 @@ std::vector<Waypoint> csv_waypoints(const std::filesystem::path& path, const YAM
     while (true) {
       const auto comma = text.find(',', start);
       const auto field = text.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start);
-      if (count == 5) throw ConfigError(where + ":" + std::to_string(start + 1) + ": expected 5 values (t,qw,qx,qy,qz), got more");
+      if (count == 5)
+        throw ConfigError(where + ":" + std::to_string(start + 1) + ": expected 5 values (t,qw,qx,qy,qz), got more");
       v[count++] = csv_number(field, where, start + 1);
       if (comma == std::string_view::npos) break;
       start = comma + 1;
@@ -136,9 +136,10 @@ std::vector<Waypoint> csv_waypoints(const std::filesystem::path& path, const YAM
       throw ConfigError(where + ":1: zero quaternion (expected a non-zero w,x,y,z)");
     }
     if (!(std::abs(v[0]) <= bounds::kMaxDuration)) {
-      throw ConfigError(where + ":1: t: expected a time in [-" + std::to_string(static_cast<int>(bounds::kMaxDuration)) +
-                        ", " + std::to_string(static_cast<int>(bounds::kMaxDuration)) +
-                        "] s (the documented bound, README \"Bounds\"), got '" + std::string(text.substr(0, text.find(','))) + "'");
+      throw ConfigError(
+          where + ":1: t: expected a time in [-" + std::to_string(static_cast<int>(bounds::kMaxDuration)) + ", " +
+          std::to_string(static_cast<int>(bounds::kMaxDuration)) +
+          "] s (the documented bound, README \"Bounds\"), got '" + std::string(text.substr(0, text.find(','))) + "'");
     }
     Waypoint w;
     w.t = v[0];
@@ -163,16 +164,20 @@ std::vector<Waypoint> amc_waypoints(const YAML::Node& node, const std::string& f
   job.inputs.push_back({key + ".file", path});
   sel.bone = optional_string(node, file, key, "bone").value_or("root");
   if (const auto every = optional_int(node, file, key, "every")) {
-    if (*every < 1) fail(node["every"], file, key + ".every", "expected an integer >= 1, got " + std::to_string(*every));
+    if (*every < 1)
+      fail(node["every"], file, key + ".every", "expected an integer >= 1, got " + std::to_string(*every));
     sel.every = static_cast<std::size_t>(*every);
   }
-  if (const auto fps = optional_double(node, file, key, "fps")) sel.fps = require_positive(*fps, node["fps"], file, key + ".fps");
+  if (const auto fps = optional_double(node, file, key, "fps"))
+    sel.fps = require_positive(*fps, node["fps"], file, key + ".fps");
   if (const auto first = optional_int(node, file, key, "first")) {
-    if (*first < 0) fail(node["first"], file, key + ".first", "expected an integer >= 0, got " + std::to_string(*first));
+    if (*first < 0)
+      fail(node["first"], file, key + ".first", "expected an integer >= 0, got " + std::to_string(*first));
     sel.first = static_cast<std::size_t>(*first);
   }
   if (const auto count = optional_int(node, file, key, "count")) {
-    if (*count < 2) fail(node["count"], file, key + ".count", "expected an integer >= 2, got " + std::to_string(*count));
+    if (*count < 2)
+      fail(node["count"], file, key + ".count", "expected an integer >= 2, got " + std::to_string(*count));
     sel.count = static_cast<std::size_t>(*count);
   }
   try {
@@ -187,12 +192,15 @@ Limits parse_limits(const YAML::Node& node, const std::string& file) {
   check_keys(node, file, key, {"max_angular_velocity", "max_angular_acceleration", "max_angular_jerk", "enforce"});
   Limits l;
   if (const auto v = optional_double(node, file, key, "max_angular_velocity")) {
-    l.max_angular_velocity = require_within(require_positive(*v, node["max_angular_velocity"], file, key + ".max_angular_velocity"), bounds::kMinLimitVelocity, bounds::kMaxAngularVelocity, "rad/s",
-                                            node["max_angular_velocity"], file, key + ".max_angular_velocity");
+    l.max_angular_velocity =
+        require_within(require_positive(*v, node["max_angular_velocity"], file, key + ".max_angular_velocity"),
+                       bounds::kMinLimitVelocity, bounds::kMaxAngularVelocity, "rad/s", node["max_angular_velocity"],
+                       file, key + ".max_angular_velocity");
   }
   if (const auto a = optional_double(node, file, key, "max_angular_acceleration")) {
     l.max_angular_acceleration =
-        require_within(require_positive(*a, node["max_angular_acceleration"], file, key + ".max_angular_acceleration"), bounds::kMinLimitAcceleration, bounds::kMaxAngularAcceleration, "rad/s^2",
+        require_within(require_positive(*a, node["max_angular_acceleration"], file, key + ".max_angular_acceleration"),
+                       bounds::kMinLimitAcceleration, bounds::kMaxAngularAcceleration, "rad/s^2",
                        node["max_angular_acceleration"], file, key + ".max_angular_acceleration");
   }
   if (const auto j = optional_double(node, file, key, "max_angular_jerk")) {
@@ -250,8 +258,8 @@ void parse_trajectory(const YAML::Node& node, const std::string& file, const std
     }
   }
   if (const auto r = optional_double(node, file, key, "rate_hz")) {
-    job.rate_hz = require_within(require_positive(*r, node["rate_hz"], file, "trajectory.rate_hz"), bounds::kMinRateHz, bounds::kMaxRateHz, "Hz", node["rate_hz"], file,
-                                 "trajectory.rate_hz");
+    job.rate_hz = require_within(require_positive(*r, node["rate_hz"], file, "trajectory.rate_hz"), bounds::kMinRateHz,
+                                 bounds::kMaxRateHz, "Hz", node["rate_hz"], file, "trajectory.rate_hz");
   }
   if (const YAML::Node e = node["euler"]; e.IsDefined()) job.euler = convention(e, file, "trajectory.euler");
   if (const YAML::Node l = node["limits"]; l.IsDefined()) {
@@ -290,8 +298,7 @@ void parse_trajectory(const YAML::Node& node, const std::string& file, const std
     job.plan.waypoints = amc_waypoints(node["waypoints_amc"], file, config_file, job);
   }
   if (job.plan.waypoints.size() < 2) {
-    fail(node, file, key,
-         "expected at least 2 waypoints, got " + std::to_string(job.plan.waypoints.size()));
+    fail(node, file, key, "expected at least 2 waypoints, got " + std::to_string(job.plan.waypoints.size()));
   }
 }
 

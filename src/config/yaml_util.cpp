@@ -115,8 +115,7 @@ void require_sequence(const YAML::Node& node, const std::string& file, std::stri
                       std::optional<std::size_t> size) {
   if (!node.IsDefined() || !node.IsSequence()) fail(node, file, key, "expected a sequence, got " + describe(node));
   if (size && node.size() != *size) {
-    fail(node, file, key,
-         "expected " + std::to_string(*size) + " items, got " + std::to_string(node.size()));
+    fail(node, file, key, "expected " + std::to_string(*size) + " items, got " + std::to_string(node.size()));
   }
 }
 
@@ -188,8 +187,7 @@ std::vector<double> as_doubles(const YAML::Node& value, const std::string& file,
              describe(value));
   }
   if (size && value.size() != *size) {
-    fail(value, file, key,
-         "expected " + std::to_string(*size) + " numbers, got " + std::to_string(value.size()));
+    fail(value, file, key, "expected " + std::to_string(*size) + " numbers, got " + std::to_string(value.size()));
   }
   std::vector<double> out;
   out.reserve(value.size());
@@ -206,8 +204,7 @@ YAML::Node required(const YAML::Node& map, const std::string& file, std::string_
   return v;
 }
 
-double required_double(const YAML::Node& map, const std::string& file, std::string_view section,
-                       std::string_view key) {
+double required_double(const YAML::Node& map, const std::string& file, std::string_view section, std::string_view key) {
   return as_double(required(map, file, section, key), file, key_path(section, key));
 }
 

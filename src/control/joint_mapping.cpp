@@ -24,9 +24,9 @@ namespace {
 
 using std::numbers::pi;
 // sin(m) = m - m^3/6 + m^5/120 - ..., the next term is below 1e-22 for m = 1e-3.
-constexpr double kSineOfMargin = kGimbalLockMargin - kGimbalLockMargin * kGimbalLockMargin * kGimbalLockMargin / 6.0 +
-                                 kGimbalLockMargin * kGimbalLockMargin * kGimbalLockMargin * kGimbalLockMargin *
-                                     kGimbalLockMargin / 120.0;
+constexpr double kSineOfMargin =
+    kGimbalLockMargin - kGimbalLockMargin * kGimbalLockMargin * kGimbalLockMargin / 6.0 +
+    kGimbalLockMargin * kGimbalLockMargin * kGimbalLockMargin * kGimbalLockMargin * kGimbalLockMargin / 120.0;
 
 // Closed-form rates for rotating axes (ia, ib, ic), first and middle angle by their sines and
 // cosines (see the header comment); the singularity sine must be nonzero.

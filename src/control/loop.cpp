@@ -31,8 +31,8 @@ ControlLoop::ControlLoop(const SetpointSource& source, hal::Backend& backend, Cl
   const auto& c = setup_.controller;
   require(std::isfinite(setup_.rate_hz) && setup_.rate_hz > 0.0, "rate_hz must be > 0");
   require(std::isfinite(setup_.speed) && setup_.speed > 0.0, "speed must be > 0");
-  require(axes_ >= 1 && axes_ <= kMaxAxes, "1 to " + std::to_string(kMaxAxes) + " axes expected, got " +
-                                               std::to_string(axes_));
+  require(axes_ >= 1 && axes_ <= kMaxAxes,
+          "1 to " + std::to_string(kMaxAxes) + " axes expected, got " + std::to_string(axes_));
   require(setup_.stream == hal::CommandKind::joints || axes_ == 3, "Euler streams have 3 axes");
   require(c.watchdog_cycles >= 1, "watchdog_cycles must be >= 1");
   require(std::isfinite(c.goal_time) && c.goal_time >= 0.0, "goal_time must be >= 0");
@@ -43,7 +43,8 @@ ControlLoop::ControlLoop(const SetpointSource& source, hal::Backend& backend, Cl
               pl.max_acceleration >= 0.0 && std::isfinite(pl.max_jerk) && pl.max_jerk >= 0.0,
           "path limits must be finite and >= 0");
   for (std::size_t i = 0; i < axes_; ++i) {
-    require(!(setup_.stop_min[i] > setup_.stop_max[i]) && !std::isnan(setup_.stop_min[i]) && !std::isnan(setup_.stop_max[i]),
+    require(!(setup_.stop_min[i] > setup_.stop_max[i]) && !std::isnan(setup_.stop_min[i]) &&
+                !std::isnan(setup_.stop_max[i]),
             "stop limits must be an interval [min, max]");
     require(std::isfinite(c.path_tolerance[i]) && c.path_tolerance[i] >= 0.0, "path tolerance must be >= 0");
     require(std::isfinite(c.goal_tolerance[i]) && c.goal_tolerance[i] > 0.0, "goal tolerance must be > 0");
@@ -67,13 +68,14 @@ ControlLoop::ControlLoop(const SetpointSource& source, hal::Backend& backend, Cl
   // relative guard so that an exact multiple does not round up by one ulp.
   const double cycles = duration * setup_.rate_hz / setup_.speed;
   const auto end = bounds::to_count(std::ceil(cycles * (1.0 - 1e-12)), max_cycles_);
-  require(end.has_value(), "the plan's duration x rate / speed (" + std::to_string(cycles) +
-                               " cycles) is more than the loop can count");
+  require(end.has_value(),
+          "the plan's duration x rate / speed (" + std::to_string(cycles) + " cycles) is more than the loop can count");
   end_cycle_ = *end;
   scale_ = TimeScale(setup_.rate_hz, setup_.speed, duration, end_cycle_);
   const auto goal = bounds::to_count(std::ceil(c.goal_time * setup_.rate_hz), max_cycles_ / 4);
   const auto hold = bounds::to_count(std::ceil(c.stop_hold_time * setup_.rate_hz), max_cycles_ / 4);
-  require(goal && hold && static_cast<double>(*end + *goal + *hold) < max_cycles_ / 2, "goal_time or stop_hold_time is too long to count in cycles");
+  require(goal && hold && static_cast<double>(*end + *goal + *hold) < max_cycles_ / 2,
+          "goal_time or stop_hold_time is too long to count in cycles");
   goal_cycles_ = *goal;
   hold_cycles_ = std::max<std::uint64_t>(1, *hold);
 
@@ -111,8 +113,8 @@ void ControlLoop::change_speed(double target) noexcept {
   const TimeScale::Tick now = scale_.at(due_tick_);
   if (now.end || !(target >= 0.0)) return;
   target = std::min(target, bounds::kMaxSpeed);
-  const ScaleBounds b = scale_bounds(source_, now.tau, now.s, target, acceleration_limit(), setup_.path_limits.max_jerk,
-                                     setup_.rate_hz);
+  const ScaleBounds b =
+      scale_bounds(source_, now.tau, now.s, target, acceleration_limit(), setup_.path_limits.max_jerk, setup_.rate_hz);
   scale_.retarget(due_tick_, target, b.d_max, b.j_max);
   ++report_.speed_changes;
 }
@@ -123,8 +125,8 @@ int ControlLoop::stop_requests() const noexcept {
 
 bool ControlLoop::read_feedback(std::int64_t now_ns) noexcept {
   status_ = backend_.read(cycle_time(now_ns), feedback_);
-  fresh_ = status_ == hal::Status::ok && feedback_.fresh &&
-           (feedback_.stamp_ns == 0 || feedback_.stamp_ns != last_stamp_);
+  fresh_ =
+      status_ == hal::Status::ok && feedback_.fresh && (feedback_.stamp_ns == 0 || feedback_.stamp_ns != last_stamp_);
   if (fresh_) {
     last_stamp_ = feedback_.stamp_ns;
     for (std::size_t i = 0; i < axes_; ++i) report_.final_position[i] = feedback_.position[i];
@@ -180,8 +182,7 @@ RunReport ControlLoop::run() {
   // First fresh feedback: poll once per period for at most activation_cycles periods.
   deadline_ns_ = clock_.now_ns();
   bool seeded = read_feedback(deadline_ns_);
-  for (std::uint32_t i = 0; !seeded && i < c.activation_cycles && !hard_error(status_) && stop_requests() == 0;
-       ++i) {
+  for (std::uint32_t i = 0; !seeded && i < c.activation_cycles && !hard_error(status_) && stop_requests() == 0; ++i) {
     deadline_ns_ += period_ns_;
     clock_.sleep_until(deadline_ns_);
     seeded = read_feedback(clock_.now_ns());
@@ -247,7 +248,8 @@ RunReport ControlLoop::run() {
     } else if (!fresh_) {
       ++stats.stale_feedback;
       if (++stale_run >= c.watchdog_cycles) {
-        fault(StopReason::watchdog, status_, -1, static_cast<double>(stale_run), static_cast<double>(c.watchdog_cycles));
+        fault(StopReason::watchdog, status_, -1, static_cast<double>(stale_run),
+              static_cast<double>(c.watchdog_cycles));
         next = Next::fault;
       }
     } else {

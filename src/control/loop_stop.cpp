@@ -43,7 +43,8 @@ void ControlLoop::controlled_stop() noexcept {
   }
   const double ramp = std::ceil((v_max / c.stop_deceleration + 1.0) * setup_.rate_hz);
   const std::uint64_t last_cycle =
-      cycle_ + hold_cycles + bounds::to_count(ramp, max_cycles_ / 4).value_or(static_cast<std::uint64_t>(max_cycles_ / 4));
+      cycle_ + hold_cycles +
+      bounds::to_count(ramp, max_cycles_ / 4).value_or(static_cast<std::uint64_t>(max_cycles_ / 4));
   std::uint64_t held = 0;
   while (held < hold_cycles && cycle_ < last_cycle) {
     if (!next_stop_cycle(requests_at_start)) return;
@@ -70,12 +71,7 @@ void ControlLoop::controlled_stop() noexcept {
       set_axis(command, i, position[i], v_new);
     }
     if (setup_.stream == hal::CommandKind::euler) command.q = from_euler(command.euler, setup_.euler);
-    const hal::Status written = backend_.write(cycle_time(clock_.now_ns()), command);
-    if (written != hal::Status::ok) {
-      report_.action = StopAction::immediate;
-      backend_.stop();
-      return;
-    }
+    if (!write_stop_command(command)) return;
     due_ = command;
     for (std::size_t i = 0; i < axes_; ++i) report_.final_command[i] = position[i];
     if (!moving) ++held;
@@ -102,6 +98,15 @@ bool ControlLoop::next_stop_cycle(int requests_at_start) noexcept {
   return true;
 }
 
+// Writes one command of a controlled stop; a write that fails ends the stop at once (backend
+// stop()): false.
+bool ControlLoop::write_stop_command(const Setpoint& command) noexcept {
+  if (backend_.write(cycle_time(clock_.now_ns()), command) == hal::Status::ok) return true;
+  report_.action = StopAction::immediate;
+  backend_.stop();
+  return false;
+}
+
 // The rate s goes to 0 along the current path (time_scale.hpp), from the state due; each cycle
 // streams the next tick of the scaled plan, as the motion did; once s is 0 (or the plan's end is
 // reached: hold) the command rests on the path for the hold time.
@@ -116,7 +121,8 @@ void ControlLoop::stop_on_path() noexcept {
   report_.stop_saturated = b.saturated;
   const double ramp = std::ceil((scale_.change_duration() + 1.0) * setup_.rate_hz);
   const std::uint64_t last_cycle =
-      cycle_ + hold_cycles_ + bounds::to_count(ramp, max_cycles_ / 4).value_or(static_cast<std::uint64_t>(max_cycles_ / 4));
+      cycle_ + hold_cycles_ +
+      bounds::to_count(ramp, max_cycles_ / 4).value_or(static_cast<std::uint64_t>(max_cycles_ / 4));
   std::uint64_t tick = due_tick_;
   std::uint64_t held = 0;
   while (held < hold_cycles_ && cycle_ < last_cycle) {
@@ -124,12 +130,7 @@ void ControlLoop::stop_on_path() noexcept {
     const TimeScale::Tick k = scale_.at(++tick);
     Setpoint command = source_.at(k.tau, &due_);
     scale_setpoint(command, k);
-    const hal::Status written = backend_.write(cycle_time(clock_.now_ns()), command);
-    if (written != hal::Status::ok) {
-      report_.action = StopAction::immediate;
-      backend_.stop();
-      return;
-    }
+    if (!write_stop_command(command)) return;
     due_ = command;
     due_tick_ = tick;
     due_end_ = k.end;
@@ -167,12 +168,12 @@ void ControlLoop::finish() noexcept {
           << " rad at t = " << r.plan_time << " s";
         break;
       case StopReason::goal_tolerance:
-        m << "axis " << axis << ": error " << r.value << " rad still above the goal tolerance " << r.limit
-          << " rad " << setup_.controller.goal_time << " s after the plan's end";
+        m << "axis " << axis << ": error " << r.value << " rad still above the goal tolerance " << r.limit << " rad "
+          << setup_.controller.goal_time << " s after the plan's end";
         break;
       case StopReason::watchdog:
-        m << "no fresh feedback for " << setup_.controller.watchdog_cycles << " cycles (last read: "
-          << hal::to_string(r.backend_status) << ")";
+        m << "no fresh feedback for " << setup_.controller.watchdog_cycles
+          << " cycles (last read: " << hal::to_string(r.backend_status) << ")";
         break;
       case StopReason::read_error: m << "backend read failed: " << hal::to_string(r.backend_status); break;
       case StopReason::write_error: m << "backend write failed: " << hal::to_string(r.backend_status); break;
@@ -181,8 +182,8 @@ void ControlLoop::finish() noexcept {
         m << "no feedback within " << setup_.controller.activation_cycles << " cycles of activation";
         break;
       case StopReason::start_mismatch:
-        m << "axis " << axis << ": measured start is " << r.value << " rad from the plan start (tolerance "
-          << r.limit << " rad); nothing was commanded";
+        m << "axis " << axis << ": measured start is " << r.value << " rad from the plan start (tolerance " << r.limit
+          << " rad); nothing was commanded";
         break;
       case StopReason::signal: m << "stop requested (SIGINT/SIGTERM)"; break;
       case StopReason::second_signal: m << "second stop request: stopped at once"; break;

@@ -45,8 +45,8 @@ RealtimeResult apply_realtime(const RealtimeOptions& options) {
   if (err == 0) {
     result.fifo = true;
   } else {
-    result.notices.push_back("SCHED_FIFO priority " + std::to_string(options.priority) + " not permitted: " +
-                             reason(err));
+    result.notices.push_back("SCHED_FIFO priority " + std::to_string(options.priority) +
+                             " not permitted: " + reason(err));
   }
   return result;
 }

@@ -81,8 +81,8 @@ Setpoint to_setpoint(double t, const State& s, EulerConvention euler, const Join
   if (joints != nullptr) {
     const std::size_t n = joints->size();
     const double* prev = previous != nullptr && previous->joint_count == n ? previous->joint_pos.data() : nullptr;
-    const JointSolution j = shared ? joints->solve(sp.q, principal, principal_trig, sp.omega, prev)
-                                   : joints->solve(sp.q, sp.omega, prev);
+    const JointSolution j =
+        shared ? joints->solve(sp.q, principal, principal_trig, sp.omega, prev) : joints->solve(sp.q, sp.omega, prev);
     sp.joint_count = static_cast<std::uint8_t>(n);
     for (std::size_t i = 0; i < n; ++i) {
       sp.joint_pos[i] = j.pos[i];
@@ -129,7 +129,8 @@ SampleSurvey survey(const Sampler& sampler) {
   SampleCursor cursor(sampler);
   for (std::size_t k = 0; k < r.ticks; ++k) {
     const bool first = cursor.previous() == nullptr;
-    const std::array<double, kMaxAxes> prev_joints = first ? std::array<double, kMaxAxes>{} : cursor.previous()->joint_pos;
+    const std::array<double, kMaxAxes> prev_joints =
+        first ? std::array<double, kMaxAxes>{} : cursor.previous()->joint_pos;
     const Setpoint sp = cursor.next();
     const double t = sp.t;
     bool finite = std::isfinite(t) && sp.q.coeffs().allFinite() && sp.omega.allFinite() && sp.alpha.allFinite() &&
@@ -215,16 +216,16 @@ void validate_joints(const SampleSurvey& s) {
                       " rad/s (README \"Bounds\"); give the motion more time or keep it away from gimbal lock");
     }
     if (j.min_pos < j.limit_min) {
-      throw PlanError("joint '" + j.name + "' would leave its limits: position " + num(j.min_pos) + " rad at t = " +
-                      num(j.t_min) + " s is below min " + num(j.limit_min) + " rad");
+      throw PlanError("joint '" + j.name + "' would leave its limits: position " + num(j.min_pos) +
+                      " rad at t = " + num(j.t_min) + " s is below min " + num(j.limit_min) + " rad");
     }
     if (j.max_pos > j.limit_max) {
-      throw PlanError("joint '" + j.name + "' would leave its limits: position " + num(j.max_pos) + " rad at t = " +
-                      num(j.t_max) + " s is above max " + num(j.limit_max) + " rad");
+      throw PlanError("joint '" + j.name + "' would leave its limits: position " + num(j.max_pos) +
+                      " rad at t = " + num(j.t_max) + " s is above max " + num(j.limit_max) + " rad");
     }
     if (j.limit_vel > 0.0 && j.peak_vel > j.limit_vel) {
-      throw PlanError("joint '" + j.name + "' would exceed its velocity limit: " + num(j.peak_vel) + " rad/s at t = " +
-                      num(j.t_peak_vel) + " s, max_velocity " + num(j.limit_vel) + " rad/s");
+      throw PlanError("joint '" + j.name + "' would exceed its velocity limit: " + num(j.peak_vel) +
+                      " rad/s at t = " + num(j.t_peak_vel) + " s, max_velocity " + num(j.limit_vel) + " rad/s");
     }
   }
 }

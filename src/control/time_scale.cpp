@@ -116,7 +116,7 @@ ScaleBounds scale_bounds(const SetpointSource& source, double tau0, double s_fro
   const double a_lim = kMargin * max_acceleration;
   const double j_lim = kMargin * max_jerk;
   const double d_cap = s_hi * rate_hz;  // no change of s faster than one tick
-  double length = 0.0;  // [s] of plan time the change covers at most
+  double length = 0.0;                  // [s] of plan time the change covers at most
   for (int round = 0; round < kRounds; ++round) {
     double w = 0.0, ap = 0.0, jp = 0.0;
     const int n = round == 0 ? 1 : kSamples;

@@ -83,12 +83,12 @@ struct Input::State {
   bool own = true;
   std::string name;
   std::size_t cap = 0;
-  std::size_t total = 0;     // bytes read so far
+  std::size_t total = 0;  // bytes read so far
   std::vector<char> buf;
-  std::size_t pos = 0;       // next unread byte in buf
-  std::size_t len = 0;       // bytes in buf
+  std::size_t pos = 0;  // next unread byte in buf
+  std::size_t len = 0;  // bytes in buf
   bool eof = false;
-  std::string error;         // set when reading stopped on an error
+  std::string error;  // set when reading stopped on an error
 
   ~State() {
     if (own && fd >= 0) ::close(fd);

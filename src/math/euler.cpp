@@ -156,10 +156,18 @@ Decomposition decompose(const Eigen::Quaterniond& q, EulerConvention c) noexcept
 }
 
 constexpr std::array<std::array<Axis, 3>, 12> sequences{{
-    {Axis::X, Axis::Y, Axis::X}, {Axis::X, Axis::Y, Axis::Z}, {Axis::X, Axis::Z, Axis::X},
-    {Axis::X, Axis::Z, Axis::Y}, {Axis::Y, Axis::X, Axis::Y}, {Axis::Y, Axis::X, Axis::Z},
-    {Axis::Y, Axis::Z, Axis::X}, {Axis::Y, Axis::Z, Axis::Y}, {Axis::Z, Axis::X, Axis::Y},
-    {Axis::Z, Axis::X, Axis::Z}, {Axis::Z, Axis::Y, Axis::X}, {Axis::Z, Axis::Y, Axis::Z},
+    {Axis::X, Axis::Y, Axis::X},
+    {Axis::X, Axis::Y, Axis::Z},
+    {Axis::X, Axis::Z, Axis::X},
+    {Axis::X, Axis::Z, Axis::Y},
+    {Axis::Y, Axis::X, Axis::Y},
+    {Axis::Y, Axis::X, Axis::Z},
+    {Axis::Y, Axis::Z, Axis::X},
+    {Axis::Y, Axis::Z, Axis::Y},
+    {Axis::Z, Axis::X, Axis::Y},
+    {Axis::Z, Axis::X, Axis::Z},
+    {Axis::Z, Axis::Y, Axis::X},
+    {Axis::Z, Axis::Y, Axis::Z},
 }};
 
 // "xyz" in either case -> axes; nullopt unless a valid sequence.

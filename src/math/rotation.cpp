@@ -10,9 +10,7 @@
 
 namespace rotrax {
 
-Eigen::Matrix3d to_matrix(const Eigen::Quaterniond& q) noexcept {
-  return q.normalized().toRotationMatrix();
-}
+Eigen::Matrix3d to_matrix(const Eigen::Quaterniond& q) noexcept { return q.normalized().toRotationMatrix(); }
 
 Eigen::Quaterniond from_matrix(const Eigen::Matrix3d& r) noexcept {
   // With q = (w, x, y, z) and R the matrix of q:
@@ -34,15 +32,9 @@ Eigen::Quaterniond from_matrix(const Eigen::Matrix3d& r) noexcept {
   const double f = 0.25 / h;
   Eigen::Quaterniond q;
   switch (k) {
-    case 0:
-      q = Eigen::Quaterniond(h, (r(2, 1) - r(1, 2)) * f, (r(0, 2) - r(2, 0)) * f, (r(1, 0) - r(0, 1)) * f);
-      break;
-    case 1:
-      q = Eigen::Quaterniond((r(2, 1) - r(1, 2)) * f, h, (r(0, 1) + r(1, 0)) * f, (r(0, 2) + r(2, 0)) * f);
-      break;
-    case 2:
-      q = Eigen::Quaterniond((r(0, 2) - r(2, 0)) * f, (r(0, 1) + r(1, 0)) * f, h, (r(1, 2) + r(2, 1)) * f);
-      break;
+    case 0: q = Eigen::Quaterniond(h, (r(2, 1) - r(1, 2)) * f, (r(0, 2) - r(2, 0)) * f, (r(1, 0) - r(0, 1)) * f); break;
+    case 1: q = Eigen::Quaterniond((r(2, 1) - r(1, 2)) * f, h, (r(0, 1) + r(1, 0)) * f, (r(0, 2) + r(2, 0)) * f); break;
+    case 2: q = Eigen::Quaterniond((r(0, 2) - r(2, 0)) * f, (r(0, 1) + r(1, 0)) * f, h, (r(1, 2) + r(2, 1)) * f); break;
     default:
       q = Eigen::Quaterniond((r(1, 0) - r(0, 1)) * f, (r(0, 2) + r(2, 0)) * f, (r(1, 2) + r(2, 1)) * f, h);
       break;

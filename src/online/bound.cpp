@@ -83,8 +83,12 @@ struct Coefficients {
 Coefficients coefficient_bounds(double lo, double hi) noexcept {
   const auto closed = [](double t) {
     const double t2 = t * t, t4 = t2 * t2;
-    return Coefficients{2.0 / t2, (t + 1.0) / (t2 * t), (t + 4.0) / t4, (3.0 + 3.0 * t) / (t4 * t),
-                        (t2 + 5.0 * t + 16.0) / (t4 * t2), (t2 + 15.0 * t + 15.0) / (t4 * t2 * t)};
+    return Coefficients{2.0 / t2,
+                        (t + 1.0) / (t2 * t),
+                        (t + 4.0) / t4,
+                        (3.0 + 3.0 * t) / (t4 * t),
+                        (t2 + 5.0 * t + 16.0) / (t4 * t2),
+                        (t2 + 15.0 * t + 15.0) / (t4 * t2 * t)};
   };
   constexpr Coefficients series{0.5, 1.0 / 6.0, 1.0 / 12.0, 1.0 / 60.0, 1.0 / 90.0, 1.0 / 630.0};
   if (hi <= kPi) return series;
@@ -92,7 +96,11 @@ Coefficients coefficient_bounds(double lo, double hi) noexcept {
   if (lo >= kPi) {
     return {std::min(c.a, series.a), std::min(c.b, series.b), c.A1, c.B1, c.A2, c.B2};
   }
-  return {series.a, series.b, std::max(c.A1, series.A1), std::max(c.B1, series.B1), std::max(c.A2, series.A2),
+  return {series.a,
+          series.b,
+          std::max(c.A1, series.A1),
+          std::max(c.B1, series.B1),
+          std::max(c.A2, series.A2),
           std::max(c.B2, series.B2)};
 }
 
@@ -144,7 +152,8 @@ Peaks piece(const std::array<Profile, 3>& axes, double t0, double t1) noexcept {
 
 // False when a piece at the full depth is over the limit (then `out` holds that piece's bound):
 // the certificate has failed and the rest is not looked at.
-bool refine(const std::array<Profile, 3>& axes, double t0, double t1, const Peaks& limit, int depth, Peaks& out) noexcept {
+bool refine(const std::array<Profile, 3>& axes, double t0, double t1, const Peaks& limit, int depth,
+            Peaks& out) noexcept {
   const Peaks b = piece(axes, t0, t1);
   const bool over = b.omega > limit.omega * kRefine || b.alpha > limit.alpha * kRefine || b.jerk > limit.jerk * kRefine;
   if (over && depth < 2 && std::isfinite(b.jerk) && t1 - t0 > 1e-12) {
@@ -177,7 +186,8 @@ Peaks certify(const std::array<Profile, 3>& axes, double T, const Peaks& limit) 
       // v has an extremum inside a phase where a passes 0.
       if (p.j[k] != 0.0) {
         const double tc = -p.a[k] / p.j[k];
-        if (tc > 0.0 && p.t[k] + tc < std::min(p.t[k + 1], T)) out.omega = std::max(out.omega, std::abs(sample(p, p.t[k] + tc).v));
+        if (tc > 0.0 && p.t[k] + tc < std::min(p.t[k + 1], T))
+          out.omega = std::max(out.omega, std::abs(sample(p, p.t[k] + tc).v));
       }
     }
     if (T > p.t[p.n]) out.omega = std::max(out.omega, std::abs(p.v[p.n] + p.drift));

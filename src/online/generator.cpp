@@ -9,19 +9,19 @@
 
 #include "bound.hpp"
 #include "profile.hpp"
-#include "stop.hpp"
 #include "rotrax/math/rotation.hpp"
 #include "rotrax/plan/c2_spline.hpp"
+#include "stop.hpp"
 
 namespace rotrax::online {
 namespace {
 
-constexpr int kAttempts = 1;        // plans tried per update
-constexpr double kShrink = 0.8;     // chart A and J scale per failed attempt
-constexpr double kShrinkV = 0.9;    // chart V scale per failed attempt
-constexpr int kSyncRounds = 6;      // synchronisation rounds per plan
-constexpr double kHopeless = 1.3;  // a failed bound this far over a limit ends the scaling
-constexpr double kTol = 1e-10;      // relative slack of the certificate (rounding of the bound)
+constexpr int kAttempts = 1;            // plans tried per update
+constexpr double kShrink = 0.8;         // chart A and J scale per failed attempt
+constexpr double kShrinkV = 0.9;        // chart V scale per failed attempt
+constexpr int kSyncRounds = 6;          // synchronisation rounds per plan
+constexpr double kHopeless = 1.3;       // a failed bound this far over a limit ends the scaling
+constexpr double kTol = 1e-10;          // relative slack of the certificate (rounding of the bound)
 constexpr double kLateralFloor = 0.25;  // least share of an axis that has something to do
 
 bool finite(const Eigen::Quaterniond& q) noexcept { return q.coeffs().allFinite(); }
@@ -155,9 +155,10 @@ const char* to_string(Result r) noexcept {
 Generator::Generator(const Limits& limits) : limits_(limits) {
   const auto ok = [](double x) { return std::isfinite(x) && x > 0.0; };
   if (!ok(limits.max_velocity) || !ok(limits.max_acceleration) || !ok(limits.max_jerk)) {
-    throw std::invalid_argument("online::Generator: max_velocity, max_acceleration and max_jerk must be finite and > 0 (got " +
-                                std::to_string(limits.max_velocity) + ", " + std::to_string(limits.max_acceleration) +
-                                ", " + std::to_string(limits.max_jerk) + ")");
+    throw std::invalid_argument(
+        "online::Generator: max_velocity, max_acceleration and max_jerk must be finite and > 0 (got " +
+        std::to_string(limits.max_velocity) + ", " + std::to_string(limits.max_acceleration) + ", " +
+        std::to_string(limits.max_jerk) + ")");
   }
 }
 

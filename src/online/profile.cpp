@@ -58,7 +58,7 @@ Candidate evaluate(const Request& r, double vc) noexcept {
 }
 
 void build(const Request& r, const Candidate& c, double vc, double cruise, Profile& out) noexcept {
-  std::array<Phase, 7> ph{c.first.ph[0], c.first.ph[1], c.first.ph[2], Phase{cruise, 0.0},
+  std::array<Phase, 7> ph{c.first.ph[0],  c.first.ph[1],  c.first.ph[2], Phase{cruise, 0.0},
                           c.second.ph[0], c.second.ph[1], c.second.ph[2]};
   const double drift = out.drift;
   out = Profile{};

@@ -33,8 +33,8 @@
 namespace rotrax::online::detail {
 
 inline constexpr double kIntegrationTol = 1e-9;  // [rad per rad swept] refused above (step doubling)
-inline constexpr double kMaxSweep = 400.0;  // [rad] refused above without trying
-inline constexpr double kStepAngle = 1.0;          // [rad] target rotation per Magnus step
+inline constexpr double kMaxSweep = 400.0;       // [rad] refused above without trying
+inline constexpr double kStepAngle = 1.0;        // [rad] target rotation per Magnus step
 
 struct StopPeaks {
   double omega = 0.0, alpha = 0.0, jerk = 0.0;

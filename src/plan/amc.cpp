@@ -66,9 +66,9 @@ std::vector<Waypoint> read_amc_waypoints(const std::filesystem::path& file, cons
   std::vector<Waypoint> out;
   std::string line;
   std::size_t line_no = 0;
-  std::size_t frame = 0;        // 0-based index of the current frame
+  std::size_t frame = 0;  // 0-based index of the current frame
   bool in_frame = false;
-  bool found_bone = true;       // of the previous frame
+  bool found_bone = true;  // of the previous frame
   std::size_t frame_line = 0;
   bool take = false;
   while (in.getline(line)) {

@@ -1,5 +1,7 @@
 // C2 rotation-vector spline: rate equations, their block tridiagonal solve, and evaluation.
 // The derivation is in include/rotrax/plan/c2_spline.hpp; the code follows it term by term.
+// (About 400 lines on purpose: the residual, its closed-form Jacobian and the elimination share
+// the same per-knot terms and read best side by side.)
 #include "rotrax/plan/c2_spline.hpp"
 
 #include <algorithm>
@@ -78,7 +80,7 @@ inline Coefficients coefficients(double x) noexcept {
     }
     return k;
   }
-  const double s = 2.0 * k.half_sin * k.half_cos;   // sin theta
+  const double s = 2.0 * k.half_sin * k.half_cos;    // sin theta
   const double omc = 2.0 * k.half_sin * k.half_sin;  // 1 - cos theta
   const double c = 1.0 - omc;
   // One division: the powers of 1/theta by products (theta >= 1 here, no overflow).
@@ -220,9 +222,9 @@ inline Eigen::Matrix3d delta_jacobian(const Chord& c, const Eigen::Vector3d& v) 
 
 // One unknown rate's row of the Newton system (fixed parts) and its factorization.
 struct Row {
-  double diag;                 // the scalar part of the diagonal block [1/s]
-  Eigen::Vector3d rhs;         // 6 rho / h^2 terms (12 next to a rest quartic) [rad/s^2]
-  double lower, upper;         // 2/h coefficients of J_{k-1} w_{k-1} and A_k w_{k+1} (0: none)
+  double diag;                   // the scalar part of the diagonal block [1/s]
+  Eigen::Vector3d rhs;           // 6 rho / h^2 terms (12 next to a rest quartic) [rad/s^2]
+  double lower, upper;           // 2/h coefficients of J_{k-1} w_{k-1} and A_k w_{k+1} (0: none)
   Eigen::Matrix3d inv, upper_c;  // S_j^-1 and C_j = S_j^-1 U_j of the block elimination
   Eigen::Vector3d y;
 };
@@ -353,7 +355,7 @@ std::vector<Segment> build(const std::vector<Eigen::Quaterniond>& q, const std::
         next = d;
       }
       ++rep.iterations;
-          rep.last_change = change;
+      rep.last_change = change;
       if (!std::isfinite(change)) break;
       // A chord step contracts the error by about rate = change / previous change, so the error
       // left is about change * rate / (1 - rate) (the a-posteriori bound of a contraction).
@@ -381,8 +383,8 @@ std::vector<Segment> build(const std::vector<Eigen::Quaterniond>& q, const std::
     s.base = q[i];
     s.h = c.h;
     const Eigen::Vector3d& P = c.rho;
-    const Eigen::Vector3d a = c.h * w[i];                     // r'(0) in u
-    const Eigen::Vector3d b = c.h * apply_a(c, w[i + 1]);     // r'(1) in u
+    const Eigen::Vector3d a = c.h * w[i];                  // r'(0) in u
+    const Eigen::Vector3d b = c.h * apply_a(c, w[i + 1]);  // r'(1) in u
     for (auto& x : s.c) x.setZero();
     if (rest_start(i) && rest_end(i)) {  // rho (10 u^3 - 15 u^4 + 6 u^5)
       s.c[2] = 10.0 * P;

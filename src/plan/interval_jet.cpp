@@ -37,13 +37,13 @@ Series make_series(const std::vector<double>& s_maxes, double (*next)(double c_p
 }
 
 const Series& cos_sqrt() {
-  static const Series s =
-      make_series({1e-3, 1e-2, 0.1, 0.5, 2.4674, 6.0, 10.0, 25.0}, [](double c, int k) { return -c / ((2.0 * k - 1) * (2.0 * k)); });
+  static const Series s = make_series({1e-3, 1e-2, 0.1, 0.5, 2.4674, 6.0, 10.0, 25.0},
+                                      [](double c, int k) { return -c / ((2.0 * k - 1) * (2.0 * k)); });
   return s;
 }
 const Series& sinc_sqrt() {
-  static const Series s =
-      make_series({1e-3, 1e-2, 0.1, 0.5, 2.4674, 6.0, 10.0, 25.0}, [](double c, int k) { return -c / ((2.0 * k) * (2.0 * k + 1)); });
+  static const Series s = make_series({1e-3, 1e-2, 0.1, 0.5, 2.4674, 6.0, 10.0, 25.0},
+                                      [](double c, int k) { return -c / ((2.0 * k) * (2.0 * k + 1)); });
   return s;
 }
 const Series& asin_sqrt() {

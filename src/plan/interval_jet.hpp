@@ -249,8 +249,8 @@ Jet<N> series(const Series& f, const Jet<N>& s, bool& ok) noexcept {
   if constexpr (N == 4) {
     // (g o s)'''' = g'''' s'^4 + 6 g''' s'^2 s'' + g'' (3 s''^2 + 4 s' s''') + g' s''''.
     const double d4 = mag(s.c[4]);
-    bound.c[4] = pt(t[4] * d1 * d1 * d1 * d1 + 6.0 * t[3] * d1 * d1 * d2 + t[2] * (3.0 * d2 * d2 + 4.0 * d1 * d3) +
-                    t[1] * d4);
+    bound.c[4] =
+        pt(t[4] * d1 * d1 * d1 * d1 + 6.0 * t[3] * d1 * d1 * d2 + t[2] * (3.0 * d2 * d2 + 4.0 * d1 * d3) + t[1] * d4);
   }
   return pad(r, bound);
 }

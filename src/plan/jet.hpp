@@ -23,9 +23,7 @@ inline Jet quotient(Jet a, Jet b, double r) noexcept {
   return {q, q1, (a.dd - 2.0 * q1 * b.d - q * b.dd) * r};
 }
 // f(x(u)) from f(x), f'(x), f''(x): chain rule to second order.
-inline Jet chain(double f, double f1, double f2, Jet x) noexcept {
-  return {f, f1 * x.d, f2 * x.d * x.d + f1 * x.dd};
-}
+inline Jet chain(double f, double f1, double f2, Jet x) noexcept { return {f, f1 * x.d, f2 * x.d * x.d + f1 * x.dd}; }
 
 // Hamilton quaternion with plain components (w, x, y, z).
 struct Quat {

@@ -20,7 +20,7 @@ constexpr std::size_t kCollocation = 4;  // collocation intervals per grid inter
 constexpr std::size_t kSamples = 8;      // check samples per grid interval, between them (else 2 M)
 constexpr double kPerScale = 8.0;        // collocation intervals per singularity-sine of turning
 constexpr std::size_t kMaxCollocation = 512;
-constexpr int kRounds = 16;              // tightening rounds before giving up
+constexpr int kRounds = 16;  // tightening rounds before giving up
 // A grid interval whose samples come within kSlack / 2 of a limit (or exceed it) by the ratio rho
 // is tightened by rho (1 + kSlack): the slack covers what lies between its samples.
 constexpr double kSlack = 2e-3;
@@ -33,8 +33,8 @@ std::string num(double v) {
 }
 
 std::string where(std::size_t n, double u) {
-  return "segment " + std::to_string(n) + " (waypoints " + std::to_string(n) + " -> " + std::to_string(n + 1) +
-         ", " + num(100.0 * u) + " % of the way)";
+  return "segment " + std::to_string(n) + " (waypoints " + std::to_string(n) + " -> " + std::to_string(n + 1) + ", " +
+         num(100.0 * u) + " % of the way)";
 }
 
 [[noreturn]] void singular(const JointRateLimits& j, std::size_t n, double u, double sine) {
@@ -99,7 +99,8 @@ bool joints_within(const Trajectory& tr, const JointRateLimits& joints, std::siz
         turn = std::max(turn, st.omega.norm() * h);
       }
       const double want = std::ceil(2.0 * kPerScale * turn / std::max(sine, kGimbalLockMargin));
-      const auto count = static_cast<std::size_t>(std::clamp(want, static_cast<double>(kSamples), 2.0 * kMaxCollocation));
+      const auto count =
+          static_cast<std::size_t>(std::clamp(want, static_cast<double>(kSamples), 2.0 * kMaxCollocation));
       if (sampled_ratio(tr, joints, t0, t0 + h, count, n * k + j, k) > kTighten) return false;
     }
   }

@@ -105,7 +105,9 @@ IV3 vec_conj(const IQ& a, const IQ& b) noexcept {
   return {{b.w * a.x - a.w * b.x - (a.y * b.z - a.z * b.y), b.w * a.y - a.w * b.y - (a.z * b.x - a.x * b.z),
            b.w * a.z - a.w * b.z - (a.x * b.y - a.y * b.x)}};
 }
-IVec3 scaled(double k, const IV3& a) noexcept { return {{to_interval(k * a.c[0]), to_interval(k * a.c[1]), to_interval(k * a.c[2])}}; }
+IVec3 scaled(double k, const IV3& a) noexcept {
+  return {{to_interval(k * a.c[0]), to_interval(k * a.c[1]), to_interval(k * a.c[2])}};
+}
 IV3 sum(const IV3& a, const IV3& b) noexcept { return {{a.c[0] + b.c[0], a.c[1] + b.c[1], a.c[2] + b.c[2]}}; }
 IV3 twice(const IV3& a) noexcept { return {{2.0 * a.c[0], 2.0 * a.c[1], 2.0 * a.c[2]}}; }
 bool finite(const IVec3& v) noexcept {

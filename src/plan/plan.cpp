@@ -17,17 +17,17 @@
 #include <limits>
 #include <optional>
 
+#include "joint_timing.hpp"
 #include "rotrax/math/rotation.hpp"
 #include "rotrax/plan/bounds.hpp"
 #include "rotrax/plan/peaks.hpp"
-#include "joint_timing.hpp"
 #include "warp_detail.hpp"
 
 namespace rotrax {
 namespace {
 
 constexpr int kStretchRounds = 8;
-constexpr double kAntipodal = 1e-12;  // |q_n . q_{n+1}| below this: 180 degrees apart
+constexpr double kAntipodal = 1e-12;    // |q_n . q_{n+1}| below this: 180 degrees apart
 constexpr double kAccept = 1.0 + 1e-9;  // the contract: every limit holds to limit * (1 + 1e-9)
 constexpr double kMargin = 1.0 + 1e-5;  // the final uniform scaling aims this far below the limits
 
@@ -88,16 +88,15 @@ Trajectory plan_p2p(const std::vector<Eigen::Quaterniond>& q, const std::vector<
         const double a = l.max_angular_acceleration;
         const std::string what =
             a_need > a ? "point-to-point slerp needs a certified peak angular acceleration " + num(a_need) +
-                             " rad/s^2 at t = " + num((*given)[n]) + " s, beyond limits.max_angular_acceleration = " +
-                             num(a) + " rad/s^2"
+                             " rad/s^2 at t = " + num((*given)[n]) +
+                             " s, beyond limits.max_angular_acceleration = " + num(a) + " rad/s^2"
                        : "point-to-point slerp needs a certified peak angular velocity " +
                              num(2.0 * theta / (h + std::sqrt(std::max(0.0, h * h - 4.0 * theta / a)))) +
                              " rad/s at t = " + num((*given)[n] + 0.5 * h) +
                              " s, beyond limits.max_angular_velocity = " + num(l.max_angular_velocity) + " rad/s";
-        throw PlanError(prefix(wp[n]) + "segment " + std::to_string(n) + " (waypoints " + std::to_string(n) +
-                        " -> " + std::to_string(n + 1) + ", t = " + num((*given)[n]) + " .. " + num((*given)[n + 1]) +
-                        " s): " + what + "; give it at least " + num(least) +
-                        " s or set limits.enforce: stretch");
+        throw PlanError(prefix(wp[n]) + "segment " + std::to_string(n) + " (waypoints " + std::to_string(n) + " -> " +
+                        std::to_string(n + 1) + ", t = " + num((*given)[n]) + " .. " + num((*given)[n + 1]) +
+                        " s): " + what + "; give it at least " + num(least) + " s or set limits.enforce: stretch");
       }
     }
     t[n + 1] = t[n] + h;
@@ -112,30 +111,22 @@ Trajectory plan_p2p(const std::vector<Eigen::Quaterniond>& q, const std::vector<
 // otherwise refine to 1e-9 relative (for messages).
 Peak segment_peak(const Trajectory& tr, std::size_t n, const Limits& l, bool decide) {
   const double t0 = tr.knot_times()[n], h = tr.knot_times()[n + 1] - t0;
+  // One rate's certified peak against its limit (0: none), and where it is.
+  const auto peak = [&](Rate rate, double limit, double& value, double& at) {
+    PeakQuery q;
+    q.abs_tol = 1e-12 * std::max(1.0, limit);
+    if (decide && limit > 0.0) q.limit = limit * kAccept;
+    const PeakResult r = certified_peak(tr, n, rate, q);
+    value = estimate(r, q.limit);
+    at = t0 + h * r.u;
+  };
   Peak p;
-  PeakQuery qw;
-  qw.abs_tol = 1e-12 * std::max(1.0, l.max_angular_velocity);
-  if (decide && l.max_angular_velocity > 0.0) qw.limit = l.max_angular_velocity * kAccept;
-  if (l.max_angular_velocity > 0.0 || !decide) {
-    const PeakResult w = certified_peak(tr, n, Rate::omega, qw);
-    p.omega = estimate(w, qw.limit);
-    p.t_omega = t0 + h * w.u;
-  }
+  if (l.max_angular_velocity > 0.0 || !decide) peak(Rate::omega, l.max_angular_velocity, p.omega, p.t_omega);
   if (limits_alpha(l, tr.method()) || (!decide && tr.method() != Method::slerp)) {
-    PeakQuery qa;
-    qa.abs_tol = 1e-12 * std::max(1.0, l.max_angular_acceleration);
-    if (decide && l.max_angular_acceleration > 0.0) qa.limit = l.max_angular_acceleration * kAccept;
-    const PeakResult a = certified_peak(tr, n, Rate::alpha, qa);
-    p.alpha = estimate(a, qa.limit);
-    p.t_alpha = t0 + h * a.u;
+    peak(Rate::alpha, l.max_angular_acceleration, p.alpha, p.t_alpha);
   }
   if (l.max_angular_jerk > 0.0 || (!decide && tr.method() == Method::c2)) {
-    PeakQuery qj;
-    qj.abs_tol = 1e-12 * std::max(1.0, l.max_angular_jerk);
-    if (decide && l.max_angular_jerk > 0.0) qj.limit = l.max_angular_jerk * kAccept;
-    const PeakResult j = certified_peak(tr, n, Rate::jerk, qj);
-    p.jerk = estimate(j, qj.limit);
-    p.t_jerk = t0 + h * j.u;
+    peak(Rate::jerk, l.max_angular_jerk, p.jerk, p.t_jerk);
   }
   return p;
 }
@@ -186,8 +177,9 @@ Trajectory stretch(const std::vector<Eigen::Quaterniond>& q, std::vector<double>
     }
     if (worst <= kAccept) return tr;
     if (round >= 4 * kStretchRounds) {
-      throw PlanError("the timing could not certify the limits on this path (the peak bounds did not "
-                      "converge: a segment turns by about 180 degrees or more); add waypoints in between");
+      throw PlanError(
+          "the timing could not certify the limits on this path (the peak bounds did not "
+          "converge: a segment turns by about 180 degrees or more); add waypoints in between");
     }
     if (round >= kStretchRounds) {
       for (double& d : h) d *= worst * kMargin;
@@ -222,9 +214,9 @@ Trajectory within_bounds(Trajectory tr, const std::vector<Waypoint>& wp) {
     if (!(w.lower <= bounds::kMaxAngularVelocity)) {
       const double t0 = tr.knot_times()[n], h = tr.knot_times()[n + 1] - t0;
       throw PlanError(prefix(wp[n]) + "segment " + std::to_string(n) + " (waypoints " + std::to_string(n) + " -> " +
-                      std::to_string(n + 1) + "): peak angular velocity " + num(w.lower) + " rad/s at t = " +
-                      num(t0 + h * w.u) + " s is above the bound " + num(bounds::kMaxAngularVelocity) +
-                      " rad/s (README \"Bounds\"); give the segment more time");
+                      std::to_string(n + 1) + "): peak angular velocity " + num(w.lower) +
+                      " rad/s at t = " + num(t0 + h * w.u) + " s is above the bound " +
+                      num(bounds::kMaxAngularVelocity) + " rad/s (README \"Bounds\"); give the segment more time");
     }
   }
   return tr;
@@ -262,8 +254,9 @@ Trajectory plan(const PlanRequest& request) {
     throw PlanError("limits must be finite and >= 0 (0 = no limit)");
   }
   if (l.max_angular_jerk > 0.0 && request.method != Method::c2) {
-    throw PlanError("limits.max_angular_jerk needs method: c2 (bezier and slerp are not C2: their angular "
-                    "acceleration jumps at every waypoint, so their jerk is unbounded)");
+    throw PlanError(
+        "limits.max_angular_jerk needs method: c2 (bezier and slerp are not C2: their angular "
+        "acceleration jumps at every waypoint, so their jerk is unbounded)");
   }
   std::vector<Eigen::Quaterniond> q(wp.size());
   for (std::size_t i = 0; i < wp.size(); ++i) {
@@ -292,8 +285,9 @@ Trajectory plan(const PlanRequest& request) {
 
   if (timed == 0) {
     if (!limited) {
-      throw PlanError("the waypoints have no times and there are no limits to derive them from "
-                      "(give t for every waypoint, or limits.max_angular_velocity / max_angular_acceleration)");
+      throw PlanError(
+          "the waypoints have no times and there are no limits to derive them from "
+          "(give t for every waypoint, or limits.max_angular_velocity / max_angular_acceleration)");
     }
     std::vector<double> h(segments);
     const bool p2p = request.method == Method::slerp && l.max_angular_acceleration > 0.0;
@@ -314,8 +308,8 @@ Trajectory plan(const PlanRequest& request) {
     if (request.method == Method::bezier) {
       std::vector<double> nominal(wp.size(), 0.0);
       for (std::size_t n = 0; n < segments; ++n) nominal[n + 1] = nominal[n] + angular_distance(q[n], q[n + 1]);
-      if (auto tr = plan_warped(q, std::move(nominal), request.ends, l, std::numeric_limits<double>::infinity(),
-                                joints)) {
+      if (auto tr =
+              plan_warped(q, std::move(nominal), request.ends, l, std::numeric_limits<double>::infinity(), joints)) {
         return within_bounds(std::move(*tr), wp);
       }
     }
@@ -327,8 +321,8 @@ Trajectory plan(const PlanRequest& request) {
     t[i] = *wp[i].t;
     if (!(std::abs(t[i]) <= bounds::kMaxDuration)) {
       throw PlanError(prefix(wp[i]) + "waypoint " + std::to_string(i) + ": t: expected a time in [-" +
-                      num(bounds::kMaxDuration) + ", " + num(bounds::kMaxDuration) +
-                      "] s (README \"Bounds\"), got " + num(t[i]));
+                      num(bounds::kMaxDuration) + ", " + num(bounds::kMaxDuration) + "] s (README \"Bounds\"), got " +
+                      num(t[i]));
     }
     if (i > 0 && !(t[i] > t[i - 1])) {
       throw PlanError(prefix(wp[i]) + "waypoint " + std::to_string(i) + ": times must be strictly increasing, got " +
@@ -340,7 +334,8 @@ Trajectory plan(const PlanRequest& request) {
                       num(bounds::kMinSegment) + " s (README \"Bounds\")");
     }
   }
-  if (request.method == Method::slerp && l.max_angular_acceleration > 0.0) return within_bounds(plan_p2p(q, &t, wp, l), wp);
+  if (request.method == Method::slerp && l.max_angular_acceleration > 0.0)
+    return within_bounds(plan_p2p(q, &t, wp, l), wp);
   Trajectory tr(request.method, q, t, request.ends);
   if (!limited) return within_bounds(std::move(tr), wp);
   // With joint rate limits and stretch, bezier given times that break a joint limit (sampled) or an
@@ -373,11 +368,11 @@ Trajectory plan(const PlanRequest& request) {
         !by_velocity && !by_acceleration
             ? "certified peak angular jerk " + num(p.jerk) + " rad/s^3 at t = " + num(p.t_jerk) +
                   " s exceeds limits.max_angular_jerk = " + num(l.max_angular_jerk) + " rad/s^3"
-        : by_velocity ? "certified peak angular velocity " + num(p.omega) + " rad/s at t = " + num(p.t_omega) +
-                          " s exceeds limits.max_angular_velocity = " + num(l.max_angular_velocity) + " rad/s"
-                    : "certified peak angular acceleration " + num(p.alpha) + " rad/s^2 at t = " + num(p.t_alpha) +
-                          " s exceeds limits.max_angular_acceleration = " + num(l.max_angular_acceleration) +
-                          " rad/s^2";
+        : by_velocity
+            ? "certified peak angular velocity " + num(p.omega) + " rad/s at t = " + num(p.t_omega) +
+                  " s exceeds limits.max_angular_velocity = " + num(l.max_angular_velocity) + " rad/s"
+            : "certified peak angular acceleration " + num(p.alpha) + " rad/s^2 at t = " + num(p.t_alpha) +
+                  " s exceeds limits.max_angular_acceleration = " + num(l.max_angular_acceleration) + " rad/s^2";
     throw PlanError(prefix(wp[n]) + "segment " + std::to_string(n) + " (waypoints " + std::to_string(n) + " -> " +
                     std::to_string(n + 1) + ", t = " + num(t0) + " .. " + num(t1) + " s): " + what +
                     "; give it more time or set limits.enforce: stretch");

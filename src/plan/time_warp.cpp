@@ -39,7 +39,7 @@ namespace rotrax {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr double kPoint = 1e-12;    // relative margin on floating-point point values
+constexpr double kPoint = 1e-12;      // relative margin on floating-point point values
 constexpr double kAim = 1.0 - 1e-10;  // the passes aim this far below the limits
 // Enclosures per segment to start with (more where one has none): the remainders scale with
 // the derivative bounds, which are tighter on shorter boxes.
@@ -56,8 +56,8 @@ struct Cell {
 };
 
 // Bounds of the K grid intervals of segment n into cells[0..K) and nodes[0..K].
-bool segment_bounds(const Trajectory& g, std::size_t n, std::size_t k, std::vector<double>& wv,
-                    std::vector<double>& av, Cell* cells, Node* nodes) {
+bool segment_bounds(const Trajectory& g, std::size_t n, std::size_t k, std::vector<double>& wv, std::vector<double>& av,
+                    Cell* cells, Node* nodes) {
   const double h = g.nominal_duration(n), d = 1.0 / static_cast<double>(k);
   wv.resize(k + 1);
   av.resize(k + 1);
@@ -191,8 +191,9 @@ std::optional<TimeMap> plan_time_map(const Trajectory& g, double w, double a, do
     for (std::size_t i = 0; i < m; ++i) {
       first[i] = ln.size();
       if (a > 0.0) append_lines(cells[i], left[i], right[i], al, ln);
-      if (any_extra) ln.insert(ln.end(), extra->lines.begin() + static_cast<std::ptrdiff_t>(extra->first[i]),
-                               extra->lines.begin() + static_cast<std::ptrdiff_t>(extra->first[i + 1]));
+      if (any_extra)
+        ln.insert(ln.end(), extra->lines.begin() + static_cast<std::ptrdiff_t>(extra->first[i]),
+                  extra->lines.begin() + static_cast<std::ptrdiff_t>(extra->first[i + 1]));
     }
     first[m] = ln.size();
   }

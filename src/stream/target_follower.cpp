@@ -39,7 +39,8 @@ TargetFollower::TargetFollower(const OnlineConfig& config, const SamplerOptions&
   // The job's plan starts the run as planned (no approach: the loop starts at its first state).
   const State end = initial_->trajectory().at(initial_->trajectory().duration());
   if (!stored(tail_.update(end, online::Target{end.q, Eigen::Vector3d::Zero()}))) {
-    throw std::invalid_argument("online: the plan ends moving and no stop within the online: limits could be certified");
+    throw std::invalid_argument(
+        "online: the plan ends moving and no stop within the online: limits could be certified");
   }
   plan_ = &*initial_;
   plan_start_ = 0.0;

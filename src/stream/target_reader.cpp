@@ -121,7 +121,8 @@ void TargetReader::handle(std::string_view line) noexcept {
   }
   ++counts_.valid;
   TargetLine item = p.line;
-  if (item.kind == LineKind::plan && plans_ != nullptr) item.plan_slot = static_cast<std::int16_t>(plans_->load(item.plan_path()));
+  if (item.kind == LineKind::plan && plans_ != nullptr)
+    item.plan_slot = static_cast<std::int16_t>(plans_->load(item.plan_path()));
   // Wait for room: the loop pops every cycle (or the run ends and stop() wakes this).
   while (!queue_.push(item)) {
     if (stopping_.load()) return;

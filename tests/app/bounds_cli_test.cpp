@@ -40,8 +40,7 @@ class Bounds : public rotrax::test::CliDirTest {
   }
 };
 
-std::string job(const std::string& trajectory_extra, const std::string& waypoints,
-                const std::string& rest = "") {
+std::string job(const std::string& trajectory_extra, const std::string& waypoints, const std::string& rest = "") {
   return "trajectory:\n  method: bezier\n" + trajectory_extra + "  waypoints:\n" + waypoints + rest;
 }
 
@@ -75,16 +74,17 @@ TEST_F(Bounds, a_segment_faster_than_the_angular_velocity_bound_is_refused) {
 
 TEST_F(Bounds, more_ticks_than_the_bound_are_refused_naming_the_rate) {
   // 86400 s at 10 kHz: 8.64e8 ticks, above 1e8.
-  refused_by_all(job("  rate_hz: 10000\n",
-                     "    - {t: 0.0, quat: [1, 0, 0, 0]}\n    - {t: 86400, rotvec: [0, 0, 0.5]}\n"),
-                 "trajectory.rate_hz: 10000 Hz over the plan's 86400 s is 8.64e+08 ticks, above the bound 1e+08");
+  refused_by_all(
+      job("  rate_hz: 10000\n", "    - {t: 0.0, quat: [1, 0, 0, 0]}\n    - {t: 86400, rotvec: [0, 0, 0.5]}\n"),
+      "trajectory.rate_hz: 10000 Hz over the plan's 86400 s is 8.64e+08 ticks, above the bound 1e+08");
 }
 
 TEST_F(Bounds, a_plan_longer_than_a_day_from_tiny_limits_is_refused) {
   // 30 segments of 3 rad at 0.001 rad/s: at least 90 000 s.
   std::string wps;
   for (int i = 0; i <= 30; ++i) wps += i % 2 ? "    - {rotvec: [0, 0, 3.0]}\n" : "    - {quat: [1, 0, 0, 0]}\n";
-  refused_by_all("trajectory:\n  limits: {max_angular_velocity: 0.001}\n  waypoints:\n" + wps, "above the bound 86400 s");
+  refused_by_all("trajectory:\n  limits: {max_angular_velocity: 0.001}\n  waypoints:\n" + wps,
+                 "above the bound 86400 s");
 }
 
 TEST_F(Bounds, limits_outside_their_bounds_are_refused) {
@@ -149,8 +149,9 @@ TEST_F(Bounds, plan_rate_outside_its_bound_is_refused) {
 
 TEST_F(Bounds, jobs_at_the_bounds_are_accepted) {
   const Result r =
-      run("check '" + write("job.yaml", job("  rate_hz: 10000\n", kTwo,
-                                            "controller:\n  goal_time: 600\n  stop: {deceleration: 0.1, hold_time: 60}\n")) +
+      run("check '" +
+          write("job.yaml", job("  rate_hz: 10000\n", kTwo,
+                                "controller:\n  goal_time: 600\n  stop: {deceleration: 0.1, hold_time: 60}\n")) +
           "'");
   EXPECT_EQ(r.status, 0) << r.out << r.err;
   EXPECT_THAT(r.out, HasSubstr("result: ok"));
@@ -159,8 +160,7 @@ TEST_F(Bounds, jobs_at_the_bounds_are_accepted) {
 TEST_F(Bounds, check_refuses_an_rtu_rate_the_backend_refuses) {
   // 3 axes at 115200 baud carry at most 92 Hz (FC23): run refused 500 Hz at configure(), check said ok.
   const std::string cfg = write(
-      "job.yaml", job("  rate_hz: 500\n",
-                      "    - {t: 0.0, quat: [1, 0, 0, 0]}\n    - {t: 1.0, rotvec: [0, 0, 0.3]}\n",
+      "job.yaml", job("  rate_hz: 500\n", "    - {t: 0.0, quat: [1, 0, 0, 0]}\n    - {t: 1.0, rotvec: [0, 0, 0.3]}\n",
                       "mount:\n  joints:\n    - {name: pan, axis: z}\n    - {name: tilt, axis: y}\n"
                       "    - {name: roll, axis: x}\n"
                       "backend:\n  type: modbus\n  stream: joints\n  transport: rtu\n  device: /nonexistent/tty\n"
@@ -172,12 +172,12 @@ TEST_F(Bounds, check_refuses_an_rtu_rate_the_backend_refuses) {
 }
 
 TEST_F(Bounds, check_refuses_a_can_job_over_the_bus_load_ceiling) {
-  const std::string cfg = write(
-      "job.yaml", job("  rate_hz: 1000\n", kTwo,
-                      std::string(kMount) +
-                          "backend:\n  type: can\n  stream: joints\n  interface: vcan-none\n  profile: cia402\n"
-                          "  bitrate: 125000\n  bus_load_ceiling: 0.7\n  joints:\n"
-                          "    - {name: pan, node: 3}\n    - {name: tilt, node: 4}\n"));
+  const std::string cfg =
+      write("job.yaml", job("  rate_hz: 1000\n", kTwo,
+                            std::string(kMount) +
+                                "backend:\n  type: can\n  stream: joints\n  interface: vcan-none\n  profile: cia402\n"
+                                "  bitrate: 125000\n  bus_load_ceiling: 0.7\n  joints:\n"
+                                "    - {name: pan, node: 3}\n    - {name: tilt, node: 4}\n"));
   const Result r = run("check '" + cfg + "'");
   EXPECT_EQ(r.status, 2) << r.out << r.err;
   EXPECT_THAT(r.out, HasSubstr("result: refused"));

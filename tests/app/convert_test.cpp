@@ -26,12 +26,10 @@ using rotrax::test::slurp;
 constexpr double pi = std::numbers::pi;
 
 Result convert(const std::string& args, const std::string& input) {
-  const std::filesystem::path dir = std::filesystem::path(::testing::TempDir()) /
-                                    ("rotrax_convert_" + std::to_string(::getpid()));
+  const std::filesystem::path dir =
+      std::filesystem::path(::testing::TempDir()) / ("rotrax_convert_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
-  {
-    std::ofstream(dir / "in.txt") << input;
-  }
+  { std::ofstream(dir / "in.txt") << input; }
   return run_rotrax("convert " + args, dir, dir / "in.txt");
 }
 
@@ -194,8 +192,8 @@ TEST(Convert, rotvec_and_axis_angle_outputs_take_the_shortest_arc) {
 }
 
 TEST(Convert, accepts_commas_white_space_comments_and_blank_lines) {
-  const Result r = convert("--from quat --to quat",
-                           "# w x y z\n\n1,0,0,0\n  1 0\t0 0  # identity\n1 , 0 ,0, 0\r\n\n   # end\n");
+  const Result r =
+      convert("--from quat --to quat", "# w x y z\n\n1,0,0,0\n  1 0\t0 0  # identity\n1 , 0 ,0, 0\r\n\n   # end\n");
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_EQ(r.out, "1,0,0,0\n1,0,0,0\n1,0,0,0\n");
   EXPECT_EQ(r.err, "");
@@ -227,12 +225,15 @@ TEST_P(ConvertBadInput, exits_2_names_the_position_and_writes_no_rows) {
 INSTANTIATE_TEST_SUITE_P(
     Cases, ConvertBadInput,
     ::testing::Values(
-        BadCase{"non_number", "--from quat --to matrix", "1 0 0 0\n\n1 0 abc 0\n", "<stdin>:3:5: expected a finite number, got 'abc'"},
+        BadCase{"non_number", "--from quat --to matrix", "1 0 0 0\n\n1 0 abc 0\n",
+                "<stdin>:3:5: expected a finite number, got 'abc'"},
         BadCase{"nan", "--from quat --to matrix", "1,0,0,0\nnan,0,0,0\n", "<stdin>:2:1: expected a finite number"},
-        BadCase{"too_few", "--from quat --to matrix", "1 0 0 0\n1 0 0\n", "<stdin>:2:6: expected 4 values (w,x,y,z), got 3"},
+        BadCase{"too_few", "--from quat --to matrix", "1 0 0 0\n1 0 0\n",
+                "<stdin>:2:6: expected 4 values (w,x,y,z), got 3"},
         BadCase{"too_many", "--from euler:xyz --to quat", "0 0 0 0\n", "<stdin>:1:7: expected 3 values"},
         BadCase{"zero_quaternion", "--from quat --to euler:ZYX", "# c\n0 0 0 0\n", "<stdin>:2:1: not a rotation"},
-        BadCase{"scaled_matrix", "--from matrix --to quat", "1 0 0 0 1 0 0 0 1\n1.01 0 0 0 1 0 0 0 1\n", "<stdin>:2:1: not a rotation matrix"},
+        BadCase{"scaled_matrix", "--from matrix --to quat", "1 0 0 0 1 0 0 0 1\n1.01 0 0 0 1 0 0 0 1\n",
+                "<stdin>:2:1: not a rotation matrix"},
         BadCase{"reflection", "--from matrix --to quat", "1 0 0 0 1 0 0 0 -1\n", "<stdin>:1:1: not a rotation matrix"},
         BadCase{"zero_axis", "--from axis-angle --to quat", "0 0 0 1\n", "<stdin>:1:1: not a rotation"},
         BadCase{"empty_field", "--from rotvec --to quat", "1,,2,3\n", "<stdin>:1:3: empty field"},

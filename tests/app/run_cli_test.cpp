@@ -23,8 +23,8 @@
 
 #include <gtest/gtest.h>
 
-#include "../support/cli.hpp"
 #include <nlohmann/json.hpp>
+#include "../support/cli.hpp"
 
 namespace {
 
@@ -37,9 +37,8 @@ namespace fs = std::filesystem;
 class RunCli : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::path(::testing::TempDir()) /
-           ("rotrax_run_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ = fs::path(::testing::TempDir()) / ("rotrax_run_" + std::to_string(::getpid()) + "_" +
+                                             ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::create_directories(dir_);
   }
   void TearDown() override { fs::remove_all(dir_); }
@@ -99,16 +98,18 @@ mount:
     - {name: tilt, axis: y}
 controller:
   goal_time: 2.0
-)" + controller + R"(
+)" + controller +
+         R"(
 backend:
   type: sim
-)" + backend_extra + "\n";
+)" + backend_extra +
+         "\n";
 }
 
 TEST_F(RunCli, clean_run_exits_0_with_report_and_log) {
   const auto cfg = write("job.yaml", job("  path_tolerance: 0", ""));
-  const Result r = rotrax("run " + cfg.string() + " --sim-time --report " + path("report.json") + " --log " +
-                          path("log.csv"));
+  const Result r =
+      rotrax("run " + cfg.string() + " --sim-time --report " + path("report.json") + " --log " + path("log.csv"));
   ASSERT_EQ(r.status, 0) << r.out << r.err;
   EXPECT_NE(r.out.find("completed"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("wake-up latency"), std::string::npos) << r.out;
@@ -173,8 +174,8 @@ TEST_F(RunCli, sim_time_is_refused_for_a_backend_other_than_sim) {
 }
 
 TEST_F(RunCli, stuck_joint_exits_1_and_the_report_says_why) {
-  const auto cfg = write("job.yaml", job("  path_tolerance: 0.02",
-                                         "  faults:\n    - {type: joint_stuck, at_cycle: 50, axis: 1}"));
+  const auto cfg =
+      write("job.yaml", job("  path_tolerance: 0.02", "  faults:\n    - {type: joint_stuck, at_cycle: 50, axis: 1}"));
   const Result r = rotrax("run " + cfg.string() + " --sim-time --report " + path("report.json"));
   ASSERT_EQ(r.status, 1) << r.out << r.err;
   const auto j = report();

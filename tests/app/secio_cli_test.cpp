@@ -2,6 +2,7 @@
 // binary started with fork/exec (no shell, so file names may hold quotes and newlines), in a
 // folder of the test's own, which is also the working directory of rotrax and of the gnuplot it
 // starts. An injected command would `touch PWNED` there; every plot test checks it is absent.
+// (About 400 lines: one fixture for every hostile-input case of the CLI's inputs and outputs.)
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
@@ -176,8 +177,8 @@ TEST_F(SecioCli, plot_hostile_log_headers_run_no_command_and_still_draw) {
   std::string header;
   std::getline(log, header);
   const std::string rows((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
-  const std::vector<std::string> names = {"a');system('touch PWNED');#", "`touch PWNED`", "x\\", "a'.system(\"touch PWNED\").'",
-                                          "@x"};
+  const std::vector<std::string> names = {"a');system('touch PWNED');#", "`touch PWNED`", "x\\",
+                                          "a'.system(\"touch PWNED\").'", "@x"};
   for (std::size_t i = 0; i < names.size(); ++i) {
     std::string h = header;
     for (std::size_t at; (at = h.find("tilt")) != std::string::npos;) h.replace(at, 4, names[i]);

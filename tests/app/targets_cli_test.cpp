@@ -20,8 +20,8 @@
 #include <netinet/in.h>
 #include <sys/socket.h>
 
-#include <Eigen/Geometry>
 #include <gtest/gtest.h>
+#include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
 
 #include "../support/cli.hpp"
@@ -44,7 +44,8 @@ std::string job(const std::string& controller = "") {
 controller:
   path_tolerance: 0
   goal_time: 5
-)" + controller + R"(
+)" + controller +
+         R"(
 online:
   max_angular_velocity: 2.0
   max_angular_acceleration: 2.0
@@ -94,7 +95,8 @@ class TargetsCli : public CliDirTest {
   }
   nlohmann::json report() const { return nlohmann::json::parse(slurp(dir_ / "report.json")); }
   std::string args(const std::string& cfg, const std::string& source) const {
-    return "run " + cfg + " --sim-time --targets " + source + " --report " + p("report.json") + " --log " + p("log.csv");
+    return "run " + cfg + " --sim-time --targets " + source + " --report " + p("report.json") + " --log " +
+           p("log.csv");
   }
   // rotrax with standard input from a pipe: `text` is written at once and the pipe is kept open
   // until rotrax exits (a source that goes silent without ending).
@@ -187,8 +189,8 @@ TEST_F(TargetsCli, udp_on_localhost_with_bad_datagrams) {
   const std::string cfg = write("job.yaml", job());
   const pid_t pid = fork();
   if (pid == 0) {
-    const std::string cmd = "exec '" + std::string(ROTRAX_BINARY_DIR) + "/rotrax' " +
-                            args(cfg, "udp:127.0.0.1:0") + " > " + p("out.txt") + " 2> " + p("err.txt") + " < /dev/null";
+    const std::string cmd = "exec '" + std::string(ROTRAX_BINARY_DIR) + "/rotrax' " + args(cfg, "udp:127.0.0.1:0") +
+                            " > " + p("out.txt") + " 2> " + p("err.txt") + " < /dev/null";
     execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
     _exit(127);
   }
@@ -260,14 +262,16 @@ TEST_F(TargetsCli, a_plan_line_is_spliced_and_bad_plan_files_are_refused_and_cou
   cfg_text.replace(cfg_text.find("  follow: false\n"), 16, "  allow_plan: true\n");
   cfg_text.replace(cfg_text.find("    - {t: 3.0, rotvec: [0, 0, 3.0]}"), 35, "    - {t: 0.1, quat: [1, 0, 0, 0]}");
   const std::string cfg = write("splice.yaml", cfg_text);
-  write("next.yaml", "trajectory:\n  method: c2\n  ends: rest\n  limits: {max_angular_velocity: 1.0, "
-                     "max_angular_acceleration: 1.5, max_angular_jerk: 8.0}\n  waypoints:\n"
-                     "    - {quat: [1, 0, 0, 0]}\n    - {rotvec: [0, 0, 0.4]}\n    - {rotvec: [0, 0, 1.0]}\n");
-  write("rate.yaml", "trajectory:\n  rate_hz: 500\n  waypoints:\n    - {t: 0, quat: [1, 0, 0, 0]}\n"
-                     "    - {t: 1, rotvec: [0, 0, 1]}\n");
-  const std::string stream = write("targets.txt", "@0.1,plan," + (dir_ / "missing.yaml").string() + "\n@0.15,plan," +
-                                                      (dir_ / "rate.yaml").string() + "\n@0.2,plan," +
-                                                      (dir_ / "next.yaml").string() + "\n");
+  write("next.yaml",
+        "trajectory:\n  method: c2\n  ends: rest\n  limits: {max_angular_velocity: 1.0, "
+        "max_angular_acceleration: 1.5, max_angular_jerk: 8.0}\n  waypoints:\n"
+        "    - {quat: [1, 0, 0, 0]}\n    - {rotvec: [0, 0, 0.4]}\n    - {rotvec: [0, 0, 1.0]}\n");
+  write("rate.yaml",
+        "trajectory:\n  rate_hz: 500\n  waypoints:\n    - {t: 0, quat: [1, 0, 0, 0]}\n"
+        "    - {t: 1, rotvec: [0, 0, 1]}\n");
+  const std::string stream =
+      write("targets.txt", "@0.1,plan," + (dir_ / "missing.yaml").string() + "\n@0.15,plan," +
+                               (dir_ / "rate.yaml").string() + "\n@0.2,plan," + (dir_ / "next.yaml").string() + "\n");
   const auto r = rotrax::test::run_rotrax(args(cfg, "-"), dir_, stream);
   ASSERT_EQ(r.status, 0) << r.out << r.err;
   EXPECT_NE(r.out.find("plans: spliced 1, refused 2"), std::string::npos) << r.out;

@@ -24,7 +24,6 @@ using rotrax::test::slurp;
 using ::testing::HasSubstr;
 using ::testing::StartsWith;
 
-
 class CliPlan : public rotrax::test::CliDirTest {
  protected:
 };

@@ -28,7 +28,8 @@ class Responder final : public VirtualNode {
   explicit Responder(std::vector<std::uint8_t> nodes) : nodes_(std::move(nodes)) {}
   void on_frame(const Frame& f, VirtualBus& bus) override {
     if (canopen::is_sync(f)) {
-      for (std::size_t i = 0; i < nodes_.size(); ++i) bus.send_from(this, canopen::tpdo1(nodes_[i], {0x0627, target_[i]}));
+      for (std::size_t i = 0; i < nodes_.size(); ++i)
+        bus.send_from(this, canopen::tpdo1(nodes_[i], {0x0627, target_[i]}));
       if (++syncs_ % 100 == 0) {
         for (std::uint8_t n : nodes_) bus.send_from(this, canopen::heartbeat(n, canopen::NmtState::operational));
       }
@@ -38,7 +39,9 @@ class Responder final : public VirtualNode {
       if (const auto c = canopen::decode_rpdo1(f, nodes_[i])) target_[i] = c->target;
     }
   }
-  [[nodiscard]] std::int64_t next_event_ns() const noexcept override { return std::numeric_limits<std::int64_t>::max(); }
+  [[nodiscard]] std::int64_t next_event_ns() const noexcept override {
+    return std::numeric_limits<std::int64_t>::max();
+  }
   void on_time(std::int64_t, VirtualBus&) override {}
 
  private:

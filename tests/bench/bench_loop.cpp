@@ -67,8 +67,8 @@ void BM_loop_cycle(benchmark::State& state) {
     loop.reset();
     state.ResumeTiming();
   }
-  state.counters["cycle"] = benchmark::Counter(static_cast<double>(cycles), benchmark::Counter::kIsRate |
-                                                                                benchmark::Counter::kInvert);
+  state.counters["cycle"] =
+      benchmark::Counter(static_cast<double>(cycles), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_loop_cycle)->Unit(benchmark::kMillisecond);
 

@@ -63,11 +63,15 @@ void run(benchmark::State& state, F&& f) {
   }
 }
 
-void quat_to_matrix(benchmark::State& s) { run(s, [&](std::size_t i) { return rotrax::to_matrix(inputs().q[i]); }); }
+void quat_to_matrix(benchmark::State& s) {
+  run(s, [&](std::size_t i) { return rotrax::to_matrix(inputs().q[i]); });
+}
 void eigen_quat_to_matrix(benchmark::State& s) {
   run(s, [&](std::size_t i) { return inputs().q[i].toRotationMatrix(); });
 }
-void matrix_to_quat(benchmark::State& s) { run(s, [&](std::size_t i) { return rotrax::from_matrix(inputs().m[i]); }); }
+void matrix_to_quat(benchmark::State& s) {
+  run(s, [&](std::size_t i) { return rotrax::from_matrix(inputs().m[i]); });
+}
 void eigen_matrix_to_quat(benchmark::State& s) {
   run(s, [&](std::size_t i) { return Eigen::Quaterniond(inputs().m[i]); });
 }
@@ -86,7 +90,9 @@ void euler_zxz_to_quat(benchmark::State& s) {
 void quat_to_euler_zyx_nearest(benchmark::State& s) {
   run(s, [&](std::size_t i) { return rotrax::to_euler(inputs().q[i], zyx_rotating, inputs().euler_zyx[i]); });
 }
-void quat_to_rotvec(benchmark::State& s) { run(s, [&](std::size_t i) { return rotrax::to_rotvec(inputs().q[i]); }); }
+void quat_to_rotvec(benchmark::State& s) {
+  run(s, [&](std::size_t i) { return rotrax::to_rotvec(inputs().q[i]); });
+}
 void rotvec_to_quat(benchmark::State& s) {
   run(s, [&](std::size_t i) { return rotrax::from_rotvec(inputs().rotvec[i]); });
 }

@@ -33,7 +33,9 @@ const std::vector<Case>& cases() {
     std::normal_distribution<double> n;
     std::uniform_real_distribution<double> u(0.0, 1.0);
     const auto quat = [&] { return Eigen::Quaterniond(n(gen), n(gen), n(gen), n(gen)).normalized(); };
-    const auto ball = [&](double r) -> Eigen::Vector3d { return Eigen::Vector3d(n(gen), n(gen), n(gen)).normalized() * r * std::cbrt(u(gen)); };
+    const auto ball = [&](double r) -> Eigen::Vector3d {
+      return Eigen::Vector3d(n(gen), n(gen), n(gen)).normalized() * r * std::cbrt(u(gen));
+    };
     for (std::size_t i = 0; i < kCases; ++i) {
       Case k;
       const double V = 0.05 * std::pow(400.0, u(gen));

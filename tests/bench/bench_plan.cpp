@@ -141,7 +141,10 @@ void BM_Plan_Derived(benchmark::State& state, Method m) {
   state.SetComplexityN(state.range(0));
 }
 BENCHMARK_CAPTURE(BM_Plan_Derived, bezier, Method::bezier)
-    ->RangeMultiplier(10)->Range(100, 100000)->Unit(benchmark::kMillisecond)->Complexity(benchmark::oN);
+    ->RangeMultiplier(10)
+    ->Range(100, 100000)
+    ->Unit(benchmark::kMillisecond)
+    ->Complexity(benchmark::oN);
 
 void BM_Plan_Stretch(benchmark::State& state, Method m) {
   const PlanRequest r = limited_request(static_cast<std::size_t>(state.range(0)), true, m);
@@ -149,7 +152,10 @@ void BM_Plan_Stretch(benchmark::State& state, Method m) {
   state.SetComplexityN(state.range(0));
 }
 BENCHMARK_CAPTURE(BM_Plan_Stretch, bezier, Method::bezier)
-    ->RangeMultiplier(10)->Range(100, 100000)->Unit(benchmark::kMillisecond)->Complexity(benchmark::oN);
+    ->RangeMultiplier(10)
+    ->Range(100, 100000)
+    ->Unit(benchmark::kMillisecond)
+    ->Complexity(benchmark::oN);
 
 // Building the c2 spline with given times (the rate equations: block tridiagonal, iterated).
 void BM_C2_Build(benchmark::State& state) {
@@ -159,6 +165,10 @@ void BM_C2_Build(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(Trajectory(Method::c2, q, t, Ends::scipy).duration());
   state.SetComplexityN(state.range(0));
 }
-BENCHMARK(BM_C2_Build)->RangeMultiplier(10)->Range(10, 100000)->Unit(benchmark::kMillisecond)->Complexity(benchmark::oN);
+BENCHMARK(BM_C2_Build)
+    ->RangeMultiplier(10)
+    ->Range(10, 100000)
+    ->Unit(benchmark::kMillisecond)
+    ->Complexity(benchmark::oN);
 
 }  // namespace

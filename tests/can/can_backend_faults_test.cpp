@@ -64,7 +64,8 @@ TEST_F(CanFaultTest, a_missing_interface_names_it_and_says_how_to_create_it) {
   } catch (const CanError& e) {
     const std::string what = e.what();
     // On a kernel without CAN the message says so instead.
-    EXPECT_TRUE(what.find("'vbus0' does not exist") != std::string::npos || what.find("no SocketCAN") != std::string::npos)
+    EXPECT_TRUE(what.find("'vbus0' does not exist") != std::string::npos ||
+                what.find("no SocketCAN") != std::string::npos)
         << what;
   }
 }
@@ -165,7 +166,8 @@ TEST_F(CanFaultTest, emcy_becomes_a_device_fault_with_its_code) {
   drives[0]->inject(sim::DriveFault::emcy);
   EXPECT_EQ(run_until_fault(*b, 3), hal::Status::device_fault);
   EXPECT_EQ(b->fault(), CanFault::emcy);
-  EXPECT_NE(b->fault_message().find("node 3 (joint 'a'): EMCY 0x2310 (current)"), std::string::npos) << b->fault_message();
+  EXPECT_NE(b->fault_message().find("node 3 (joint 'a'): EMCY 0x2310 (current)"), std::string::npos)
+      << b->fault_message();
   hal::Feedback fb;
   (void)b->read(now(), fb);
   EXPECT_EQ(fb.fault_code, (3u << 24) | (static_cast<std::uint32_t>(CanFault::emcy) << 16) | 0x2310u);
@@ -255,14 +257,14 @@ TEST_F(CanFaultTest, malformed_and_unexpected_frames_are_ignored_and_counted) {
     f.data = {1, 2, 3, 4, 5, 6, 7, 8};
     ASSERT_FALSE(noise->send(f));
   };
-  send(0x183, 3);                 // TPDO1 of node 3, too short
-  send(0x703, 1);                 // heartbeat byte 0x01: not a state
-  send(0x083, 2);                 // EMCY too short
-  send(0x583, 8);                 // SDO response with command byte 0x01: not a valid specifier
-  send(0x123, 8);                 // an id nobody here uses
-  send(0x1234567, 8, true);       // extended frame
-  send(0x203, 0, false, true);    // remote request
-  send(0x190, 6);                 // TPDO1 of node 16 (not configured)
+  send(0x183, 3);               // TPDO1 of node 3, too short
+  send(0x703, 1);               // heartbeat byte 0x01: not a state
+  send(0x083, 2);               // EMCY too short
+  send(0x583, 8);               // SDO response with command byte 0x01: not a valid specifier
+  send(0x123, 8);               // an id nobody here uses
+  send(0x1234567, 8, true);     // extended frame
+  send(0x203, 0, false, true);  // remote request
+  send(0x190, 6);               // TPDO1 of node 16 (not configured)
   hal::Feedback fb;
   EXPECT_EQ(cycle(*b, hold(2), fb), hal::Status::ok) << b->fault_message();
   EXPECT_EQ(counter(*b, "can_malformed_frames"), 4.0);
@@ -278,11 +280,11 @@ TEST_F(CanFaultTest, malformed_and_unexpected_frames_are_ignored_and_counted) {
 
 TEST_F(CanFaultTest, a_receive_overflow_is_counted) {
   add_drive(3);
-  auto b = std::make_unique<CanBackend>(config_for({joint("a", 3)}),
-                                        [this](const std::string&, std::span<const RxFilter>) -> std::unique_ptr<Transport> {
-                                          std::error_code ec;
-                                          return bus.open_port(ec, 64);
-                                        });
+  auto b = std::make_unique<CanBackend>(
+      config_for({joint("a", 3)}), [this](const std::string&, std::span<const RxFilter>) -> std::unique_ptr<Transport> {
+        std::error_code ec;
+        return bus.open_port(ec, 64);
+      });
   hal::BackendSetup setup;
   setup.axis_names = {"a"};
   b->configure(setup);
@@ -362,8 +364,8 @@ TEST(CanValidation, timeouts_that_would_overflow_nanoseconds_are_refused_by_key)
   for (const char* key : {"sdo_timeout_s", "boot_timeout_s", "enable_timeout_s", "heartbeat_timeout_s"}) {
     CanConfig c = config_for({joint("j", 3)});
     const std::string k = key;
-    double& t = k == "sdo_timeout_s" ? c.sdo_timeout_s
-                : k == "boot_timeout_s" ? c.boot_timeout_s
+    double& t = k == "sdo_timeout_s"      ? c.sdo_timeout_s
+                : k == "boot_timeout_s"   ? c.boot_timeout_s
                 : k == "enable_timeout_s" ? c.enable_timeout_s
                                           : c.heartbeat_timeout_s;
     t = 1e300;

@@ -53,7 +53,7 @@ TEST_F(CanBusTest, a_drive_in_fault_is_reset_with_a_rising_edge_before_enabling)
   b->activate();
   EXPECT_EQ(d.drive().state(), cia402::State::operation_enabled);
   EXPECT_EQ(d.drive().controlword_history(), (std::vector<std::uint16_t>{cia402::kFaultReset, cia402::kShutdown,
-                                                                          cia402::kSwitchOn, cia402::kEnableOperation}));
+                                                                         cia402::kSwitchOn, cia402::kEnableOperation}));
 }
 
 TEST_F(CanBusTest, targets_are_scaled_by_counts_gear_sign_and_offset) {
@@ -208,7 +208,7 @@ TEST_F(CanBusTest, configure_refuses_axes_the_config_does_not_name) {
     EXPECT_NE(std::string(e.what()).find("no joint named 'yaw'"), std::string::npos) << e.what();
   }
   EXPECT_THROW(CanBackend(config_for({joint("a", 3), joint("b", 3)}), factory()), CanError);  // node used twice
-  EXPECT_THROW(CanBackend(config_for({joint("a", 0)}), factory()), CanError);                // node id 0
+  EXPECT_THROW(CanBackend(config_for({joint("a", 0)}), factory()), CanError);                 // node id 0
 }
 
 TEST_F(CanBusTest, raw_profile_sends_one_frame_of_scaled_fields_per_cycle) {

@@ -28,7 +28,8 @@ double counter(const CanBackend& b, const std::string& name) {
 class QuickStopTest : public CanBusTest {
  protected:
   // One drive enabled and moving at `speed` [rad/s] after 300 cycles of a ramp.
-  std::unique_ptr<CanBackend> moving(sim::SimDriveOptions o, double speed = 1.0, CanConfig c = config_for({joint("j", 3)})) {
+  std::unique_ptr<CanBackend> moving(sim::SimDriveOptions o, double speed = 1.0,
+                                     CanConfig c = config_for({joint("j", 3)})) {
     add_drive(3, 0.0, o);
     c.velocity_feedback = true;  // TPDO2: the drive's own 0x606C, to see that it moves
     auto b = make_backend(c, {c.joints.at(0).name});

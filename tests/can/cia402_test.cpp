@@ -20,7 +20,8 @@ TEST(Cia402, statusword_decodes_with_the_table_masks) {
   EXPECT_EQ(decode(0x000F), State::fault_reaction_active);
   EXPECT_EQ(decode(0x0000), State::not_ready_to_switch_on);
   // Bits outside the mask (remote, target reached, following error, warning) do not change it.
-  EXPECT_EQ(decode(0x0027 | kRemoteBit | kTargetReachedBit | kFollowingErrorBit | kWarningBit), State::operation_enabled);
+  EXPECT_EQ(decode(0x0027 | kRemoteBit | kTargetReachedBit | kFollowingErrorBit | kWarningBit),
+            State::operation_enabled);
   // Fault with the quick-stop bit set is still fault (mask 0x4F).
   EXPECT_EQ(decode(0x0028), State::fault);
   for (State s : {State::switch_on_disabled, State::ready_to_switch_on, State::switched_on, State::operation_enabled,
@@ -98,47 +99,71 @@ TEST(Cia402, every_command_table_row_against_every_state) {
     // not ready, switch on disabled, ready, switched on, enabled, quick stop (option 2), fault reaction, fault
     std::array<S, 8> expected;
   };
-  const std::array<S, 8> states = {S::not_ready_to_switch_on, S::switch_on_disabled, S::ready_to_switch_on, S::switched_on,
-                                   S::operation_enabled, S::quick_stop_active, S::fault_reaction_active, S::fault};
+  const std::array<S, 8> states = {
+      S::not_ready_to_switch_on, S::switch_on_disabled, S::ready_to_switch_on,    S::switched_on,
+      S::operation_enabled,      S::quick_stop_active,  S::fault_reaction_active, S::fault};
   const Row rows[] = {
-      {"shutdown 0x06", kShutdown, kNoCommand,
-       {S::switch_on_disabled, S::ready_to_switch_on, S::ready_to_switch_on, S::ready_to_switch_on, S::ready_to_switch_on,
+      {"shutdown 0x06",
+       kShutdown,
+       kNoCommand,
+       {S::switch_on_disabled, S::ready_to_switch_on, S::ready_to_switch_on, S::ready_to_switch_on,
+        S::ready_to_switch_on, S::quick_stop_active, S::fault, S::fault}},
+      {"shutdown 0x0E (bit 3 free)",
+       0x000E,
+       kNoCommand,
+       {S::switch_on_disabled, S::ready_to_switch_on, S::ready_to_switch_on, S::ready_to_switch_on,
+        S::ready_to_switch_on, S::quick_stop_active, S::fault, S::fault}},
+      {"switch on 0x07",
+       kSwitchOn,
+       kNoCommand,
+       {S::switch_on_disabled, S::switch_on_disabled, S::switched_on, S::switched_on, S::switched_on,
         S::quick_stop_active, S::fault, S::fault}},
-      {"shutdown 0x0E (bit 3 free)", 0x000E, kNoCommand,
-       {S::switch_on_disabled, S::ready_to_switch_on, S::ready_to_switch_on, S::ready_to_switch_on, S::ready_to_switch_on,
-        S::quick_stop_active, S::fault, S::fault}},
-      {"switch on 0x07", kSwitchOn, kNoCommand,
-       {S::switch_on_disabled, S::switch_on_disabled, S::switched_on, S::switched_on, S::switched_on, S::quick_stop_active,
-        S::fault, S::fault}},
-      {"switch on + enable operation 0x0F", kEnableOperation, kNoCommand,
+      {"switch on + enable operation 0x0F",
+       kEnableOperation,
+       kNoCommand,
        {S::switch_on_disabled, S::switch_on_disabled, S::operation_enabled, S::operation_enabled, S::operation_enabled,
         S::quick_stop_active, S::fault, S::fault}},
-      {"disable voltage 0x00", kDisableVoltage, kNoCommand,
-       {S::switch_on_disabled, S::switch_on_disabled, S::switch_on_disabled, S::switch_on_disabled, S::switch_on_disabled,
-        S::switch_on_disabled, S::fault, S::fault}},
-      {"disable voltage 0x0D (bits 0, 2, 3 free)", 0x000D, kNoCommand,
-       {S::switch_on_disabled, S::switch_on_disabled, S::switch_on_disabled, S::switch_on_disabled, S::switch_on_disabled,
-        S::switch_on_disabled, S::fault, S::fault}},
-      {"quick stop 0x02", kQuickStop, kNoCommand,
-       {S::switch_on_disabled, S::switch_on_disabled, S::switch_on_disabled, S::switch_on_disabled, S::quick_stop_active,
-        S::quick_stop_active, S::fault, S::fault}},
-      {"quick stop 0x0B (bits 0, 3 free)", 0x000B, kNoCommand,
-       {S::switch_on_disabled, S::switch_on_disabled, S::switch_on_disabled, S::switch_on_disabled, S::quick_stop_active,
-        S::quick_stop_active, S::fault, S::fault}},
-      {"fault reset, rising edge", kFaultResetEdge, kDisableVoltage,
+      {"disable voltage 0x00",
+       kDisableVoltage,
+       kNoCommand,
+       {S::switch_on_disabled, S::switch_on_disabled, S::switch_on_disabled, S::switch_on_disabled,
+        S::switch_on_disabled, S::switch_on_disabled, S::fault, S::fault}},
+      {"disable voltage 0x0D (bits 0, 2, 3 free)",
+       0x000D,
+       kNoCommand,
+       {S::switch_on_disabled, S::switch_on_disabled, S::switch_on_disabled, S::switch_on_disabled,
+        S::switch_on_disabled, S::switch_on_disabled, S::fault, S::fault}},
+      {"quick stop 0x02",
+       kQuickStop,
+       kNoCommand,
+       {S::switch_on_disabled, S::switch_on_disabled, S::switch_on_disabled, S::switch_on_disabled,
+        S::quick_stop_active, S::quick_stop_active, S::fault, S::fault}},
+      {"quick stop 0x0B (bits 0, 3 free)",
+       0x000B,
+       kNoCommand,
+       {S::switch_on_disabled, S::switch_on_disabled, S::switch_on_disabled, S::switch_on_disabled,
+        S::quick_stop_active, S::quick_stop_active, S::fault, S::fault}},
+      {"fault reset, rising edge",
+       kFaultResetEdge,
+       kDisableVoltage,
        {S::switch_on_disabled, S::switch_on_disabled, S::ready_to_switch_on, S::switched_on, S::operation_enabled,
         S::quick_stop_active, S::fault, S::switch_on_disabled}},
-      {"fault reset held (no edge)", kFaultReset, kFaultReset,
+      {"fault reset held (no edge)",
+       kFaultReset,
+       kFaultReset,
        {S::switch_on_disabled, S::switch_on_disabled, S::ready_to_switch_on, S::switched_on, S::operation_enabled,
         S::quick_stop_active, S::fault, S::fault}},
-      {"bit 7 with shutdown bits 0x86 (no command)", 0x0086, kFaultReset,
+      {"bit 7 with shutdown bits 0x86 (no command)",
+       0x0086,
+       kFaultReset,
        {S::switch_on_disabled, S::switch_on_disabled, S::ready_to_switch_on, S::switched_on, S::operation_enabled,
         S::quick_stop_active, S::fault, S::fault}},
   };
   for (const Row& r : rows) {
     for (std::size_t i = 0; i < states.size(); ++i) {
       EXPECT_EQ(transition(states[i], r.cw, r.previous), r.expected[i])
-          << r.command << " in " << to_string(states[i]) << ": got " << to_string(transition(states[i], r.cw, r.previous));
+          << r.command << " in " << to_string(states[i]) << ": got "
+          << to_string(transition(states[i], r.cw, r.previous));
     }
   }
 }
@@ -149,7 +174,8 @@ TEST(Cia402, enable_operation_leaves_quick_stop_only_for_the_holding_option_code
   for (std::int16_t option = 0; option <= 8; ++option) {
     const State expected = option >= 5 ? State::operation_enabled : State::quick_stop_active;
     EXPECT_EQ(transition(State::quick_stop_active, kEnableOperation, kQuickStop, option), expected) << option;
-    EXPECT_EQ(transition(State::quick_stop_active, kDisableVoltage, kQuickStop, option), State::switch_on_disabled) << option;
+    EXPECT_EQ(transition(State::quick_stop_active, kDisableVoltage, kQuickStop, option), State::switch_on_disabled)
+        << option;
   }
 }
 

@@ -9,9 +9,9 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "../support/job_file.hpp"
 #include "rotrax/can/can_backend.hpp"
 #include "rotrax/config/job.hpp"
-#include "../support/job_file.hpp"
 
 namespace rotrax {
 namespace {
@@ -101,18 +101,20 @@ TEST_F(CanSection, the_quick_stop_timeout_is_read_and_bounded_at_its_line) {
   const JobConfig job = load_job(write(std::string(kJoints) + "  quick_stop_timeout_s: 0.75\n"));
   std::unique_ptr<hal::Backend> keep;
   EXPECT_DOUBLE_EQ(config(job, keep).quick_stop_timeout_s, 0.75);
-  EXPECT_THAT(error_of(std::string(kJoints) + "  quick_stop_timeout_s: 61\n"),
-              HasSubstr(":17:"));
+  EXPECT_THAT(error_of(std::string(kJoints) + "  quick_stop_timeout_s: 61\n"), HasSubstr(":17:"));
   EXPECT_THAT(error_of(std::string(kJoints) + "  quick_stop_timeout_s: 61\n"),
               HasSubstr("backend.quick_stop_timeout_s: expected at most 60 s"));
-  EXPECT_THAT(error_of(std::string(kJoints) + "  quick_stop_timeout_s: 0\n"), HasSubstr("backend.quick_stop_timeout_s"));
-  EXPECT_THAT(error_of(std::string(kJoints) + "  quick_stop_timeout_s: .nan\n"), HasSubstr("backend.quick_stop_timeout_s"));
+  EXPECT_THAT(error_of(std::string(kJoints) + "  quick_stop_timeout_s: 0\n"),
+              HasSubstr("backend.quick_stop_timeout_s"));
+  EXPECT_THAT(error_of(std::string(kJoints) + "  quick_stop_timeout_s: .nan\n"),
+              HasSubstr("backend.quick_stop_timeout_s"));
 }
 
 TEST_F(CanSection, a_timeout_that_would_overflow_nanoseconds_is_refused_with_its_key_and_bound) {
   EXPECT_THAT(error_of(std::string(kJoints) + "  sdo_timeout_s: 1e300\n"),
               HasSubstr("backend.sdo_timeout_s: expected a value in [0, 60] s"));
-  EXPECT_THAT(error_of(std::string(kJoints) + "  enable_timeout_s: 1e20\n"), HasSubstr("backend.enable_timeout_s: expected a value in [0, 60] s"));
+  EXPECT_THAT(error_of(std::string(kJoints) + "  enable_timeout_s: 1e20\n"),
+              HasSubstr("backend.enable_timeout_s: expected a value in [0, 60] s"));
 }
 
 TEST_F(CanSection, a_missing_interface_key_is_named) {
@@ -130,17 +132,22 @@ TEST_F(CanSection, node_ids_out_of_range_or_twice_are_refused_at_their_line) {
 
 TEST_F(CanSection, a_typo_gets_a_did_you_mean) {
   EXPECT_THAT(error_of(std::string(kJoints) + "  heartbeat_period: 0.1\n"), HasSubstr("heartbeat_period_s"));
-  EXPECT_THAT(error_of("  interface: vcan0\n  joints:\n    - {name: pan, node: 3, count_per_rev: 10}\n    - {name: tilt, node: 4}\n"),
+  EXPECT_THAT(error_of("  interface: vcan0\n  joints:\n    - {name: pan, node: 3, count_per_rev: 10}\n    - {name: "
+                       "tilt, node: 4}\n"),
               HasSubstr("counts_per_rev"));
 }
 
 TEST_F(CanSection, bad_values_say_what_was_expected) {
-  EXPECT_THAT(error_of(std::string(kJoints) + "  profile: canopen\n"), HasSubstr("expected cia402 or raw, got 'canopen'"));
+  EXPECT_THAT(error_of(std::string(kJoints) + "  profile: canopen\n"),
+              HasSubstr("expected cia402 or raw, got 'canopen'"));
   EXPECT_THAT(error_of(std::string(kJoints) + "  bus_load_ceiling: 70\n"), HasSubstr("expected a fraction in (0, 1]"));
-  EXPECT_THAT(error_of("  interface: vcan0\n  joints:\n    - {name: pan, node: 3, sign: 2}\n    - {name: tilt, node: 4}\n"),
-              HasSubstr("expected 1 or -1"));
-  EXPECT_THAT(error_of("  interface: vcan0\n  joints:\n    - {name: pan, node: 3, limits: [1, -1]}\n    - {name: tilt, node: 4}\n"),
-              HasSubstr("min < max"));
+  EXPECT_THAT(
+      error_of("  interface: vcan0\n  joints:\n    - {name: pan, node: 3, sign: 2}\n    - {name: tilt, node: 4}\n"),
+      HasSubstr("expected 1 or -1"));
+  EXPECT_THAT(
+      error_of(
+          "  interface: vcan0\n  joints:\n    - {name: pan, node: 3, limits: [1, -1]}\n    - {name: tilt, node: 4}\n"),
+      HasSubstr("min < max"));
   EXPECT_THAT(error_of(std::string(kJoints) + "  heartbeat_period_s: 0.5\n  heartbeat_timeout_s: 0.2\n"),
               HasSubstr("heartbeat_timeout must exceed heartbeat_period"));
 }
@@ -150,15 +157,19 @@ TEST_F(CanSection, raw_keys_belong_to_the_raw_profile_only) {
   const std::string raw_head = "  interface: can0\n  profile: raw\n  joints:\n    - {name: pan}\n    - {name: tilt}\n";
   EXPECT_THAT(error_of(raw_head + "  raw:\n    command: {id: 0x120, fields: [{offset: 0, size: 2, scale: 1}]}\n"),
               HasSubstr("expected one field per joint (2), got 1"));
-  EXPECT_THAT(error_of(raw_head + "  raw:\n    command: {id: 0x120, length: 2, fields: [{offset: 0, size: 2, scale: 1}, "
-                                  "{offset: 1, size: 2, scale: 1}]}\n"),
-              HasSubstr("raw field 1"));
-  EXPECT_THAT(error_of(raw_head + "  raw:\n    command: {id: 0x800, fields: [{offset: 0, scale: 1}, {offset: 2, scale: 1}]}\n"),
-              HasSubstr("expected an integer in 0..2047"));
-  EXPECT_THAT(error_of("  interface: can0\n  profile: raw\n  joints:\n    - {name: pan, gear_ratio: 2}\n    - {name: tilt}\n"),
-              HasSubstr("backend.joints[0].gear_ratio: is for profile: cia402"));
-  EXPECT_EQ(error_of(raw_head + "  raw:\n    command: {id: 0x120, fields: [{offset: 0, scale: 1}, {offset: 2, scale: 1}]}\n"),
-            "no error");
+  EXPECT_THAT(
+      error_of(raw_head + "  raw:\n    command: {id: 0x120, length: 2, fields: [{offset: 0, size: 2, scale: 1}, "
+                          "{offset: 1, size: 2, scale: 1}]}\n"),
+      HasSubstr("raw field 1"));
+  EXPECT_THAT(
+      error_of(raw_head + "  raw:\n    command: {id: 0x800, fields: [{offset: 0, scale: 1}, {offset: 2, scale: 1}]}\n"),
+      HasSubstr("expected an integer in 0..2047"));
+  EXPECT_THAT(
+      error_of("  interface: can0\n  profile: raw\n  joints:\n    - {name: pan, gear_ratio: 2}\n    - {name: tilt}\n"),
+      HasSubstr("backend.joints[0].gear_ratio: is for profile: cia402"));
+  EXPECT_EQ(
+      error_of(raw_head + "  raw:\n    command: {id: 0x120, fields: [{offset: 0, scale: 1}, {offset: 2, scale: 1}]}\n"),
+      "no error");
 }
 
 }  // namespace

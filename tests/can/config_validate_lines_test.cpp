@@ -6,9 +6,9 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "../support/job_file.hpp"
 #include "rotrax/can/can_backend.hpp"
 #include "rotrax/config/job.hpp"
-#include "../support/job_file.hpp"
 
 namespace rotrax {
 namespace {
@@ -36,21 +36,24 @@ class CanValidateLines : public rotrax::test::JobFileTest {
 };
 
 TEST_F(CanValidateLines, a_heartbeat_timeout_below_the_period_is_named_at_its_own_line) {
-  const std::string e = error_of("  interface: vcan0\n  joints:\n    - {name: pan, node: 3}\n    - {name: tilt, node: 4}\n"
-                                 "  heartbeat_period_s: 0.5\n  heartbeat_timeout_s: 0.2\n");
+  const std::string e = error_of(
+      "  interface: vcan0\n  joints:\n    - {name: pan, node: 3}\n    - {name: tilt, node: 4}\n"
+      "  heartbeat_period_s: 0.5\n  heartbeat_timeout_s: 0.2\n");
   EXPECT_THAT(e, HasSubstr(":18:")) << e;  // the heartbeat_timeout_s line, not the backend's (10)
   EXPECT_THAT(e, HasSubstr("backend.heartbeat_timeout_s: heartbeat_timeout must exceed heartbeat_period")) << e;
 }
 
 TEST_F(CanValidateLines, a_joint_named_twice_is_named_at_the_second_name) {
-  const std::string e = error_of("  interface: vcan0\n  joints:\n    - {name: pan, node: 3}\n    - {name: pan, node: 4}\n");
+  const std::string e =
+      error_of("  interface: vcan0\n  joints:\n    - {name: pan, node: 3}\n    - {name: pan, node: 4}\n");
   EXPECT_THAT(e, HasSubstr(":16:")) << e;
   EXPECT_THAT(e, HasSubstr("backend.joints[1].name: joint named twice")) << e;
 }
 
 TEST_F(CanValidateLines, limits_that_overflow_int32_counts_are_named_at_the_joint_limits) {
-  const std::string e = error_of("  interface: vcan0\n  joints:\n    - {name: pan, node: 3}\n"
-                                 "    - {name: tilt, node: 4, counts_per_rev: 1e10, limits: [-3, 3]}\n");
+  const std::string e = error_of(
+      "  interface: vcan0\n  joints:\n    - {name: pan, node: 3}\n"
+      "    - {name: tilt, node: 4, counts_per_rev: 1e10, limits: [-3, 3]}\n");
   EXPECT_THAT(e, HasSubstr(":16:")) << e;
   EXPECT_THAT(e, HasSubstr("backend.joints[1].limits: joint 'tilt': limits [-3, 3] rad would be")) << e;
 }

@@ -89,7 +89,9 @@ TEST_F(LoopOverCan, an_emcy_mid_run_aborts_with_the_code_in_the_report) {
         drive->inject(sim::DriveFault::emcy);
       }
     }
-    [[nodiscard]] std::int64_t next_event_ns() const noexcept override { return std::numeric_limits<std::int64_t>::max(); }
+    [[nodiscard]] std::int64_t next_event_ns() const noexcept override {
+      return std::numeric_limits<std::int64_t>::max();
+    }
     void on_time(std::int64_t, VirtualBus&) override {}
   } trigger;
   trigger.drive = drives[1].get();

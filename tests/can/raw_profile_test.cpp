@@ -23,7 +23,8 @@ RawLayout two_int16(bool big_endian) {
 }
 
 TEST(RawProfile, fields_are_rounded_scaled_integers_in_the_configured_byte_order) {
-  const std::array<double, 2> v{std::numbers::pi / 2, -std::numbers::pi / 180};  // 90 deg -> 9000 = 0x2328; -1 deg -> -100 = 0xFF9C
+  const std::array<double, 2> v{std::numbers::pi / 2,
+                                -std::numbers::pi / 180};  // 90 deg -> 9000 = 0x2328; -1 deg -> -100 = 0xFF9C
   const Frame le = encode_raw(two_int16(false), v);
   EXPECT_EQ(le.id, 0x120u);
   EXPECT_EQ(le.len, 4);

@@ -77,8 +77,10 @@ TEST(VirtualBus, send_within_retries_a_short_storm_and_drops_after_a_long_one) {
 
 TEST(VirtualBus, error_frames_decode_into_bus_states) {
   EXPECT_EQ(bus_state_after(make_error_frame(CAN_ERR_BUSOFF), BusState::active), BusState::bus_off);
-  EXPECT_EQ(bus_state_after(make_error_frame(CAN_ERR_CRTL, CAN_ERR_CRTL_TX_PASSIVE), BusState::active), BusState::passive);
-  EXPECT_EQ(bus_state_after(make_error_frame(CAN_ERR_CRTL, CAN_ERR_CRTL_RX_WARNING), BusState::active), BusState::warning);
+  EXPECT_EQ(bus_state_after(make_error_frame(CAN_ERR_CRTL, CAN_ERR_CRTL_TX_PASSIVE), BusState::active),
+            BusState::passive);
+  EXPECT_EQ(bus_state_after(make_error_frame(CAN_ERR_CRTL, CAN_ERR_CRTL_RX_WARNING), BusState::active),
+            BusState::warning);
   EXPECT_EQ(bus_state_after(make_error_frame(CAN_ERR_RESTARTED), BusState::bus_off), BusState::active);
   EXPECT_EQ(bus_state_after(make_error_frame(CAN_ERR_LOSTARB), BusState::warning), BusState::warning);
   EXPECT_EQ(bus_state_after(frame(1), BusState::passive), BusState::passive);

@@ -22,9 +22,9 @@ using ::testing::StartsWith;
 class JobFile : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = std::filesystem::path(::testing::TempDir()) /
-           ("rotrax_job_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ =
+        std::filesystem::path(::testing::TempDir()) / ("rotrax_job_" + std::to_string(::getpid()) + "_" +
+                                                       ::testing::UnitTest::GetInstance()->current_test_info()->name());
     std::filesystem::create_directories(dir_);
   }
   void TearDown() override { std::filesystem::remove_all(dir_); }
@@ -81,8 +81,9 @@ TEST_F(JobFile, the_issue_example_loads_every_field) {
                                Eigen::AngleAxisd(20 * d, Eigen::Vector3d::UnitY()) *
                                Eigen::AngleAxisd(10 * d, Eigen::Vector3d::UnitX());
   EXPECT_LT(angular_distance(job.plan.waypoints[1].q, e), 1e-14);
-  EXPECT_LT(angular_distance(job.plan.waypoints[2].q, Eigen::Quaterniond(Eigen::AngleAxisd(1.2, Eigen::Vector3d::UnitZ()))),
-            1e-15);
+  EXPECT_LT(
+      angular_distance(job.plan.waypoints[2].q, Eigen::Quaterniond(Eigen::AngleAxisd(1.2, Eigen::Vector3d::UnitZ()))),
+      1e-15);
   EXPECT_THAT(job.plan.waypoints[1].origin, StartsWith(file() + ":8:"));
   ASSERT_TRUE(job.mount.has_value());
   ASSERT_EQ(job.mount->joints.size(), 2u);
@@ -96,8 +97,9 @@ TEST_F(JobFile, the_issue_example_loads_every_field) {
 }
 
 TEST_F(JobFile, defaults_apply_when_keys_are_absent) {
-  const JobConfig job = load_job(write("job.yaml", "trajectory:\n  waypoints:\n    - {quat: [1, 0, 0, 0]}\n"
-                                                   "    - {rotvec: [0.1, 0, 0]}\n"));
+  const JobConfig job = load_job(write("job.yaml",
+                                       "trajectory:\n  waypoints:\n    - {quat: [1, 0, 0, 0]}\n"
+                                       "    - {rotvec: [0.1, 0, 0]}\n"));
   EXPECT_EQ(job.plan.method, Method::bezier);
   EXPECT_EQ(job.rate_hz, 1000.0);
   EXPECT_EQ(job.euler, EulerConvention{});
@@ -124,7 +126,8 @@ TEST_F(JobFile, non_finite_numbers_are_refused) {
   text.replace(text.find("[2, 0, 0, 0]"), 12, "[.nan, 0, 0, 0]");
   EXPECT_THAT(error(text), HasSubstr(":7:"));
   EXPECT_THAT(error(text), HasSubstr("expected a finite number, got '.nan'"));
-  EXPECT_THAT(error("trajectory:\n  rate_hz: .inf\n  waypoints: []\n"), HasSubstr("trajectory.rate_hz: expected a finite number"));
+  EXPECT_THAT(error("trajectory:\n  rate_hz: .inf\n  waypoints: []\n"),
+              HasSubstr("trajectory.rate_hz: expected a finite number"));
 }
 
 TEST_F(JobFile, wrong_types_say_what_was_expected_and_what_was_found) {
@@ -172,8 +175,9 @@ TEST_F(JobFile, method_c2_takes_its_end_rules_and_the_jerk_limit) {
   EXPECT_EQ(load_job(write("job.yaml", "trajectory:\n  method: c2\n  ends: scipy\n" + waypoints)).plan.ends,
             Ends::scipy);
   EXPECT_EQ(load_job(write("job.yaml", "trajectory:\n  method: c2\n  ends: rest\n" + waypoints)).plan.ends, Ends::rest);
-  const JobConfig j = load_job(write(
-      "job.yaml", "trajectory:\n  method: c2\n  limits: {max_angular_velocity: 2, max_angular_jerk: 40}\n" + waypoints));
+  const JobConfig j = load_job(
+      write("job.yaml",
+            "trajectory:\n  method: c2\n  limits: {max_angular_velocity: 2, max_angular_jerk: 40}\n" + waypoints));
   EXPECT_EQ(j.plan.limits.max_angular_jerk, 40.0);
   EXPECT_THAT(error("trajectory:\n  ends: natural\n" + waypoints),
               HasSubstr(":2:9: trajectory.ends: 'natural' needs method: c2"));
@@ -261,18 +265,21 @@ TEST_F(JobFile, a_waypoint_with_huge_components_normalises_instead_of_becoming_z
   }
   EXPECT_NEAR(job.plan.waypoints[1].q.w(), 1.0, 1e-15);
   EXPECT_NEAR(job.plan.waypoints[2].q.z(), 1.0, 1e-15);
-  const JobConfig inline_job = load_job(write("inline.yaml", "trajectory:\n  waypoints:\n    - {t: 0, quat: [1, 0, 0, 0]}\n    - {t: 1, quat: [1e308, 1e308, 0, 0]}\n"));
+  const JobConfig inline_job = load_job(
+      write("inline.yaml",
+            "trajectory:\n  waypoints:\n    - {t: 0, quat: [1, 0, 0, 0]}\n    - {t: 1, quat: [1e308, 1e308, 0, 0]}\n"));
   EXPECT_NEAR(inline_job.plan.waypoints[1].q.w(), std::sqrt(0.5), 1e-15);
 }
 
 TEST_F(JobFile, waypoints_amc_reads_the_root_bone) {
   const std::string amc = std::string(ROTRAX_TEST_DATA_DIR) + "/mocap/131_04-dance.amc";
-  const JobConfig job = load_job(write(
-      "job.yaml", "trajectory:\n  waypoints_amc: {file: " + amc + ", bone: root, every: 21, fps: 120, first: 441, count: 8}\n"));
+  const JobConfig job = load_job(write("job.yaml", "trajectory:\n  waypoints_amc: {file: " + amc +
+                                                       ", bone: root, every: 21, fps: 120, first: 441, count: 8}\n"));
   ASSERT_EQ(job.plan.waypoints.size(), 8u);
   EXPECT_DOUBLE_EQ(*job.plan.waypoints[1].t, 21.0 / 120.0);
   EXPECT_THAT(error("trajectory:\n  waypoints_amc: {file: " + amc + ", bone: nose}\n"), HasSubstr("waypoints"));
-  EXPECT_THAT(error("trajectory:\n  waypoints_amc: {file: " + amc + ", evry: 3}\n"), HasSubstr("did you mean 'every'?"));
+  EXPECT_THAT(error("trajectory:\n  waypoints_amc: {file: " + amc + ", evry: 3}\n"),
+              HasSubstr("did you mean 'every'?"));
 }
 
 }  // namespace

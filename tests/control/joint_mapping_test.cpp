@@ -62,8 +62,8 @@ TEST(NearestEquivalent, equals_to_euler_with_previous_bit_for_bit) {
     const double singular = c.proper() ? 0.0 : 0.5 * kPi;
     for (int k = 0; k < kSamples; ++k) {
       // Every eighth sample at gimbal lock (the middle angle at its singular value).
-      const Eigen::Quaterniond q = k % 8 == 0 ? from_euler(Eigen::Vector3d(prev(rng), singular, prev(rng)), c)
-                                              : random_rotation(rng);
+      const Eigen::Quaterniond q =
+          k % 8 == 0 ? from_euler(Eigen::Vector3d(prev(rng), singular, prev(rng)), c) : random_rotation(rng);
       const Eigen::Vector3d p(prev(rng), prev(rng), prev(rng));
       const EulerAngles expected = to_euler(q, c, p);
       const EulerAngles got = nearest_equivalent(q, to_euler(q, c), c, p);

@@ -33,10 +33,13 @@ TEST(LogRing, drain_thread_delivers_every_record_in_order) {
   std::uint64_t expected = 0;
   bool in_order = true;
   {
-    LogDrain drain(ring, [&](const LogRecord& rec) {
-      in_order = in_order && rec.cycle == expected;
-      ++expected;
-    }, std::chrono::milliseconds(1));
+    LogDrain drain(
+        ring,
+        [&](const LogRecord& rec) {
+          in_order = in_order && rec.cycle == expected;
+          ++expected;
+        },
+        std::chrono::milliseconds(1));
     LogRecord r;
     for (std::uint64_t i = 0; i < 20000; ++i) {
       r.cycle = i;

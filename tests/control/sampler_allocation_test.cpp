@@ -3,8 +3,8 @@
 
 #include <gtest/gtest.h>
 
-#include "../support/alloc_counter.hpp"
 #include "../plan/reference_data.hpp"
+#include "../support/alloc_counter.hpp"
 #include "rotrax/control/sampler.hpp"
 
 namespace rotrax {

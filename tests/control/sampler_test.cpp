@@ -19,9 +19,7 @@ constexpr double kPi = std::numbers::pi;
 
 const EulerConvention kZYX{{Axis::Z, Axis::Y, Axis::X}, AxesFrame::Rotating};
 
-Eigen::Quaterniond pan_tilt(double pan, double tilt) {
-  return from_euler(Eigen::Vector3d(pan, tilt, 0.0), kZYX);
-}
+Eigen::Quaterniond pan_tilt(double pan, double tilt) { return from_euler(Eigen::Vector3d(pan, tilt, 0.0), kZYX); }
 
 Trajectory timed(Method m, const std::vector<Eigen::Quaterniond>& q, double dt = 1.0) {
   std::vector<double> t(q.size());

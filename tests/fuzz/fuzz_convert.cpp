@@ -12,7 +12,8 @@
 #include "fuzz_util.hpp"
 
 namespace {
-const char* const kFormats[] = {"quat", "matrix", "rotvec", "axis-angle", "euler:ZYX", "euler:xyz", "euler:ZXZ", "euler:yxy"};
+const char* const kFormats[] = {"quat",      "matrix",    "rotvec",    "axis-angle",
+                                "euler:ZYX", "euler:xyz", "euler:ZXZ", "euler:yxy"};
 }
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

@@ -24,9 +24,9 @@ bool same(const sim::Request& a, const sim::Request& b, const std::uint8_t* pa, 
   const bool values_same = (a.values == nullptr && b.values == nullptr) ||
                            (a.values != nullptr && b.values != nullptr && a.values - pa == b.values - pb);
   return a.function == b.function && a.exception == b.exception && a.read.start == b.read.start &&
-         a.read.count == b.read.count && a.input_registers == b.input_registers &&
-         a.write.start == b.write.start && a.write.count == b.write.count && a.mask == b.mask &&
-         a.and_mask == b.and_mask && a.or_mask == b.or_mask && values_same;
+         a.read.count == b.read.count && a.input_registers == b.input_registers && a.write.start == b.write.start &&
+         a.write.count == b.write.count && a.mask == b.mask && a.and_mask == b.and_mask && a.or_mask == b.or_mask &&
+         values_same;
 }
 
 }  // namespace

@@ -27,7 +27,8 @@ class MemFile {
       done += static_cast<std::size_t>(n);
     }
   }
-  explicit MemFile(const std::string& text) : MemFile(reinterpret_cast<const std::uint8_t*>(text.data()), text.size()) {}
+  explicit MemFile(const std::string& text)
+      : MemFile(reinterpret_cast<const std::uint8_t*>(text.data()), text.size()) {}
   MemFile(const MemFile&) = delete;
   MemFile& operator=(const MemFile&) = delete;
   ~MemFile() { ::close(fd_); }

@@ -5,8 +5,8 @@
 
 #include <atomic>
 
-#include "../support/alloc_counter.hpp"
 #include "../control/test_sources.hpp"
+#include "../support/alloc_counter.hpp"
 #include "backend/sim_backend.hpp"
 #include "rotrax/control/loop.hpp"
 #include "rotrax/control/sampler.hpp"
@@ -64,11 +64,11 @@ TEST(NoAllocation, controlled_stop_does_not_allocate) {
 }
 
 TEST(NoAllocation, faults_and_watchdog_do_not_allocate) {
-  const Counted c = run_counting(test::joint_setup(2),
-                                 {sim::Fault{.kind = sim::FaultKind::feedback_delayed, .at_cycle = 100, .cycles = 100,
-                                             .delay_cycles = 5},
-                                  sim::Fault{.kind = sim::FaultKind::feedback_frozen, .at_cycle = 300}},
-                                 -1);
+  const Counted c = run_counting(
+      test::joint_setup(2),
+      {sim::Fault{.kind = sim::FaultKind::feedback_delayed, .at_cycle = 100, .cycles = 100, .delay_cycles = 5},
+       sim::Fault{.kind = sim::FaultKind::feedback_frozen, .at_cycle = 300}},
+      -1);
   EXPECT_GT(c.writes, 320U);
   EXPECT_EQ(c.last - c.first, 0U);
 }

@@ -22,15 +22,9 @@ Eigen::Matrix3d elemental(Axis a, double t) {
   const double s = std::sin(t);
   Eigen::Matrix3d r;
   switch (a) {
-    case Axis::X:
-      r << 1, 0, 0, 0, c, -s, 0, s, c;
-      break;
-    case Axis::Y:
-      r << c, 0, s, 0, 1, 0, -s, 0, c;
-      break;
-    default:
-      r << c, -s, 0, s, c, 0, 0, 0, 1;
-      break;
+    case Axis::X: r << 1, 0, 0, 0, c, -s, 0, s, c; break;
+    case Axis::Y: r << c, 0, s, 0, 1, 0, -s, 0, c; break;
+    default: r << c, -s, 0, s, c, 0, 0, 0, 1; break;
   }
   return r;
 }
@@ -257,9 +251,11 @@ TEST_P(EulerAll, singular_quaternions_decompose_without_nan) {
   const EulerConvention c = GetParam();
   const double r = std::sqrt(0.5);
   const std::vector<Eigen::Quaterniond> qs{
-      {1, 0, 0, 0},  {-1, 0, 0, 0}, {0, 1, 0, 0},   {0, 0, 1, 0},   {0, 0, 0, 1},     {0, r, r, 0},
-      {0, r, 0, -r}, {r, r, 0, 0},  {r, 0, -r, 0},  {r, 0, 0, r},   {-r, 0, r, 0},    {0.5, 0.5, 0.5, 0.5},
-      {0.5, -0.5, 0.5, -0.5},       {1e-17, 0.6, 0, 0.8},          {-std::cos(1e-9), 0, std::sin(1e-9), 0}};
+      {1, 0, 0, 0},           {-1, 0, 0, 0},        {0, 1, 0, 0},
+      {0, 0, 1, 0},           {0, 0, 0, 1},         {0, r, r, 0},
+      {0, r, 0, -r},          {r, r, 0, 0},         {r, 0, -r, 0},
+      {r, 0, 0, r},           {-r, 0, r, 0},        {0.5, 0.5, 0.5, 0.5},
+      {0.5, -0.5, 0.5, -0.5}, {1e-17, 0.6, 0, 0.8}, {-std::cos(1e-9), 0, std::sin(1e-9), 0}};
   for (const Eigen::Quaterniond& q : qs) {
     SCOPED_TRACE(q.coeffs().transpose());
     const EulerAngles e = to_euler(q, c);
@@ -373,14 +369,16 @@ TEST_P(EulerAll, rate_jacobian_matches_a_central_difference_and_is_singular_at_l
     const Eigen::Vector3d a(0.3, singular_middle(c, which), -1.1);
     EXPECT_LT(std::abs(euler_rate_jacobian(a, c).determinant()), 1e-15);
   }
-  EXPECT_GT(std::abs(euler_rate_jacobian(Eigen::Vector3d(0.3, singular_middle(c, 0) + (c.proper() ? 0.5 : -0.5), -1.1), c).determinant()), 0.4);
+  EXPECT_GT(
+      std::abs(euler_rate_jacobian(Eigen::Vector3d(0.3, singular_middle(c, 0) + (c.proper() ? 0.5 : -0.5), -1.1), c)
+                   .determinant()),
+      0.4);
 }
 
-INSTANTIATE_TEST_SUITE_P(All24, EulerAll, ::testing::ValuesIn(EulerConvention::all()),
-                         [](const auto& param_info) {
-                           const EulerConvention& c = param_info.param;
-                           return c.name() + (c.frame == AxesFrame::Static ? "_static" : "_rotating");
-                         });
+INSTANTIATE_TEST_SUITE_P(All24, EulerAll, ::testing::ValuesIn(EulerConvention::all()), [](const auto& param_info) {
+  const EulerConvention& c = param_info.param;
+  return c.name() + (c.frame == AxesFrame::Static ? "_static" : "_rotating");
+});
 
 }  // namespace
 }  // namespace rotrax

@@ -59,11 +59,10 @@ TEST_P(EulerTrigAll, sines_and_cosines_agree_with_the_angles_and_the_angles_are_
   std::printf("%s: worst |trig - std::sin/cos(angle)| %.3g\n", c.name().c_str(), worst);
 }
 
-INSTANTIATE_TEST_SUITE_P(All24, EulerTrigAll, ::testing::ValuesIn(EulerConvention::all()),
-                         [](const auto& param_info) {
-                           const EulerConvention& c = param_info.param;
-                           return c.name() + (c.frame == AxesFrame::Static ? "_static" : "_rotating");
-                         });
+INSTANTIATE_TEST_SUITE_P(All24, EulerTrigAll, ::testing::ValuesIn(EulerConvention::all()), [](const auto& param_info) {
+  const EulerConvention& c = param_info.param;
+  return c.name() + (c.frame == AxesFrame::Static ? "_static" : "_rotating");
+});
 
 }  // namespace
 }  // namespace rotrax

@@ -89,18 +89,18 @@ TEST_P(FromMatrixBranch, recovers_the_half_angle_quaternion) {
   EXPECT_TRUE(got.w() > 0.0 || (got.w() == 0.0 && canonical(got).coeffs() == got.coeffs()));
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    AllFourTraceBranches, FromMatrixBranch,
-    ::testing::Values(BranchCase{"identity", {1, 0, 0}, 0.0}, BranchCase{"small", {1, 2, 3}, 1e-9},
-                      BranchCase{"half_turn_generic", {1, -2, 0.5}, 1.0},
-                      BranchCase{"pi_about_x", {1, 0, 0}, pi}, BranchCase{"pi_about_y", {0, 1, 0}, pi},
-                      BranchCase{"pi_about_z", {0, 0, 1}, pi},
-                      BranchCase{"near_pi_about_x", {1, 1e-3, -2e-3}, pi - 1e-6},
-                      BranchCase{"near_pi_about_y", {2e-3, 1, 1e-3}, pi - 1e-6},
-                      BranchCase{"near_pi_about_z", {-1e-3, 2e-3, 1}, pi - 1e-6},
-                      BranchCase{"pi_about_diagonal", {1, 1, 1}, pi},
-                      BranchCase{"w_near_zero_negative_z", {0.3, -0.2, -1}, pi - 1e-12}),
-    [](const auto& param_info) { return std::string(param_info.param.name); });
+INSTANTIATE_TEST_SUITE_P(AllFourTraceBranches, FromMatrixBranch,
+                         ::testing::Values(BranchCase{"identity", {1, 0, 0}, 0.0}, BranchCase{"small", {1, 2, 3}, 1e-9},
+                                           BranchCase{"half_turn_generic", {1, -2, 0.5}, 1.0},
+                                           BranchCase{"pi_about_x", {1, 0, 0}, pi},
+                                           BranchCase{"pi_about_y", {0, 1, 0}, pi},
+                                           BranchCase{"pi_about_z", {0, 0, 1}, pi},
+                                           BranchCase{"near_pi_about_x", {1, 1e-3, -2e-3}, pi - 1e-6},
+                                           BranchCase{"near_pi_about_y", {2e-3, 1, 1e-3}, pi - 1e-6},
+                                           BranchCase{"near_pi_about_z", {-1e-3, 2e-3, 1}, pi - 1e-6},
+                                           BranchCase{"pi_about_diagonal", {1, 1, 1}, pi},
+                                           BranchCase{"w_near_zero_negative_z", {0.3, -0.2, -1}, pi - 1e-12}),
+                         [](const auto& param_info) { return std::string(param_info.param.name); });
 
 TEST(Rotation, from_matrix_is_canonical_for_random_rotations) {
   test::Random rng;

@@ -30,7 +30,8 @@ double max_abs_diff(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
 Eigen::Quaterniond shoemake(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b, double u) {
   const Eigen::Quaterniond bs = a.dot(b) < 0.0 ? negated(b) : b;
   const double w = std::acos(std::min(1.0, a.dot(bs)));
-  const Eigen::Vector4d c = std::sin((1.0 - u) * w) / std::sin(w) * a.coeffs() + std::sin(u * w) / std::sin(w) * bs.coeffs();
+  const Eigen::Vector4d c =
+      std::sin((1.0 - u) * w) / std::sin(w) * a.coeffs() + std::sin(u * w) / std::sin(w) * bs.coeffs();
   return Eigen::Quaterniond(c);
 }
 

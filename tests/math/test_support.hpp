@@ -47,12 +47,9 @@ class CsvTable {
   [[nodiscard]] const std::string& text(std::size_t row, const std::string& column) const {
     return rows_.at(row).at(index_.at(column));
   }
-  [[nodiscard]] double number(std::size_t row, const std::string& column) const {
-    return std::stod(text(row, column));
-  }
+  [[nodiscard]] double number(std::size_t row, const std::string& column) const { return std::stod(text(row, column)); }
   [[nodiscard]] Eigen::Quaterniond quat(std::size_t row, const std::string& prefix) const {
-    return {number(row, prefix + "w"), number(row, prefix + "x"), number(row, prefix + "y"),
-            number(row, prefix + "z")};
+    return {number(row, prefix + "w"), number(row, prefix + "x"), number(row, prefix + "y"), number(row, prefix + "z")};
   }
 
  private:

@@ -50,11 +50,12 @@ TEST(TrigKernels, atan_unit_is_within_four_ulp_on_zero_to_one) {
   const std::size_t n = test::Random::count(200000);
   // The reduction edges tan(pi/24), tan(pi/8), tan(5 pi/24) and the ends, then uniform and
   // log-uniform arguments (small ones must keep their relative accuracy).
-  const std::array<double, 8> fixed{0.0, 1e-300, 1e-8, 0.13165249758739583, 0.41421356237309515,
-                                    0.7673269879789604, 1.0, std::nextafter(1.0, 0.0)};
+  const std::array<double, 8> fixed{
+      0.0, 1e-300, 1e-8, 0.13165249758739583, 0.41421356237309515, 0.7673269879789604, 1.0, std::nextafter(1.0, 0.0)};
   double worst = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
-    const double t = i < fixed.size() ? fixed[i] : (i % 2 == 0 ? rng.uniform(0.0, 1.0) : std::pow(10.0, rng.uniform(-12.0, 0.0)));
+    const double t =
+        i < fixed.size() ? fixed[i] : (i % 2 == 0 ? rng.uniform(0.0, 1.0) : std::pow(10.0, rng.uniform(-12.0, 0.0)));
     worst = std::max(worst, ulps(kernel::atan_unit(t), std::atan(static_cast<long double>(t))));
   }
   std::printf("worst: %.3g ulp\n", worst);
@@ -79,9 +80,18 @@ TEST(TrigKernels, atan2_is_within_four_ulp_in_every_quadrant) {
 
 TEST(TrigKernels, atan2_matches_libm_at_signed_zeros_and_on_the_axes) {
   const double z = 0.0, nz = -0.0;
-  const std::array<std::array<double, 2>, 12> cases{{{z, z},     {nz, z},     {z, nz},     {nz, nz},
-                                                     {1.0, z},   {1.0, nz},   {-1.0, z},   {-1.0, nz},
-                                                     {z, 1.0},   {nz, 1.0},   {z, -1.0},   {nz, -1.0}}};
+  const std::array<std::array<double, 2>, 12> cases{{{z, z},
+                                                     {nz, z},
+                                                     {z, nz},
+                                                     {nz, nz},
+                                                     {1.0, z},
+                                                     {1.0, nz},
+                                                     {-1.0, z},
+                                                     {-1.0, nz},
+                                                     {z, 1.0},
+                                                     {nz, 1.0},
+                                                     {z, -1.0},
+                                                     {nz, -1.0}}};
   for (const auto& [y, x] : cases) {
     const double got = kernel::atan2(y, x), want = std::atan2(y, x);
     EXPECT_EQ(got, want) << y << " " << x;

@@ -141,7 +141,7 @@ TEST_F(BackendTcpResync, a_resync_connect_spans_cycles_and_ends_at_its_deadline_
     EXPECT_EQ(b.write(at(t), joints({0.0, 0.0, 0.0})), hal::Status::timeout);
   }
   EXPECT_EQ(counter(b, "connect_pending"), 40.0);
-  EXPECT_EQ(counter(b, "resyncs"), 1.0);  // one connect, polled; never restarted
+  EXPECT_EQ(counter(b, "resyncs"), 1.0);   // one connect, polled; never restarted
   EXPECT_EQ(counter(b, "timeouts"), 1.0);  // the one transaction that timed out
   EXPECT_EQ(counter(b, "disconnects"), 0.0);
   EXPECT_THAT(b.last_error(), ::testing::HasSubstr("resync"));

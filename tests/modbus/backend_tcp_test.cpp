@@ -164,7 +164,8 @@ TEST_F(BackendTcp, a_slow_reply_times_out_and_the_link_recovers_after) {
   EXPECT_EQ(b.read(rotrax::test::monotonic_now(), fb), Status::timeout);
   gimbal->inject(sim::GimbalFault::none);
   std::this_thread::sleep_for(std::chrono::milliseconds(60));  // let the late reply arrive, to be flushed
-  EXPECT_TRUE(cycle_until(b, joints({0.0, 0.0, 0.0}), [](Status r, Status w) { return r == Status::ok && w == Status::ok; }, 500));
+  EXPECT_TRUE(cycle_until(
+      b, joints({0.0, 0.0, 0.0}), [](Status r, Status w) { return r == Status::ok && w == Status::ok; }, 500));
 }
 
 TEST_F(BackendTcp, a_dropped_connection_reconnects_with_backoff_and_then_only_holds) {
@@ -188,7 +189,7 @@ TEST_F(BackendTcp, a_dropped_connection_reconnects_with_backoff_and_then_only_ho
   EXPECT_EQ(s.connections, 2u);
   EXPECT_EQ(s.controlword, kControlHold);
   EXPECT_LT(std::abs(s.target[0] - 0.9), 1.0);  // sanity: the snapshot is of this gimbal
-  EXPECT_NE(s.target[0], 0.9);                   // never streamed after the loss
+  EXPECT_NE(s.target[0], 0.9);                  // never streamed after the loss
   double reconnects = 0;
   for (const auto& [k, v] : b.counters()) {
     if (k == "reconnects") reconnects = v;
@@ -311,7 +312,8 @@ TEST_F(BackendTcp, stop_holds_and_deactivate_disables) {
   ASSERT_EQ(b.write(rotrax::test::monotonic_now(), joints({0.3, 0.0, 0.0})), Status::ok);
   b.stop();
   EXPECT_EQ(gimbal->snapshot().statusword & kStatusHolding, kStatusHolding);
-  EXPECT_EQ(b.write(rotrax::test::monotonic_now(), joints({0.6, 0.0, 0.0})), Status::ok);  // keeps the hold (and the watchdog) alive
+  EXPECT_EQ(b.write(rotrax::test::monotonic_now(), joints({0.6, 0.0, 0.0})),
+            Status::ok);  // keeps the hold (and the watchdog) alive
   EXPECT_EQ(gimbal->snapshot().controlword, kControlHold);
   b.deactivate();
   EXPECT_EQ(gimbal->snapshot().statusword, 0);

@@ -8,8 +8,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "rotrax/config/job.hpp"
 #include "../support/job_file.hpp"
+#include "rotrax/config/job.hpp"
 #include "rotrax/modbus/backend.hpp"
 
 namespace rotrax {
@@ -95,7 +95,8 @@ TEST_F(ModbusSection, durations_that_would_overflow_a_conversion_are_refused_wit
   EXPECT_THAT(e, HasSubstr("backend.response_timeout_s"));
   EXPECT_THAT(e, HasSubstr("60"));
   EXPECT_THAT(error_of("  frozen_time_s: 1e300\n"), HasSubstr("backend.frozen_time_s"));
-  EXPECT_THAT(error_of("  reconnect_max_s: 1e12\n"), HasSubstr("backend.reconnect_max_s: expected a value in [0, 60] s"));
+  EXPECT_THAT(error_of("  reconnect_max_s: 1e12\n"),
+              HasSubstr("backend.reconnect_max_s: expected a value in [0, 60] s"));
 }
 
 TEST_F(ModbusSection, a_scale_that_leaves_no_int32_range_is_refused) {

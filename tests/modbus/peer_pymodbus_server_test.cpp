@@ -59,11 +59,12 @@ class PymodbusServer : public ::testing::TestWithParam<bool> {  // param: write_
   void run(WordOrder order) {
     const auto dir = std::filesystem::path(ROTRAX_BINARY_DIR) / "tests" / "modbus_peer";
     std::filesystem::create_directories(dir);
-    const auto log = dir / (std::string(GetParam() ? "fc23" : "fc16") + (order == WordOrder::low_first ? "_low" : "_high") + ".jsonl");
-    PeerProcess peer({"/usr/bin/python3", std::string(ROTRAX_SOURCE_DIR) + "/tests/modbus/peer_pymodbus_server.py",
-                      "--log", log.string(), "--axes", "3", "--word-order",
-                      order == WordOrder::low_first ? "low" : "high"},
-                     (dir / "peer_stderr.txt").string());  // pymodbus logs its shutdown there
+    const auto log = dir / (std::string(GetParam() ? "fc23" : "fc16") +
+                            (order == WordOrder::low_first ? "_low" : "_high") + ".jsonl");
+    PeerProcess peer(
+        {"/usr/bin/python3", std::string(ROTRAX_SOURCE_DIR) + "/tests/modbus/peer_pymodbus_server.py", "--log",
+         log.string(), "--axes", "3", "--word-order", order == WordOrder::low_first ? "low" : "high"},
+        (dir / "peer_stderr.txt").string());  // pymodbus logs its shutdown there
     const std::string hello = peer.line();
     ASSERT_EQ(hello.rfind("port ", 0), 0u) << "peer said: '" << hello << "'";
 
@@ -94,7 +95,8 @@ class PymodbusServer : public ::testing::TestWithParam<bool> {  // param: write_
       sent.push_back(sp);
       if (k > 0) {  // the peer reports the previous target as reached; rotrax decodes it back
         for (std::size_t i = 0; i < 3; ++i) {
-          EXPECT_NEAR(fb.position[i], sent[static_cast<std::size_t>(k - 1)].joint_pos[i], 0.5 / c.axes[i].scale + 1e-12);
+          EXPECT_NEAR(fb.position[i], sent[static_cast<std::size_t>(k - 1)].joint_pos[i],
+                      0.5 / c.axes[i].scale + 1e-12);
         }
       }
     }
@@ -110,8 +112,10 @@ class PymodbusServer : public ::testing::TestWithParam<bool> {  // param: write_
       ASSERT_EQ(e.pos.size(), 3u);
       for (std::size_t i = 0; i < 3; ++i) {
         const AxisScaling& a = c.axes[i];
-        EXPECT_EQ(e.pos[i], std::llround((a.sign * sent[k].joint_pos[i] + a.offset) * a.scale)) << "write " << k << " axis " << i;
-        EXPECT_EQ(e.vel[i], std::llround(a.sign * sent[k].joint_vel[i] * a.velocity_scale)) << "write " << k << " axis " << i;
+        EXPECT_EQ(e.pos[i], std::llround((a.sign * sent[k].joint_pos[i] + a.offset) * a.scale))
+            << "write " << k << " axis " << i;
+        EXPECT_EQ(e.vel[i], std::llround(a.sign * sent[k].joint_vel[i] * a.velocity_scale))
+            << "write " << k << " axis " << i;
       }
       if (k > 0) {
         EXPECT_EQ(e.seq, (entries[first + k - 1].seq + 1) % 65536);
@@ -143,8 +147,8 @@ TEST(PymodbusServerRun, a_rotrax_run_leaves_the_planned_targets_in_the_registers
       << "backend:\n  type: modbus\n  stream: joints\n  port: " << hello.substr(5)
       << "\n  response_timeout_s: 0.5\n  frozen_time_s: 0\n";
   const int rc = test::run_program({std::string(ROTRAX_BINARY_DIR) + "/rotrax", "run", (dir / "run.yaml").string(),
-                                       "--log", (dir / "run.csv").string()},
-                                      (dir / "run.txt").string());
+                                    "--log", (dir / "run.csv").string()},
+                                   (dir / "run.txt").string());
   ASSERT_EQ(rc, 0) << std::ifstream(dir / "run.txt").rdbuf();
 
   // The commands of the run, in counts (1e-4 rad), from the CSV's cmd_<joint> columns.

@@ -25,12 +25,13 @@ TEST(RegisterMap, high_first_matches_libmodbus_int32_macros) {
     std::uint16_t ref[2] = {};
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wconversion"  // inside libmodbus' macro
-    MODBUS_SET_INT32_TO_INT16(ref, 0, v);  // libmodbus: high word first
+    MODBUS_SET_INT32_TO_INT16(ref, 0, v);      // libmodbus: high word first
 #pragma GCC diagnostic pop
     const auto ours = encode_i32(v, WordOrder::high_first);
     EXPECT_EQ(ours[0], ref[0]) << v;
     EXPECT_EQ(ours[1], ref[1]) << v;
-    EXPECT_EQ(static_cast<std::int32_t>(MODBUS_GET_INT32_FROM_INT16(ref, 0)), decode_i32(ref[0], ref[1], WordOrder::high_first));
+    EXPECT_EQ(static_cast<std::int32_t>(MODBUS_GET_INT32_FROM_INT16(ref, 0)),
+              decode_i32(ref[0], ref[1], WordOrder::high_first));
   }
 }
 
@@ -58,7 +59,7 @@ TEST(RegisterMap, int32_round_trips_in_both_word_orders) {
 
 TEST(RegisterMap, counts_round_half_away_from_zero_and_saturate) {
   bool sat = false;
-  EXPECT_EQ(to_counts(0.00005, 1e4, sat), 1);   // 0.5 count
+  EXPECT_EQ(to_counts(0.00005, 1e4, sat), 1);  // 0.5 count
   EXPECT_EQ(to_counts(-0.00005, 1e4, sat), -1);
   EXPECT_EQ(to_counts(0.123456, 1e4, sat), 1235);
   EXPECT_FALSE(sat);
@@ -90,7 +91,7 @@ TEST(RegisterMap, command_lands_at_the_default_addresses_in_1e4_units) {
   cmd.mode = kModePosition;
   cmd.sequence = 42;
   cmd.watchdog_ms = 100;
-  cmd.position = {0.1, -0.5, 3.0};    // -> 1000, -5000, 30000 counts
+  cmd.position = {0.1, -0.5, 3.0};     // -> 1000, -5000, 30000 counts
   cmd.velocity = {0.0, 2.0, -0.0001};  // -> 0, 20000, -1 counts
   std::vector<std::uint16_t> r(c.command_block().count);
   ASSERT_TRUE(c.encode(cmd, r));

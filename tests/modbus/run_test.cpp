@@ -15,9 +15,9 @@
 
 namespace {
 
-using ::testing::HasSubstr;
 using rotrax::modbus::test::PeerProcess;
 using rotrax::modbus::test::run_program;
+using ::testing::HasSubstr;
 
 const std::string kBin = ROTRAX_BINARY_DIR;
 
@@ -37,10 +37,10 @@ std::string job(const std::string& link, int rate_hz, bool fc23, Expect expect =
     << "    - {t: 0.0, euler: {seq: ZYX, angles: [0, 0, 0], degrees: true}}\n"
     << "    - {t: " << (complete ? "1.5" : "20.0") << ", euler: {seq: ZYX, angles: [20, -10, 5], degrees: true}}\n"
     << "mount:\n  joints:\n    - {name: pan, axis: z}\n    - {name: tilt, axis: y}\n    - {name: roll, axis: x}\n"
-    << "controller:\n  path_tolerance: " << (complete ? "0" : "0.3") << "\n  goal_tolerance: 0.002\n  goal_time: "
-    << (complete ? "30.0" : "2.0") << "\n"
-    << "backend:\n  type: modbus\n  stream: joints\n" << link
-    << "  write_and_read: " << (fc23 ? "true" : "false")
+    << "controller:\n  path_tolerance: " << (complete ? "0" : "0.3")
+    << "\n  goal_tolerance: 0.002\n  goal_time: " << (complete ? "30.0" : "2.0") << "\n"
+    << "backend:\n  type: modbus\n  stream: joints\n"
+    << link << "  write_and_read: " << (fc23 ? "true" : "false")
     << "\n  response_timeout_s: " << (expect == Expect::timeout_fault ? "0.2" : "5.0") << "\n  stall_cycles: 5\n"
     << "  watchdog_ms: 2000\n";  // the machine is shared: a stalled test process must not trip the gimbal
   return s.str();
@@ -87,8 +87,9 @@ class RotraxRun : public ::testing::Test {
     const auto d = dir();
     std::ofstream(d / "job.yaml") << job_text;
     RunResult r;
-    r.exit_code = run_program({kBin + "/rotrax", "run", (d / "job.yaml").string(), "--report", (d / "report.json").string()},
-                              (d / "output.txt").string());
+    r.exit_code =
+        run_program({kBin + "/rotrax", "run", (d / "job.yaml").string(), "--report", (d / "report.json").string()},
+                    (d / "output.txt").string());
     r.output = slurp(d / "output.txt");
     r.report = slurp(d / "report.json");
     return r;

@@ -9,8 +9,8 @@
 // over the geodesic angle (issue 14's time figure; a lower bound only from rest).
 // Count: ROTRAX_ONLINE_COUNT (default 100000, the CI figure; 1000000 by hand), divided by
 // ROTRAX_ONLINE_COUNT_DIVISOR (the ASan build sets 20, see CMakeLists.txt). Seed: ROTRAX_TEST_SEED.
-#include <cstdio>
 #include <algorithm>
+#include <cstdio>
 #include <map>
 #include <vector>
 
@@ -23,7 +23,8 @@ namespace {
 
 TEST(OnlineGeneratorProperty, every_case_is_certified_within_the_limits_or_names_a_reason) {
   Random rng;
-  std::size_t count = env_or("ROTRAX_ONLINE_COUNT", 100000) / std::max<std::uint64_t>(1, env_or("ROTRAX_ONLINE_COUNT_DIVISOR", ROTRAX_ONLINE_DIVISOR));
+  std::size_t count = env_or("ROTRAX_ONLINE_COUNT", 100000) /
+                      std::max<std::uint64_t>(1, env_or("ROTRAX_ONLINE_COUNT_DIVISOR", ROTRAX_ONLINE_DIVISOR));
   const int samples = static_cast<int>(env_or("ROTRAX_ONLINE_SAMPLES", 400));
   std::map<online::Result, std::size_t> seen;
   std::size_t rest_cases = 0, inside_cases = 0, stopped = 0;
@@ -34,7 +35,8 @@ TEST(OnlineGeneratorProperty, every_case_is_certified_within_the_limits_or_names
     online::Generator g(c.limits);
     const online::Result r = g.update(c.start, c.target);
     ++seen[r];
-    SCOPED_TRACE("case " + std::to_string(n) + " seed " + std::to_string(rng.seed()) + " result " + online::to_string(r));
+    SCOPED_TRACE("case " + std::to_string(n) + " seed " + std::to_string(rng.seed()) + " result " +
+                 online::to_string(r));
     ASSERT_NE(r, online::Result::invalid_input);
     // From rest to a target at rest the motion is a line through the target in the chart, where
     // the bound is exact: it is always certified.
@@ -93,8 +95,8 @@ TEST(OnlineGeneratorProperty, every_case_is_certified_within_the_limits_or_names
   std::sort(ratios.begin(), ratios.end());
   if (!ratios.empty()) {
     std::printf("ok plans %zu: duration / 1-D optimum over the angle: median %.3f p90 %.3f p99 %.3f worst %.3f\n",
-                ratios.size(), ratios[ratios.size() / 2], ratios[ratios.size() * 9 / 10], ratios[ratios.size() * 99 / 100],
-                ratios.back());
+                ratios.size(), ratios[ratios.size() / 2], ratios[ratios.size() * 9 / 10],
+                ratios[ratios.size() * 99 / 100], ratios.back());
   }
   EXPECT_GT(rest_cases, 0U);
 }

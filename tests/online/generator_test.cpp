@@ -58,7 +58,8 @@ TEST(OnlineGenerator, hand_off_reproduces_the_state_planned_from) {
     ASSERT_LE((s.omega - c.start.omega).norm(), 1e-9) << n;
     ASSERT_LE((s.alpha - c.start.alpha).norm(), 1e-6) << n;
   }
-  std::printf("hand-off over %zu plans: |dq| %.3g rad, |domega| %.3g rad/s, |dalpha| %.3g rad/s^2\n", checked, dq, dw, da);
+  std::printf("hand-off over %zu plans: |dq| %.3g rad, |domega| %.3g rad/s, |dalpha| %.3g rad/s^2\n", checked, dq, dw,
+              da);
   EXPECT_GT(checked, count / 10);
 }
 

@@ -16,7 +16,9 @@
 
 namespace rotrax::test {
 
-inline double log_uniform(Random& rng, double lo, double hi) { return std::exp(rng.uniform(std::log(lo), std::log(hi))); }
+inline double log_uniform(Random& rng, double lo, double hi) {
+  return std::exp(rng.uniform(std::log(lo), std::log(hi)));
+}
 
 inline Eigen::Vector3d in_ball(Random& rng, double radius) {
   // A random direction (from a random rotation's vector part) and a radius of uniform volume.

@@ -64,7 +64,9 @@ TEST(OnlineStop, the_returned_orientation_is_the_integral_of_the_returned_omega)
       ASSERT_LE(d, allowed) << n << " piece " << k;
     }
   }
-  std::printf("fallback plans %zu: worst |q - integral of omega| over a piece %.3g rad per 1e-8 of the angle swept (or rad)\n", checked, worst);
+  std::printf(
+      "fallback plans %zu: worst |q - integral of omega| over a piece %.3g rad per 1e-8 of the angle swept (or rad)\n",
+      checked, worst);
   EXPECT_GE(checked, 50U);
 }
 

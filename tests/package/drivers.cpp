@@ -19,6 +19,8 @@ int main() {
   bool saturated = false;
   const auto counts = rotrax::modbus::to_counts(0.25, 1e4, saturated);
   std::printf("angle %.17g, bus load %.3f, counts %d\n", angle, load.fraction, static_cast<int>(counts));
-  return (std::abs(angle - std::numbers::pi / 4) < 1e-15 && std::abs(load.fraction - 0.135) < 1e-12 &&
-          counts == 2500 && !saturated) ? 0 : 1;
+  return (std::abs(angle - std::numbers::pi / 4) < 1e-15 && std::abs(load.fraction - 0.135) < 1e-12 && counts == 2500 &&
+          !saturated)
+             ? 0
+             : 1;
 }

@@ -15,13 +15,13 @@ int main() {
   job.rate_hz = 100.0;
   job.stream = rotrax::hal::CommandKind::euler;
   job.make_backend = [] { return std::make_unique<rotrax::sim::SimBackend>(); };
-  const rotrax::Sampler sampler(rotrax::plan(job.plan), {.rate_hz = job.rate_hz, .euler = rotrax::EulerConvention::ZYX});
+  const rotrax::Sampler sampler(rotrax::plan(job.plan),
+                                {.rate_hz = job.rate_hz, .euler = rotrax::EulerConvention::ZYX});
   rotrax::SampleCursor cursor(sampler);
   rotrax::Setpoint last;
   while (!cursor.done()) last = cursor.next();
   rotrax::Runner runner(job, {.sim_time = true});
   const rotrax::RunReport report = runner.run();
-  std::printf("%zu ticks, final yaw %.6f rad, run: %s\n", sampler.tick_count(), last.euler[0],
-              report.message.c_str());
+  std::printf("%zu ticks, final yaw %.6f rad, run: %s\n", sampler.tick_count(), last.euler[0], report.message.c_str());
   return sampler.tick_count() == 101 && last.euler[0] > 1.5707 && report.outcome == rotrax::Outcome::completed ? 0 : 1;
 }

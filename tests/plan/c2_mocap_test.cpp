@@ -48,11 +48,12 @@ TEST(C2Mocap, c2_follows_the_dance_at_least_as_well_as_bezier) {
   const Errors c2 = errors(frames, Method::c2, Ends::scipy);
   const Errors c2_natural = errors(frames, Method::c2, Ends::natural);
   const Errors slerp = errors(frames, Method::slerp, Ends::lecture);
-  std::printf("131_04-dance root, every %zu-th of %zu frames as waypoints, error on the %zu frames between:\n"
-              "  bezier  mean %.6f rad max %.6f rad\n  c2      mean %.6f rad max %.6f rad (ends: scipy)\n"
-              "  c2      mean %.6f rad max %.6f rad (ends: natural)\n  slerp   mean %.6f rad max %.6f rad\n",
-              kEvery, frames.size(), bezier.frames, bezier.mean, bezier.max, c2.mean, c2.max, c2_natural.mean,
-              c2_natural.max, slerp.mean, slerp.max);
+  std::printf(
+      "131_04-dance root, every %zu-th of %zu frames as waypoints, error on the %zu frames between:\n"
+      "  bezier  mean %.6f rad max %.6f rad\n  c2      mean %.6f rad max %.6f rad (ends: scipy)\n"
+      "  c2      mean %.6f rad max %.6f rad (ends: natural)\n  slerp   mean %.6f rad max %.6f rad\n",
+      kEvery, frames.size(), bezier.frames, bezier.mean, bezier.max, c2.mean, c2.max, c2_natural.mean, c2_natural.max,
+      slerp.mean, slerp.max);
   EXPECT_LE(c2.mean, bezier.mean);
   EXPECT_LE(c2_natural.mean, bezier.mean);
 }

@@ -115,9 +115,10 @@ TEST(C2Spline, omega_and_alpha_are_continuous_at_interior_waypoints) {
       }
     }
   }
-  std::printf("c2 continuity (relative to the peak): raw change over +-1e-7 s omega %.3g alpha %.3g; "
-              "less the smooth change omega %.3g alpha %.3g; exact limits omega %.3g alpha %.3g\n",
-              raw_w, raw_a, jump_w, jump_a, exact_w, exact_a);
+  std::printf(
+      "c2 continuity (relative to the peak): raw change over +-1e-7 s omega %.3g alpha %.3g; "
+      "less the smooth change omega %.3g alpha %.3g; exact limits omega %.3g alpha %.3g\n",
+      raw_w, raw_a, jump_w, jump_a, exact_w, exact_a);
   EXPECT_LE(raw_w, 1e-5) << "seed " << seed();  // includes the smooth change 2e-7 s x |alpha|
   EXPECT_LE(jump_w, 1e-6) << "seed " << seed();
   EXPECT_LE(jump_a, 1e-6) << "seed " << seed();
@@ -233,7 +234,8 @@ TEST(C2Spline, holds_and_tiny_segments_are_valid) {
   const Eigen::Quaterniond a = from_rotvec(Eigen::Vector3d(0.3, -0.2, 0.1));
   const Eigen::Quaterniond b = from_rotvec(Eigen::Vector3d(0.3, -0.2, 0.1 + 1e-9));
   const Eigen::Quaterniond c = from_rotvec(Eigen::Vector3d(1.2, 0.4, -0.5));
-  const std::vector<Eigen::Quaterniond> q{Eigen::Quaterniond::Identity(), a, a, b, c, c, Eigen::Quaterniond::Identity()};
+  const std::vector<Eigen::Quaterniond> q{Eigen::Quaterniond::Identity(), a, a, b, c, c,
+                                          Eigen::Quaterniond::Identity()};
   const std::vector<double> t{0.0, 1.0, 2.0, 2.000001, 3.0, 3.5, 5.0};
   for (Ends e : kEnds) {
     const Trajectory tr(Method::c2, q, t, e);

@@ -27,7 +27,8 @@ bezier::Polygon random_polygon(test::Random& rng) {
   std::array<Eigen::Quaterniond, 4> p;
   p[0] = rng.rotation();
   for (int i = 1; i < 4; ++i) {
-    const Eigen::Vector3d axis = Eigen::Vector3d(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)).normalized();
+    const Eigen::Vector3d axis =
+        Eigen::Vector3d(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)).normalized();
     const double half = rng.uniform(0.0, 1.0) < 0.1 ? 0.0 : std::pow(10.0, rng.uniform(-10.0, std::log10(1.4)));
     p[i] = p[i - 1] * rotrax::exp(half * axis);
     if (rng.uniform(0.0, 1.0) < 0.5) p[i].coeffs() = -p[i].coeffs();
@@ -62,8 +63,8 @@ TEST(DeCasteljau, agrees_with_eigen_at_identical_and_antipodal_points) {
   const Eigen::Quaterniond b = a * rotrax::exp(Eigen::Vector3d(0.4, -0.2, 0.1));
   const Eigen::Quaterniond minus_a(-a.coeffs()), minus_b(-b.coeffs());
   // All four equal, equal up to sign, one step then a hold, and an antipodal repeat.
-  const std::array<std::array<Eigen::Quaterniond, 4>, 4> cases{{
-      {a, a, a, a}, {a, minus_a, a, minus_a}, {a, b, b, b}, {a, minus_a, b, minus_b}}};
+  const std::array<std::array<Eigen::Quaterniond, 4>, 4> cases{
+      {{a, a, a, a}, {a, minus_a, a, minus_a}, {a, b, b, b}, {a, minus_a, b, minus_b}}};
   for (const auto& p : cases) {
     const bezier::Polygon s = bezier::polygon(p[0], p[1], p[2], p[3]);
     for (double u = 0.0; u <= 1.0; u += 0.125) {

@@ -23,8 +23,9 @@ constexpr double kV = 3.0, kA = 20.0;  // joint limits [rad/s], [rad/s^2]
 
 Mount pan_tilt(double max_velocity, double max_acceleration) {
   Mount m;
-  m.joints = {JointSpec{.name = "pan", .axis = Axis::Z, .max_velocity = max_velocity, .max_acceleration = max_acceleration},
-              JointSpec{.name = "tilt", .axis = Axis::Y, .max_velocity = max_velocity, .max_acceleration = max_acceleration}};
+  m.joints = {
+      JointSpec{.name = "pan", .axis = Axis::Z, .max_velocity = max_velocity, .max_acceleration = max_acceleration},
+      JointSpec{.name = "tilt", .axis = Axis::Y, .max_velocity = max_velocity, .max_acceleration = max_acceleration}};
   return m;
 }
 
@@ -38,8 +39,8 @@ PlanRequest zenith_pass(double d) {
   r.limits.max_angular_acceleration = 8.0;
   for (int deg = 30; deg <= 150; deg += 10) {
     const double s = deg * kDeg;
-    const Eigen::Vector3d los = std::cos(s) * Eigen::Vector3d::UnitY() +
-                                std::sin(s) * Eigen::Vector3d(std::sin(d), 0.0, std::cos(d));
+    const Eigen::Vector3d los =
+        std::cos(s) * Eigen::Vector3d::UnitY() + std::sin(s) * Eigen::Vector3d(std::sin(d), 0.0, std::cos(d));
     const double pan = std::atan2(los.y(), los.x()), tilt = -std::asin(std::clamp(los.z(), -1.0, 1.0));
     Waypoint w;
     w.q = Eigen::AngleAxisd(pan, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(tilt, Eigen::Vector3d::UnitY());
@@ -138,8 +139,8 @@ TEST(JointTiming, closer_passes_and_other_limits_hold_at_every_tick) {
     if (c.a > 0.0) {
       EXPECT_LE(acc, c.a * (1.0 + 1e-6)) << c.d_deg;
     }
-    std::printf("pass at %.2f deg, limits %.3g rad/s %.3g rad/s^2: %.3f s, peaks %.4f rad/s %.4f rad/s^2\n",
-                c.d_deg, c.v, c.a, tr.duration(), vel, acc);
+    std::printf("pass at %.2f deg, limits %.3g rad/s %.3g rad/s^2: %.3f s, peaks %.4f rad/s %.4f rad/s^2\n", c.d_deg,
+                c.v, c.a, tr.duration(), vel, acc);
   }
 }
 

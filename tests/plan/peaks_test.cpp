@@ -19,7 +19,8 @@ Trajectory random_trajectory(test::Random& rnd, Method m, Ends ends, std::size_t
   std::vector<Eigen::Quaterniond> q{rnd.rotation()};
   std::vector<double> t{0.0};
   for (std::size_t i = 1; i < n; ++i) {
-    const Eigen::Vector3d axis = Eigen::Vector3d(rnd.uniform(-1, 1), rnd.uniform(-1, 1), rnd.uniform(-1, 1)).normalized();
+    const Eigen::Vector3d axis =
+        Eigen::Vector3d(rnd.uniform(-1, 1), rnd.uniform(-1, 1), rnd.uniform(-1, 1)).normalized();
     q.push_back(q.back() * from_rotvec(axis * rnd.uniform(0.0, step)));
     t.push_back(t.back() + rnd.uniform(0.05, 2.0));
   }
@@ -42,7 +43,10 @@ double sampled_peak(const Trajectory& tr, std::size_t n, Rate r) {
   double lo = std::max(0.0, (best - 1.0) / kN), hi = std::min(1.0, (best + 1.0) / kN);
   for (int it = 0; it < 100; ++it) {
     const double a = lo + (hi - lo) / 3, b = hi - (hi - lo) / 3;
-    if (f(a) < f(b)) lo = a; else hi = b;
+    if (f(a) < f(b))
+      lo = a;
+    else
+      hi = b;
   }
   return std::max({fb, f(lo), f(hi)});
 }
@@ -57,7 +61,8 @@ TEST(CertifiedPeaks, upper_bound_holds_and_meets_the_lower_bound) {
       for (Rate r : {Rate::omega, Rate::alpha}) {
         const PeakResult p = certified_peak(tr, n, r);
         const double s = sampled_peak(tr, n, r);
-        ASSERT_TRUE(p.converged) << p.lower << " " << p.upper << " rate " << (r == Rate::omega) << " seed " << rnd.seed() << " case " << c << " segment " << n;
+        ASSERT_TRUE(p.converged) << p.lower << " " << p.upper << " rate " << (r == Rate::omega) << " seed "
+                                 << rnd.seed() << " case " << c << " segment " << n;
         EXPECT_GE(p.upper, s * (1.0 - 1e-14) - 1e-13) << "seed " << rnd.seed() << " case " << c << " segment " << n;
         EXPECT_LE(p.upper, p.lower * (1.0 + 1e-9) + 1e-300);
         EXPECT_LE(p.lower, s * (1.0 + 1e-12) + 1e-15) << c << " " << n;

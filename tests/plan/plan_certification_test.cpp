@@ -98,7 +98,8 @@ TEST(PlanCertification, every_limit_holds_at_every_instant_on_random_plans) {
           ++uncertified;
           std::printf("uncertified: plan %zu method %d ends %d timed %d step %.3g\n", c, static_cast<int>(r.method),
                       static_cast<int>(r.ends), timed ? 1 : 0, step);
-          return Trajectory(Method::slerp, {Eigen::Quaterniond::Identity(), Eigen::Quaterniond::Identity()}, {0.0, 1.0});
+          return Trajectory(Method::slerp, {Eigen::Quaterniond::Identity(), Eigen::Quaterniond::Identity()},
+                            {0.0, 1.0});
         }
         ++refused;
         EXPECT_TRUE(timed && r.limits.enforce == Limits::Enforce::error) << e.what();
@@ -115,7 +116,9 @@ TEST(PlanCertification, every_limit_holds_at_every_instant_on_random_plans) {
       if (r.limits.max_angular_velocity > 0.0) {
         const double w = dense_max([&](double x) { return tr.at(x).omega.norm(); }, t0, t1);
         ASSERT_LE(w, r.limits.max_angular_velocity * kTol)
-            << "seed " << rnd.seed() << " plan " << c << " segment " << s << " |omega| method " << static_cast<int>(r.method) << " timed " << timed << " ends " << static_cast<int>(r.ends) << " enforce " << static_cast<int>(r.limits.enforce);
+            << "seed " << rnd.seed() << " plan " << c << " segment " << s << " |omega| method "
+            << static_cast<int>(r.method) << " timed " << timed << " ends " << static_cast<int>(r.ends) << " enforce "
+            << static_cast<int>(r.limits.enforce);
       }
       if (a_limited) {
         const double a = dense_max([&](double x) { return tr.at(x).alpha.norm(); }, t0, t1);

@@ -179,7 +179,7 @@ TEST(PlanTiming, point_to_point_slerp_rests_at_every_waypoint_with_exact_trapezo
   for (std::size_t n = 0; n + 1 < q.size(); ++n) {
     const double theta = angular_distance(q[n], q[n + 1]);
     expected += theta >= 0.5 ? theta / 2.0 + 0.25 : 2.0 * std::sqrt(theta / 8.0);  // w^2/a = 0.5 rad
-    EXPECT_LT(tr.at(tr.knot_times()[n]).omega.norm(), 1e-12) << n;  // at rest at every waypoint
+    EXPECT_LT(tr.at(tr.knot_times()[n]).omega.norm(), 1e-12) << n;                 // at rest at every waypoint
   }
   EXPECT_NEAR(tr.duration(), expected, 1e-9 * expected);
   const auto [w, a] = dense_peaks(tr);

@@ -36,7 +36,8 @@ PlanRequest request(const std::vector<Eigen::Quaterniond>& q, const std::vector<
 std::vector<Eigen::Quaterniond> walk(test::Random& rnd, std::size_t n, double step) {
   std::vector<Eigen::Quaterniond> q{rnd.rotation()};
   while (q.size() < n) {
-    const Eigen::Vector3d axis = Eigen::Vector3d(rnd.uniform(-1, 1), rnd.uniform(-1, 1), rnd.uniform(-1, 1)).normalized();
+    const Eigen::Vector3d axis =
+        Eigen::Vector3d(rnd.uniform(-1, 1), rnd.uniform(-1, 1), rnd.uniform(-1, 1)).normalized();
     q.push_back(q.back() * from_rotvec(axis * rnd.uniform(0.3, 1.0) * step));
   }
   return q;
@@ -87,7 +88,8 @@ TEST(TimeWarp, omega_is_continuous_at_every_grid_point_and_knot) {
       const double e = 1e-9 * tr.duration();
       const State l = tr.at(grid[i] - e), r = tr.at(grid[i] + e);
       // alpha is bounded by kA, so omega moves at most kA * 2e across the point.
-      ASSERT_LE((l.omega - r.omega).norm(), 2.0 * kA * 2.0 * e + 1e-12) << "seed " << rnd.seed() << " case " << c << " point " << i;
+      ASSERT_LE((l.omega - r.omega).norm(), 2.0 * kA * 2.0 * e + 1e-12)
+          << "seed " << rnd.seed() << " case " << c << " point " << i;
     }
   }
 }

@@ -77,8 +77,8 @@ TEST_P(TrajectoryDerivatives, omega_and_alpha_match_finite_differences) {
 }
 
 INSTANTIATE_TEST_SUITE_P(ReferenceSequences, TrajectoryDerivatives,
-                         ::testing::Combine(::testing::Values(0, 1, 2), ::testing::Values(Method::bezier, Method::slerp),
-                                            ::testing::Bool()));
+                         ::testing::Combine(::testing::Values(0, 1, 2),
+                                            ::testing::Values(Method::bezier, Method::slerp), ::testing::Bool()));
 
 // Largest relative jump of omega at interior knots: left limit (end of the incoming segment)
 // against the value at the knot (start of the outgoing one).

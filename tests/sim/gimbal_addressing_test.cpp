@@ -81,9 +81,18 @@ class RawTcp {
   [[nodiscard]] bool ok() const { return ok_; }
   // FC03 of the statusword, with this transaction id, protocol id and unit id.
   void read_request(std::uint16_t tid, std::uint16_t pid, std::uint8_t unit) {
-    const std::uint8_t f[] = {static_cast<std::uint8_t>(tid >> 8), static_cast<std::uint8_t>(tid),
-                              static_cast<std::uint8_t>(pid >> 8), static_cast<std::uint8_t>(pid),
-                              0, 6, unit, 0x03, 0, 100, 0, 1};
+    const std::uint8_t f[] = {static_cast<std::uint8_t>(tid >> 8),
+                              static_cast<std::uint8_t>(tid),
+                              static_cast<std::uint8_t>(pid >> 8),
+                              static_cast<std::uint8_t>(pid),
+                              0,
+                              6,
+                              unit,
+                              0x03,
+                              0,
+                              100,
+                              0,
+                              1};
     ASSERT_EQ(::send(fd_, f, sizeof f, 0), static_cast<ssize_t>(sizeof f));
   }
   // The transaction id of the next reply, or -1.
@@ -110,12 +119,12 @@ TEST(GimbalTcpAddressing, the_unit_id_is_honoured) {
   g.start();
   RawTcp c(g.port());
   ASSERT_TRUE(c.ok());
-  c.read_request(1, 0, 1);     // another unit: dropped
-  c.read_request(2, 0, 5);     // ours
+  c.read_request(1, 0, 1);  // another unit: dropped
+  c.read_request(2, 0, 5);  // ours
   EXPECT_EQ(c.reply_tid(), 2);
   c.read_request(3, 0, 0xFF);  // "no unit" on TCP
   EXPECT_EQ(c.reply_tid(), 3);
-  c.read_request(4, 0, 0);     // also accepted for a device addressed by IP
+  c.read_request(4, 0, 0);  // also accepted for a device addressed by IP
   EXPECT_EQ(c.reply_tid(), 4);
   EXPECT_EQ(g.snapshot().ignored, 1u);
 }
@@ -125,7 +134,7 @@ TEST(GimbalTcpAddressing, a_frame_with_another_protocol_id_is_dropped_and_the_li
   g.start();
   RawTcp c(g.port());
   ASSERT_TRUE(c.ok());
-  c.read_request(7, 1, 1);       // protocol id 1: not Modbus
+  c.read_request(7, 1, 1);  // protocol id 1: not Modbus
   c.read_request(8, 0xFFFF, 1);
   c.read_request(9, 0, 1);
   EXPECT_EQ(c.reply_tid(), 9);

@@ -67,7 +67,8 @@ INSTANTIATE_TEST_SUITE_P(
                       BadArgs{{"--limit", "-inf:1"}, "--limit"}, BadArgs{{"--limit", "1"}, "--limit"},
                       BadArgs{{"--fault", "exception:0"}, "--fault"}, BadArgs{{"--fault", "exception:256"}, "--fault"},
                       BadArgs{{"--fault", "frozen-echo:3"}, "--fault"}, BadArgs{{"--fault", "melt"}, "--fault"},
-                      BadArgs{{"--fault", "bad-crc"}, "--fault"}, BadArgs{{"--rtu", "--fault", "disconnect"}, "--fault"},
+                      BadArgs{{"--fault", "bad-crc"}, "--fault"},
+                      BadArgs{{"--rtu", "--fault", "disconnect"}, "--fault"},
                       BadArgs{{"--tcp", "localhost:1502"}, "--tcp"}, BadArgs{{"--tcp", "0.0.0.0:1502"}, "--tcp"},
                       BadArgs{{"--tcp", "127.0.0.1:70000"}, "--tcp"}, BadArgs{{"--tcp", "127.0.0.1"}, "--tcp"},
                       BadArgs{{"--link", "/tmp/x"}, "--link"}, BadArgs{{"--rtu", "--tcp", "127.0.0.1:1"}, "--tcp"},
@@ -102,7 +103,8 @@ TEST(SimLink, a_stale_link_of_ours_is_replaced_and_removed_at_exit) {
     PeerProcess sim({kSim, "--rtu", "--link", link.string()});
     const std::string hello = sim.line();
     ASSERT_NE(hello.find("serving rtu on /dev/pts/"), std::string::npos) << hello;
-    const std::string pty = hello.substr(hello.find("/dev/pts/"), hello.find(' ', hello.find("/dev/pts/")) - hello.find("/dev/pts/"));
+    const std::string pty =
+        hello.substr(hello.find("/dev/pts/"), hello.find(' ', hello.find("/dev/pts/")) - hello.find("/dev/pts/"));
     EXPECT_EQ(fs::read_symlink(link).string(), pty);
   }
   EXPECT_FALSE(fs::exists(fs::symlink_status(link)));

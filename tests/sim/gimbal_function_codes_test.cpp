@@ -22,10 +22,10 @@ using modbus::test::rtu_gimbal;
 using modbus::test::tcp_gimbal;
 
 // Register classes of the default map with three axes.
-constexpr std::uint16_t kReadOnly = 100;   // statusword, in the feedback block 100..116
-constexpr std::uint16_t kCommand = 0;      // controlword, in the command block 0..15
-constexpr std::uint16_t kPlain = 50;       // writable, outside both blocks
-constexpr std::uint16_t kOutOfRange = 300; // beyond the 256 registers of the mapping
+constexpr std::uint16_t kReadOnly = 100;    // statusword, in the feedback block 100..116
+constexpr std::uint16_t kCommand = 0;       // controlword, in the command block 0..15
+constexpr std::uint16_t kPlain = 50;        // writable, outside both blocks
+constexpr std::uint16_t kOutOfRange = 300;  // beyond the 256 registers of the mapping
 
 std::uint8_t hi(std::uint16_t v) { return static_cast<std::uint8_t>(v >> 8); }
 std::uint8_t lo(std::uint16_t v) { return static_cast<std::uint8_t>(v & 0xFF); }
@@ -34,7 +34,10 @@ std::uint8_t lo(std::uint16_t v) { return static_cast<std::uint8_t>(v & 0xFF); }
 // the statusword). Bodies of the functions the device lacks are well formed for their code.
 std::vector<std::uint8_t> pdu(std::uint8_t fc, std::uint16_t at) {
   switch (fc) {
-    case 0x01: case 0x02: case 0x03: case 0x04: return {fc, hi(at), lo(at), 0, 1};
+    case 0x01:
+    case 0x02:
+    case 0x03:
+    case 0x04: return {fc, hi(at), lo(at), 0, 1};
     case 0x05: return {fc, hi(at), lo(at), 0xFF, 0x00};
     case 0x06: return {fc, hi(at), lo(at), 0, 0};
     case 0x0F: return {fc, hi(at), lo(at), 0, 1, 1, 0};
@@ -78,7 +81,8 @@ class FunctionCodes : public ::testing::TestWithParam<bool> {  // true: rtu
   void SetUp() override {
     g = std::make_unique<ModbusGimbal>(GetParam() ? rtu_gimbal() : tcp_gimbal());
     g->start();
-    ctx = GetParam() ? modbus_new_rtu(g->pty_path().c_str(), 115200, 'N', 8, 1) : modbus_new_tcp("127.0.0.1", g->port());
+    ctx =
+        GetParam() ? modbus_new_rtu(g->pty_path().c_str(), 115200, 'N', 8, 1) : modbus_new_tcp("127.0.0.1", g->port());
     ASSERT_NE(ctx, nullptr);
     modbus_set_slave(ctx, 1);
     ASSERT_EQ(modbus_connect(ctx), 0);
@@ -118,16 +122,17 @@ TEST_P(FunctionCodes, every_function_code_against_every_register_class) {
     const std::uint8_t expected[] = {row.read_only, row.command, row.plain, row.out_of_range};
     for (std::size_t c = 0; c < 4; ++c) {
       EXPECT_EQ(exchange(pdu(row.fc, classes[c].second)), expected[c])
-          << "FC" << static_cast<int>(row.fc) << " on a " << classes[c].first << " register (" << classes[c].second << ")";
+          << "FC" << static_cast<int>(row.fc) << " on a " << classes[c].first << " register (" << classes[c].second
+          << ")";
     }
   }
   EXPECT_EQ(reg(kReadOnly), 0) << "no refused write reached the statusword";
 }
 
 TEST_P(FunctionCodes, bad_quantities_get_exception_3) {
-  EXPECT_EQ(exchange({0x03, 0, 0, 0, 0}), kIllegalDataValue);           // read 0 registers
-  EXPECT_EQ(exchange({0x03, 0, 0, 0, 126}), kIllegalDataValue);         // more than 125
-  EXPECT_EQ(exchange({0x10, 0, 50, 0, 1, 4, 0, 0, 0, 0}), kIllegalDataValue);  // byte count 4 for 1 register
+  EXPECT_EQ(exchange({0x03, 0, 0, 0, 0}), kIllegalDataValue);                          // read 0 registers
+  EXPECT_EQ(exchange({0x03, 0, 0, 0, 126}), kIllegalDataValue);                        // more than 125
+  EXPECT_EQ(exchange({0x10, 0, 50, 0, 1, 4, 0, 0, 0, 0}), kIllegalDataValue);          // byte count 4 for 1 register
   EXPECT_EQ(exchange({0x17, 0, 100, 0, 0, 0, 50, 0, 1, 2, 0, 0}), kIllegalDataValue);  // FC23 reading 0
 }
 

@@ -60,9 +60,9 @@ TEST(SimBackend, refuses_bad_initial_positions_and_faults) {
 }
 
 TEST(SimBackend, fault_windows_open_and_close_by_cycle) {
-  SimBackend sim(SimConfig{.faults = {Fault{.kind = FaultKind::feedback_dropped, .at_cycle = 3, .cycles = 2},
-                                      Fault{.kind = FaultKind::write_failure, .at_cycle = 6, .cycles = 1,
-                                            .status = hal::Status::timeout}}});
+  SimBackend sim(SimConfig{
+      .faults = {Fault{.kind = FaultKind::feedback_dropped, .at_cycle = 3, .cycles = 2},
+                 Fault{.kind = FaultKind::write_failure, .at_cycle = 6, .cycles = 1, .status = hal::Status::timeout}}});
   sim.configure(joints(1));
   sim.activate();
   hal::Feedback fb;
@@ -101,10 +101,10 @@ TEST(SimBackend, with_the_loop_clock_axes_catch_up_on_missed_periods) {
   const double x = std::exp(-2.0 * std::numbers::pi * 25.0 * 1e-3);
   (void)sim.write(at_clock(clock), at(0.1, 0.0));  // simulated up to 1 ms
   EXPECT_NEAR(sim.axis(0).position(), 0.1 * (1.0 - x), 1e-12);
-  clock.advance(6'000'000);       // the next write comes at 6 ms: 1 -> 6 ms caught up, then to 7 ms
+  clock.advance(6'000'000);  // the next write comes at 6 ms: 1 -> 6 ms caught up, then to 7 ms
   (void)sim.write(at_clock(clock), at(0.1, 0.0));
   EXPECT_NEAR(sim.axis(0).position(), 0.1 * (1.0 - std::pow(x, 7)), 1e-12);
-  clock.advance(1'000'000);       // on time at 7 ms: one step, to 8 ms
+  clock.advance(1'000'000);  // on time at 7 ms: one step, to 8 ms
   (void)sim.write(at_clock(clock), at(0.1, 0.0));
   EXPECT_NEAR(sim.axis(0).position(), 0.1 * (1.0 - std::pow(x, 8)), 1e-12);
 }

@@ -21,7 +21,8 @@ struct CliRun {
 
 CliRun sim_drive(const std::string& args) {
   const auto err = std::filesystem::temp_directory_path() / ("sim_drive_cli_" + std::to_string(::getpid()) + ".err");
-  const std::string cmd = std::string("'") + ROTRAX_SIM_DRIVE + "' " + args + " > /dev/null 2> '" + err.string() + "' < /dev/null";
+  const std::string cmd =
+      std::string("'") + ROTRAX_SIM_DRIVE + "' " + args + " > /dev/null 2> '" + err.string() + "' < /dev/null";
   const int raw = std::system(cmd.c_str());
   std::ifstream in(err);
   std::stringstream s;

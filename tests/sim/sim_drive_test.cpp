@@ -91,14 +91,14 @@ TEST_F(SimDriveTest, other_nodes_requests_and_a_stopped_node_get_no_answer) {
 TEST_F(SimDriveTest, targets_take_effect_at_sync_in_operation_enabled) {
   boot();
   // Map RPDO1 / TPDO1 as rotrax does (synchronous, transmission type 1) and start.
-  for (const Frame& f : {sdo_download(kNode, {0x1600, 0}, 0, 1), sdo_download(kNode, {0x1600, 1}, mapping_entry(0x6040, 0, 16), 4),
-                         sdo_download(kNode, {0x1600, 2}, mapping_entry(0x607A, 0, 32), 4), sdo_download(kNode, {0x1600, 0}, 2, 1),
-                         sdo_download(kNode, {0x1400, 2}, 1, 1), sdo_download(kNode, {0x1400, 1}, rpdo_id(1, kNode), 4),
-                         sdo_download(kNode, {0x1A00, 0}, 0, 1),
-                         sdo_download(kNode, {0x1A00, 1}, mapping_entry(0x6041, 0, 16), 4),
-                         sdo_download(kNode, {0x1A00, 2}, mapping_entry(0x6064, 0, 32), 4), sdo_download(kNode, {0x1A00, 0}, 2, 1),
-                         sdo_download(kNode, {0x1800, 2}, 1, 1), sdo_download(kNode, {0x1800, 1}, tpdo_id(1, kNode), 4),
-                         sdo_download(kNode, {0x6060, 0}, 8, 1)}) {
+  for (const Frame& f :
+       {sdo_download(kNode, {0x1600, 0}, 0, 1), sdo_download(kNode, {0x1600, 1}, mapping_entry(0x6040, 0, 16), 4),
+        sdo_download(kNode, {0x1600, 2}, mapping_entry(0x607A, 0, 32), 4), sdo_download(kNode, {0x1600, 0}, 2, 1),
+        sdo_download(kNode, {0x1400, 2}, 1, 1), sdo_download(kNode, {0x1400, 1}, rpdo_id(1, kNode), 4),
+        sdo_download(kNode, {0x1A00, 0}, 0, 1), sdo_download(kNode, {0x1A00, 1}, mapping_entry(0x6041, 0, 16), 4),
+        sdo_download(kNode, {0x1A00, 2}, mapping_entry(0x6064, 0, 32), 4), sdo_download(kNode, {0x1A00, 0}, 2, 1),
+        sdo_download(kNode, {0x1800, 2}, 1, 1), sdo_download(kNode, {0x1800, 1}, tpdo_id(1, kNode), 4),
+        sdo_download(kNode, {0x6060, 0}, 8, 1)}) {
     const auto m = sdo(f);
     ASSERT_TRUE(m && m->kind == SdoKind::download_ack);
   }

@@ -13,11 +13,11 @@
 #include <cstdio>
 #include <string>
 
+#include "../math/test_support.hpp"
 #include "rotrax/math/rotation.hpp"
 #include "rotrax/plan/plan.hpp"
 #include "rotrax/stream/plan_store.hpp"
 #include "rotrax/stream/target_follower.hpp"
-#include "../math/test_support.hpp"
 
 namespace rotrax::stream {
 namespace {

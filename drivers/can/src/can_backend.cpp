@@ -55,8 +55,8 @@ void CanBackend::validate(const hal::BackendSetup& setup) const {
                    std::to_string(config_.joints.size()) + " joints");
   }
   for (const std::string& axis : setup.axis_names) {
-    const auto it = std::find_if(config_.joints.begin(), config_.joints.end(),
-                                 [&](const CanJoint& j) { return j.name == axis; });
+    const auto it =
+        std::find_if(config_.joints.begin(), config_.joints.end(), [&](const CanJoint& j) { return j.name == axis; });
     if (it == config_.joints.end()) {
       std::string known;
       for (const CanJoint& j : config_.joints) known += (known.empty() ? "'" : ", '") + j.name + "'";
@@ -70,8 +70,8 @@ void CanBackend::validate(const hal::BackendSetup& setup) const {
   const BusLoad load = estimate_bus_load(profile_->streams(1.0 / setup.period_s), config_.bitrate);
   if (load.fraction > config_.bus_load_ceiling) {
     throw CanError("CAN backend: estimated bus load " + fmt("%.1f", load.fraction * 100.0) + " % exceeds the ceiling " +
-                   fmt("%.1f", config_.bus_load_ceiling * 100.0) + " %: " + fmt("%.0f", load.bits_per_s) + " bit/s of " +
-                   fmt("%.0f", config_.bitrate) + " bit/s (" + load.breakdown +
+                   fmt("%.1f", config_.bus_load_ceiling * 100.0) + " %: " + fmt("%.0f", load.bits_per_s) +
+                   " bit/s of " + fmt("%.0f", config_.bitrate) + " bit/s (" + load.breakdown +
                    ", worst-case bit stuffing); lower the rate, raise the bitrate or use fewer frames");
   }
 }
@@ -155,7 +155,8 @@ hal::Status CanBackend::read(const hal::CycleTime& /*time*/, hal::Feedback& out)
 hal::Status CanBackend::write(const hal::CycleTime& /*time*/, const Setpoint& sp) noexcept {
   if (!active_) return hal::Status::not_active;
   ++cycles_;
-  const std::int64_t deadline = bus_->now_ns() + static_cast<std::int64_t>(config_.send_budget * static_cast<double>(period_ns_));
+  const std::int64_t deadline =
+      bus_->now_ns() + static_cast<std::int64_t>(config_.send_budget * static_cast<double>(period_ns_));
   const bool euler = setup_.stream == hal::CommandKind::euler;
   const std::uint64_t dropped_before = master_->counters().tx_dropped;
   if (const hal::Status s = profile_->write(sp, euler, deadline); s != hal::Status::ok) return s;

@@ -164,9 +164,10 @@ void CanBackend::Cia402Profile::bring_up() {
         if (s.has_status && cia402::decode(s.statusword) == State::operation_enabled) continue;
         char sw[16];
         std::snprintf(sw, sizeof sw, "0x%04X", s.statusword);
-        stuck += (stuck.empty() ? "" : "; ") + drive_name(i) + ": " +
-                 (s.has_status ? std::string(cia402::to_string(cia402::decode(s.statusword))) + " (statusword " + sw + ")"
-                               : "no TPDO received (NMT " + std::string(to_string(s.nmt)) + ")");
+        stuck +=
+            (stuck.empty() ? "" : "; ") + drive_name(i) + ": " +
+            (s.has_status ? std::string(cia402::to_string(cia402::decode(s.statusword))) + " (statusword " + sw + ")"
+                          : "no TPDO received (NMT " + std::string(to_string(s.nmt)) + ")");
         if (s.emcy_count > 0) {
           char b[64];
           std::snprintf(b, sizeof b, ", last EMCY 0x%04X (%s)", s.last_emcy.code,
@@ -174,8 +175,8 @@ void CanBackend::Cia402Profile::bring_up() {
           stuck += b;
         }
       }
-      throw CanError("CAN " + b_.config_.interface + ": not operation enabled within " + fmt("%g", b_.config_.enable_timeout_s) +
-                     " s: " + stuck);
+      throw CanError("CAN " + b_.config_.interface + ": not operation enabled within " +
+                     fmt("%g", b_.config_.enable_timeout_s) + " s: " + stuck);
     }
     // The first cycles go out before any TPDO: only a SYNC then (nothing to hold yet).
     for (std::size_t i = 0; i < b_.drives_.size(); ++i) {
@@ -209,10 +210,10 @@ void CanBackend::Cia402Profile::check_faults() noexcept {
     if (now - s.last_heartbeat_ns > hb_timeout) b_.latch(CanFault::heartbeat_lost, i, 0);
     if (s.nmt != NmtState::operational) b_.latch(CanFault::nmt_state, i, static_cast<std::uint32_t>(s.nmt));
     if (s.statusword & cia402::kFollowingErrorBit) b_.latch(CanFault::following_error, i, s.statusword);
-    if (!b_.stopped_ && cia402::decode(s.statusword) != State::operation_enabled) b_.latch(CanFault::drive_fault, i, s.statusword);
+    if (!b_.stopped_ && cia402::decode(s.statusword) != State::operation_enabled)
+      b_.latch(CanFault::drive_fault, i, s.statusword);
   }
 }
-
 
 bool CanBackend::Cia402Profile::read(hal::Feedback& out) noexcept {
   Master& m = *b_.master_;
@@ -358,9 +359,9 @@ void CanBackend::Cia402Profile::shutdown() noexcept {
     }
     if (all_off && cycle >= 1) break;
   }
-  for (const Drive& d : b_.drives_) (void)m.send(nmt(NmtCommand::enter_pre_operational, d.joint->node), b_.bus_->now_ns() + b_.period_ns_);
+  for (const Drive& d : b_.drives_)
+    (void)m.send(nmt(NmtCommand::enter_pre_operational, d.joint->node), b_.bus_->now_ns() + b_.period_ns_);
   m.poll();
 }
-
 
 }  // namespace rotrax::can

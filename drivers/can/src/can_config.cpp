@@ -57,7 +57,8 @@ void validate(const CanConfig& c) {
     throw CanConfigError(key, "CAN backend: " + what, expected.empty() ? what : expected);
   };
   if (c.interface.empty()) fail("interface", "interface: empty name");
-  if (c.joints.empty()) fail("joints", "joints: none configured", "expected 1 to " + std::to_string(kMaxAxes) + " joints");
+  if (c.joints.empty())
+    fail("joints", "joints: none configured", "expected 1 to " + std::to_string(kMaxAxes) + " joints");
   if (c.joints.size() > kMaxAxes) {
     fail("joints", "joints: " + std::to_string(c.joints.size()) + " > " + std::to_string(kMaxAxes),
          "expected 1 to " + std::to_string(kMaxAxes) + " joints");
@@ -80,12 +81,14 @@ void validate(const CanConfig& c) {
     if (!(j.scale.counts_per_rev > 0.0) || !std::isfinite(j.scale.counts_per_rev)) {
       fail(key + "counts_per_rev", at + "counts_per_rev must be > 0");
     }
-    if (!(j.scale.gear_ratio > 0.0) || !std::isfinite(j.scale.gear_ratio)) fail(key + "gear_ratio", at + "gear_ratio must be > 0");
+    if (!(j.scale.gear_ratio > 0.0) || !std::isfinite(j.scale.gear_ratio))
+      fail(key + "gear_ratio", at + "gear_ratio must be > 0");
     if (j.scale.sign != 1.0 && j.scale.sign != -1.0) {
       fail(key + "sign", at + "sign must be +1 or -1", "expected 1 or -1, got " + fmt("%g", j.scale.sign));
     }
     if (!std::isfinite(j.scale.offset)) fail(key + "offset", at + "offset must be finite");
-    if (j.min_angle.has_value() != j.max_angle.has_value()) fail(key + "limits", at + "give both min and max limits, or neither");
+    if (j.min_angle.has_value() != j.max_angle.has_value())
+      fail(key + "limits", at + "give both min and max limits, or neither");
     if (j.min_angle && !(*j.min_angle < *j.max_angle)) {
       fail(key + "limits", at + "min limit must be below max", "expected [min, max] with min < max [rad]");
     }
@@ -95,7 +98,8 @@ void validate(const CanConfig& c) {
              "expected an integer in 1..127, got " + std::to_string(j.node));
       }
       if (!nodes.insert(j.node).second) {
-        fail(key + "node", at + "node id " + std::to_string(j.node) + " used by two joints", "node id used by two joints");
+        fail(key + "node", at + "node id " + std::to_string(j.node) + " used by two joints",
+             "node id used by two joints");
       }
     }
   }
@@ -119,9 +123,9 @@ void validate(const CanConfig& c) {
   }
   if (!(c.quick_stop_timeout_s > 0.0 && c.quick_stop_timeout_s <= 60.0)) {
     fail("quick_stop_timeout_s", "quick_stop_timeout_s must be in (0, 60] s, got " + fmt("%g", c.quick_stop_timeout_s),
-         c.quick_stop_timeout_s > 60.0
-             ? "expected at most 60 s (the wait for the drives' quick-stop ramps), got " + fmt("%g", c.quick_stop_timeout_s)
-             : "expected a duration in (0, 60] s, got " + fmt("%g", c.quick_stop_timeout_s));
+         c.quick_stop_timeout_s > 60.0 ? "expected at most 60 s (the wait for the drives' quick-stop ramps), got " +
+                                             fmt("%g", c.quick_stop_timeout_s)
+                                       : "expected a duration in (0, 60] s, got " + fmt("%g", c.quick_stop_timeout_s));
   }
   // Targets go to the drive as int32 counts (0x607A): the configured range must fit, so that a
   // target within it never saturates. Without limits: one turn, +-pi rad around the offset.

@@ -75,7 +75,8 @@ std::string CanBackend::last_error() const {
       std::snprintf(b, sizeof b, "node %u (joint '%s'): rebooted while running (boot-up message)", node, joint);
       break;
     case CanFault::nmt_state:
-      std::snprintf(b, sizeof b, "node %u (joint '%s'): left NMT operational (heartbeat state 0x%02X)", node, joint, code);
+      std::snprintf(b, sizeof b, "node %u (joint '%s'): left NMT operational (heartbeat state 0x%02X)", node, joint,
+                    code);
       break;
     case CanFault::bus_off: std::snprintf(b, sizeof b, "CAN %s: bus-off", config_.interface.c_str()); break;
     case CanFault::link_down:

@@ -92,7 +92,7 @@ class CanBackend::RawProfile final : public CanBackend::Profile, public FrameLis
   std::array<double, kMaxAxes> last_{};    // last command, in field order [device units of rad]
   std::array<double, kMaxAxes> values_{};  // last feedback, in field order
   bool fresh_ = false;
-  std::int64_t stamp_ns_ = 0;              // [ns] transport clock
+  std::int64_t stamp_ns_ = 0;  // [ns] transport clock
 };
 
 }  // namespace rotrax::can

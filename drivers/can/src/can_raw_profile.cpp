@@ -40,7 +40,9 @@ void CanBackend::RawProfile::attach(Master& master) noexcept {
   master.listen(b_.config_.raw_feedback ? this : nullptr);
 }
 
-std::string CanBackend::RawProfile::drive_name(std::size_t i) const { return "joint '" + b_.drives_[i].joint->name + "'"; }
+std::string CanBackend::RawProfile::drive_name(std::size_t i) const {
+  return "joint '" + b_.drives_[i].joint->name + "'";
+}
 
 FrameListener::Take CanBackend::RawProfile::take(const Frame& f, std::int64_t stamp_ns) noexcept {
   const RawLayout& layout = *b_.config_.raw_feedback;

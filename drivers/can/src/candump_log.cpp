@@ -60,8 +60,7 @@ std::size_t format_candump(const Frame& f, std::int64_t realtime_ns, std::string
   return static_cast<std::size_t>(p - out);
 }
 
-CandumpLog::CandumpLog(const std::string& path, std::string iface, std::size_t capacity,
-                       std::chrono::milliseconds poll)
+CandumpLog::CandumpLog(const std::string& path, std::string iface, std::size_t capacity, std::chrono::milliseconds poll)
     : iface_(std::move(iface)),
       slots_(std::bit_ceil(capacity < 2 ? std::size_t{2} : capacity)),
       mask_(slots_.size() - 1),

@@ -56,8 +56,11 @@ Frame nmt(NmtCommand command, std::uint8_t node) noexcept {
 std::optional<NmtRequest> decode_nmt(const Frame& f) noexcept {
   if (!plain(f) || f.id != kNmtId || f.len != 2) return std::nullopt;
   switch (f.data[0]) {
-    case 0x01: case 0x02: case 0x80: case 0x81: case 0x82:
-      return NmtRequest{static_cast<NmtCommand>(f.data[0]), f.data[1]};
+    case 0x01:
+    case 0x02:
+    case 0x80:
+    case 0x81:
+    case 0x82: return NmtRequest{static_cast<NmtCommand>(f.data[0]), f.data[1]};
     default: return std::nullopt;
   }
 }
@@ -85,8 +88,10 @@ std::optional<Heartbeat> decode_heartbeat(const Frame& f) noexcept {
   if (!plain(f) || f.len != 1 || f.id <= 0x700 || f.id > 0x77F) return std::nullopt;
   // Bit 7 is the toggle bit of node guarding; heartbeat messages carry it clear.
   switch (f.data[0]) {
-    case 0x00: case 0x04: case 0x05: case 0x7F:
-      return Heartbeat{static_cast<std::uint8_t>(f.id - 0x700), static_cast<NmtState>(f.data[0])};
+    case 0x00:
+    case 0x04:
+    case 0x05:
+    case 0x7F: return Heartbeat{static_cast<std::uint8_t>(f.id - 0x700), static_cast<NmtState>(f.data[0])};
     default: return std::nullopt;
   }
 }
@@ -113,14 +118,30 @@ std::string_view emcy_class(std::uint16_t code) noexcept {
   if (code == 0x0000) return "error reset or no error";
   switch (code >> 8) {
     case 0x10: return "generic error";
-    case 0x20: case 0x21: case 0x22: case 0x23: return "current";
-    case 0x30: case 0x31: case 0x32: case 0x33: return "voltage";
-    case 0x40: case 0x41: case 0x42: return "temperature";
+    case 0x20:
+    case 0x21:
+    case 0x22:
+    case 0x23: return "current";
+    case 0x30:
+    case 0x31:
+    case 0x32:
+    case 0x33: return "voltage";
+    case 0x40:
+    case 0x41:
+    case 0x42: return "temperature";
     case 0x50: return "device hardware";
-    case 0x60: case 0x61: case 0x62: case 0x63: return "device software";
+    case 0x60:
+    case 0x61:
+    case 0x62:
+    case 0x63: return "device software";
     case 0x70: return "additional modules";
-    case 0x80: case 0x81: case 0x82: case 0x83: case 0x84: case 0x85: case 0x86:
-      return code == 0x8611 ? "following error" : "monitoring";
+    case 0x80:
+    case 0x81:
+    case 0x82:
+    case 0x83:
+    case 0x84:
+    case 0x85:
+    case 0x86: return code == 0x8611 ? "following error" : "monitoring";
     case 0x90: return "external error";
     case 0xF0: return "additional functions";
     case 0xFF: return "device specific";

@@ -68,30 +68,30 @@ State transition(State s, std::uint16_t cw, std::uint16_t previous, std::int16_t
   // Command decoding, CiA 402 command table (x = don't care): bits 7,3,2,1,0. Fault reset is the
   // 0->1 edge of bit 7; every other command has bit 7 clear.
   const bool fault_reset_edge = (cw & 0x80) != 0 && (previous == kNoCommand || (previous & 0x80) == 0);
-  const bool disable_voltage = (cw & 0x82) == 0x00;                 // 0 x x 0 x   transitions 7, 9, 10, 12
-  const bool quick_stop = (cw & 0x86) == 0x02;                      // 0 x 0 1 x   transitions 7, 10, 11
-  const bool shutdown = (cw & 0x87) == 0x06;                        // 0 x 1 1 0   transitions 2, 6, 8
-  const bool switch_on = (cw & 0x8F) == 0x07;                       // 0 0 1 1 1   transition 3; 5 (disable operation)
-  const bool enable = (cw & 0x8F) == 0x0F;                          // 0 1 1 1 1   transitions 3+4, 4, 16
+  const bool disable_voltage = (cw & 0x82) == 0x00;  // 0 x x 0 x   transitions 7, 9, 10, 12
+  const bool quick_stop = (cw & 0x86) == 0x02;       // 0 x 0 1 x   transitions 7, 10, 11
+  const bool shutdown = (cw & 0x87) == 0x06;         // 0 x 1 1 0   transitions 2, 6, 8
+  const bool switch_on = (cw & 0x8F) == 0x07;        // 0 0 1 1 1   transition 3; 5 (disable operation)
+  const bool enable = (cw & 0x8F) == 0x0F;           // 0 1 1 1 1   transitions 3+4, 4, 16
   switch (s) {
     case State::fault: return fault_reset_edge ? State::switch_on_disabled : State::fault;  // 15
-    case State::fault_reaction_active: return State::fault;                                  // 14 (by itself)
-    case State::not_ready_to_switch_on: return State::switch_on_disabled;                    // 1 (by itself)
-    case State::switch_on_disabled: return shutdown ? State::ready_to_switch_on : s;         // 2
+    case State::fault_reaction_active: return State::fault;                                 // 14 (by itself)
+    case State::not_ready_to_switch_on: return State::switch_on_disabled;                   // 1 (by itself)
+    case State::switch_on_disabled: return shutdown ? State::ready_to_switch_on : s;        // 2
     case State::ready_to_switch_on:
-      if (enable) return State::operation_enabled;  // 3 + 4 in one command
-      if (switch_on) return State::switched_on;     // 3
+      if (enable) return State::operation_enabled;                          // 3 + 4 in one command
+      if (switch_on) return State::switched_on;                             // 3
       if (disable_voltage || quick_stop) return State::switch_on_disabled;  // 7
       return s;
     case State::switched_on:
-      if (enable) return State::operation_enabled;   // 4
-      if (shutdown) return State::ready_to_switch_on;  // 6
+      if (enable) return State::operation_enabled;                          // 4
+      if (shutdown) return State::ready_to_switch_on;                       // 6
       if (disable_voltage || quick_stop) return State::switch_on_disabled;  // 10
       return s;
     case State::operation_enabled:
-      if (quick_stop) return State::quick_stop_active;  // 11
-      if (switch_on) return State::switched_on;         // 5
-      if (shutdown) return State::ready_to_switch_on;   // 8
+      if (quick_stop) return State::quick_stop_active;        // 11
+      if (switch_on) return State::switched_on;               // 5
+      if (shutdown) return State::ready_to_switch_on;         // 8
       if (disable_voltage) return State::switch_on_disabled;  // 9
       return s;
     case State::quick_stop_active:

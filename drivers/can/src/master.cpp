@@ -117,7 +117,8 @@ void Master::dispatch(const Frame& f) noexcept {
       n->last_emcy = *e;
       return;
     }
-    case 0x180: case 0x280: {  // TPDO1 / TPDO2
+    case 0x180:
+    case 0x280: {  // TPDO1 / TPDO2
       if (n == nullptr) {
         ++counters_.ignored_frames;
         return;
@@ -165,9 +166,11 @@ void Master::dispatch(const Frame& f) noexcept {
 void Master::nmt(NmtCommand command, std::uint8_t node) {
   const std::error_code ec = send(canopen::nmt(command, node), bus_.now_ns() + to_ns(0.01));
   if (ec) {
-    throw CanError("CAN " + std::string(bus_.name()) + ": cannot send NMT " + hex(static_cast<std::uint8_t>(command), 2) +
-                   " to node " + std::to_string(node) + ": " + ec.message() +
-                   (ec == std::errc::no_buffer_space ? " (bus-off or nobody acknowledging: check wiring, bitrate, termination)" : ""));
+    throw CanError(
+        "CAN " + std::string(bus_.name()) + ": cannot send NMT " + hex(static_cast<std::uint8_t>(command), 2) +
+        " to node " + std::to_string(node) + ": " + ec.message() +
+        (ec == std::errc::no_buffer_space ? " (bus-off or nobody acknowledging: check wiring, bitrate, termination)"
+                                          : ""));
   }
   // The master's view follows its own commands; heartbeats confirm (or contradict) it.
   for (NodeStatus& s : nodes_) {
@@ -238,13 +241,15 @@ SdoMessage Master::sdo_transfer(const Frame& request, double timeout_s, const ch
 void Master::sdo_write(std::uint8_t node, ObjectAddress at, std::uint32_t value, std::uint8_t size, double timeout_s) {
   const std::string what = "write " + object_name(at) + " = " + hex(value, 2 * size);
   const SdoMessage m = sdo_transfer(sdo_download(node, at, value, size), timeout_s, what.c_str());
-  if (m.kind != SdoKind::download_ack) throw CanError("CAN: node " + std::to_string(node) + ": SDO " + what + ": unexpected reply");
+  if (m.kind != SdoKind::download_ack)
+    throw CanError("CAN: node " + std::to_string(node) + ": SDO " + what + ": unexpected reply");
 }
 
 std::uint32_t Master::sdo_read(std::uint8_t node, ObjectAddress at, double timeout_s) {
   const std::string what = "read " + object_name(at);
   const SdoMessage m = sdo_transfer(sdo_upload(node, at), timeout_s, what.c_str());
-  if (m.kind != SdoKind::upload_reply) throw CanError("CAN: node " + std::to_string(node) + ": SDO " + what + ": unexpected reply");
+  if (m.kind != SdoKind::upload_reply)
+    throw CanError("CAN: node " + std::to_string(node) + ": SDO " + what + ": unexpected reply");
   return m.value;
 }
 

@@ -35,7 +35,8 @@ void validate(const RawLayout& l) {
                                   std::to_string(f.offset + f.size - 1) + " do not fit a " + std::to_string(l.len) +
                                   "-byte frame");
     }
-    if (!std::isfinite(f.scale) || f.scale == 0.0) throw std::invalid_argument(name + ": scale must be finite and nonzero");
+    if (!std::isfinite(f.scale) || f.scale == 0.0)
+      throw std::invalid_argument(name + ": scale must be finite and nonzero");
     const auto mask = static_cast<std::uint8_t>(((1u << f.size) - 1u) << f.offset);
     if (used & mask) throw std::invalid_argument(name + ": overlaps another field");
     used = static_cast<std::uint8_t>(used | mask);

@@ -98,7 +98,9 @@ SocketCan SocketCan::open(const std::string& interface) {
 }
 
 SocketCan::SocketCan(SocketCan&& o) noexcept
-    : fd_(std::exchange(o.fd_, -1)), name_(std::move(o.name_)), last_drop_count_(o.last_drop_count_),
+    : fd_(std::exchange(o.fd_, -1)),
+      name_(std::move(o.name_)),
+      last_drop_count_(o.last_drop_count_),
       overflows_(o.overflows_) {}
 
 SocketCan& SocketCan::operator=(SocketCan&& o) noexcept {
@@ -163,7 +165,9 @@ std::error_code SocketCan::receive(Frame& out) noexcept {
   out.error = (raw.can_id & CAN_ERR_FLAG) != 0;
   out.extended = (raw.can_id & CAN_EFF_FLAG) != 0;
   out.rtr = (raw.can_id & CAN_RTR_FLAG) != 0;
-  out.id = out.error ? (raw.can_id & CAN_ERR_MASK) : out.extended ? (raw.can_id & CAN_EFF_MASK) : (raw.can_id & CAN_SFF_MASK);
+  out.id = out.error      ? (raw.can_id & CAN_ERR_MASK)
+           : out.extended ? (raw.can_id & CAN_EFF_MASK)
+                          : (raw.can_id & CAN_SFF_MASK);
   out.len = std::min<std::uint8_t>(raw.len, CAN_MAX_DLEN);
   std::memcpy(out.data.data(), raw.data, out.len);
   out.stamp_ns = 0;

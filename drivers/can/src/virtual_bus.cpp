@@ -81,7 +81,8 @@ void VirtualBus::set_bus_off(bool off) {
 
 void VirtualBus::set_down(bool down) noexcept { down_ = down; }
 
-VirtualBus::Port::Port(VirtualBus& bus, std::size_t rx_capacity) : bus_(bus), ring_(std::max<std::size_t>(rx_capacity, 1)) {
+VirtualBus::Port::Port(VirtualBus& bus, std::size_t rx_capacity)
+    : bus_(bus), ring_(std::max<std::size_t>(rx_capacity, 1)) {
   bus_.ports_.push_back(this);
 }
 

@@ -55,8 +55,7 @@ void ModbusBackend::configure(const hal::BackendSetup& setup) {
                    : modbus_new_rtu(cfg_.device.c_str(), static_cast<int>(cfg_.serial.baud), cfg_.serial.parity,
                                     cfg_.serial.data_bits, cfg_.serial.stop_bits);
     if (ctx_->mb == nullptr) {
-      throw hal::BackendError("modbus: cannot create a context for " + link_name(cfg_) + ": " +
-                              modbus_strerror(errno));
+      throw hal::BackendError("modbus: cannot create a context for " + link_name(cfg_) + ": " + modbus_strerror(errno));
     }
   }
   modbus_t* mb = ctx_->mb;
@@ -158,9 +157,7 @@ void ModbusBackend::activate() {
   active_ = true;
 }
 
-bool ModbusBackend::riding_through() const noexcept {
-  return cfg_.resume_after_reconnect && mode_ == Mode::following;
-}
+bool ModbusBackend::riding_through() const noexcept { return cfg_.resume_after_reconnect && mode_ == Mode::following; }
 
 hal::Status ModbusBackend::read(const hal::CycleTime& time, hal::Feedback& out) noexcept {
   if (!active_) return hal::Status::not_active;

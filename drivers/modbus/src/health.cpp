@@ -59,8 +59,8 @@ std::string ModbusBackend::last_error() const {
   if (error_.errnum != 0) return what + describe_error(error_.errnum);
   switch (error_.fault) {
     case kFaultStalledEcho:
-      return what + "the device stopped echoing the command sequence (echo " + std::to_string(state_.echo) +
-             " for " + std::to_string(stall_count_) + " reads, last sent " + std::to_string(seq_) + ")";
+      return what + "the device stopped echoing the command sequence (echo " + std::to_string(state_.echo) + " for " +
+             std::to_string(stall_count_) + " reads, last sent " + std::to_string(seq_) + ")";
     case kFaultFrozenFeedback:
       return what + "the position feedback stopped changing for " +
              std::to_string(static_cast<long long>(static_cast<double>(rx_stamp_ns_ - frozen_since_ns_) * 1e-6)) +
@@ -71,9 +71,9 @@ std::string ModbusBackend::last_error() const {
   if (error_.status == hal::Status::device_fault) {
     char buf[96];
     std::snprintf(buf, sizeof buf, "statusword 0x%04X, error code 0x%04X%s", state_.statusword, state_.error_code,
-                  state_.error_code == kErrorWatchdog ? " (watchdog expired)"
+                  state_.error_code == kErrorWatchdog  ? " (watchdog expired)"
                   : state_.error_code == kErrorBadMode ? " (unsupported mode)"
-                                                        : "");
+                                                       : "");
     return what + buf;
   }
   return std::string(error_.op);

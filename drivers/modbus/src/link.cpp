@@ -170,7 +170,8 @@ int ModbusBackend::poll_connect(double wait_s) noexcept {
     if (connect_fd_ < 0) return -1;
     const int one = 1;
     ::setsockopt(connect_fd_, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
-    connect_deadline_ns_ = now_ns() + static_cast<std::int64_t>(std::max(cfg_.enable_timeout_s, response_timeout_s_) * 1e9);
+    connect_deadline_ns_ =
+        now_ns() + static_cast<std::int64_t>(std::max(cfg_.enable_timeout_s, response_timeout_s_) * 1e9);
     if (::connect(connect_fd_, reinterpret_cast<sockaddr*>(&sa), sizeof sa) != 0 && errno != EINPROGRESS) {
       const int err = errno;
       abandon_connect();

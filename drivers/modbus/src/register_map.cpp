@@ -39,10 +39,12 @@ void check_layout(std::vector<Span> spans, bool contiguous, const char* block) {
     if (spans[i].start < end_prev) {
       throw std::invalid_argument(std::string(block) + " registers overlap: " + spans[i - 1].name + " (wire " +
                                   std::to_string(spans[i - 1].start) + ", " + std::to_string(spans[i - 1].count) +
-                                  " registers) and " + spans[i].name + " (wire " + std::to_string(spans[i].start) + ")");
+                                  " registers) and " + spans[i].name + " (wire " + std::to_string(spans[i].start) +
+                                  ")");
     }
     if (contiguous && spans[i].start != end_prev) {
-      throw std::invalid_argument(std::string(block) + " registers must be contiguous (one FC16 per cycle): gap between " +
+      throw std::invalid_argument(std::string(block) +
+                                  " registers must be contiguous (one FC16 per cycle): gap between " +
                                   spans[i - 1].name + " (ends at wire " + std::to_string(end_prev) + ") and " +
                                   spans[i].name + " (wire " + std::to_string(spans[i].start) + ")");
     }
@@ -76,8 +78,9 @@ RegisterCodec::RegisterCodec(const RegisterMap& map, std::span<const AxisScaling
     const AxisScaling& a = axes[i];
     if (!(a.scale != 0.0 && std::isfinite(a.scale)) || !(a.velocity_scale != 0.0 && std::isfinite(a.velocity_scale)) ||
         !std::isfinite(a.offset) || (a.sign != 1.0 && a.sign != -1.0)) {
-      throw std::invalid_argument("axis " + std::to_string(i) +
-                                  ": scale and velocity_scale must be finite and non-zero, offset finite, sign +1 or -1");
+      throw std::invalid_argument(
+          "axis " + std::to_string(i) +
+          ": scale and velocity_scale must be finite and non-zero, offset finite, sign +1 or -1");
     }
     scaling_[i] = a;
   }
@@ -94,10 +97,13 @@ RegisterCodec::RegisterCodec(const RegisterMap& map, std::span<const AxisScaling
   const std::uint16_t af = wire(map.axis_feedback, map.base, "axis_feedback");
   const std::uint32_t lim = af + 4 * n;
 
-  check_layout({{"controlword", cw, 1}, {"mode", md, 1}, {"sequence", sq, 1}, {"watchdog", wd, 1},
-                {"axis_command", ac, 4 * n}},
-               true, "command");
-  check_layout({{"statusword", sw, 1}, {"mode_display", mdd, 1}, {"echo", ec, 1}, {"error_code", er, 1},
+  check_layout(
+      {{"controlword", cw, 1}, {"mode", md, 1}, {"sequence", sq, 1}, {"watchdog", wd, 1}, {"axis_command", ac, 4 * n}},
+      true, "command");
+  check_layout({{"statusword", sw, 1},
+                {"mode_display", mdd, 1},
+                {"echo", ec, 1},
+                {"error_code", er, 1},
                 {"axis_feedback", af, 4 * n + 1}},
                false, "feedback");
 

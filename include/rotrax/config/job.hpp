@@ -40,8 +40,8 @@ struct JobConfig {
 
   // trajectory:
   PlanRequest plan;
-  double rate_hz = 1000.0;                               // [Hz]
-  EulerConvention euler{};                               // default ZYX (rotating)
+  double rate_hz = 1000.0;  // [Hz]
+  EulerConvention euler{};  // default ZYX (rotating)
 
   // mount: (optional)
   std::optional<Mount> mount;
@@ -54,7 +54,7 @@ struct JobConfig {
 
   // backend:
   std::string backend_type = "sim";
-  hal::CommandKind stream = hal::CommandKind::joints;   // joints with a mount, else euler
+  hal::CommandKind stream = hal::CommandKind::joints;  // joints with a mount, else euler
   // Builds the configured backend (parsed and validated already at load time).
   std::function<std::unique_ptr<hal::Backend>()> make_backend;
 };

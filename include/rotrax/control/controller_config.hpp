@@ -32,7 +32,7 @@ enum class StopPolicy : std::uint8_t {
 struct ControllerConfig {
   std::array<double, kMaxAxes> path_tolerance = per_axis(0.1);    // [rad] |command - measured| while moving; 0 = off
   std::array<double, kMaxAxes> goal_tolerance = per_axis(0.002);  // [rad] at the end; > 0
-  double goal_time = 0.5;                                          // [s] after the plan's end to settle
+  double goal_time = 0.5;                                         // [s] after the plan's end to settle
   std::array<double, kMaxAxes> start_tolerance = per_axis(0.05);  // [rad] measured start vs plan start; > 0
   std::uint32_t watchdog_cycles = 20;     // consecutive cycles without fresh feedback -> abort; >= 1
   std::uint32_t activation_cycles = 100;  // cycles to wait for the first fresh feedback after activate()

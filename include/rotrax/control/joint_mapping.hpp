@@ -34,11 +34,11 @@ bool euler_rates(const Eigen::Vector3d& angles, const EulerTrig& trig, EulerConv
                  Eigen::Vector3d& rates) noexcept;
 
 struct JointSolution {
-  std::array<double, 3> pos{};    // [rad] joint space (sign and offset applied)
-  std::array<double, 3> vel{};    // [rad/s]
-  bool gimbal_lock = false;       // rates damped (and clamped to max_velocity) near a singularity
-  double singularity = 0.0;       // singularity_sine of the chain's middle angle (asin: [rad])
-  double residual = 0.0;          // 2-axis: the dropped rotation about the third axis [rad]
+  std::array<double, 3> pos{};  // [rad] joint space (sign and offset applied)
+  std::array<double, 3> vel{};  // [rad/s]
+  bool gimbal_lock = false;     // rates damped (and clamped to max_velocity) near a singularity
+  double singularity = 0.0;     // singularity_sine of the chain's middle angle (asin: [rad])
+  double residual = 0.0;        // 2-axis: the dropped rotation about the third axis [rad]
 };
 
 class JointMapping {

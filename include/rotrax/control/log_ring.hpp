@@ -22,11 +22,11 @@ enum class LoopPhase : std::uint8_t { motion, goal, stop };
 // measured at it.
 struct LogRecord {
   std::uint64_t cycle = 0;
-  double time = 0.0;        // [s] loop time since the first cycle
+  double time = 0.0;  // [s] loop time since the first cycle
   LoopPhase phase = LoopPhase::motion;
-  bool fresh = false;       // feedback was fresh this cycle
+  bool fresh = false;  // feedback was fresh this cycle
   std::uint8_t axes = 0;
-  Setpoint setpoint;        // what the axes should be at now
+  Setpoint setpoint;                        // what the axes should be at now
   std::array<double, kMaxAxes> command{};   // [rad] streamed axis values of `setpoint`
   std::array<double, kMaxAxes> position{};  // [rad] measured
   std::array<double, kMaxAxes> velocity{};  // [rad/s] measured

@@ -45,8 +45,8 @@
 #include "rotrax/control/log_ring.hpp"
 #include "rotrax/control/run_report.hpp"
 #include "rotrax/control/time_scale.hpp"
-#include "rotrax/hal/command.hpp"
 #include "rotrax/hal/backend.hpp"
+#include "rotrax/hal/command.hpp"
 #include "rotrax/math/euler.hpp"
 
 namespace rotrax {
@@ -64,8 +64,8 @@ class SetpointSource {
 // What reaches the loop while it runs besides the stop requests (the target stream of `rotrax run
 // --targets`).
 struct LoopCommand {
-  double speed = -1.0;  // a new rate of plan time in [0, 1] (0: pause on the path); < 0: none
-  bool stop = false;    // a controlled stop, for `reason`
+  double speed = -1.0;                           // a new rate of plan time in [0, 1] (0: pause on the path); < 0: none
+  bool stop = false;                             // a controlled stop, for `reason`
   StopReason reason = StopReason::stop_command;  // stop_command or target_timeout
   bool finish = false;  // the source's motion is over (a target stream ended and its last target is reached):
                         // the plan's end is the command due, the goal phase follows
@@ -86,7 +86,7 @@ struct LoopSetup {
   double rate_hz = 1000.0;              // [Hz]
   double speed = 1.0;                   // plan time advances `speed` times as fast as loop time; > 0
   ControllerConfig controller;
-  LogRing* log = nullptr;                          // optional per-cycle log
+  LogRing* log = nullptr;                           // optional per-cycle log
   const std::atomic<int>* stop_requests = nullptr;  // optional: >= 1 controlled stop, >= 2 at once
   LoopInput* input = nullptr;                       // optional: speed changes and stops while running
   // Speed changes (and, with stop_along_path, the decelerating stop) keep the commanded |alpha| and
@@ -103,10 +103,10 @@ struct LoopSetup {
 // Updated every cycle for a display thread (relaxed atomics).
 struct LoopProgress {
   std::atomic<std::uint64_t> cycle{0};
-  std::atomic<double> plan_time{0.0};   // [s]
-  std::atomic<double> error{0.0};       // [rad] largest |error| over the axes, this cycle
+  std::atomic<double> plan_time{0.0};  // [s]
+  std::atomic<double> error{0.0};      // [rad] largest |error| over the axes, this cycle
   std::atomic<std::uint64_t> overruns{0};
-  std::atomic<bool> running{false};    // set (release) after the real-time setup, cleared at the end
+  std::atomic<bool> running{false};  // set (release) after the real-time setup, cleared at the end
 };
 
 class ControlLoop {
@@ -139,7 +139,8 @@ class ControlLoop {
   void fault(StopReason reason, hal::Status status, int axis, double value, double limit) noexcept;
   void controlled_stop() noexcept;  // ends with stop(); at once on a new stop request or a failed write
   void stop_on_path() noexcept;     // controlled_stop() for decelerate with stop_along_path
-  bool next_stop_cycle(int requests_at_start) noexcept;  // false: a new stop request ended the stop
+  bool next_stop_cycle(int requests_at_start) noexcept;       // false: a new stop request ended the stop
+  bool write_stop_command(const Setpoint& command) noexcept;  // false: the write failed, stop() done
   void finish() noexcept;
 
   const SetpointSource& source_;
@@ -149,8 +150,8 @@ class ControlLoop {
   std::size_t axes_;
   std::int64_t period_ns_;
   double period_s_;
-  std::uint64_t end_cycle_;  // first tick whose command is the plan's end
-  double max_cycles_ = 0.0;  // no cycle count may reach this (deadlines fit an int64)
+  std::uint64_t end_cycle_;        // first tick whose command is the plan's end
+  double max_cycles_ = 0.0;        // no cycle count may reach this (deadlines fit an int64)
   std::uint64_t goal_cycles_ = 0;  // controller.goal_time in cycles
   std::uint64_t hold_cycles_ = 1;  // controller.stop_hold_time in cycles, >= 1
   LoopProgress progress_;
@@ -164,7 +165,7 @@ class ControlLoop {
   std::int64_t t0_ns_ = 0;
   std::int64_t deadline_ns_ = 0;
   std::uint64_t cycle_ = 0;
-  Setpoint due_{};       // command for the current cycle (written one cycle earlier)
+  Setpoint due_{};              // command for the current cycle (written one cycle earlier)
   std::uint64_t due_tick_ = 0;  // the tick due_ was sampled for: cycle_, or less after skipped ticks
   bool due_end_ = false;        // due_ is the plan's end
   TimeScale scale_{1.0, 1.0, 0.0, 0};

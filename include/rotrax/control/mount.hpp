@@ -12,11 +12,11 @@ namespace rotrax {
 struct JointSpec {
   std::string name;
   Axis axis = Axis::Z;
-  double min = -1e300;          // [rad] joint-space limits (after sign and offset)
-  double max = 1e300;           // [rad]
-  double max_velocity = 0.0;    // [rad/s]; 0 = no limit
-  double sign = 1.0;            // +1 or -1: joint = sign * angle + offset
-  double offset = 0.0;          // [rad]
+  double min = -1e300;        // [rad] joint-space limits (after sign and offset)
+  double max = 1e300;         // [rad]
+  double max_velocity = 0.0;  // [rad/s]; 0 = no limit
+  double sign = 1.0;          // +1 or -1: joint = sign * angle + offset
+  double offset = 0.0;        // [rad]
   // [rad/s^2]; 0 = no limit. Last, so positional initializers of the fields above stay valid.
   // bezier's timing slows for it and max_velocity (plan.hpp).
   double max_acceleration = 0.0;

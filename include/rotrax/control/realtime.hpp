@@ -10,17 +10,17 @@
 namespace rotrax {
 
 struct RealtimeOptions {
-  bool enabled = false;      // ask for any of the below at all
-  int priority = 80;         // SCHED_FIFO priority, 1..99
-  bool lock_memory = true;   // mlockall(MCL_CURRENT | MCL_FUTURE)
-  int cpu = -1;              // pin to this CPU; -1 = leave the affinity alone
+  bool enabled = false;              // ask for any of the below at all
+  int priority = 80;                 // SCHED_FIFO priority, 1..99
+  bool lock_memory = true;           // mlockall(MCL_CURRENT | MCL_FUTURE)
+  int cpu = -1;                      // pin to this CPU; -1 = leave the affinity alone
   unsigned long timer_slack_ns = 1;  // [ns] PR_SET_TIMERSLACK, applied even when !enabled; 0 = kernel default
 };
 
 struct RealtimeResult {
-  bool fifo = false;    // SCHED_FIFO granted
-  bool locked = false;  // memory locked
-  bool pinned = false;  // affinity set
+  bool fifo = false;                 // SCHED_FIFO granted
+  bool locked = false;               // memory locked
+  bool pinned = false;               // affinity set
   std::vector<std::string> notices;  // one line per refused step, e.g. "SCHED_FIFO 80 not permitted (...)"
 };
 

@@ -53,27 +53,28 @@ struct RunReport {
   Outcome outcome = Outcome::refused;
   StopReason reason = StopReason::none;
   StopAction action = StopAction::none;
-  std::string message;                    // one line a user can act on
+  std::string message;                           // one line a user can act on
   hal::Status backend_status = hal::Status::ok;  // the failing call's status (read/write errors)
-  int axis = -1;                          // the axis that tripped a tolerance, else -1
-  double value = 0.0;                     // [rad] its error
-  double limit = 0.0;                     // [rad] its tolerance
-  std::uint64_t stop_cycle = 0;           // cycle at which the fault / signal was seen
-  double stop_time = 0.0;                 // [s] loop time of that cycle
-  double plan_time = 0.0;                 // [s] plan time commanded at that cycle
-  double plan_duration = 0.0;             // [s] of the whole plan (before --speed)
-  double run_time = 0.0;                  // [s] loop time from the first cycle to deactivate
+  int axis = -1;                                 // the axis that tripped a tolerance, else -1
+  double value = 0.0;                            // [rad] its error
+  double limit = 0.0;                            // [rad] its tolerance
+  std::uint64_t stop_cycle = 0;                  // cycle at which the fault / signal was seen
+  double stop_time = 0.0;                        // [s] loop time of that cycle
+  double plan_time = 0.0;                        // [s] plan time commanded at that cycle
+  double plan_duration = 0.0;                    // [s] of the whole plan (before --speed)
+  double run_time = 0.0;                         // [s] loop time from the first cycle to deactivate
   std::vector<std::string> axis_names;
   std::array<double, kMaxAxes> final_command{};   // [rad] last streamed command
   std::array<double, kMaxAxes> final_position{};  // [rad] last fresh measurement
-  int stop_limited_axis = -1;  // a controlled stop braked this axis harder than stop_deceleration to stay within its limits
+  int stop_limited_axis =
+      -1;  // a controlled stop braked this axis harder than stop_deceleration to stay within its limits
   // A stop along the path (LoopSetup::stop_along_path): the loop time it took to bring the rate s
   // to 0 [s], the minimal time for the limits from the commanded |omega| at its start [s]
   // (minimal_stop_time), and whether the plan alone left (nearly) no room in a limit there.
   double stop_ramp_time = 0.0;
   double stop_minimal_time = 0.0;
   bool stop_saturated = false;
-  double final_speed = 0.0;   // the rate s of plan time in force at the end
+  double final_speed = 0.0;         // the rate s of plan time in force at the end
   std::uint64_t speed_changes = 0;  // speed requests applied
   LoopStats stats;
   RealtimeResult realtime;

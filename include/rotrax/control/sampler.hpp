@@ -103,16 +103,16 @@ class SampleCursor {
 // Per-joint extremes over all ticks.
 struct JointSurvey {
   std::string name;
-  double min_pos = 0.0, t_min = 0.0;     // [rad], [s]
-  double max_pos = 0.0, t_max = 0.0;     // [rad], [s]
-  double peak_vel = 0.0, t_peak_vel = 0.0;  // |velocity| [rad/s], [s] (outside gimbal lock)
-  double peak_command_vel = 0.0, t_peak_command_vel = 0.0;  // |velocity| over every tick, gimbal lock included
+  double min_pos = 0.0, t_min = 0.0;                         // [rad], [s]
+  double max_pos = 0.0, t_max = 0.0;                         // [rad], [s]
+  double peak_vel = 0.0, t_peak_vel = 0.0;                   // |velocity| [rad/s], [s] (outside gimbal lock)
+  double peak_command_vel = 0.0, t_peak_command_vel = 0.0;   // |velocity| over every tick, gimbal lock included
   double limit_min = 0.0, limit_max = 0.0, limit_vel = 0.0;  // from the mount (0 vel = none)
 };
 
 // What sampling every tick shows: the figures `rotrax check` prints and validate_joints() uses.
 struct SampleSurvey {
-  double duration = 0.0;          // [s]
+  double duration = 0.0;  // [s]
   std::size_t ticks = 0;
   double peak_omega = 0.0, t_peak_omega = 0.0;  // [rad/s], [s]
   double omega_start = 0.0, omega_end = 0.0;    // |omega| at the first and last tick [rad/s]
@@ -122,11 +122,11 @@ struct SampleSurvey {
   // distance from its singular value) [rad], and when.
   double euler_singularity = 0.0, t_euler_singularity = 0.0;
   double joint_singularity = 0.0, t_joint_singularity = 0.0;
-  std::size_t gimbal_lock_ticks = 0;  // ticks with Setpoint::gimbal_lock
-  double first_gimbal_lock_t = -1.0;  // [s], -1: none
+  std::size_t gimbal_lock_ticks = 0;                // ticks with Setpoint::gimbal_lock
+  double first_gimbal_lock_t = -1.0;                // [s], -1: none
   double max_residual = 0.0, t_max_residual = 0.0;  // 2-axis mounts: dropped rotation [rad]
-  std::size_t non_finite_ticks = 0;   // ticks with a NaN or infinite figure in the setpoint
-  double first_non_finite_t = -1.0;   // [s], -1: none
+  std::size_t non_finite_ticks = 0;                 // ticks with a NaN or infinite figure in the setpoint
+  double first_non_finite_t = -1.0;                 // [s], -1: none
   std::vector<JointSurvey> joints;
 };
 

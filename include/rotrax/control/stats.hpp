@@ -44,21 +44,21 @@ class DurationHistogram {
 struct TrackingStats {
   std::size_t axes = 0;
   std::uint64_t samples = 0;
-  std::array<double, kMaxAxes> max_abs{};       // [rad]
-  std::array<double, kMaxAxes> sum_squares{};   // [rad^2]
+  std::array<double, kMaxAxes> max_abs{};      // [rad]
+  std::array<double, kMaxAxes> sum_squares{};  // [rad^2]
 
   void record(const std::array<double, kMaxAxes>& error) noexcept;
   [[nodiscard]] double rms(std::size_t axis) const noexcept;  // [rad]
 };
 
 struct LoopStats {
-  std::uint64_t cycles = 0;         // cycles run (motion, goal and stop phases)
-  std::uint64_t overruns = 0;       // cycles that ended after the next deadline
-  std::uint64_t skipped_ticks = 0;  // ticks jumped over by the overrun policy (never streamed)
-  std::uint64_t stale_feedback = 0; // cycles without fresh feedback
-  std::uint64_t log_dropped = 0;    // log records lost because the ring was full
-  DurationHistogram wake_latency;   // [ns] wake-up time - deadline
-  DurationHistogram compute;        // [ns] wake-up -> write done
+  std::uint64_t cycles = 0;          // cycles run (motion, goal and stop phases)
+  std::uint64_t overruns = 0;        // cycles that ended after the next deadline
+  std::uint64_t skipped_ticks = 0;   // ticks jumped over by the overrun policy (never streamed)
+  std::uint64_t stale_feedback = 0;  // cycles without fresh feedback
+  std::uint64_t log_dropped = 0;     // log records lost because the ring was full
+  DurationHistogram wake_latency;    // [ns] wake-up time - deadline
+  DurationHistogram compute;         // [ns] wake-up -> write done
   TrackingStats tracking;
 };
 

@@ -49,7 +49,7 @@ class ScaleProfile {
   // D, J > 0 and finite; s0, ds0, s1 finite (else: a constant s1).
   ScaleProfile(double s0, double ds0, double s1, double d_max, double j_max) noexcept;
 
-  [[nodiscard]] Point at(double t) const noexcept;   // t [s] from the start; past duration(): s1
+  [[nodiscard]] Point at(double t) const noexcept;  // t [s] from the start; past duration(): s1
   [[nodiscard]] double duration() const noexcept { return end_[2]; }
   [[nodiscard]] double target() const noexcept { return s1_; }
 
@@ -58,9 +58,9 @@ class ScaleProfile {
     double s, ds, integral;
   };
   double s1_ = 1.0;
-  double dds_[3] = {0.0, 0.0, 0.0};   // s'' per phase
-  double end_[3] = {0.0, 0.0, 0.0};   // [s] end time of each phase
-  Start phase_[4] = {};               // state at the start of each phase (and at the end)
+  double dds_[3] = {0.0, 0.0, 0.0};  // s'' per phase
+  double end_[3] = {0.0, 0.0, 0.0};  // [s] end time of each phase
+  Start phase_[4] = {};              // state at the start of each phase (and at the end)
 };
 
 // The plan time of each tick of the loop, and the rate s with its derivatives there. Starts at a
@@ -90,8 +90,8 @@ class TimeScale {
  private:
   double rate_hz_;
   double duration_;
-  std::uint64_t end_tick_;    // valid while !changed_
-  bool changed_ = false;      // a retarget happened: the end is where tau reaches the duration
+  std::uint64_t end_tick_;  // valid while !changed_
+  bool changed_ = false;    // a retarget happened: the end is where tau reaches the duration
   std::uint64_t ref_tick_ = 0;
   double ref_tau_ = 0.0;
   ScaleProfile profile_;

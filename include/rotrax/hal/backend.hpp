@@ -18,8 +18,8 @@ namespace rotrax::hal {
 
 // Measured state, one entry per axis in the order of BackendSetup::axis_names.
 struct Feedback {
-  std::int64_t stamp_ns = 0;   // [ns] monotonic time of the measurement (backend's best estimate)
-  bool fresh = false;          // new data since the previous read()
+  std::int64_t stamp_ns = 0;  // [ns] monotonic time of the measurement (backend's best estimate)
+  bool fresh = false;         // new data since the previous read()
   std::uint8_t axis_count = 0;
   std::array<double, kMaxAxes> position{};  // [rad]
   std::array<double, kMaxAxes> velocity{};  // [rad/s]

@@ -18,17 +18,17 @@ inline constexpr std::size_t kMaxAxes = 6;
 
 // One sample of a trajectory at one control tick: what the loop hands to a backend.
 struct Setpoint {
-  double t = 0.0;                                            // [s] from the start of the plan
-  Eigen::Quaterniond q = Eigen::Quaterniond::Identity();    // orientation, sign continuous
-  Eigen::Vector3d omega = Eigen::Vector3d::Zero();           // [rad/s] world frame
-  Eigen::Vector3d alpha = Eigen::Vector3d::Zero();           // [rad/s^2] world frame
-  Eigen::Vector3d jerk = Eigen::Vector3d::Zero();            // [rad/s^3] world frame (method c2; else 0)
-  Eigen::Vector3d euler = Eigen::Vector3d::Zero();           // [rad] configured convention, unwrapped
-  Eigen::Vector3d euler_vel = Eigen::Vector3d::Zero();       // [rad/s] d(euler)/dt from omega (analytic)
-  bool gimbal_lock = false;   // Euler / joint rates clamped near a singularity at this sample
-  std::uint8_t joint_count = 0;                              // 0 without a mount
-  std::array<double, kMaxAxes> joint_pos{};                  // [rad] after sign and offset
-  std::array<double, kMaxAxes> joint_vel{};                  // [rad/s] feed-forward
+  double t = 0.0;                                         // [s] from the start of the plan
+  Eigen::Quaterniond q = Eigen::Quaterniond::Identity();  // orientation, sign continuous
+  Eigen::Vector3d omega = Eigen::Vector3d::Zero();        // [rad/s] world frame
+  Eigen::Vector3d alpha = Eigen::Vector3d::Zero();        // [rad/s^2] world frame
+  Eigen::Vector3d jerk = Eigen::Vector3d::Zero();         // [rad/s^3] world frame (method c2; else 0)
+  Eigen::Vector3d euler = Eigen::Vector3d::Zero();        // [rad] configured convention, unwrapped
+  Eigen::Vector3d euler_vel = Eigen::Vector3d::Zero();    // [rad/s] d(euler)/dt from omega (analytic)
+  bool gimbal_lock = false;                  // Euler / joint rates clamped near a singularity at this sample
+  std::uint8_t joint_count = 0;              // 0 without a mount
+  std::array<double, kMaxAxes> joint_pos{};  // [rad] after sign and offset
+  std::array<double, kMaxAxes> joint_vel{};  // [rad/s] feed-forward
 };
 
 namespace hal {

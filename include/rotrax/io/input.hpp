@@ -15,11 +15,11 @@ namespace rotrax::io {
 
 // Size caps [bytes] (README "Input size caps" states them; tests/app/io_limits_test.cpp checks it).
 inline constexpr std::size_t kMiB = std::size_t{1} << 20;
-inline constexpr std::size_t kJobFileCap = 64 * kMiB;        // job YAML
-inline constexpr std::size_t kDataFileCap = 256 * kMiB;      // --at, waypoints_file, AMC file
-inline constexpr std::size_t kStdinCap = 1024 * kMiB;        // convert's standard input
-inline constexpr std::size_t kPlotLogCap = 512 * kMiB;       // rotrax plot's log
-inline constexpr std::size_t kLineCap = 1 * kMiB;            // one line of a line-based input
+inline constexpr std::size_t kJobFileCap = 64 * kMiB;    // job YAML
+inline constexpr std::size_t kDataFileCap = 256 * kMiB;  // --at, waypoints_file, AMC file
+inline constexpr std::size_t kStdinCap = 1024 * kMiB;    // convert's standard input
+inline constexpr std::size_t kPlotLogCap = 512 * kMiB;   // rotrax plot's log
+inline constexpr std::size_t kLineCap = 1 * kMiB;        // one line of a line-based input
 
 // A refused or failed read; what() names the input ("<stdin>" or the path).
 class InputError : public std::runtime_error {

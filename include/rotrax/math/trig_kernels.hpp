@@ -77,8 +77,8 @@ template <std::size_t N>
   static constexpr double kEdge[3] = {0.13165249758739583, 0.41421356237309515, 0.76732698797896040};
   static constexpr double kTan[4] = {0.0, 0.26794919243112270, 0.57735026918962576, 1.0};  // 0, 2 - sqrt 3, 1/sqrt 3, 1
   static constexpr double kBase[4] = {0.0, pi / 12.0, pi / 6.0, pi / 4.0};
-  const int j = static_cast<int>(y > kEdge[0] * x) + static_cast<int>(y > kEdge[1] * x) +
-                static_cast<int>(y > kEdge[2] * x);
+  const int j =
+      static_cast<int>(y > kEdge[0] * x) + static_cast<int>(y > kEdge[1] * x) + static_cast<int>(y > kEdge[2] * x);
   const double z = (y - kTan[j] * x) / (x + kTan[j] * y);
   const double z2 = z * z;
   return kBase[j] + (z + (z * z2) * detail::estrin_tail(detail::kAtan, z2));

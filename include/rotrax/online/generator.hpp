@@ -90,10 +90,10 @@ namespace detail {
 // One 1-D jerk-limited profile: up to 7 constant-jerk phases, then constant velocity.
 struct Profile {
   static constexpr int kMaxPhases = 7;
-  std::array<double, kMaxPhases + 1> t{};  // [s] phase start times; t[n] = end of the profile
+  std::array<double, kMaxPhases + 1> t{};            // [s] phase start times; t[n] = end of the profile
   std::array<double, kMaxPhases + 1> p{}, v{}, a{};  // state at each phase start (p, v, a)
-  std::array<double, kMaxPhases> j{};      // [unit/s^3] jerk of each phase
-  int n = 0;                               // phases used
+  std::array<double, kMaxPhases> j{};                // [unit/s^3] jerk of each phase
+  int n = 0;                                         // phases used
   double drift = 0.0;  // [unit/s] the profile is of p - drift t (an axis following a moving target)
   [[nodiscard]] double duration() const noexcept { return t[n]; }
 };
@@ -109,13 +109,13 @@ struct Stop {
   int steps = 0;
   static constexpr int kStride = 4;  // steps per stored knot (at() redoes at most kStride - 1)
   std::array<Eigen::Quaterniond, kMaxSteps / kStride + 1> knots{};  // q at i kStride h
-  Eigen::Quaterniond qs = Eigen::Quaterniond::Identity();  // end of the settle
-  Eigen::Vector3d n = Eigen::Vector3d::UnitX();           // brake axis (world)
-  Profile brake{};                                         // brake angle phi(t) from 0
-  double duration = 0.0;                                   // [s] tau + brake
-  Eigen::Quaterniond q_pre = Eigen::Quaterniond::Identity();  // start of the spin-up (at rest)
-  Eigen::Vector3d spin_axis = Eigen::Vector3d::UnitX();       // omega_T / |omega_T| (world)
-  Profile spin{};                                             // spin angle from 0, 0 -> |omega_T|
+  Eigen::Quaterniond qs = Eigen::Quaterniond::Identity();           // end of the settle
+  Eigen::Vector3d n = Eigen::Vector3d::UnitX();                     // brake axis (world)
+  Profile brake{};                                                  // brake angle phi(t) from 0
+  double duration = 0.0;                                            // [s] tau + brake
+  Eigen::Quaterniond q_pre = Eigen::Quaterniond::Identity();        // start of the spin-up (at rest)
+  Eigen::Vector3d spin_axis = Eigen::Vector3d::UnitX();             // omega_T / |omega_T| (world)
+  Profile spin{};                                                   // spin angle from 0, 0 -> |omega_T|
 };
 }  // namespace detail
 
@@ -143,7 +143,7 @@ class Generator {
  private:
   Limits limits_;
   Eigen::Quaterniond target_q_ = Eigen::Quaterniond::Identity();
-  Eigen::Matrix3d frame_ = Eigen::Matrix3d::Identity();  // columns: chart axes of the profiles
+  Eigen::Matrix3d frame_ = Eigen::Matrix3d::Identity();    // columns: chart axes of the profiles
   Eigen::Vector3d target_rate_ = Eigen::Vector3d::Zero();  // e'(T) = R_T^T omega_T [rad/s]
   std::array<detail::Profile, 3> axis_{};
   // The fallback's stop before the chart plan (duration 0 if none), two buffers: update() plans
@@ -151,7 +151,7 @@ class Generator {
   std::array<detail::Stop, 2> stops_{};
   int stop_index_ = 0;
   double duration_ = 0.0;
-  double chart_duration_ = 0.0;                                 // [s] of the chart plan
+  double chart_duration_ = 0.0;                                  // [s] of the chart plan
   Eigen::Quaterniond chart_q_ = Eigen::Quaterniond::Identity();  // the chart's origin (target_q_ or q_pre)
   Certificate certificate_{};
 };

@@ -28,6 +28,6 @@ struct AmcSelection {
 
 // Waypoints with t [s] from 0, origin "file:line" of each frame's bone line. Throws AmcError.
 [[nodiscard]] std::vector<Waypoint> read_amc_waypoints(const std::filesystem::path& file,
-                                                      const AmcSelection& selection);
+                                                       const AmcSelection& selection);
 
 }  // namespace rotrax

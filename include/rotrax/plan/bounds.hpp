@@ -19,23 +19,23 @@
 
 namespace rotrax::bounds {
 
-inline constexpr double kMinRateHz = 1.0;             // trajectory.rate_hz, plan --rate [Hz]
+inline constexpr double kMinRateHz = 1.0;  // trajectory.rate_hz, plan --rate [Hz]
 inline constexpr double kMaxRateHz = 10'000.0;
-inline constexpr double kMaxDuration = 86'400.0;      // plan duration and |waypoint t| [s]
-inline constexpr double kMaxTicks = 1e8;              // duration x rate
-inline constexpr double kMinSegment = 1e-3;           // [s] between consecutive waypoints
-inline constexpr double kMaxAngularVelocity = 100.0;  // [rad/s] the plan's peak, and limits.max_angular_velocity
+inline constexpr double kMaxDuration = 86'400.0;        // plan duration and |waypoint t| [s]
+inline constexpr double kMaxTicks = 1e8;                // duration x rate
+inline constexpr double kMinSegment = 1e-3;             // [s] between consecutive waypoints
+inline constexpr double kMaxAngularVelocity = 100.0;    // [rad/s] the plan's peak, and limits.max_angular_velocity
 inline constexpr double kMaxAngularAcceleration = 1e5;  // [rad/s^2] limits.max_angular_acceleration
-inline constexpr double kMinLimitVelocity = 1e-3;     // [rad/s] limits.max_angular_velocity when set
-inline constexpr double kMinLimitAcceleration = 1e-3;  // [rad/s^2] limits.max_angular_acceleration when set
-inline constexpr double kMaxJointVelocity = 100.0;    // [rad/s] a joint's commanded velocity
-inline constexpr double kMinStopDeceleration = 0.1;   // [rad/s^2] controller.stop.deceleration
+inline constexpr double kMinLimitVelocity = 1e-3;       // [rad/s] limits.max_angular_velocity when set
+inline constexpr double kMinLimitAcceleration = 1e-3;   // [rad/s^2] limits.max_angular_acceleration when set
+inline constexpr double kMaxJointVelocity = 100.0;      // [rad/s] a joint's commanded velocity
+inline constexpr double kMinStopDeceleration = 0.1;     // [rad/s^2] controller.stop.deceleration
 inline constexpr double kMaxStopDeceleration = 1e5;
-inline constexpr double kMaxHoldTime = 60.0;          // [s] controller.stop.hold_time
-inline constexpr double kMaxGoalTime = 600.0;         // [s] controller.goal_time
-inline constexpr double kMinSpeed = 1e-3;             // run --speed
+inline constexpr double kMaxHoldTime = 60.0;   // [s] controller.stop.hold_time
+inline constexpr double kMaxGoalTime = 600.0;  // [s] controller.goal_time
+inline constexpr double kMinSpeed = 1e-3;      // run --speed
 inline constexpr double kMaxSpeed = 10.0;
-inline constexpr double kMaxTimeout = 60.0;           // [s] any backend timeout
+inline constexpr double kMaxTimeout = 60.0;  // [s] any backend timeout
 
 // x as an integer count when it is finite, >= 0 and <= max; nullopt otherwise. Every
 // float-to-integer conversion of a count goes through this (a cast of an out-of-range double is

@@ -32,8 +32,8 @@ struct Polygon {
 };
 
 // The polygon of four unit control points (the chords computed here).
-[[nodiscard]] Polygon polygon(const Eigen::Quaterniond& p0, const Eigen::Quaterniond& p1,
-                              const Eigen::Quaterniond& p2, const Eigen::Quaterniond& p3) noexcept;
+[[nodiscard]] Polygon polygon(const Eigen::Quaterniond& p0, const Eigen::Quaterniond& p1, const Eigen::Quaterniond& p2,
+                              const Eigen::Quaterniond& p3) noexcept;
 
 // Level 1 alone: p exp(u v) for angle = |v| <= pi/2 [rad/2], u in [0, 1] (also the segment of
 // piecewise slerp).

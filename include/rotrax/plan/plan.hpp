@@ -14,9 +14,9 @@
 namespace rotrax {
 
 struct Waypoint {
-  std::optional<double> t;                                  // [s]; absent: derived from limits
-  Eigen::Quaterniond q = Eigen::Quaterniond::Identity();   // unit; q and -q are the same waypoint
-  std::string origin;                                       // "file:line" for messages, may be empty
+  std::optional<double> t;                                // [s]; absent: derived from limits
+  Eigen::Quaterniond q = Eigen::Quaterniond::Identity();  // unit; q and -q are the same waypoint
+  std::string origin;                                     // "file:line" for messages, may be empty
 };
 
 struct Limits {

@@ -83,12 +83,12 @@ class TargetFollower final : public SetpointSource, public TargetSink {
   OnlineConfig config_;
   SamplerOptions options_;
   std::optional<JointMapping> joints_;
-  online::Generator generator_;   // the target piece, or a plan piece's approach
-  online::Generator tail_;        // a plan piece's way to rest after its end
-  double origin_ = 0.0;           // [s] plan time of the last update of generator_
-  const Sampler* plan_ = nullptr; // the plan piece's plan; nullptr: a target piece
-  double plan_start_ = 0.0;       // [s] plan time its t = 0 runs at
-  double plan_end_ = 0.0;         // [s] plan time of its end, where tail_ starts
+  online::Generator generator_;     // the target piece, or a plan piece's approach
+  online::Generator tail_;          // a plan piece's way to rest after its end
+  double origin_ = 0.0;             // [s] plan time of the last update of generator_
+  const Sampler* plan_ = nullptr;   // the plan piece's plan; nullptr: a target piece
+  double plan_start_ = 0.0;         // [s] plan time its t = 0 runs at
+  double plan_end_ = 0.0;           // [s] plan time of its end, where tail_ starts
   std::optional<Sampler> initial_;  // the job's plan, when it started the run
   const PlanStore* plans_ = nullptr;
   FollowCounts counts_;

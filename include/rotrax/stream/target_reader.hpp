@@ -28,15 +28,15 @@ enum class ReaderState : std::uint8_t {
 };
 
 struct ReaderCounts {
-  std::uint64_t lines = 0;     // lines / datagrams read (ignored ones included)
-  std::uint64_t ignored = 0;   // empty or '#' comment
-  std::uint64_t valid = 0;     // handed to the loop
-  std::uint64_t rejected = 0;  // bad lines
+  std::uint64_t lines = 0;                   // lines / datagrams read (ignored ones included)
+  std::uint64_t ignored = 0;                 // empty or '#' comment
+  std::uint64_t valid = 0;                   // handed to the loop
+  std::uint64_t rejected = 0;                // bad lines
   std::array<std::uint64_t, 16> by_error{};  // rejected, indexed by LineError
   std::uint64_t first_error_line = 0;        // 1-based; 0: none
   LineError first_error = LineError::none;
   std::size_t first_error_column = 0;
-  std::string read_error;                    // why reading ended early (empty: end of file / stopped)
+  std::string read_error;  // why reading ended early (empty: end of file / stopped)
 };
 
 class TargetReader {

@@ -22,7 +22,7 @@ struct FrameStream {
   std::string what;         // for the message, e.g. "RPDO1"
   std::uint8_t data_bytes;  // DLC
   bool extended = false;
-  double frames_per_s;      // [1/s] all nodes together
+  double frames_per_s;  // [1/s] all nodes together
 };
 
 struct BusLoad {

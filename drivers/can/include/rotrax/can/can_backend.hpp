@@ -41,7 +41,9 @@ struct JointScale {
   double sign = 1.0;               // +1 or -1
   double offset = 0.0;             // [rad] joint angle at count 0
 
-  [[nodiscard]] double counts_per_rad() const noexcept { return counts_per_rev * gear_ratio / (2.0 * std::numbers::pi); }
+  [[nodiscard]] double counts_per_rad() const noexcept {
+    return counts_per_rev * gear_ratio / (2.0 * std::numbers::pi);
+  }
   // Rounded to the nearest count and saturated to int32 (for values known to be in range).
   [[nodiscard]] std::int32_t to_counts(double angle) const noexcept;
   // Rounded to the nearest count; false (and `out` untouched) when that is outside int32 or NaN.
@@ -54,8 +56,8 @@ struct JointScale {
 };
 
 struct CanJoint {
-  std::string name;          // one of BackendSetup::axis_names
-  std::uint8_t node = 0;     // CiA 402 profile: CANopen node id 1..127
+  std::string name;       // one of BackendSetup::axis_names
+  std::uint8_t node = 0;  // CiA 402 profile: CANopen node id 1..127
   JointScale scale;
   std::optional<double> min_angle, max_angle;  // [rad] software limits 0x607D (both or none)
 };
@@ -65,26 +67,26 @@ enum class CanProfile : std::uint8_t { cia402, raw };
 struct CanConfig {
   std::string interface = "can0";
   CanProfile profile = CanProfile::cia402;
-  double bitrate = 1e6;                 // [bit/s] for the bus-load estimate
-  double bus_load_ceiling = 0.70;       // refuse configs estimated above this fraction
-  std::vector<CanJoint> joints;         // in any order; matched to the axis names by name
-  double heartbeat_period_s = 0.1;      // [s] producer time written to 0x1017
-  double heartbeat_timeout_s = 0.35;    // [s] consumer: no heartbeat for this long = lost
-  double sdo_timeout_s = 0.2;           // [s] per SDO transfer
-  double boot_timeout_s = 2.0;          // [s] wait for boot-up after NMT reset node
-  double enable_timeout_s = 1.0;        // [s] to reach operation enabled
-  double quick_stop_timeout_s = 2.0;    // [s] in (0, 60]: wait this long for quick stop active and
-                                        // the end of the drive's ramp before disable voltage
-  double send_budget = 0.3;             // fraction of the period spent retrying a full queue
-  int max_dropped_cycles = 3;           // write() fails (comm_error) after this many cycles in a row
-                                        // with a dropped frame; fewer are counted and tolerated
-  bool velocity_offset = false;         // RPDO2: 0x60B1 from the setpoint's velocity
-  bool velocity_feedback = false;       // TPDO2: 0x606C (else velocity from position differences)
-  std::string log_path;                 // candump-format log of every frame ("" = none)
+  double bitrate = 1e6;               // [bit/s] for the bus-load estimate
+  double bus_load_ceiling = 0.70;     // refuse configs estimated above this fraction
+  std::vector<CanJoint> joints;       // in any order; matched to the axis names by name
+  double heartbeat_period_s = 0.1;    // [s] producer time written to 0x1017
+  double heartbeat_timeout_s = 0.35;  // [s] consumer: no heartbeat for this long = lost
+  double sdo_timeout_s = 0.2;         // [s] per SDO transfer
+  double boot_timeout_s = 2.0;        // [s] wait for boot-up after NMT reset node
+  double enable_timeout_s = 1.0;      // [s] to reach operation enabled
+  double quick_stop_timeout_s = 2.0;  // [s] in (0, 60]: wait this long for quick stop active and
+                                      // the end of the drive's ramp before disable voltage
+  double send_budget = 0.3;           // fraction of the period spent retrying a full queue
+  int max_dropped_cycles = 3;         // write() fails (comm_error) after this many cycles in a row
+                                      // with a dropped frame; fewer are counted and tolerated
+  bool velocity_offset = false;       // RPDO2: 0x60B1 from the setpoint's velocity
+  bool velocity_feedback = false;     // TPDO2: 0x606C (else velocity from position differences)
+  std::string log_path;               // candump-format log of every frame ("" = none)
   // Raw-frame profile: command frame (one field per joint, in `joints` order) and optional feedback.
   RawLayout raw_command;
   std::optional<RawLayout> raw_feedback;
-  bool raw_sync = false;                // send a SYNC after each command frame
+  bool raw_sync = false;  // send a SYNC after each command frame
 };
 
 // Opens the transport for an interface name (tests pass a VirtualBus port). The filters are the
@@ -92,21 +94,22 @@ struct CanConfig {
 using TransportFactory =
     std::function<std::unique_ptr<Transport>(const std::string& interface, std::span<const RxFilter> filters)>;
 // SocketCan::open + set_filters, errors as CanError with the interface name and what to do.
-[[nodiscard]] std::unique_ptr<Transport> open_socketcan(const std::string& interface, std::span<const RxFilter> filters);
+[[nodiscard]] std::unique_ptr<Transport> open_socketcan(const std::string& interface,
+                                                        std::span<const RxFilter> filters);
 
 // Why the backend stopped following (latched until the next activate()).
 enum class CanFault : std::uint8_t {
   none,
-  drive_fault,        // statusword fault / left operation enabled
-  following_error,    // statusword bit 13
-  emcy,               // an emergency message with a nonzero code
+  drive_fault,      // statusword fault / left operation enabled
+  following_error,  // statusword bit 13
+  emcy,             // an emergency message with a nonzero code
   heartbeat_lost,
-  unexpected_boot_up, // the node rebooted while running
-  nmt_state,          // the node left NMT operational
+  unexpected_boot_up,  // the node rebooted while running
+  nmt_state,           // the node left NMT operational
   bus_off,
-  link_down,          // sends fail with something other than a full queue
-  quick_stop_timeout, // on the controlled stop: no quick stop active / ramp end within the timeout
-  target_range,       // a target (or velocity offset) outside int32 counts: not sent, never clamped
+  link_down,           // sends fail with something other than a full queue
+  quick_stop_timeout,  // on the controlled stop: no quick stop active / ramp end within the timeout
+  target_range,        // a target (or velocity offset) outside int32 counts: not sent, never clamped
 };
 [[nodiscard]] std::string_view to_string(CanFault f) noexcept;
 
@@ -162,11 +165,11 @@ class CanBackend final : public hal::Backend {
  private:
   struct Drive {
     const CanJoint* joint = nullptr;
-    std::size_t axis = 0;           // index into the setpoint / feedback arrays
+    std::size_t axis = 0;  // index into the setpoint / feedback arrays
     // CiA 402 profile only:
-    std::uint16_t controlword = 0;  // last sent
-    std::int32_t target = 0;        // [counts] last sent
-    std::int32_t prev_position = 0; // [counts] for the velocity estimate
+    std::uint16_t controlword = 0;   // last sent
+    std::int32_t target = 0;         // [counts] last sent
+    std::int32_t prev_position = 0;  // [counts] for the velocity estimate
     std::int64_t prev_stamp_ns = 0;
     std::uint32_t boot_ups_at_start = 0;
     std::uint32_t emcy_at_start = 0;
@@ -198,16 +201,16 @@ class CanBackend final : public hal::Backend {
   bool active_ = false;
   bool stopped_ = false;
   std::uint64_t cycles_ = 0;
-  std::uint64_t dropped_cycles_ = 0;   // cycles in which a frame was dropped
-  std::uint64_t quick_stop_cycles_ = 0;  // cycles the last controlled stop waited for the drives
+  std::uint64_t dropped_cycles_ = 0;          // cycles in which a frame was dropped
+  std::uint64_t quick_stop_cycles_ = 0;       // cycles the last controlled stop waited for the drives
   std::uint64_t quick_stop_unconfirmed_ = 0;  // drives that did not confirm it in time
-  double fault_value_ = 0.0;           // target_range: the angle [rad] or rate [rad/s] refused
+  double fault_value_ = 0.0;                  // target_range: the angle [rad] or rate [rad/s] refused
   int dropped_in_a_row_ = 0;
   CanFault fault_ = CanFault::none;
   std::uint32_t fault_code_ = 0;
-  std::size_t fault_drive_ = 0;        // the drive the latched fault names
-  std::uint32_t fault_detail_ = 0;     // its EMCY code, statusword or NMT state
-  int dropped_note_ = 0;               // cycles in a row with dropped frames when write() failed on it
+  std::size_t fault_drive_ = 0;     // the drive the latched fault names
+  std::uint32_t fault_detail_ = 0;  // its EMCY code, statusword or NMT state
+  int dropped_note_ = 0;            // cycles in a row with dropped frames when write() failed on it
 };
 
 }  // namespace rotrax::can

@@ -16,8 +16,12 @@ inline constexpr std::uint32_t kNmtId = 0x000;
 inline constexpr std::uint32_t kSyncId = 0x080;
 [[nodiscard]] constexpr std::uint32_t emcy_id(std::uint8_t node) noexcept { return 0x080u + node; }
 // PDO n = 1..4
-[[nodiscard]] constexpr std::uint32_t tpdo_id(int n, std::uint8_t node) noexcept { return 0x080u + 0x100u * static_cast<std::uint32_t>(n) + node; }
-[[nodiscard]] constexpr std::uint32_t rpdo_id(int n, std::uint8_t node) noexcept { return 0x100u + 0x100u * static_cast<std::uint32_t>(n) + node; }
+[[nodiscard]] constexpr std::uint32_t tpdo_id(int n, std::uint8_t node) noexcept {
+  return 0x080u + 0x100u * static_cast<std::uint32_t>(n) + node;
+}
+[[nodiscard]] constexpr std::uint32_t rpdo_id(int n, std::uint8_t node) noexcept {
+  return 0x100u + 0x100u * static_cast<std::uint32_t>(n) + node;
+}
 [[nodiscard]] constexpr std::uint32_t sdo_response_id(std::uint8_t node) noexcept { return 0x580u + node; }
 [[nodiscard]] constexpr std::uint32_t sdo_request_id(std::uint8_t node) noexcept { return 0x600u + node; }
 [[nodiscard]] constexpr std::uint32_t heartbeat_id(std::uint8_t node) noexcept { return 0x700u + node; }
@@ -62,7 +66,7 @@ struct Heartbeat {
 // ---- EMCY ----
 struct Emcy {
   std::uint8_t node = 0;
-  std::uint16_t code = 0;       // 0x0000 = error reset / no error
+  std::uint16_t code = 0;  // 0x0000 = error reset / no error
   std::uint8_t error_register = 0;
   std::uint8_t manufacturer[5]{};
 };
@@ -83,7 +87,8 @@ struct ObjectAddress {
 [[nodiscard]] Frame sdo_upload(std::uint8_t node, ObjectAddress at) noexcept;
 // Server -> client.
 [[nodiscard]] Frame sdo_download_ack(std::uint8_t node, ObjectAddress at) noexcept;
-[[nodiscard]] Frame sdo_upload_reply(std::uint8_t node, ObjectAddress at, std::uint32_t value, std::uint8_t size) noexcept;
+[[nodiscard]] Frame sdo_upload_reply(std::uint8_t node, ObjectAddress at, std::uint32_t value,
+                                     std::uint8_t size) noexcept;
 // Either side: abort transfer. `from_server` picks the COB-ID (0x580+ or 0x600+).
 [[nodiscard]] Frame sdo_abort(std::uint8_t node, ObjectAddress at, std::uint32_t code, bool from_server) noexcept;
 
@@ -92,8 +97,8 @@ struct SdoMessage {
   SdoKind kind;
   std::uint8_t node;
   ObjectAddress at;
-  std::uint32_t value = 0;   // download / upload_reply data (zero-extended), abort code
-  std::uint8_t size = 0;     // data bytes 1..4 (4 when the sender did not indicate it)
+  std::uint32_t value = 0;  // download / upload_reply data (zero-extended), abort code
+  std::uint8_t size = 0;    // data bytes 1..4 (4 when the sender did not indicate it)
 };
 // Decodes a request (0x600+node) or response (0x580+node). nullopt for other ids, a DLC other
 // than 8, segmented or block transfers and unknown command specifiers.
@@ -127,7 +132,7 @@ inline constexpr std::uint32_t device_state = 0x08000022;
 // TPDO2: velocity actual value 0x606C (i32)                               4 bytes (optional)
 struct CommandPdo {
   std::uint16_t controlword = 0;
-  std::int32_t target = 0;   // [counts]
+  std::int32_t target = 0;  // [counts]
 };
 struct StatusPdo {
   std::uint16_t statusword = 0;

@@ -9,13 +9,13 @@
 namespace rotrax::can {
 
 struct Frame {
-  std::uint32_t id = 0;           // 11-bit (or 29-bit when extended) identifier, no flag bits
-  std::uint8_t len = 0;           // data length 0..8
-  bool extended = false;          // 29-bit identifier
-  bool rtr = false;               // remote request
-  bool error = false;             // SocketCAN error frame (id holds the CAN_ERR_* class bits)
+  std::uint32_t id = 0;   // 11-bit (or 29-bit when extended) identifier, no flag bits
+  std::uint8_t len = 0;   // data length 0..8
+  bool extended = false;  // 29-bit identifier
+  bool rtr = false;       // remote request
+  bool error = false;     // SocketCAN error frame (id holds the CAN_ERR_* class bits)
   std::array<std::uint8_t, 8> data{};
-  std::int64_t stamp_ns = 0;      // [ns] receive time, CLOCK_REALTIME (kernel stamp on SocketCAN)
+  std::int64_t stamp_ns = 0;  // [ns] receive time, CLOCK_REALTIME (kernel stamp on SocketCAN)
 };
 
 // Controller state, worst first: what a node may still do on the bus.

@@ -14,8 +14,8 @@
 #include <utility>
 #include <vector>
 
-#include "rotrax/can/canopen.hpp"
 #include "rotrax/can/candump_log.hpp"
+#include "rotrax/can/canopen.hpp"
 #include "rotrax/can/transport.hpp"
 #include "rotrax/hal/backend.hpp"
 
@@ -31,13 +31,13 @@ struct NodeStatus {
   std::uint8_t node = 0;
   canopen::NmtState nmt = canopen::NmtState::pre_operational;
   std::int64_t last_heartbeat_ns = std::numeric_limits<std::int64_t>::min();  // [ns] transport clock
-  std::uint32_t boot_ups = 0;         // boot-up messages seen
+  std::uint32_t boot_ups = 0;                                                 // boot-up messages seen
   std::uint16_t statusword = 0;
-  std::int32_t position = 0;          // [counts] 0x6064
-  std::int32_t velocity = 0;          // [counts/s] 0x606C
-  bool has_status = false;            // a TPDO1 arrived at least once
-  bool fresh = false;                 // TPDO1 since the last take_fresh()
-  std::int64_t stamp_ns = 0;          // [ns] transport clock, receive time of the last TPDO1
+  std::int32_t position = 0;  // [counts] 0x6064
+  std::int32_t velocity = 0;  // [counts/s] 0x606C
+  bool has_status = false;    // a TPDO1 arrived at least once
+  bool fresh = false;         // TPDO1 since the last take_fresh()
+  std::int64_t stamp_ns = 0;  // [ns] transport clock, receive time of the last TPDO1
   std::uint32_t emcy_count = 0;
   canopen::Emcy last_emcy{};
 };
@@ -45,8 +45,8 @@ struct NodeStatus {
 struct MasterCounters {
   std::uint64_t tx_frames = 0;
   std::uint64_t rx_frames = 0;
-  std::uint64_t tx_dropped = 0;      // sends that failed after the retries (ENOBUFS, EAGAIN, ...)
-  std::uint64_t ignored_frames = 0;  // well-formed frames nobody here expects
+  std::uint64_t tx_dropped = 0;        // sends that failed after the retries (ENOBUFS, EAGAIN, ...)
+  std::uint64_t ignored_frames = 0;    // well-formed frames nobody here expects
   std::uint64_t malformed_frames = 0;  // an expected id with the wrong length or content
   std::uint64_t error_frames = 0;
   std::uint64_t unexpected_sdo = 0;  // SDO responses without a request outstanding
@@ -89,7 +89,8 @@ class Master {
   // Waits until every configured node has sent a boot-up message after `since_boot_ups`
   // (the counts at the NMT reset), at most timeout_s [s].
   void wait_boot_up(std::span<const std::uint32_t> since_boot_ups, double timeout_s);
-  void sdo_write(std::uint8_t node, canopen::ObjectAddress at, std::uint32_t value, std::uint8_t size, double timeout_s);
+  void sdo_write(std::uint8_t node, canopen::ObjectAddress at, std::uint32_t value, std::uint8_t size,
+                 double timeout_s);
   [[nodiscard]] std::uint32_t sdo_read(std::uint8_t node, canopen::ObjectAddress at, double timeout_s);
   // "3, 4" for the nodes heard, "none" when nobody answered.
   [[nodiscard]] std::string heard_list() const;

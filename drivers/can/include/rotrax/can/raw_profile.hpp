@@ -14,18 +14,18 @@
 namespace rotrax::can {
 
 struct RawField {
-  std::uint8_t offset = 0;    // first byte in the frame
-  std::uint8_t size = 2;      // bytes: 1, 2 or 4
+  std::uint8_t offset = 0;  // first byte in the frame
+  std::uint8_t size = 2;    // bytes: 1, 2 or 4
   bool is_signed = true;
-  double scale = 1.0;         // [units/rad], nonzero (negative flips the direction)
+  double scale = 1.0;  // [units/rad], nonzero (negative flips the direction)
 };
 
 struct RawLayout {
   std::uint32_t id = 0;
   bool extended = false;
   bool big_endian = false;
-  std::uint8_t len = 8;                      // DLC of the frame
-  std::uint8_t count = 0;                    // fields used
+  std::uint8_t len = 8;    // DLC of the frame
+  std::uint8_t count = 0;  // fields used
   std::array<RawField, kMaxAxes> fields{};
 };
 

@@ -51,7 +51,7 @@ class VirtualBus {
 
   // Fault hooks.
   void fail_sends(std::size_t count, std::errc error = std::errc::no_buffer_space) noexcept;
-  void set_bus_off(bool off);        // error frame to every port; sends fail with no_buffer_space
+  void set_bus_off(bool off);         // error frame to every port; sends fail with no_buffer_space
   void set_down(bool down) noexcept;  // new ports fail; sends fail with network_down
   [[nodiscard]] std::size_t frames_on_bus() const noexcept { return frames_on_bus_; }
 

@@ -31,10 +31,10 @@ enum class Transport : std::uint8_t { tcp, rtu };
 enum class FeedbackFunction : std::uint8_t { holding, input };  // FC03 or FC04
 
 // Feedback::fault_code when read()/write() report device_fault.
-inline constexpr std::uint32_t kFaultExceptionBase = 0x100;  // + the Modbus exception code
-inline constexpr std::uint32_t kFaultStalledEcho = 0x201;    // the sequence echo stopped advancing
-inline constexpr std::uint32_t kFaultFrozenFeedback = 0x202; // positions stopped changing while off target
-inline constexpr std::uint32_t kFaultSaturated = 0x203;      // a target did not fit in int32 counts
+inline constexpr std::uint32_t kFaultExceptionBase = 0x100;   // + the Modbus exception code
+inline constexpr std::uint32_t kFaultStalledEcho = 0x201;     // the sequence echo stopped advancing
+inline constexpr std::uint32_t kFaultFrozenFeedback = 0x202;  // positions stopped changing while off target
+inline constexpr std::uint32_t kFaultSaturated = 0x203;       // a target did not fit in int32 counts
 // Otherwise the device's own error code register (kErrorWatchdog, ...).
 
 struct ModbusConfig {
@@ -47,22 +47,22 @@ struct ModbusConfig {
 
   RegisterMap map{};
   WordOrder word_order = WordOrder::high_first;
-  std::vector<AxisScaling> axes;   // one per axis, or empty for the defaults on every axis
+  std::vector<AxisScaling> axes;  // one per axis, or empty for the defaults on every axis
 
-  bool write_and_read = false;                      // FC23 instead of FC16 + FC03/FC04
+  bool write_and_read = false;  // FC23 instead of FC16 + FC03/FC04
   FeedbackFunction feedback = FeedbackFunction::holding;
 
-  double response_timeout_s = 0.0;  // [s] per transaction; 0 = 0.8 * period / transactions per cycle
-  double turnaround_s = 0.0;        // [s] rtu: device reply delay counted in the rate check
-  std::uint16_t watchdog_ms = 0;    // [ms] written to the device; 0 = max(100, 10 periods)
-  int stall_cycles = 10;            // reads with an unchanged echo before `stalled` (0 = off)
-  double frozen_time_s = 0.1;       // [s] positions identical while off target this long (0 = off)
-  double frozen_tolerance = 1e-2;   // [rad] "off target" threshold for the frozen check
-  int timeouts_before_disconnect = 5;  // consecutive timeouts that count as a lost link
-  double reconnect_initial_s = 0.05;   // [s] first backoff; doubles up to reconnect_max_s
-  double reconnect_max_s = 2.0;        // [s]
-  bool resume_after_reconnect = false; // see the header comment
-  double enable_timeout_s = 1.0;       // [s] activate(): response timeout and time to report enabled
+  double response_timeout_s = 0.0;      // [s] per transaction; 0 = 0.8 * period / transactions per cycle
+  double turnaround_s = 0.0;            // [s] rtu: device reply delay counted in the rate check
+  std::uint16_t watchdog_ms = 0;        // [ms] written to the device; 0 = max(100, 10 periods)
+  int stall_cycles = 10;                // reads with an unchanged echo before `stalled` (0 = off)
+  double frozen_time_s = 0.1;           // [s] positions identical while off target this long (0 = off)
+  double frozen_tolerance = 1e-2;       // [rad] "off target" threshold for the frozen check
+  int timeouts_before_disconnect = 5;   // consecutive timeouts that count as a lost link
+  double reconnect_initial_s = 0.05;    // [s] first backoff; doubles up to reconnect_max_s
+  double reconnect_max_s = 2.0;         // [s]
+  bool resume_after_reconnect = false;  // see the header comment
+  double enable_timeout_s = 1.0;        // [s] activate(): response timeout and time to report enabled
 };
 
 // A Modbus config mistake: `key()` is the job-file key under `backend.` ("unit_id", "host",
@@ -118,12 +118,12 @@ class ModbusBackend final : public hal::Backend {
   enum class Mode : std::uint8_t { following, holding, held_after_reconnect };
   struct Error {
     hal::Status status = hal::Status::ok;
-    int errnum = 0;            // errno / libmodbus error, 0 for our own checks
-    std::uint32_t fault = 0;   // Feedback::fault_code
-    const char* op = "";       // what we were doing
+    int errnum = 0;           // errno / libmodbus error, 0 for our own checks
+    std::uint32_t fault = 0;  // Feedback::fault_code
+    const char* op = "";      // what we were doing
   };
 
-  void open_link();              // throws BackendError
+  void open_link();  // throws BackendError
   void close_link() noexcept;
   [[nodiscard]] hal::Status transact_write(bool with_read) noexcept;
   [[nodiscard]] hal::Status transact_read() noexcept;
@@ -131,19 +131,19 @@ class ModbusBackend final : public hal::Backend {
   [[nodiscard]] bool resync() noexcept;  // after a timeout or bad reply; false: the link is gone
   [[nodiscard]] hal::Status poll_resync(double wait_s = 0.0) noexcept;  // ok: up again; timeout: pending
   hal::Status lose_link(int errnum, const char* op) noexcept;           // -> down, backoff; disconnected
-  [[nodiscard]] hal::Status absorb_feedback() noexcept;  // decode + device checks
+  [[nodiscard]] hal::Status absorb_feedback() noexcept;                 // decode + device checks
   [[nodiscard]] hal::Status try_reconnect(double wait_s = 0.0) noexcept;
   [[nodiscard]] int poll_connect(double wait_s) noexcept;  // tcp: 1 connected, 0 pending, -1 failed
   void abandon_connect() noexcept;
   [[nodiscard]] bool riding_through() const noexcept;
   void hold_at_measured() noexcept;
-  [[nodiscard]] std::int64_t now_ns() const noexcept;  // [ns] the loop's time of this cycle
+  [[nodiscard]] std::int64_t now_ns() const noexcept;    // [ns] the loop's time of this cycle
   [[nodiscard]] static std::int64_t wall_ns() noexcept;  // [ns] monotonic, for durations
 
   ModbusConfig cfg_;
   std::optional<RegisterCodec> codec_;
   hal::BackendSetup setup_;
-  struct Context;                 // the libmodbus context (kept out of this header)
+  struct Context;  // the libmodbus context (kept out of this header)
   std::unique_ptr<Context> ctx_;
   bool active_ = false;
   Link link_ = Link::down;
@@ -151,10 +151,10 @@ class ModbusBackend final : public hal::Backend {
   double response_timeout_s_ = 0.0;
   std::uint16_t watchdog_ms_ = 0;
 
-  std::array<std::uint16_t, 128> tx_{};   // command block
-  std::array<std::uint16_t, 128> rx_{};   // feedback block
-  bool rx_fresh_ = false;                 // rx_ holds an FC23 answer not yet handed to read()
-  std::int64_t rx_stamp_ns_ = 0;          // [ns] when rx_ arrived
+  std::array<std::uint16_t, 128> tx_{};  // command block
+  std::array<std::uint16_t, 128> rx_{};  // feedback block
+  bool rx_fresh_ = false;                // rx_ holds an FC23 answer not yet handed to read()
+  std::int64_t rx_stamp_ns_ = 0;         // [ns] when rx_ arrived
   Command cmd_{};
   DeviceState state_{};
   std::array<double, kMaxAxes> prev_position_{};  // [rad] last feedback, for the frozen check
@@ -166,18 +166,17 @@ class ModbusBackend final : public hal::Backend {
   bool frozen_reported_ = false;
   int timeout_run_ = 0;
   std::int64_t next_reconnect_ns_ = 0;
-  std::int64_t cycle_now_ns_ = 0;        // [ns] hal::CycleTime::now_ns of the current cycle
+  std::int64_t cycle_now_ns_ = 0;  // [ns] hal::CycleTime::now_ns of the current cycle
   bool have_cycle_time_ = false;
-  int connect_fd_ = -1;                  // tcp: a connect in progress, or -1
+  int connect_fd_ = -1;                   // tcp: a connect in progress, or -1
   std::int64_t connect_deadline_ns_ = 0;  // [ns] when it is given up
   double backoff_s_ = 0.0;
   Error error_{};
 
   struct Counts {
-    double cycles_written = 0, feedback_reads = 0, timeouts = 0, crc_errors = 0, exceptions = 0,
-           comm_errors = 0, disconnects = 0, reconnects = 0, reconnect_attempts = 0, stalls = 0,
-           frozen = 0, saturations = 0, dropped_while_down = 0, resyncs = 0, connect_pending = 0,
-           max_transaction_us = 0;
+    double cycles_written = 0, feedback_reads = 0, timeouts = 0, crc_errors = 0, exceptions = 0, comm_errors = 0,
+           disconnects = 0, reconnects = 0, reconnect_attempts = 0, stalls = 0, frozen = 0, saturations = 0,
+           dropped_while_down = 0, resyncs = 0, connect_pending = 0, max_transaction_us = 0;
   } counts_;
 };
 

@@ -31,8 +31,8 @@ inline constexpr std::uint16_t kStatusWatchdog = 1u << 4;   // the watchdog trip
 inline constexpr std::uint16_t kStatusLimit = 1u << 5;      // some target was clamped at a limit
 // error codes reported by the device.
 inline constexpr std::uint16_t kErrorNone = 0;
-inline constexpr std::uint16_t kErrorWatchdog = 0x0001;     // no command within the watchdog time
-inline constexpr std::uint16_t kErrorBadMode = 0x0002;      // enable requested in an unknown mode
+inline constexpr std::uint16_t kErrorWatchdog = 0x0001;  // no command within the watchdog time
+inline constexpr std::uint16_t kErrorBadMode = 0x0002;   // enable requested in an unknown mode
 // Limit flags register: bit 2i = axis i clamped at its lower limit, bit 2i+1 = at its upper.
 
 enum class WordOrder : std::uint8_t { high_first, low_first };
@@ -50,7 +50,7 @@ struct RegisterMap {
   // feedback block (read-only)
   std::uint32_t statusword = 100;
   std::uint32_t mode_display = 101;
-  std::uint32_t echo = 102;         // the last command sequence the device applied
+  std::uint32_t echo = 102;  // the last command sequence the device applied
   std::uint32_t error_code = 103;
   std::uint32_t axis_feedback = 104;  // axis i: int32 position at +4i, int32 velocity at +4i+2
   // limit flags: at axis_feedback + 4 * axis_count (one register)
@@ -75,7 +75,7 @@ struct Command {
   std::uint16_t controlword = kControlDisable;
   std::uint16_t mode = kModePosition;
   std::uint16_t sequence = 0;
-  std::uint16_t watchdog_ms = 0;           // [ms]
+  std::uint16_t watchdog_ms = 0;            // [ms]
   std::array<double, kMaxAxes> position{};  // [rad]
   std::array<double, kMaxAxes> velocity{};  // [rad/s]
 };
@@ -96,8 +96,7 @@ struct DeviceState {
   const auto u = static_cast<std::uint32_t>(v);
   const auto hi = static_cast<std::uint16_t>(u >> 16);
   const auto lo = static_cast<std::uint16_t>(u & 0xFFFFu);
-  return order == WordOrder::high_first ? std::array<std::uint16_t, 2>{hi, lo}
-                                        : std::array<std::uint16_t, 2>{lo, hi};
+  return order == WordOrder::high_first ? std::array<std::uint16_t, 2>{hi, lo} : std::array<std::uint16_t, 2>{lo, hi};
 }
 [[nodiscard]] constexpr std::int32_t decode_i32(std::uint16_t r0, std::uint16_t r1, WordOrder order) noexcept {
   const std::uint32_t hi = order == WordOrder::high_first ? r0 : r1;
@@ -135,8 +134,9 @@ class RegisterCodec {
   };
   // The axes' position and velocity pairs at `axes` (4 registers an axis): written from values in
   // rad and rad/s (false if one saturated), or read back into them.
-  [[nodiscard]] bool encode_axes(const std::array<double, kMaxAxes>& position, const std::array<double, kMaxAxes>& velocity,
-                                 std::uint16_t axes, std::span<std::uint16_t> out) const noexcept;
+  [[nodiscard]] bool encode_axes(const std::array<double, kMaxAxes>& position,
+                                 const std::array<double, kMaxAxes>& velocity, std::uint16_t axes,
+                                 std::span<std::uint16_t> out) const noexcept;
   void decode_axes(std::span<const std::uint16_t> in, std::uint16_t axes, std::array<double, kMaxAxes>& position,
                    std::array<double, kMaxAxes>& velocity) const noexcept;
 
@@ -153,7 +153,7 @@ struct SerialFormat {
   std::uint32_t baud = 115200;  // [bit/s]
   char parity = 'N';            // 'N', 'E' or 'O'
   std::uint8_t data_bits = 8;
-  std::uint8_t stop_bits = 1;   // 1 or 2
+  std::uint8_t stop_bits = 1;  // 1 or 2
 };
 
 // [s] one character: start bit + data bits + parity bit (if any) + stop bits, over the baud rate.
@@ -173,7 +173,6 @@ struct RtuCycleFrames {
                                               bool write_and_read) noexcept;
 // [s] wire time of one cycle: all bytes plus one silent interval after each frame, plus the
 // device's turnaround per transaction.
-[[nodiscard]] double rtu_cycle_time(const SerialFormat& f, const RtuCycleFrames& frames,
-                                    double turnaround_s) noexcept;
+[[nodiscard]] double rtu_cycle_time(const SerialFormat& f, const RtuCycleFrames& frames, double turnaround_s) noexcept;
 
 }  // namespace rotrax::modbus
