@@ -9,8 +9,9 @@
 //         protocol 0, the same unit id and a length that matches its bytes; its function code is
 //         the request's, or the request's + 0x80 with exception code 1, 2, 3 or 4; and a normal
 //         reply to a read carries 2 bytes per register asked for.
-//   odd:  raw bytes (any MBAP header, partial frames) on a fresh connection, which is then closed.
-//         Property: the server survives and answers a correct read on a new connection.
+//   odd:  raw bytes (any MBAP header, partial frames) on a fresh connection, half-closed once sent.
+//         Properties: the server reads them all and closes that connection, and (faults cleared) it
+//         still answers a correct read on the usual connection.
 // After every input a write to the fault registers (always served) clears any injected fault, so
 // no input can make a later one slow or silent. A missing or malformed reply aborts (a finding).
 #include <arpa/inet.h>
@@ -53,9 +54,19 @@ sim::ModbusGimbal& gimbal() {
   std::abort();
 }
 
-int connect_to_gimbal() {
+// From 127.0.0.1, or (raw connections) from one of 65 536 loopback source addresses in turn: each
+// short connection leaves a TIME_WAIT entry for 60 s, and tens of thousands a minute from one
+// address exhaust its local ports (connect then fails with EADDRNOTAVAIL).
+int connect_to_gimbal(bool rotate_source = false) {
+  static std::uint32_t next_source = 0;
   const int fd = ::socket(AF_INET, SOCK_STREAM | SOCK_CLOEXEC, 0);
   if (fd < 0) finding("socket");
+  if (rotate_source) {
+    sockaddr_in from{};
+    from.sin_family = AF_INET;
+    from.sin_addr.s_addr = htonl(0x7F010000u | (next_source++ & 0xFFFFu));  // 127.1.x.y
+    if (::bind(fd, reinterpret_cast<const sockaddr*>(&from), sizeof from) != 0) finding("bind a loopback source");
+  }
   sockaddr_in a{};
   a.sin_family = AF_INET;
   a.sin_port = htons(gimbal().port());
@@ -66,11 +77,6 @@ int connect_to_gimbal() {
   }
   const int one = 1;
   ::setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
-  // Closed with a reset, not a FIN: tens of thousands of short connections would otherwise leave
-  // as many local ports in TIME_WAIT and exhaust them (connect then fails with EADDRNOTAVAIL; seen
-  // after about 60 000 inputs of a 10-minute run). The server sees the close either way.
-  const linger reset{1, 0};
-  ::setsockopt(fd, SOL_SOCKET, SO_LINGER, &reset, sizeof reset);
   return fd;
 }
 
@@ -162,10 +168,21 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       }
     }
   } else {
-    const int raw = connect_to_gimbal();
+    // A fresh connection, half-closed once the bytes are sent: the server reads every byte before
+    // it sees the end, then closes its side; waiting for that means all of them were handled.
+    const int raw = connect_to_gimbal(true);
     (void)send_all(raw, body, n);
+    ::shutdown(raw, SHUT_WR);
+    std::uint8_t sink[512];
+    for (;;) {
+      pollfd f{raw, POLLIN, 0};
+      if (::poll(&f, 1, kReplyTimeoutMs) <= 0) finding("the server kept a half-closed connection open");
+      if (::recv(raw, sink, sizeof sink, 0) <= 0) break;
+    }
     ::close(raw);
-    // Liveness: a correct read (FC03, register 0, 1 register) on the usual connection.
+    // The raw bytes may hold well-formed writes that injected a fault (a silent or an exception
+    // reply): cleared first, then a correct read on the usual connection must be answered.
+    clear_faults(fd, tid);
     const std::uint8_t probe[] = {0x03, 0x00, 0x00, 0x00, 0x01};
     std::vector<std::uint8_t> r = transact(fd, ++tid, 1, probe, sizeof probe);
     if (r.empty()) {
