@@ -11,10 +11,16 @@ else
   mapfile -t files < <(find . -name '*.[ch]pp' -not -path './build*' | sort)
 fi
 [ ${#files[@]} -gt 0 ] || { echo "format_check: no sources under $root" >&2; exit 1; }
-bad=()
-for f in "${files[@]}"; do
-  clang-format-14 --dry-run --Werror "$f" >/dev/null 2>&1 || bad+=("$f")
-done
+# One clang-format run over every file (one process per file took a minute on a busy machine);
+# its warnings name each file that differs ("FILE:LINE:COL: error: code should be clang-formatted").
+status=0
+log=$(clang-format-14 --dry-run --Werror "${files[@]}" 2>&1) || status=$?
+mapfile -t bad < <(printf '%s\n' "$log" | sed -n 's/^\([^:]*\):[0-9]*:[0-9]*: error: code should be clang-formatted.*/\1/p' | sort -u)
+if [ "$status" -ne 0 ] && [ ${#bad[@]} -eq 0 ]; then
+  printf '%s\n' "$log" | head -5 >&2
+  echo "format_check: clang-format-14 failed (status $status)" >&2
+  exit 1
+fi
 echo "format_check: ${#files[@]} files, ${#bad[@]} not as .clang-format writes them"
 if [ ${#bad[@]} -gt 0 ]; then
   printf '  %s\n' "${bad[@]}"
