@@ -161,7 +161,12 @@ TEST_F(BackendTcp, a_slow_reply_times_out_and_the_link_recovers_after) {
   ModbusBackend& b = up();
   gimbal->inject(sim::GimbalFault::slow_reply, 40);
   hal::Feedback fb;
-  EXPECT_EQ(b.read(rotrax::test::monotonic_now(), fb), Status::timeout);
+  // The first read may hand over feedback that activation's last exchange already brought (an
+  // FC23 reply: no request then); whether it did depends on how many cycles the enable took.
+  // The first read that asks the gimbal must time out.
+  Status first = b.read(rotrax::test::monotonic_now(), fb);
+  if (first == Status::ok) first = b.read(rotrax::test::monotonic_now(), fb);
+  EXPECT_EQ(first, Status::timeout);
   gimbal->inject(sim::GimbalFault::none);
   std::this_thread::sleep_for(std::chrono::milliseconds(60));  // let the late reply arrive, to be flushed
   EXPECT_TRUE(cycle_until(
