@@ -71,7 +71,18 @@ int connect_to_gimbal(bool rotate_source = false) {
   a.sin_family = AF_INET;
   a.sin_port = htons(gimbal().port());
   a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  if (::connect(fd, reinterpret_cast<const sockaddr*>(&a), sizeof a) != 0) {
+  int rc = ::connect(fd, reinterpret_cast<const sockaddr*>(&a), sizeof a);
+  if (rc != 0 && errno == EINTR) {
+    // libFuzzer's timer signal interrupted it: the connect goes on; wait for it and take its result.
+    pollfd p{fd, POLLOUT, 0};
+    int err = 0;
+    socklen_t len = sizeof err;
+    while (::poll(&p, 1, kReplyTimeoutMs) < 0 && errno == EINTR) {
+    }
+    rc = ::getsockopt(fd, SOL_SOCKET, SO_ERROR, &err, &len) == 0 && err == 0 ? 0 : -1;
+    if (err != 0) errno = err;
+  }
+  if (rc != 0) {
     std::fprintf(stderr, "fuzz_gimbal_server: connect: %s\n", std::strerror(errno));
     finding("connect: the server is gone");
   }
@@ -83,6 +94,7 @@ int connect_to_gimbal(bool rotate_source = false) {
 bool send_all(int fd, const std::uint8_t* p, std::size_t n) {
   while (n > 0) {
     const ssize_t k = ::send(fd, p, n, MSG_NOSIGNAL);
+    if (k < 0 && errno == EINTR) continue;  // libFuzzer's timer signal
     if (k <= 0) return false;
     p += k;
     n -= static_cast<std::size_t>(k);
@@ -94,8 +106,11 @@ bool send_all(int fd, const std::uint8_t* p, std::size_t n) {
 bool read_exact(int fd, std::uint8_t* p, std::size_t n) {
   while (n > 0) {
     pollfd f{fd, POLLIN, 0};
-    if (::poll(&f, 1, kReplyTimeoutMs) <= 0) return false;
+    const int ready = ::poll(&f, 1, kReplyTimeoutMs);
+    if (ready < 0 && errno == EINTR) continue;  // libFuzzer's timer signal
+    if (ready <= 0) return false;
     const ssize_t k = ::recv(fd, p, n, 0);
+    if (k < 0 && errno == EINTR) continue;
     if (k <= 0) return false;
     p += k;
     n -= static_cast<std::size_t>(k);
@@ -176,8 +191,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     std::uint8_t sink[512];
     for (;;) {
       pollfd f{raw, POLLIN, 0};
-      if (::poll(&f, 1, kReplyTimeoutMs) <= 0) finding("the server kept a half-closed connection open");
-      if (::recv(raw, sink, sizeof sink, 0) <= 0) break;
+      const int ready = ::poll(&f, 1, kReplyTimeoutMs);
+      if (ready < 0 && errno == EINTR) continue;  // libFuzzer's timer signal
+      if (ready <= 0) finding("the server kept a half-closed connection open");
+      const ssize_t k = ::recv(raw, sink, sizeof sink, 0);
+      if (k < 0 && errno == EINTR) continue;
+      if (k <= 0) break;
     }
     ::close(raw);
     // The raw bytes may hold well-formed writes that injected a fault (a silent or an exception
