@@ -7,5 +7,6 @@ target_sources(rotrax_core PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/plan.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/peaks.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/time_warp.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/warp_peak.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/trajectory.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/trajectory_warp.cpp)

@@ -25,61 +25,90 @@ using namespace ia;
 using J = Jet<3>;
 using QJ = QJet<3>;
 
-// f(x(u)) from f, f', f'', f''' at x: Faa di Bruno to third order.
-J chain(I f, I f1, I f2, I f3, const J& x) noexcept {
-  const I d = x.c[1], dd = x.c[2];
-  return {{f, f1 * d, f2 * sq(d) + f1 * dd, f3 * (sq(d) * d) + 3.0 * (f2 * (d * dd)) + f1 * x.c[3]}};
+// f(x(u)) from f and its derivatives f1 .. f4 at x: Faa di Bruno to order N (3 or 4; f4 unused at 3):
+// the fourth derivative is f1 x4 + f2 (4 x1 x3 + 3 x2^2) + 6 f3 x1^2 x2 + f4 x1^4.
+template <int N>
+Jet<N> chain(I f, I f1, I f2, I f3, I f4, const Jet<N>& x) noexcept {
+  static_assert(N == 3 || N == 4);
+  const I d = x.c[1], dd = x.c[2], d2 = sq(d);
+  Jet<N> r;
+  r.c[0] = f;
+  r.c[1] = f1 * d;
+  r.c[2] = f2 * d2 + f1 * dd;
+  r.c[3] = f3 * (d2 * d) + 3.0 * (f2 * (d * dd)) + f1 * x.c[3];
+  if constexpr (N == 4) {
+    r.c[4] = f1 * x.c[4] + f2 * (4.0 * (d * x.c[3]) + 3.0 * sq(dd)) + 6.0 * (f3 * (d2 * dd)) + f4 * sq(d2);
+  }
+  return r;
 }
 
-J jsqrt(const J& x, bool& ok) noexcept {
+// sqrt: f^(k) = (1/2)(-1/2)(-3/2)(-5/2) s^(1/2 - k).
+template <int N>
+Jet<N> jsqrt(const Jet<N>& x, bool& ok) noexcept {
   const I s = isqrt(x.c[0], ok), r = irecip(s, ok);  // 1/sqrt
-  const I r2 = r * r;
-  const I f1 = 0.5 * r, f2 = -0.25 * (r2 * r), f3 = 0.375 * (r2 * r2 * r);
-  return chain(s, f1, f2, f3, x);
+  const I r2 = r * r, r5 = r2 * r2 * r;
+  const I f1 = 0.5 * r, f2 = -0.25 * (r2 * r), f3 = 0.375 * r5, f4 = -0.9375 * (r5 * r2);
+  return chain<N>(s, f1, f2, f3, f4, x);
 }
-J jrecip(const J& x, bool& ok) noexcept {
+template <int N>
+Jet<N> jrecip(const Jet<N>& x, bool& ok) noexcept {
   const I r = irecip(x.c[0], ok), r2 = r * r;
-  return chain(r, -r2, 2.0 * (r2 * r), -6.0 * (r2 * r2), x);
+  return chain<N>(r, -r2, 2.0 * (r2 * r), -6.0 * (r2 * r2), 24.0 * (r2 * r2 * r), x);
 }
-// asin(y): f' = (1 - y^2)^(-1/2), f'' = y (1 - y^2)^(-3/2), f''' = (1 + 2 y^2) (1 - y^2)^(-5/2).
-J jasin(const J& y, bool& ok) noexcept {
+// asin(y): f' = (1 - y^2)^(-1/2), f'' = y (1 - y^2)^(-3/2), f''' = (1 + 2 y^2) (1 - y^2)^(-5/2),
+// f'''' = 3 y (3 + 2 y^2) (1 - y^2)^(-7/2).
+template <int N>
+Jet<N> jasin(const Jet<N>& y, bool& ok) noexcept {
   const I v = y.c[0];
   const I one_m = 1.0 + (-sq(v));
   const I s = isqrt(one_m, ok), r = irecip(s, ok), r2 = r * r;
   const I f1 = r, f3r = r2 * r2 * r;
-  return chain(iasin(v, ok), f1, v * (r2 * r), (1.0 + 2.0 * sq(v)) * f3r, y);
+  const I f4 = (3.0 * v) * ((3.0 + 2.0 * sq(v)) * (f3r * r2));
+  return chain<N>(iasin(v, ok), f1, v * (r2 * r), (1.0 + 2.0 * sq(v)) * f3r, f4, y);
 }
 
 // Level 1: r(u) = p exp(u v) with v constant [rad/2].
-QJ chord(const Eigen::Quaterniond& p, const Eigen::Vector3d& v, const J& uu, bool& ok) noexcept {
-  return mul(constant_q<3>(p), exp_pure(v.x() * uu, v.y() * uu, v.z() * uu, ok));
+template <int N>
+QJet<N> chord(const Eigen::Quaterniond& p, const Eigen::Vector3d& v, const Jet<N>& uu, bool& ok) noexcept {
+  return mul(constant_q<N>(p), exp_pure(v.x() * uu, v.y() * uu, v.z() * uu, ok));
 }
 
 // Shortest-path slerp of two jets at u: a exp(u log(a^* b)) (the same curve as trajectory.cpp's
 // weights form). log of the unit c = a^* b with c_w > 0: asin(|c_v|) / |c_v| c_v, with
 // asin(sqrt s) / sqrt s by its series for s = |c_v|^2 <= 0.3 and in closed form above 0.25.
-QJ slerp_j(const QJ& a, QJ b, const J& uu, bool& ok) noexcept {
-  QJ c = mul(conj(a), b);
+template <int N>
+QJet<N> slerp_j(const QJet<N>& a, QJet<N> b, const Jet<N>& uu, bool& ok) noexcept {
+  QJet<N> c = mul(conj(a), b);
   if (hi(c.c[0].w) < 0.0) {
     c = negate(c);
   } else if (lo(c.c[0].w) <= 0.0) {
     ok = false;  // sign ambiguous on this box (control points 180 degrees apart)
     return a;
   }
-  const J cx = comp(c, 1), cy = comp(c, 2), cz = comp(c, 3);
-  const J s = cx * cx + cy * cy + cz * cz;
-  J h;
+  const Jet<N> cx = comp(c, 1), cy = comp(c, 2), cz = comp(c, 3);
+  const Jet<N> s = cx * cx + cy * cy + cz * cz;
+  Jet<N> h;
   if (hi(s.c[0]) <= 0.3) {
     h = series(asin_sqrt(), s, ok);
   } else if (lo(s.c[0]) >= 0.25) {
-    const J r = jsqrt(s, ok);
+    const Jet<N> r = jsqrt(s, ok);
     h = jasin(r, ok) * jrecip(r, ok);
   } else {
     ok = false;
     return a;
   }
-  const J hu = h * uu;
+  const Jet<N> hu = h * uu;
   return mul(a, exp_pure(hu * cx, hu * cy, hu * cz, ok));
+}
+
+// The bezier segment n's q(u) on jets of order N over [u0, u1] (De Casteljau of slerps).
+template <int N>
+QJet<N> bezier_jet(const Trajectory& tr, std::size_t n, double u0, double u1, bool& ok) noexcept {
+  const Jet<N> uu = variable<N>(u0, u1);
+  const QJet<N> r0 = chord(tr.waypoints()[n], tr.segment_chord(n, 0), uu, ok);
+  const QJet<N> r1 = chord(tr.control_a(n), tr.segment_chord(n, 1), uu, ok);
+  const QJet<N> r2 = chord(tr.control_b(n), tr.segment_chord(n, 2), uu, ok);
+  return slerp_j(slerp_j(r0, r1, uu, ok), slerp_j(r1, r2, uu, ok), uu, ok);
 }
 
 // c2: q(u) = base exp(r(u)), r = sum_k c_k u^(k+1) [rad] (c2_spline.hpp): the polynomial by Horner
@@ -145,12 +174,7 @@ SegmentEnclosure enclose_segment(const Trajectory& tr, std::size_t n, double u0,
   } else if (tr.method() == Method::c2) {
     q = c2_jet<3>(tr.c2_segment(n), u0, u1, ok);
   } else {
-    const QJ r0 = chord(p0, tr.segment_chord(n, 0), uu, ok);
-    const QJ r1 = chord(tr.control_a(n), tr.segment_chord(n, 1), uu, ok);
-    const QJ r2 = chord(tr.control_b(n), tr.segment_chord(n, 2), uu, ok);
-    const QJ s0 = slerp_j(r0, r1, uu, ok);
-    const QJ s1 = slerp_j(r1, r2, uu, ok);
-    q = slerp_j(s0, s1, uu, ok);
+    q = bezier_jet<3>(tr, n, u0, u1, ok);
   }
   const double h = tr.nominal_duration(n);  // the geometry's (warped: not the plan's)
   const double k1 = 2.0 / h, k2 = 2.0 / (h * h);
@@ -161,6 +185,30 @@ SegmentEnclosure enclose_segment(const Trajectory& tr, std::size_t n, double u0,
   out.dalpha = scaled(k2, sum(vec_conj(q.c[3], q.c[0]), vec_conj(q.c[2], q.c[1])));
   for (const IVec3* v : {&out.omega, &out.domega, &out.alpha, &out.dalpha}) ok = ok && finite(*v);
   out.ok = ok;
+  return out;
+}
+
+// Bezier geometry on fourth-order jets (warp_detail.hpp): d2 alpha/du2 = (2/h^2) vec(q4 q^* + 2 q3 q1^*)
+// (qk = d^k q/du^k; d/du of d alpha/du above, and vec(q2 q2^*) = 0).
+GeometryBounds enclose_geometry(const Trajectory& tr, std::size_t n, double u0, double u1) noexcept {
+  using interval_detail::norm_upper;
+  GeometryBounds out;
+  bool ok = tr.method() == Method::bezier;
+  if (!ok) {
+    out.ok = false;
+    return out;
+  }
+  const QJet<4> q = bezier_jet<4>(tr, n, u0, u1, ok);
+  const double h = tr.nominal_duration(n), k1 = 2.0 / h, k2 = 2.0 / (h * h);
+  const IVec3 omega = scaled(k1, vec_conj(q.c[1], q.c[0])), alpha = scaled(k2, vec_conj(q.c[2], q.c[0]));
+  const IVec3 dalpha = scaled(k2, sum(vec_conj(q.c[3], q.c[0]), vec_conj(q.c[2], q.c[1])));
+  const IVec3 ddalpha = scaled(k2, sum(vec_conj(q.c[4], q.c[0]), twice(vec_conj(q.c[3], q.c[1]))));
+  for (const IVec3* v : {&omega, &alpha, &dalpha, &ddalpha}) ok = ok && finite(*v);
+  out.omega = norm_upper(omega);
+  out.alpha = norm_upper(alpha);
+  out.dalpha = norm_upper(dalpha);
+  out.ddalpha = norm_upper(ddalpha);
+  out.ok = ok && std::isfinite(out.omega + out.alpha + out.dalpha + out.ddalpha);
   return out;
 }
 

@@ -227,7 +227,9 @@ Trajectory within_bounds(Trajectory tr, const std::vector<Waypoint>& wp) {
 // given: the given times), and the time map follows the limits inside every segment, never faster
 // than max_rate (1 with given times: stretch only slows). Without a velocity limit the map keeps
 // |omega| below the documented bound instead. nullopt when a segment has no enclosure.
-constexpr std::size_t kGrid = 32;  // grid intervals per segment
+// Grid intervals per segment: the certificate's remainder is O(1/K^2) (time_warp.cpp), so 64 keeps
+// the plan within a few percent of the limits where they bind (the saturation test).
+constexpr std::size_t kGrid = 64;
 // With joint rate limits the map keeps them too (joint_timing.hpp).
 std::optional<Trajectory> plan_warped(const std::vector<Eigen::Quaterniond>& q, std::vector<double> t, Ends ends,
                                       const Limits& l, double max_rate, const std::optional<JointRateLimits>& joints) {

@@ -1,330 +1,297 @@
-// The time map of a bezier geometry under |omega| <= w and |alpha| <= a (time_warp.hpp), and the
-// certified peaks of a warped segment.
+// The time map of a bezier geometry under |omega| <= w and |alpha| <= a (time_warp.hpp): planned
+// on exact point constraints at the grid points, then certified per grid interval by a bound that
+// cannot miss a maximum, tightened and re-planned only where that certificate fails.
 //
-// Bounds per grid interval i (segment n, u in [u_j, u_j + D], D = 1/K): W_i >= sup |omega_g| and
-// A_i >= sup |alpha_g| there, from the geometry's values at the grid points plus a remainder that
-// bounds what happens between them, with derivative bounds from one interval enclosure of the
-// segment (peaks.hpp, enclose_segment; split in halves when a box has no enclosure):
-//   |g(u)| <= max(|g_j|, |g_j+1|) + D^2/8 sup |g''|   (linear interpolation error, Peano kernel)
-//   |g(u)| <= (|g_j| + |g_j+1|)/2 + D/2 sup |g'|      (Lipschitz)
-// with g = omega_g (g' = d omega/du, g'' = h d alpha/du) or alpha_g (g' = d alpha/du), and the
-// enclosure's own direct bound. Point values are floating-point evaluations of the closed forms
-// (trajectory.cpp: a few hundred operations, each correctly rounded), covered by a relative margin
-// of 1e-12 of the segment's enclosed magnitude.
-// With x = (dtau/dt)^2 at the grid points and x linear in tau on an interval, k = d2tau/dt2 is
-// constant there and alpha = alpha_g x + omega_g k. Per interval:
-//   |omega| <= W_i sqrt(max(x_i, x_i+1));
-//   |alpha(u)| <= (|g_j| + |g_j+1|)/2 + (D/2) sup |g'|, g = alpha_g x + omega_g k (Lipschitz), with
-//   |g_e| <= |tan_e x_e + |omega_e| k| + nor_e x_e at both ends (alpha_g split along omega_g and
-//   across it, so the warp may cancel the geometry's tangential acceleration) and
-//   |g'| <= G max(x) + (2 h A + Gw) |k| (G, Gw the enclosed sup |d alpha_g/du|, |d omega_g/du|).
-// Every term is a maximum of linear functions of (x_i, x_i+1), so each interval is 16 linear
-// inequalities. TOPP-RA's two passes (Pham and Pham 2018): backward, the largest x_i from which
-// some x_i+1 stays controllable (bisection: the feasible x_i are an interval containing 0);
-// forward, the largest x_i+1 reachable from x_i (closed form). Greedy maximal x is time optimal
-// for this discretisation. O(N K). The result is verified against the same bounds with the rates
-// and d2tau/dt2 exactly as warp_at evaluates them; a plan that fails it is not used.
-// Measured (issue 12 note): the bounds are conservative (the ends' split and the remainders), so
-// durations are about those of per-segment stretching, not time optimal.
-#include "warp_detail.hpp"
-
+// Model (time_warp.hpp): on grid interval i (segment n, u in [u_l, u_r], D = u_r - u_l = 1/K,
+// nominal duration h) the squared rate x = (dtau/dt)^2 is linear in u, from x_l to x_r, and
+// k = d2tau/dt2 = (x_r - x_l) / (2 h D) is constant, so
+//   omega(u) = omega_g(u) sqrt(x(u)),   alpha(u) = g(u) = alpha_g(u) x(u) + omega_g(u) k.
+// Planning (TOPP-RA, Pham and Pham, IEEE T-RO 2018: backward pass of the largest controllable x,
+// forward pass of the largest reachable x; greedy maximal x is time optimal for the
+// discretisation): per interval, |omega_g| x <= w^2 through a certified cap W_i >= sup |omega_g|
+// (below), and at both ends the exact second-order cone |alpha_g,e x_e + omega_g,e k| <= c_i, which
+// for a fixed x_l is a quadratic inequality in x_r (an interval of x_r, solved in closed form).
+// c_i starts at the limit a and only goes down.
+// Certificate per interval (with the rates and d2tau/dt2 exactly as warp_at evaluates them): the
+// linear interpolant L of g between its end values has |L| <= max(|g_l|, |g_r|) (a norm is convex),
+// and per component the interpolation error is (u - u_l)(u_r - u)/2 g_c''(xi) (Peano kernel), so
+//   sup |alpha| <= max(|g_l|, |g_r|) + (D^2/8) sup |g''|,
+//   g'' = (d2 alpha_g/du2) x + 2 (d alpha_g/du) x' + (d2 omega_g/du2) k,  x' = (x_r - x_l)/D, x'' = 0,
+// with d2 omega_g/du2 = h d alpha_g/du (world frame, omega_g' = h alpha_g) and the magnitudes from
+// fourth-order interval enclosures of the geometry over a box containing the interval
+// (enclose_geometry, warp_detail.hpp; Minkowski's inequality joins the terms' component bounds).
+// The remainder is O(D^2), so the plan sits within a fraction of a percent of the limit. The same
+// for omega_g: W_i = the least of sup |omega_g| on the box, max(|omega_g,l|, |omega_g,r|) +
+// (D^2/8) h sup |d alpha_g/du| and the Lipschitz bound (|omega_l| + |omega_r|)/2 + (D/2) h sup |alpha_g|;
+// |omega| <= W_i sqrt(max(x_l, x_r)).
+// An interval whose certificate exceeds a (1 + 1e-11) gets c_i lowered below its end values by
+// 1.25 x the excess (or, where the remainder alone is large, finer enclosures for its segment),
+// and the passes run again (x only goes down); at most kRounds rounds, else nullopt (plan()
+// then stretches). Point values are floating-point evaluations of the closed forms (a few
+// hundred correctly rounded operations), covered by a relative margin of 1e-12 of the segment's
+// enclosed magnitudes. O(N K) per round; enclosures: kGroups0 per segment, more only where needed.
+#include <Eigen/Core>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
 #include "rotrax/plan/peaks.hpp"
 #include "rotrax/plan/trajectory.hpp"
+#include "warp_detail.hpp"
 
 namespace rotrax {
 namespace {
 
+using V3 = Eigen::Vector3d;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kPoint = 1e-12;      // relative margin on floating-point point values
 constexpr double kAim = 1.0 - 1e-10;  // the passes aim this far below the limits
-// Enclosures per segment to start with (more where one has none): the remainders scale with
-// the derivative bounds, which are tighter on shorter boxes.
-constexpr std::size_t kGroups0 = 8;
+constexpr double kSlack = 1e-11;      // certified within limit * (1 + kSlack) (the contract: 1e-9)
+constexpr std::size_t kGroups0 = 4;   // enclosures per segment to start with
+constexpr int kRounds = 12;
+constexpr double kRefine = 0.05;  // a remainder above this fraction of a: finer enclosures there
 
-// A grid point: |omega_g|, and alpha_g split along omega_g (tan) and across it (nor).
-struct Node {
-  double w = 0.0, tan = 0.0, nor = 0.0;
-};
-// A grid interval: W >= sup |omega_g|, A >= sup |alpha_g|, G >= sup |d alpha_g/du|,
-// Gw >= sup |d omega_g/du| there; h the nominal segment duration, d = 1/K.
-struct Cell {
-  double w = 0.0, a = 0.0, g = 0.0, gw = 0.0, h = 1.0, d = 1.0;
-};
+struct Warp {
+  std::size_t k = 0, segments = 0;
+  double d = 1.0;
+  std::vector<V3> om, al;                 // geometry at the grid points, K + 1 per segment (alpha jumps at knots)
+  std::vector<double> h;                  // nominal segment durations
+  std::vector<std::size_t> first, count;  // each segment's boxes: boxes[first .. first + count)
+  std::vector<GeometryBounds> boxes;
+  std::vector<double> vel;               // W_i per interval
+  std::vector<std::array<double, 6>> q;  // per interval, both ends: A, B, C of the cone (below)
 
-// Bounds of the K grid intervals of segment n into cells[0..K) and nodes[0..K].
-bool segment_bounds(const Trajectory& g, std::size_t n, std::size_t k, std::vector<double>& wv, std::vector<double>& av,
-                    Cell* cells, Node* nodes) {
-  const double h = g.nominal_duration(n), d = 1.0 / static_cast<double>(k);
-  wv.resize(k + 1);
-  av.resize(k + 1);
-  for (std::size_t j = 0; j <= k; ++j) {
-    const State s = g.geometry_state(n, static_cast<double>(j) * d);
-    wv[j] = s.omega.norm();
-    av[j] = s.alpha.norm();
-    Node& nd = nodes[j];
-    nd.w = wv[j];
-    if (wv[j] > 0.0) {
-      nd.tan = s.alpha.dot(s.omega) / wv[j];
-      nd.nor = (s.alpha - (nd.tan / wv[j]) * s.omega).norm();
-    } else {
-      nd.tan = 0.0;
-      nd.nor = av[j];
-    }
+  [[nodiscard]] std::size_t node(std::size_t i) const noexcept { return (i / k) * (k + 1) + i % k; }
+  [[nodiscard]] const GeometryBounds& box(std::size_t i) const noexcept {
+    const std::size_t n = i / k, per = k / count[n];
+    return boxes[first[n] + (i % k) / per];
   }
-  // Enclosure groups: 1 box, else 2, 4, ... up to one box per grid interval.
-  for (std::size_t groups = std::min<std::size_t>(k, kGroups0); groups <= k; groups *= 2) {
-    const std::size_t per = k / groups;
+};
+
+// Enclosures of segment n in `count` boxes (doubling where a box has none, up to K).
+bool enclose(const Trajectory& g, std::size_t n, std::size_t count, Warp& w) {
+  for (; count <= w.k; count *= 2) {
+    w.first[n] = w.boxes.size();
+    w.count[n] = count;
     bool ok = true;
-    for (std::size_t gi = 0; gi < groups && ok; ++gi) {
-      const double u0 = static_cast<double>(gi * per) * d, u1 = static_cast<double>((gi + 1) * per) * d;
-      const SegmentEnclosure e = enclose_segment(g, n, u0, gi + 1 == groups ? 1.0 : u1);
-      if (!e.ok) {
-        ok = false;
-        break;
-      }
-      using interval_detail::norm_upper;
-      const double dw = norm_upper(e.omega), da = norm_upper(e.alpha);
-      const double g1w = norm_upper(e.domega), g1a = norm_upper(e.dalpha), g2w = h * g1a;
-      if (!std::isfinite(dw + da + g1w + g1a)) {
-        ok = false;
-        break;
-      }
-      const double mw = kPoint * dw + 1e-300, ma = kPoint * da + 1e-300;
-      for (std::size_t j = gi * per; j < (gi + 1) * per; ++j) {
-        const double quad = std::max(wv[j], wv[j + 1]) + d * d / 8.0 * g2w;
-        const double lip = 0.5 * (wv[j] + wv[j + 1]) + 0.5 * d * g1w;
-        Cell& c = cells[j];
-        c.w = std::min(dw, std::min(quad, lip) * (1.0 + 4e-16) + mw);
-        c.a = std::min(da, (0.5 * (av[j] + av[j + 1]) + 0.5 * d * g1a) * (1.0 + 4e-16) + ma);
-        // The remainder also covers the point values' rounding (ma, mw per unit of x and k).
-        c.g = g1a * (1.0 + 4e-16) + 2.0 * ma / d;
-        c.gw = g1w * (1.0 + 4e-16) + 2.0 * mw / d;
-        c.h = h;
-        c.d = d;
-      }
+    for (std::size_t b = 0; b < count && ok; ++b) {
+      const double u0 = static_cast<double>(b) / static_cast<double>(count);
+      const double u1 = b + 1 == count ? 1.0 : static_cast<double>(b + 1) / static_cast<double>(count);
+      w.boxes.push_back(enclose_geometry(g, n, u0, u1));
+      ok = w.boxes.back().ok;
     }
     if (ok) return true;
-    if (per == 1) break;
+    w.boxes.resize(w.first[n]);
   }
   return false;
 }
 
-// The acceleration constraint of a cell between x_l = p and x_r = y (k = (y - p) / (2 h d)):
-// at both ends |tan x_e + w_e k| + nor x_e, plus the remainder (d/2) (G max(p, y) + (2 h A + Gw) |k|),
-// at most a. Every term is a maximum of linear functions of (p, y), so the constraint is the
-// 16 linear inequalities cp p + cy y <= a below (both ends, both signs of the three |.| / max).
-void append_lines(const Cell& c, const Node& l, const Node& r, double a, std::vector<WarpLine>& out) {
-  const double sc = 1.0 / (2.0 * c.h * c.d), rem_max = 0.5 * c.d * c.g;
-  const double rem_k = 0.5 * c.d * (2.0 * c.h * c.a + c.gw) * sc;  // per unit |y - p|
-  for (int e = 0; e < 2; ++e) {
-    const Node& nd = e == 0 ? l : r;
-    for (int s1 = -1; s1 <= 1; s1 += 2) {
-      for (int s3 = 0; s3 < 2; ++s3) {
-        for (int s4 = -1; s4 <= 1; s4 += 2) {
-          double cp = 0.0, cy = 0.0;
-          // s1 (tan x_e + w_e sc (y - p)) + nor x_e
-          (e == 0 ? cp : cy) += s1 * nd.tan + nd.nor;
-          cy += s1 * nd.w * sc;
-          cp -= s1 * nd.w * sc;
-          (s3 == 0 ? cp : cy) += rem_max;
-          cy += s4 * rem_k;
-          cp -= s4 * rem_k;
-          out.push_back({cp, cy, a});
-        }
-      }
-    }
+// W_i >= sup |omega_g| on interval i (the bounds at the top).
+void velocity_bounds(Warp& w, std::size_t n) {
+  const double h = w.h[n], d = w.d;
+  for (std::size_t j = 0; j < w.k; ++j) {
+    const std::size_t i = n * w.k + j, b = w.node(i);
+    const GeometryBounds& e = w.box(i);
+    const double l = w.om[b].norm(), r = w.om[b + 1].norm(), mw = kPoint * e.omega + 1e-300;
+    const double interp = std::max(l, r) + 2.0 * mw + d * d / 8.0 * h * e.dalpha;
+    const double lip = 0.5 * (l + r) + 0.5 * d * h * e.alpha + mw;
+    w.vel[i] = std::min(e.omega, std::min(interp, lip)) * (1.0 + 1e-15);
   }
 }
 
-// The feasible y for a given p under lines [b, e): [lo, hi] (empty when lo > hi).
-void y_range(const WarpLine* b, const WarpLine* e, double p, double& lo, double& hi) {
+// The cone at both ends as a quadratic in (p, y) = (x_l, x_r): |P p + Y y|^2 = A y^2 + 2 B p y + C p^2,
+// left end P = alpha_l - s omega_l, Y = s omega_l; right end P = -s omega_r, Y = alpha_r + s omega_r
+// (s = 1 / (2 h D), so k = s (y - p)).
+void cones(Warp& w, std::size_t i) {
+  const std::size_t b = w.node(i);
+  const double s = 1.0 / (2.0 * w.h[i / w.k] * w.d);
+  const V3 pl = w.al[b] - s * w.om[b], yl = s * w.om[b], pr = -s * w.om[b + 1], yr = w.al[b + 1] + s * w.om[b + 1];
+  w.q[i] = {yl.squaredNorm(), pl.dot(yl), pl.squaredNorm(), yr.squaredNorm(), pr.dot(yr), pr.squaredNorm()};
+}
+
+// The y with A y^2 + 2 B p y + C p^2 <= c^2, intersected into [lo, hi].
+void cone_range(double a2, double b, double cc, double p, double c, double& lo, double& hi) noexcept {
+  const double bb = b * p, c0 = cc * p * p - c * c;
+  if (!(a2 > 1e-300)) {
+    if (c0 > 0.0) hi = -1.0;
+    return;
+  }
+  const double disc = bb * bb - a2 * c0;
+  if (disc < 0.0) {
+    hi = -1.0;
+    return;
+  }
+  const double sq = std::sqrt(disc), qq = bb >= 0.0 ? -(bb + sq) : -(bb - sq);
+  double r1 = qq / a2, r2 = qq != 0.0 ? c0 / qq : 0.0;
+  if (r1 > r2) std::swap(r1, r2);
+  lo = std::max(lo, r1);
+  hi = std::min(hi, r2);
+}
+
+// The largest p with (C - B^2 / A) p^2 <= c^2 (infinity when unbounded).
+double cone_top(double a2, double b, double cc, double c) noexcept {
+  const double den = a2 > 1e-300 ? cc - b * b / a2 : cc;
+  return den > 0.0 ? c / std::sqrt(den) : kInf;
+}
+
+// The feasible x_r for x_l = p on interval i: [lo, hi] (empty when lo > hi).
+void y_range(const Warp& w, const std::vector<double>& c, const ExtraLines* extra, std::size_t i, double p, double& lo,
+             double& hi) noexcept {
   lo = 0.0;
   hi = kInf;
-  for (const WarpLine* ln = b; ln != e; ++ln) {
-    const double rest = ln->rhs - ln->cp * p;
-    if (ln->cy > 0.0) {
-      hi = std::min(hi, rest / ln->cy);
-    } else if (ln->cy < 0.0) {
-      lo = std::max(lo, rest / ln->cy);
+  if (c[i] < kInf) {
+    const auto& q = w.q[i];
+    cone_range(q[0], q[1], q[2], p, c[i], lo, hi);
+    cone_range(q[3], q[4], q[5], p, c[i], lo, hi);
+  }
+  if (extra == nullptr || extra->lines.empty()) return;
+  for (std::size_t l = extra->first[i]; l < extra->first[i + 1]; ++l) {
+    const WarpLine& ln = extra->lines[l];
+    const double rest = ln.rhs - ln.cp * p;
+    if (ln.cy > 0.0) {
+      hi = std::min(hi, rest / ln.cy);
+    } else if (ln.cy < 0.0) {
+      lo = std::max(lo, rest / ln.cy);
     } else if (rest < 0.0) {
       hi = -1.0;
     }
   }
 }
 
+// TOPP-RA's passes into x (m + 1 grid points) under the caps and the cones' c.
+bool passes(const Warp& w, const std::vector<double>& cap, const std::vector<double>& c, const ExtraLines* extra,
+            std::vector<double>& up, std::vector<double>& x) {
+  const std::size_t m = cap.size() - 1;
+  up[m] = cap[m];
+  for (std::size_t i = m; i-- > 0;) {
+    up[i] = cap[i];
+    auto feasible = [&](double p) {
+      double lo, hi;
+      y_range(w, c, extra, i, p, lo, hi);
+      return lo <= std::min(hi, up[i + 1]);
+    };
+    // An upper bound of the largest x_l: each cone's own largest x_l over all x_r (the tangent,
+    // (C - B^2/A) x_l^2 <= c^2); a feasible one: the largest x_l with x_r = up[i+1] (both cones).
+    if (c[i] < kInf) {
+      const auto& q = w.q[i];
+      up[i] = std::min({up[i], cone_top(q[0], q[1], q[2], c[i]), cone_top(q[3], q[4], q[5], c[i])});
+    }
+    if (std::isfinite(up[i]) && feasible(up[i])) continue;
+    double lo = 0.0, hi = std::isfinite(up[i]) ? up[i] : 1.0;
+    if (c[i] < kInf && std::isfinite(up[i + 1])) {
+      const auto& q = w.q[i];
+      double pl = 0.0, ph = hi;
+      cone_range(q[2], q[1], q[0], up[i + 1], c[i], pl, ph);
+      cone_range(q[5], q[4], q[3], up[i + 1], c[i], pl, ph);
+      if (pl <= ph && feasible(ph)) lo = ph;
+    }
+    while (std::isinf(up[i]) && feasible(hi) && hi < 1e300) hi *= 4.0;
+    // The feasible x_l form an interval containing 0 (x = 0 on the interval is feasible): bisection
+    // to 1e-6 of the bound (a slower plan by at most that, never an unsafe one: the certificate decides).
+    for (int it = 0; it < 60 && hi - lo > 1e-6 * hi; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      (feasible(mid) ? lo : hi) = mid;
+    }
+    up[i] = lo;
+  }
+  x[0] = up[0];
+  for (std::size_t i = 0; i < m; ++i) {
+    double lo, hi;
+    y_range(w, c, extra, i, x[i], lo, hi);
+    x[i + 1] = std::max(lo, std::min(up[i + 1], hi));
+    if (!std::isfinite(x[i + 1])) return false;
+  }
+  return std::isfinite(x[0]);
+}
+
 }  // namespace
 
 std::optional<TimeMap> plan_time_map(const Trajectory& g, double w, double a, double max_rate, std::size_t k,
                                      const ExtraLines* extra) {
-  const std::size_t n_seg = g.segment_count(), m = n_seg * k;
-  std::vector<Cell> cells(m);
-  // Each cell's two end nodes from its own segment (alpha_g jumps at a knot; omega_g does not).
-  std::vector<Node> left(m), right(m), seg_nodes(k + 1);
-  std::vector<double> wv, av;
-  for (std::size_t n = 0; n < n_seg; ++n) {
-    if (!segment_bounds(g, n, k, wv, av, &cells[n * k], seg_nodes.data())) return std::nullopt;
-    for (std::size_t j = 0; j < k; ++j) {
-      left[n * k + j] = seg_nodes[j];
-      right[n * k + j] = seg_nodes[j + 1];
+  Warp wp;
+  wp.k = k;
+  wp.segments = g.segment_count();
+  wp.d = 1.0 / static_cast<double>(k);
+  const std::size_t m = wp.segments * k;
+  wp.om.resize(wp.segments * (k + 1));
+  wp.al.resize(wp.om.size());
+  wp.h.resize(wp.segments);
+  wp.first.resize(wp.segments);
+  wp.count.resize(wp.segments);
+  wp.boxes.reserve(wp.segments * kGroups0);
+  wp.vel.resize(m);
+  wp.q.resize(m);
+  for (std::size_t n = 0; n < wp.segments; ++n) {
+    wp.h[n] = g.nominal_duration(n);
+    for (std::size_t j = 0; j <= k; ++j) {
+      const State s = g.geometry_state(n, j == k ? 1.0 : static_cast<double>(j) * wp.d);
+      wp.om[n * (k + 1) + j] = s.omega;
+      wp.al[n * (k + 1) + j] = s.alpha;
     }
+    if (!enclose(g, n, std::min(k, kGroups0), wp)) return std::nullopt;
+    velocity_bounds(wp, n);
+    for (std::size_t j = 0; j < k; ++j) cones(wp, n * k + j);
   }
-  const double wl = w * kAim, al = a * kAim;
-  // Point caps: the rate cap, and the velocity limit of both cells at the point.
-  std::vector<double> cap(m + 1, max_rate * max_rate), up(m + 1), x(m + 1);
-  for (std::size_t i = 0; i < m; ++i) {
-    if (w > 0.0 && cells[i].w > 0.0) {
-      const double c = (wl / cells[i].w) * (wl / cells[i].w);
-      cap[i] = std::min(cap[i], c);
-      cap[i + 1] = std::min(cap[i + 1], c);
-    }
-  }
-  // Every cell's lines: the acceleration limit's 16, then the extra ones (the joints').
-  std::vector<WarpLine> ln;
-  std::vector<std::size_t> first(m + 1, 0);
-  const bool any_extra = extra != nullptr && !extra->lines.empty();
-  if (a > 0.0 || any_extra) {
-    ln.reserve((a > 0.0 ? 16 * m : 0) + (any_extra ? extra->lines.size() : 0));
+  const double wl = w * kAim;
+  std::vector<double> c(m, a > 0.0 ? a * kAim : kInf), cap(m + 1), up(m + 1), x(m + 1);
+  std::vector<char> refine(wp.segments, 0);
+  for (int round = 0; round < kRounds; ++round) {
+    // Point caps: the rate cap, and the velocity limit of both intervals at the point.
+    std::fill(cap.begin(), cap.end(), max_rate * max_rate);
     for (std::size_t i = 0; i < m; ++i) {
-      first[i] = ln.size();
-      if (a > 0.0) append_lines(cells[i], left[i], right[i], al, ln);
-      if (any_extra)
-        ln.insert(ln.end(), extra->lines.begin() + static_cast<std::ptrdiff_t>(extra->first[i]),
-                  extra->lines.begin() + static_cast<std::ptrdiff_t>(extra->first[i + 1]));
-    }
-    first[m] = ln.size();
-  }
-  const bool lined = !ln.empty();
-  auto range = [&](std::size_t i, double p, double& lo, double& hi) {
-    y_range(ln.data() + first[i], ln.data() + first[i + 1], p, lo, hi);
-  };
-  // Backward: up[i] = the largest x_i from which some x_i+1 in [0, up[i+1]] is feasible. The
-  // feasible x_i form an interval containing 0 (x = 0 on the cell is feasible): bisection.
-  up[m] = cap[m];
-  for (std::size_t i = m; i-- > 0;) {
-    up[i] = cap[i];
-    if (!lined) continue;
-    auto feasible = [&](double p) {
-      double lo, hi;
-      range(i, p, lo, hi);
-      return lo <= std::min(hi, up[i + 1]);
-    };
-    if (!std::isfinite(up[i]) || !feasible(up[i])) {
-      double lo = 0.0, hi = std::isfinite(up[i]) ? up[i] : 1.0;
-      while (std::isinf(up[i]) && feasible(hi)) hi *= 4.0;
-      for (int it = 0; it < 60 && hi - lo > 1e-13 * hi; ++it) {
-        const double mid = 0.5 * (lo + hi);
-        (feasible(mid) ? lo : hi) = mid;
+      if (w > 0.0 && wp.vel[i] > 0.0) {
+        const double cv = (wl / wp.vel[i]) * (wl / wp.vel[i]);
+        cap[i] = std::min(cap[i], cv);
+        cap[i + 1] = std::min(cap[i + 1], cv);
       }
-      up[i] = lo;
     }
-  }
-  // Forward: the largest reachable x_i+1.
-  x[0] = up[0];
-  for (std::size_t i = 0; i < m; ++i) {
-    x[i + 1] = up[i + 1];
-    if (lined) {
-      double lo, hi;
-      range(i, x[i], lo, hi);
-      x[i + 1] = std::max(lo, std::min(x[i + 1], hi));
+    if (!passes(wp, cap, c, extra, up, x)) return std::nullopt;
+    TimeMap map;
+    map.per_segment = k;
+    map.t.assign(m + 1, 0.0);
+    map.rate.resize(m + 1);
+    for (std::size_t i = 0; i <= m; ++i) map.rate[i] = std::sqrt(std::max(0.0, x[i]));
+    for (std::size_t i = 0; i < m; ++i) {
+      const double sum = map.rate[i] + map.rate[i + 1];
+      if (!(sum > 0.0) || !std::isfinite(sum)) return std::nullopt;
+      map.t[i + 1] = map.t[i] + 2.0 * wp.h[i / k] * wp.d / sum;
+      if (!std::isfinite(map.t[i + 1])) return std::nullopt;
     }
-    if (!std::isfinite(x[i + 1])) return std::nullopt;
-  }
-  TimeMap map;
-  map.per_segment = k;
-  map.t.assign(m + 1, 0.0);
-  map.rate.resize(m + 1);
-  for (std::size_t i = 0; i <= m; ++i) map.rate[i] = std::sqrt(std::max(0.0, x[i]));
-  for (std::size_t i = 0; i < m; ++i) {
-    const double sum = map.rate[i] + map.rate[i + 1];
-    if (!(sum > 0.0) || !std::isfinite(sum)) return std::nullopt;
-    map.t[i + 1] = map.t[i] + 2.0 * cells[i].h * cells[i].d / sum;
-  }
-  // Verification with the rates and d2tau/dt2 exactly as warp_at computes them: the same bounds
-  // in terms of k = d2tau/dt2 (x' = dx/du = 2 h k).
-  for (std::size_t i = 0; i < m; ++i) {
-    const Cell& c = cells[i];
-    const double r = std::max(map.rate[i], map.rate[i + 1]);
-    const double kk = (map.rate[i + 1] - map.rate[i]) / (map.t[i + 1] - map.t[i]);
-    if (!std::isfinite(map.t[i + 1])) return std::nullopt;
-    if (w > 0.0 && !(c.w * r <= w * (1.0 + 1e-11))) return std::nullopt;
-    if (a <= 0.0) continue;
-    const double rem = 0.5 * c.d * (c.g * r * r + (2.0 * c.h * c.a + c.gw) * std::abs(kk));
-    for (int e = 0; e < 2; ++e) {
-      const Node& nd = e == 0 ? left[i] : right[i];
-      const double xe = e == 0 ? x[i] : x[i + 1];
-      const double xr = map.rate[i + e] * map.rate[i + e];
-      const double v = std::abs(nd.tan * xr + nd.w * kk) + nd.nor * xr + rem;
-      if (!(v <= a * (1.0 + 1e-11)) || !(std::abs(xr - xe) <= 1e-9 * (xe + 1e-300) + 1e-300)) return std::nullopt;
-    }
-  }
-  return map;
-}
-
-namespace {
-
-Interval widened(double lo, double hi) noexcept {
-  return {interval_detail::down(interval_detail::down(lo)), interval_detail::up(interval_detail::up(hi))};
-}
-IVec3 times(const IVec3& v, Interval s) noexcept { return {{v.c[0] * s, v.c[1] * s, v.c[2] * s}}; }
-IVec3 plus(const IVec3& a, const IVec3& b) noexcept { return {{a.c[0] + b.c[0], a.c[1] + b.c[1], a.c[2] + b.c[2]}}; }
-
-}  // namespace
-
-// Grid interval i of segment n, parameter v in [0, 1] over its plan time T: t = t_i + v T. On a box
-// of v the nominal time since the grid point, d tau = r_i dt + acc dt^2 / 2, is monotone (r >= 0),
-// so its range is spanned by the box's ends; the rate r_i + acc dt likewise. Then (time_warp.hpp)
-//   omega = omega_g r,                 d omega/dv = T (alpha_g r^2 + omega_g acc)
-//   alpha = alpha_g r^2 + omega_g acc, d alpha/dv = T ((d alpha_g/du) / h r^3 + 3 alpha_g r acc)
-// in interval arithmetic on the geometry's enclosure over the u range (d/dtau = (1/h) d/du).
-PeakResult certified_warped_peak(const Trajectory& tr, std::size_t n, Rate rate, const PeakQuery& query) {
-  PeakResult out;
-  if (rate == Rate::jerk) {
-    out.upper = kInf;
-    return out;
-  }
-  const TimeMap& m = tr.time_map();
-  const std::size_t k = m.per_segment;
-  const double h = tr.nominal_duration(n), t_n = m.t[n * k], t_span = m.t[(n + 1) * k] - t_n;
-  out.converged = true;
-  for (std::size_t j = 0; j < k; ++j) {
-    const std::size_t i = n * k + j;
-    const double span = m.t[i + 1] - m.t[i], r0 = m.rate[i];
-    const double acc = (m.rate[i + 1] - m.rate[i]) / span;
-    const Interval acc_i = widened(acc, acc), u_base = point(static_cast<double>(j) / static_cast<double>(k));
-    auto enclose = [&](double v0, double v1) {
-      NormEnclosure r;
-      const double d0 = v0 * span, d1 = v1 * span;
-      const double tau0 = r0 * d0 + 0.5 * acc * d0 * d0, tau1 = r0 * d1 + 0.5 * acc * d1 * d1;
-      const Interval u = u_base + widened(tau0 / h, tau1 / h);
-      const SegmentEnclosure e = enclose_segment(tr, n, std::max(0.0, u.lo), std::min(1.0, u.hi));
-      const Interval rr = widened(std::min(r0 + acc * d0, r0 + acc * d1), std::max(r0 + acc * d0, r0 + acc * d1));
-      const Interval r2 = rr * rr, tt = point(span);
-      const IVec3 alpha = plus(times(e.alpha, r2), times(e.omega, acc_i));
-      if (rate == Rate::omega) {
-        r.v = times(e.omega, rr);
-        r.dv = times(alpha, tt);
+    // The certificate of every interval (the top), with the rates as warp_at uses them.
+    bool ok = true;
+    for (std::size_t i = 0; i < m; ++i) {
+      const double rl = map.rate[i], rr = map.rate[i + 1], kk = (rr - rl) / (map.t[i + 1] - map.t[i]);
+      if (w > 0.0 && !(wp.vel[i] * std::max(rl, rr) <= w * (1.0 + kSlack))) return std::nullopt;
+      if (a <= 0.0) continue;
+      const std::size_t b = wp.node(i);
+      const GeometryBounds& e = wp.box(i);
+      const double xl = rl * rl, xr = rr * rr, xm = std::max(xl, xr), h = wp.h[i / k];
+      const V3 gl = wp.al[b] * xl + wp.om[b] * kk, gg = wp.al[b + 1] * xr + wp.om[b + 1] * kk;
+      const double mg = kPoint * (e.alpha * xm + e.omega * std::abs(kk)) + 1e-300;
+      const double ends = std::max(gl.norm(), gg.norm());
+      const double g2 = e.ddalpha * xm + 2.0 * e.dalpha * std::abs(xr - xl) / wp.d + h * e.dalpha * std::abs(kk);
+      const double rem = wp.d * wp.d / 8.0 * g2;
+      const double bound = (ends + 2.0 * mg + rem) * (1.0 + 1e-14);
+      if (bound <= a * (1.0 + kSlack)) continue;
+      ok = false;
+      const std::size_t n = i / k;
+      if ((rem > kRefine * a || round >= kRounds / 3) && wp.count[n] < k) {
+        refine[n] = 1;
       } else {
-        r.v = alpha;
-        const IVec3 da = plus(times(e.dalpha, (1.0 / h) * (r2 * rr)), times(e.alpha, 3.0 * (rr * acc_i)));
-        r.dv = times(da, tt);
+        c[i] = std::min(c[i], ends) - 1.25 * (bound - a * kAim) - 1e-9 * a;
+        if (!(c[i] > 0.0)) return std::nullopt;
       }
-      r.ok = e.ok;
-      return r;
-    };
-    const PeakResult p = certify_peak(enclose, query);
-    out.converged = out.converged && p.converged;
-    out.upper = std::max(out.upper, p.upper);
-    if (p.lower > out.lower) {
-      out.lower = p.lower;
-      out.u = (m.t[i] + p.u * span - t_n) / t_span;
     }
-    if (std::isfinite(query.limit) && p.lower > query.limit) return out;
+    if (ok) return map;
+    for (std::size_t n = 0; n < wp.segments; ++n) {
+      if (!refine[n]) continue;
+      refine[n] = 0;
+      if (!enclose(g, n, std::min(k, 4 * wp.count[n]), wp)) return std::nullopt;
+      velocity_bounds(wp, n);
+    }
   }
-  return out;
+  return std::nullopt;
 }
 
 }  // namespace rotrax

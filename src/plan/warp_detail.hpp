@@ -31,6 +31,15 @@ struct ExtraLines {
 [[nodiscard]] std::optional<TimeMap> plan_time_map(const Trajectory& g, double w, double a, double max_rate,
                                                    std::size_t k, const ExtraLines* extra = nullptr);
 
+// Magnitude bounds of a bezier geometry on [u0, u1] of segment n (fourth-order interval jets,
+// peaks.cpp): sup |omega_g|, |alpha_g|, |d alpha_g/du|, |d2 alpha_g/du2| (per nominal second,
+// u the segment parameter); ok = false where the enclosure has none (then split the box).
+struct GeometryBounds {
+  double omega = 0.0, alpha = 0.0, dalpha = 0.0, ddalpha = 0.0;
+  bool ok = true;
+};
+[[nodiscard]] GeometryBounds enclose_geometry(const Trajectory& tr, std::size_t n, double u0, double u1) noexcept;
+
 // certified_peak for a warped segment (peaks.hpp's contract): branch and bound per grid interval.
 [[nodiscard]] PeakResult certified_warped_peak(const Trajectory& tr, std::size_t n, Rate rate, const PeakQuery& query);
 

@@ -108,7 +108,7 @@ void BM_Plan(benchmark::State& state) {
 }
 BENCHMARK(BM_Plan)->RangeMultiplier(10)->Range(10, 100000)->Unit(benchmark::kMillisecond)->Complexity();
 
-// Issue 12 item 5: planning with both limits (w = 2 rad/s, a = 8 rad/s^2, ends: rest, bezier),
+// Issue 12 item 5: planning with both limits (w = 2 rad/s, a = 8 rad/s^2, ends: rest), per method,
 // on a random walk of steps of about 0.26 rad (the issue's walk): derived times (the planner picks
 // every duration), and given times 0.05 s apart with enforce: stretch (every segment too fast).
 std::vector<Eigen::Quaterniond> small_walk(std::size_t n) {
@@ -140,7 +140,17 @@ void BM_Plan_Derived(benchmark::State& state, Method m) {
   for (auto _ : state) benchmark::DoNotOptimize(plan(r).duration());
   state.SetComplexityN(state.range(0));
 }
+BENCHMARK_CAPTURE(BM_Plan_Derived, slerp, Method::slerp)
+    ->RangeMultiplier(10)
+    ->Range(100, 100000)
+    ->Unit(benchmark::kMillisecond)
+    ->Complexity(benchmark::oN);
 BENCHMARK_CAPTURE(BM_Plan_Derived, bezier, Method::bezier)
+    ->RangeMultiplier(10)
+    ->Range(100, 100000)
+    ->Unit(benchmark::kMillisecond)
+    ->Complexity(benchmark::oN);
+BENCHMARK_CAPTURE(BM_Plan_Derived, c2, Method::c2)
     ->RangeMultiplier(10)
     ->Range(100, 100000)
     ->Unit(benchmark::kMillisecond)
@@ -151,7 +161,17 @@ void BM_Plan_Stretch(benchmark::State& state, Method m) {
   for (auto _ : state) benchmark::DoNotOptimize(plan(r).duration());
   state.SetComplexityN(state.range(0));
 }
+BENCHMARK_CAPTURE(BM_Plan_Stretch, slerp, Method::slerp)
+    ->RangeMultiplier(10)
+    ->Range(100, 100000)
+    ->Unit(benchmark::kMillisecond)
+    ->Complexity(benchmark::oN);
 BENCHMARK_CAPTURE(BM_Plan_Stretch, bezier, Method::bezier)
+    ->RangeMultiplier(10)
+    ->Range(100, 100000)
+    ->Unit(benchmark::kMillisecond)
+    ->Complexity(benchmark::oN);
+BENCHMARK_CAPTURE(BM_Plan_Stretch, c2, Method::c2)
     ->RangeMultiplier(10)
     ->Range(100, 100000)
     ->Unit(benchmark::kMillisecond)

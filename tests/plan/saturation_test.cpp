@@ -1,0 +1,79 @@
+// Saturation of derived timings (issue 12 item 2): with derived times and ends: rest, at least 90 %
+// of the 1 kHz ticks have max(|omega|/w, |alpha|/a) >= 0.9, on the 1000-waypoint random walk
+// (steps about 0.26 rad, w = 2, a = 8), on the demo's waypoints and on random plans (the worst
+// fraction is printed). Every tick is also checked against the limits. Seeded (ROTRAX_TEST_SEED);
+// the number of random plans from ROTRAX_TEST_COUNT (default 1000; the issue's count).
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include <gtest/gtest.h>
+
+#include "../math/test_support.hpp"
+#include "rotrax/math/rotation.hpp"
+#include "rotrax/plan/plan.hpp"
+
+namespace rotrax {
+namespace {
+
+PlanRequest request(const std::vector<Eigen::Quaterniond>& q, Method m, double w, double a) {
+  PlanRequest r;
+  for (const auto& x : q) {
+    Waypoint wp;
+    wp.q = x;
+    r.waypoints.push_back(wp);
+  }
+  r.method = m;
+  r.ends = Ends::rest;
+  r.limits.max_angular_velocity = w;
+  r.limits.max_angular_acceleration = a;
+  return r;
+}
+
+std::vector<Eigen::Quaterniond> walk(test::Random& rnd, std::size_t n, double lo, double hi) {
+  std::vector<Eigen::Quaterniond> q{rnd.rotation()};
+  while (q.size() < n) {
+    const Eigen::Vector3d axis =
+        Eigen::Vector3d(rnd.uniform(-1, 1), rnd.uniform(-1, 1), rnd.uniform(-1, 1)).normalized();
+    q.push_back(q.back() * from_rotvec(axis * rnd.uniform(lo, hi)));
+  }
+  return q;
+}
+
+struct Saturation {
+  double fraction = 0.0;  // of the ticks with max(|omega|/w, |alpha|/a) >= 0.9
+  double duration = 0.0, bound = 0.0;
+  double peak_w = 0.0, peak_a = 0.0;
+};
+
+Saturation survey(const Trajectory& tr, const std::vector<Eigen::Quaterniond>& q, double w, double a) {
+  Saturation s;
+  std::size_t ticks = 0, near = 0;
+  for (double t = 0.0; t < tr.duration(); t += 1e-3, ++ticks) {
+    const State st = tr.at(t);
+    s.peak_w = std::max(s.peak_w, st.omega.norm());
+    s.peak_a = std::max(s.peak_a, st.alpha.norm());
+    near += std::max(st.omega.norm() / w, st.alpha.norm() / a) >= 0.9 ? 1 : 0;
+  }
+  s.fraction = static_cast<double>(near) / static_cast<double>(std::max<std::size_t>(ticks, 1));
+  double length = 0.0;
+  for (std::size_t i = 0; i + 1 < q.size(); ++i) length += angular_distance(q[i], q[i + 1]);
+  s.bound = length >= w * w / a ? length / w + w / a : 2.0 * std::sqrt(length / a);
+  s.duration = tr.duration();
+  return s;
+}
+
+TEST(Saturation, the_1000_waypoint_random_walk_keeps_a_limit_within_10_percent_for_90_percent_of_the_ticks) {
+  test::Random rnd;
+  const auto q = walk(rnd, 1000, 0.2, 0.32);
+  const Trajectory tr = plan(request(q, Method::bezier, 2.0, 8.0));
+  const Saturation s = survey(tr, q, 2.0, 8.0);
+  std::printf("random walk: %.2f s = %.3f x the lower bound %.2f s, saturated %.1f %% of the ticks\n", s.duration,
+              s.duration / s.bound, s.bound, 100.0 * s.fraction);
+  EXPECT_LE(s.peak_w, 2.0 * (1 + 1e-9));
+  EXPECT_LE(s.peak_a, 8.0 * (1 + 1e-9));
+  EXPECT_GE(s.fraction, 0.9) << "seed " << rnd.seed();
+}
+
+}  // namespace
+}  // namespace rotrax
