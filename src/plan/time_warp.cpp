@@ -235,16 +235,22 @@ std::optional<TimeMap> plan_time_map(const Trajectory& g, double w, double a, do
   }
   const double wl = w * kAim;
   std::vector<double> c(m, a > 0.0 ? a * kAim : kInf), cap(m + 1), up(m + 1), x(m + 1);
+  std::vector<double> xcap(m, kInf);  // caps from the certificate (below)
+  std::vector<char> vtight(m, 0);     // intervals capped by W_i
   std::vector<char> refine(wp.segments, 0);
   for (int round = 0; round < kRounds; ++round) {
-    // Point caps: the rate cap, and the velocity limit of both intervals at the point.
+    // Point caps: the rate cap, the velocity limit at the grid point (|omega_g| x <= w^2 there), and
+    // on intervals whose certificate failed, W_i's (certified) or the certificate's cap.
     std::fill(cap.begin(), cap.end(), max_rate * max_rate);
     for (std::size_t i = 0; i < m; ++i) {
-      if (w > 0.0 && wp.vel[i] > 0.0) {
-        const double cv = (wl / wp.vel[i]) * (wl / wp.vel[i]);
-        cap[i] = std::min(cap[i], cv);
-        cap[i + 1] = std::min(cap[i + 1], cv);
+      if (w > 0.0) {
+        const std::size_t b = wp.node(i);
+        const double nl = vtight[i] ? wp.vel[i] : wp.om[b].norm(), nr = vtight[i] ? wp.vel[i] : wp.om[b + 1].norm();
+        if (nl > 0.0) cap[i] = std::min(cap[i], (wl / nl) * (wl / nl));
+        if (nr > 0.0) cap[i + 1] = std::min(cap[i + 1], (wl / nr) * (wl / nr));
       }
+      cap[i] = std::min(cap[i], xcap[i]);
+      cap[i + 1] = std::min(cap[i + 1], xcap[i]);
     }
     if (!passes(wp, cap, c, extra, up, x)) return std::nullopt;
     TimeMap map;
@@ -262,7 +268,26 @@ std::optional<TimeMap> plan_time_map(const Trajectory& g, double w, double a, do
     bool ok = true;
     for (std::size_t i = 0; i < m; ++i) {
       const double rl = map.rate[i], rr = map.rate[i + 1], kk = (rr - rl) / (map.t[i + 1] - map.t[i]);
-      if (w > 0.0 && !(wp.vel[i] * std::max(rl, rr) <= w * (1.0 + kSlack))) return std::nullopt;
+      if (w > 0.0 && !(wp.vel[i] * std::max(rl, rr) <= w * (1.0 + kSlack))) {
+        const std::size_t b = wp.node(i), n = i / k;
+        const bool loose = wp.vel[i] > 1.02 * std::max(wp.om[b].norm(), wp.om[b + 1].norm());
+        bool holds = false;
+        if (loose && wp.count[n] == k) {  // the branch and bound decides (as for alpha below)
+          PeakQuery pq;
+          pq.limit = w * (1.0 + kSlack);
+          pq.max_boxes = 4000;
+          holds = warped_interval_peak(g, map, i, Rate::omega, pq).upper <= pq.limit;
+        }
+        if (!holds) {
+          ok = false;
+          if (vtight[i] && !(loose && wp.count[n] < k)) return std::nullopt;  // W_i's cap failed: rounding
+          if (loose && wp.count[n] < k) {
+            refine[n] = 1;
+          } else {
+            vtight[i] = 1;
+          }
+        }
+      }
       if (a <= 0.0) continue;
       const std::size_t b = wp.node(i);
       const GeometryBounds& e = wp.box(i);
@@ -274,13 +299,31 @@ std::optional<TimeMap> plan_time_map(const Trajectory& g, double w, double a, do
       const double rem = wp.d * wp.d / 8.0 * g2;
       const double bound = (ends + 2.0 * mg + rem) * (1.0 + 1e-14);
       if (bound <= a * (1.0 + kSlack)) continue;
-      ok = false;
       const std::size_t n = i / k;
+      double peak = bound;  // the best upper estimate of the interval's peak
+      if (rem > kRefine * a && wp.count[n] == k) {
+        // Fully refined and still loose (the enclosures wrap badly on some boxes): the branch and
+        // bound of peaks.hpp on this interval through the map decides (rare).
+        PeakQuery pq;
+        pq.limit = a * (1.0 + kSlack);
+        pq.max_boxes = 4000;
+        const PeakResult p = warped_interval_peak(g, map, i, Rate::alpha, pq);
+        if (p.upper <= pq.limit) continue;
+        // Certified beyond (lower > limit): the attained value; else the budget ran out: the bound.
+        peak = p.lower > pq.limit ? p.lower : std::min(bound, p.upper);
+      }
+      ok = false;
       if ((rem > kRefine * a || round >= kRounds / 3) && wp.count[n] < k) {
         refine[n] = 1;
       } else {
-        c[i] = std::min(c[i], ends) - 1.25 * (bound - a * kAim) - 1e-9 * a;
-        if (!(c[i] > 0.0)) return std::nullopt;
+        const double lower = std::min(c[i], ends) - 1.25 * (peak - a * kAim) - 1e-9 * a;
+        if (lower > 0.5 * std::min(c[i], ends)) {
+          c[i] = lower;
+        } else {
+          // The remainder dominates (small end values, large x: a rest end): cap x on the interval.
+          c[i] = std::min(c[i], ends);
+          xcap[i] = 0.7 * xm;
+        }
       }
     }
     if (ok) return map;

@@ -40,6 +40,12 @@ struct GeometryBounds {
 };
 [[nodiscard]] GeometryBounds enclose_geometry(const Trajectory& tr, std::size_t n, double u0, double u1) noexcept;
 
+// The certified peak of |omega| or |alpha| on grid interval i of time map m over geometry g (an
+// unwarped bezier, or a warped trajectory: its geometry is enclosed), peaks.hpp's contract with the
+// interval's own parameter in PeakResult::u.
+[[nodiscard]] PeakResult warped_interval_peak(const Trajectory& g, const TimeMap& m, std::size_t i, Rate rate,
+                                              const PeakQuery& query);
+
 // certified_peak for a warped segment (peaks.hpp's contract): branch and bound per grid interval.
 [[nodiscard]] PeakResult certified_warped_peak(const Trajectory& tr, std::size_t n, Rate rate, const PeakQuery& query);
 

@@ -28,6 +28,36 @@ IVec3 plus(const IVec3& a, const IVec3& b) noexcept { return {{a.c[0] + b.c[0], 
 //   omega = omega_g r,                 d omega/dv = T (alpha_g r^2 + omega_g acc)
 //   alpha = alpha_g r^2 + omega_g acc, d alpha/dv = T ((d alpha_g/du) / h r^3 + 3 alpha_g r acc)
 // in interval arithmetic on the geometry's enclosure over the u range (d/dtau = (1/h) d/du).
+PeakResult warped_interval_peak(const Trajectory& g, const TimeMap& m, std::size_t i, Rate rate,
+                                const PeakQuery& query) {
+  const std::size_t k = m.per_segment, n = i / k, j = i % k;
+  const double h = g.nominal_duration(n);
+  const double span = m.t[i + 1] - m.t[i], r0 = m.rate[i];
+  const double acc = (m.rate[i + 1] - m.rate[i]) / span;
+  const Interval acc_i = widened(acc, acc), u_base = point(static_cast<double>(j) / static_cast<double>(k));
+  auto enclose = [&](double v0, double v1) {
+    NormEnclosure r;
+    const double d0 = v0 * span, d1 = v1 * span;
+    const double tau0 = r0 * d0 + 0.5 * acc * d0 * d0, tau1 = r0 * d1 + 0.5 * acc * d1 * d1;
+    const Interval u = u_base + widened(tau0 / h, tau1 / h);
+    const SegmentEnclosure e = enclose_segment(g, n, std::max(0.0, u.lo), std::min(1.0, u.hi));
+    const Interval rr = widened(std::min(r0 + acc * d0, r0 + acc * d1), std::max(r0 + acc * d0, r0 + acc * d1));
+    const Interval r2 = rr * rr, tt = point(span);
+    const IVec3 alpha = plus(times(e.alpha, r2), times(e.omega, acc_i));
+    if (rate == Rate::omega) {
+      r.v = times(e.omega, rr);
+      r.dv = times(alpha, tt);
+    } else {
+      r.v = alpha;
+      const IVec3 da = plus(times(e.dalpha, (1.0 / h) * (r2 * rr)), times(e.alpha, 3.0 * (rr * acc_i)));
+      r.dv = times(da, tt);
+    }
+    r.ok = e.ok;
+    return r;
+  };
+  return certify_peak(enclose, query);
+}
+
 PeakResult certified_warped_peak(const Trajectory& tr, std::size_t n, Rate rate, const PeakQuery& query) {
   PeakResult out;
   if (rate == Rate::jerk) {
@@ -36,39 +66,16 @@ PeakResult certified_warped_peak(const Trajectory& tr, std::size_t n, Rate rate,
   }
   const TimeMap& m = tr.time_map();
   const std::size_t k = m.per_segment;
-  const double h = tr.nominal_duration(n), t_n = m.t[n * k], t_span = m.t[(n + 1) * k] - t_n;
+  const double t_n = m.t[n * k], t_span = m.t[(n + 1) * k] - t_n;
   out.converged = true;
   for (std::size_t j = 0; j < k; ++j) {
     const std::size_t i = n * k + j;
-    const double span = m.t[i + 1] - m.t[i], r0 = m.rate[i];
-    const double acc = (m.rate[i + 1] - m.rate[i]) / span;
-    const Interval acc_i = widened(acc, acc), u_base = point(static_cast<double>(j) / static_cast<double>(k));
-    auto enclose = [&](double v0, double v1) {
-      NormEnclosure r;
-      const double d0 = v0 * span, d1 = v1 * span;
-      const double tau0 = r0 * d0 + 0.5 * acc * d0 * d0, tau1 = r0 * d1 + 0.5 * acc * d1 * d1;
-      const Interval u = u_base + widened(tau0 / h, tau1 / h);
-      const SegmentEnclosure e = enclose_segment(tr, n, std::max(0.0, u.lo), std::min(1.0, u.hi));
-      const Interval rr = widened(std::min(r0 + acc * d0, r0 + acc * d1), std::max(r0 + acc * d0, r0 + acc * d1));
-      const Interval r2 = rr * rr, tt = point(span);
-      const IVec3 alpha = plus(times(e.alpha, r2), times(e.omega, acc_i));
-      if (rate == Rate::omega) {
-        r.v = times(e.omega, rr);
-        r.dv = times(alpha, tt);
-      } else {
-        r.v = alpha;
-        const IVec3 da = plus(times(e.dalpha, (1.0 / h) * (r2 * rr)), times(e.alpha, 3.0 * (rr * acc_i)));
-        r.dv = times(da, tt);
-      }
-      r.ok = e.ok;
-      return r;
-    };
-    const PeakResult p = certify_peak(enclose, query);
+    const PeakResult p = warped_interval_peak(tr, m, i, rate, query);
     out.converged = out.converged && p.converged;
     out.upper = std::max(out.upper, p.upper);
     if (p.lower > out.lower) {
       out.lower = p.lower;
-      out.u = (m.t[i] + p.u * span - t_n) / t_span;
+      out.u = (m.t[i] + p.u * (m.t[i + 1] - m.t[i]) - t_n) / t_span;
     }
     if (std::isfinite(query.limit) && p.lower > query.limit) return out;
   }
