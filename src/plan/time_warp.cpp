@@ -1,3 +1,4 @@
+// (About 400 lines: the passes and the certificate that drives them belong in one place.)
 // The time map of a bezier geometry under |omega| <= w and |alpha| <= a (time_warp.hpp): planned
 // on exact point constraints at the grid points, then certified per grid interval by a bound that
 // cannot miss a maximum, tightened and re-planned only where that certificate fails.
@@ -50,6 +51,8 @@ constexpr double kAim = 1.0 - 1e-10;  // the passes aim this far below the limit
 constexpr double kSlack = 1e-11;      // certified within limit * (1 + kSlack) (the contract: 1e-9)
 constexpr std::size_t kGroups0 = 4;   // enclosures per segment to start with
 constexpr int kRounds = 12;
+// The cones start this far below the limit, room for most intervals' remainders (fewer rounds).
+constexpr double kStart = 0.995;
 constexpr double kRefine = 0.05;  // a remainder above this fraction of a: finer enclosures there
 
 struct Warp {
@@ -159,6 +162,59 @@ void y_range(const Warp& w, const std::vector<double>& c, const ExtraLines* extr
   }
 }
 
+// Both cones' largest x_l over x_r in [0, u] (TOPP-RA's backward step without extra lines), in
+// closed form but for the cones' crossing: for a fixed x_r = y each cone's x_l form an interval
+// with top P_e(y), concave in y (the top of a convex set); the largest x_l is the maximum of
+// min(P_l, P_r) over [0, u]: at a cone's own tangent (P_e's peak) where the other cone is looser,
+// else where P_l = P_r (Illinois iteration, Dowell and Jarratt 1971), clamped to [0, u] (a concave
+// function's maximum over an interval). false where a cone is degenerate (the caller bisects).
+bool backward_max(const std::array<double, 6>& q, double c, double u, double& out) noexcept {
+  const double* e[2] = {&q[0], &q[3]};
+  double ys[2];
+  for (int k = 0; k < 2; ++k) {
+    const double a2 = e[k][0], b = e[k][1], cc = e[k][2];
+    if (!(a2 > 1e-300) || !(cc > 1e-300)) return false;
+    const double den = cc - b * b / a2;
+    if (!(den > 1e-12 * cc)) return false;
+    ys[k] = -b * (c / std::sqrt(den)) / a2;
+  }
+  auto top = [&](int k, double y) {
+    const double a2 = e[k][0], b = e[k][1], cc = e[k][2];
+    const double disc = (b * y) * (b * y) - cc * (a2 * y * y - c * c);
+    return disc < 0.0 ? -kInf : (-b * y + std::sqrt(disc)) / cc;
+  };
+  auto f = [&](double y) { return std::min(top(0, y), top(1, y)); };
+  double y;
+  if (top(0, ys[0]) <= top(1, ys[0])) {
+    y = ys[0];
+  } else if (top(1, ys[1]) <= top(0, ys[1])) {
+    y = ys[1];
+  } else {
+    // P_l - P_r changes sign between the tangents: the crossing.
+    double y0 = ys[0], y1 = ys[1], g0 = top(0, y0) - top(1, y0), g1 = top(0, y1) - top(1, y1);
+    if (!std::isfinite(g0) || !std::isfinite(g1)) return false;
+    int side = 0;
+    y = y0;
+    for (int it = 0; it < 40 && std::abs(y1 - y0) > 1e-10 * (std::abs(y0) + std::abs(y1)); ++it) {
+      y = (y0 * g1 - y1 * g0) / (g1 - g0);
+      const double g = top(0, y) - top(1, y);
+      if (!std::isfinite(g)) return false;
+      if ((g > 0.0) == (g0 > 0.0)) {
+        y0 = y, g0 = g;
+        if (side == -1) g1 *= 0.5;
+        side = -1;
+      } else {
+        y1 = y, g1 = g;
+        if (side == 1) g0 *= 0.5;
+        side = 1;
+      }
+      if (g == 0.0) break;
+    }
+  }
+  out = f(std::clamp(y, 0.0, u));
+  return std::isfinite(out) && out >= 0.0;
+}
+
 // TOPP-RA's passes into x (m + 1 grid points) under the caps and the cones' c.
 bool passes(const Warp& w, const std::vector<double>& cap, const std::vector<double>& c, const ExtraLines* extra,
             std::vector<double>& up, std::vector<double>& x) {
@@ -178,6 +234,20 @@ bool passes(const Warp& w, const std::vector<double>& cap, const std::vector<dou
       up[i] = std::min({up[i], cone_top(q[0], q[1], q[2], c[i]), cone_top(q[3], q[4], q[5], c[i])});
     }
     if (std::isfinite(up[i]) && feasible(up[i])) continue;
+    double best = 0.0;
+    if (c[i] < kInf && (extra == nullptr || extra->first[i] == extra->first[i + 1]) && std::isfinite(up[i + 1]) &&
+        backward_max(w.q[i], c[i], up[i + 1], best)) {
+      // The closed form is exact up to rounding: accept it (or a hair below) once it checks.
+      bool done = false;
+      for (const double shrink : {1.0, 1.0 - 1e-12, 1.0 - 1e-9, 1.0 - 1e-7}) {
+        if (best * shrink <= up[i] && feasible(best * shrink)) {
+          up[i] = best * shrink;
+          done = true;
+          break;
+        }
+      }
+      if (done) continue;
+    }
     double lo = 0.0, hi = std::isfinite(up[i]) ? up[i] : 1.0;
     if (c[i] < kInf && std::isfinite(up[i + 1])) {
       const auto& q = w.q[i];
@@ -234,7 +304,7 @@ std::optional<TimeMap> plan_time_map(const Trajectory& g, double w, double a, do
     for (std::size_t j = 0; j < k; ++j) cones(wp, n * k + j);
   }
   const double wl = w * kAim;
-  std::vector<double> c(m, a > 0.0 ? a * kAim : kInf), cap(m + 1), up(m + 1), x(m + 1);
+  std::vector<double> c(m, a > 0.0 ? a * kAim * kStart : kInf), cap(m + 1), up(m + 1), x(m + 1);
   std::vector<double> xcap(m, kInf);  // caps from the certificate (below)
   std::vector<char> vtight(m, 0);     // intervals capped by W_i
   std::vector<char> refine(wp.segments, 0);
