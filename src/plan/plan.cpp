@@ -73,7 +73,7 @@ double p2p_time(double theta, const Limits& l) {
 Trajectory plan_p2p(const std::vector<Eigen::Quaterniond>& q, const std::vector<double>* given,
                     const std::vector<Waypoint>& wp, const Limits& l) {
   const std::size_t segments = q.size() - 1;
-  std::vector<double> t(q.size(), 0.0);
+  std::vector<double> t(q.size(), given ? (*given)[0] : 0.0);
   for (std::size_t n = 0; n < segments; ++n) {
     const double theta = angular_distance(q[n], q[n + 1]);
     const double least = p2p_time(theta, l) * (1.0 + 1e-12);
@@ -99,10 +99,9 @@ Trajectory plan_p2p(const std::vector<Eigen::Quaterniond>& q, const std::vector<
                         " s): " + what + "; give it at least " + num(least) + " s or set limits.enforce: stretch");
       }
     }
+    // The sum rounds (ulp(t) / h grows along a long plan): nudge up until the segment keeps h.
     t[n + 1] = t[n] + h;
-  }
-  if (given) {
-    for (double& x : t) x += (*given)[0];
+    while (t[n + 1] - t[n] < h) t[n + 1] = std::nextafter(t[n + 1], std::numeric_limits<double>::infinity());
   }
   return Trajectory(Method::slerp, q, t, l.max_angular_acceleration);
 }
