@@ -21,7 +21,7 @@ echo "== release tests"
 ctest --test-dir build --output-on-failure -j "$jobs" --timeout 900
 
 echo "== sanitizer build (ASan + UBSan)"
-# The sanitizer and fuzz builds use -O1 -g1 (line tables: stack traces keep file and line): about
+# The sanitizer builds (ASan, TSan) and the fuzz build use -O1 -g1 (line tables: stack traces keep file and line): about
 # 40 % less compile time than RelWithDebInfo's -O2 -g on this code (measured on src/plan/time_warp.cpp
 # under ASan: 20 s -> 12 s), the usual level for sanitizers and libFuzzer.
 san_flags=(-DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG")
@@ -36,7 +36,7 @@ UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
 echo "== ThreadSanitizer build (loop, log ring, progress thread, signals, CAN and Modbus backends)"
 tsan_tests=(rotrax_control_loop_test rotrax_control_log_ring_test rotrax_integration_real_clock_test
             rotrax_app_run_cli_test can_backend_test can_loop_test rotrax_modbus_backend_tcp_test rotrax_modbus_loop_test)
-cmake -S . -B build-tsan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DROTRAX_SANITIZE=thread \
+cmake -S . -B build-tsan -G Ninja "${san_flags[@]}" -DROTRAX_SANITIZE=thread \
       -DROTRAX_BUILD_BENCHMARKS=OFF >/dev/null
 cmake --build build-tsan -j "$jobs" --target "${tsan_tests[@]}" rotrax rotrax-sim-modbus rotrax-sim-drive
 echo "== ThreadSanitizer tests"
