@@ -150,7 +150,9 @@ nlohmann::json report_json(const RunReport& r, const JobConfig& job, const RunOp
   j["stop_ramp_s"] = r.stop_ramp_time;
   j["stop_minimal_s"] = r.stop_minimal_time;
   j["stop_saturated"] = r.stop_saturated;
+  j["stop_certified"] = r.stop_certified;
   j["speed_changes"] = r.speed_changes;
+  j["speed_changes_certified"] = r.speed_changes_certified;
   j["final_speed"] = r.final_speed;
   j["plan_time_s"] = r.plan_time;
   j["plan_duration_s"] = r.plan_duration;

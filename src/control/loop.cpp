@@ -109,14 +109,33 @@ double ControlLoop::acceleration_limit() const noexcept {
                                                    : setup_.controller.stop_deceleration;
 }
 
+// A setpoint never leaves [stop_min, stop_max] (a mount joint's limits): one beyond them by more
+// than rounding (kAxisLimitSlack) is a fault, within it the value is clamped onto the limit.
+bool ControlLoop::within_axis_limits(Setpoint& sp, double plan_time) noexcept {
+  for (std::size_t i = 0; i < axes_; ++i) {
+    const double v = axis_value(sp, i);
+    const double lo = setup_.stop_min[i], hi = setup_.stop_max[i];
+    if (v >= lo && v <= hi) continue;
+    const double limit = v < lo ? lo : hi;
+    if (!(std::abs(v - limit) <= kAxisLimitSlack)) {
+      fault(StopReason::axis_limit, hal::Status::ok, static_cast<int>(i), v, limit);
+      report_.plan_time = plan_time;
+      return false;
+    }
+    set_axis(sp, i, limit, axis_velocity(sp, i));
+  }
+  return true;
+}
+
 void ControlLoop::change_speed(double target) noexcept {
   const TimeScale::Tick now = scale_.at(due_tick_);
   if (now.end || !(target >= 0.0)) return;
   target = std::min(target, bounds::kMaxSpeed);
-  const ScaleBounds b =
-      scale_bounds(source_, now.tau, now.s, target, acceleration_limit(), setup_.path_limits.max_jerk, setup_.rate_hz);
+  const ScaleBounds b = scale_bounds(source_, now.tau, now.s, now.ds, target, acceleration_limit(),
+                                     setup_.path_limits.max_jerk, setup_.rate_hz);
   scale_.retarget(due_tick_, target, b.d_max, b.j_max);
   ++report_.speed_changes;
+  if (b.certified) ++report_.speed_changes_certified;
 }
 
 int ControlLoop::stop_requests() const noexcept {
@@ -297,6 +316,10 @@ RunReport ControlLoop::run() {
     const TimeScale::Tick tick = scale_.at(cycle_ + 1);
     Setpoint sp = source_.at(tick.tau, &due_);
     scale_setpoint(sp, tick);
+    if (!within_axis_limits(sp, tick.tau)) {
+      next = Next::fault;
+      break;
+    }
     const hal::Status written = backend_.write(cycle_time(clock_.now_ns()), sp);
     if (written != hal::Status::ok) {
       fault(StopReason::write_error, written, -1, 0.0, 0.0);

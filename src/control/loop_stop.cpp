@@ -16,7 +16,8 @@ void ControlLoop::controlled_stop() noexcept {
   const bool past_end = due_end_;
   const bool decelerate = c.stop_policy == StopPolicy::decelerate && !past_end;
   report_.action = decelerate ? StopAction::decelerated : StopAction::held;
-  if (decelerate && setup_.stop_along_path) {
+  // At an axis limit the path leads out of the limits: the stop brakes each axis within them.
+  if (decelerate && setup_.stop_along_path && report_.reason != StopReason::axis_limit) {
     stop_on_path();
     return;
   }
@@ -114,11 +115,13 @@ void ControlLoop::stop_on_path() noexcept {
   const int requests_at_start = stop_requests();
   const TimeScale::Tick now = scale_.at(due_tick_);
   const double a = acceleration_limit();
-  const ScaleBounds b = scale_bounds(source_, now.tau, now.s, 0.0, a, setup_.path_limits.max_jerk, setup_.rate_hz);
+  const ScaleBounds b =
+      scale_bounds(source_, now.tau, now.s, now.ds, 0.0, a, setup_.path_limits.max_jerk, setup_.rate_hz);
   scale_.retarget(due_tick_, 0.0, b.d_max, b.j_max);
   report_.stop_ramp_time = scale_.change_duration();
   report_.stop_minimal_time = minimal_stop_time(due_.omega.norm(), a, setup_.path_limits.max_jerk);
   report_.stop_saturated = b.saturated;
+  report_.stop_certified = b.certified;
   const double ramp = std::ceil((scale_.change_duration() + 1.0) * setup_.rate_hz);
   const std::uint64_t last_cycle =
       cycle_ + hold_cycles_ +
@@ -190,6 +193,10 @@ void ControlLoop::finish() noexcept {
       case StopReason::stop_command: m << "stop requested by the target stream"; break;
       case StopReason::target_timeout:
         m << "the target stream was silent for longer than controller.target_timeout";
+        break;
+      case StopReason::axis_limit:
+        m << "axis " << axis << ": the next command " << r.value << " rad is beyond its limit " << r.limit
+          << " rad at t = " << r.plan_time << " s; it was not sent";
         break;
     }
     if (r.reason == StopReason::read_error || r.reason == StopReason::write_error || r.reason == StopReason::watchdog) {

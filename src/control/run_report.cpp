@@ -29,6 +29,7 @@ std::string_view to_string(StopReason r) noexcept {
     case StopReason::second_signal: return "second_signal";
     case StopReason::stop_command: return "stop_command";
     case StopReason::target_timeout: return "target_timeout";
+    case StopReason::axis_limit: return "axis_limit";
   }
   return "unknown";
 }

@@ -15,9 +15,13 @@ namespace {
 // Share of each limit a change of s may plan with: what lies between the sampled points of the
 // path (scale_bounds) is covered by the rest.
 constexpr double kMargin = 0.97;
-// Sampled points over the stretch a change covers, and rounds of finding that stretch.
+// With certified peaks nothing falls between samples: the margin only covers the rounding of the
+// profile's closed forms (a few operations, relative 1e-15 each).
+constexpr double kCertifiedMargin = 1.0 - 1e-12;
+// Sampled points over the stretch a change covers (sources without certified bounds), and rounds
+// of finding that stretch (then as many again over the whole rest of the plan).
 constexpr int kSamples = 48;
-constexpr int kRounds = 3;
+constexpr int kRounds = 8;
 
 }  // namespace
 
@@ -74,6 +78,22 @@ ScaleProfile::Point ScaleProfile::at(double t) const noexcept {
           p.integral + p.s * h + 0.5 * p.ds * h * h + a * h * h * h / 6.0};
 }
 
+double ScaleProfile::peak() const noexcept {
+  double hi = std::max(phase_[0].s, phase_[3].s);
+  for (int i = 0; i < 3; ++i) {
+    const Start& p = phase_[i];
+    hi = std::max(hi, phase_[i + 1].s);
+    // s' = p.ds + a h is zero inside the phase: s has its extremum there.
+    const double a = dds_[i];
+    const double len = end_[i] - (i == 0 ? 0.0 : end_[i - 1]);
+    if (a != 0.0) {
+      const double h = -p.ds / a;
+      if (h > 0.0 && h < len) hi = std::max(hi, p.s + p.ds * h + 0.5 * a * h * h);
+    }
+  }
+  return hi;
+}
+
 TimeScale::TimeScale(double rate_hz, double s0, double duration, std::uint64_t end_tick) noexcept
     : rate_hz_(rate_hz), duration_(duration), end_tick_(end_tick), profile_(s0) {}
 
@@ -108,59 +128,95 @@ void TimeScale::finish_at(std::uint64_t tick) noexcept {
   changed_ = true;
 }
 
-ScaleBounds scale_bounds(const SetpointSource& source, double tau0, double s_from, double s_to, double max_acceleration,
-                         double max_jerk, double rate_hz) noexcept {
-  ScaleBounds b;
-  const double duration = source.duration();
-  const double s_hi = std::max({s_from, s_to, 1e-9});
-  const double a_lim = kMargin * max_acceleration;
-  const double j_lim = kMargin * max_jerk;
-  const double d_cap = s_hi * rate_hz;  // no change of s faster than one tick
-  double length = 0.0;                  // [s] of plan time the change covers at most
-  for (int round = 0; round < kRounds; ++round) {
-    double w = 0.0, ap = 0.0, jp = 0.0;
-    const int n = round == 0 ? 1 : kSamples;
-    for (int i = 0; i < n; ++i) {
-      const double tau = std::min(duration, tau0 + (n == 1 ? 0.0 : length * i / (n - 1)));
-      const Setpoint sp = source.at(tau, nullptr);
-      w = std::max(w, sp.omega.norm());
-      ap = std::max(ap, sp.alpha.norm());
-      jp = std::max(jp, sp.jerk.norm());
-    }
-    w = std::max(w, 1e-12);
-    // s' bound: the acceleration budget left by the path's own alpha_p s^2, and at most half of
-    // the jerk budget for the cross term 3 alpha_p s s'.
-    // Where the path alone uses (nearly) all of a limit, D and J are floored at 5 % of it: the stop
-    // must still end (flagged `saturated`; the limits can then be exceeded by the cross terms).
-    const double d_floor = 0.05 * a_lim / w;
-    const double room_a = a_lim - ap * s_hi * s_hi;
-    double d = room_a / w;
-    b.saturated = room_a <= 0.05 * a_lim;
-    if (max_jerk > 0.0 && ap > 0.0) {
-      const double room = j_lim - jp * s_hi * s_hi * s_hi;
-      b.saturated = b.saturated || room <= 0.05 * j_lim;
-      d = std::min(d, std::max(0.0, room) / (6.0 * ap * s_hi));
-    }
-    d = std::clamp(std::max(d, d_floor), 1e-9, d_cap);
-    double j = d * rate_hz;
-    if (max_jerk > 0.0) {
-      const double room_j = j_lim - jp * s_hi * s_hi * s_hi - 3.0 * ap * s_hi * d;
-      if (room_j <= 0.05 * j_lim) {
-        b.saturated = true;
-        j = 0.05 * j_lim / w;
-      } else {
-        j = room_j / w;
-      }
-      j = std::min(j, d * rate_hz);
-    }
-    b.d_max = d;
-    b.j_max = std::max(j, 1e-9);
-    // The change lasts at most |ds| / D + D / J + the time to bring an existing s' back: bounded
-    // by 2 (|ds| / D + D / J); it covers at most s_hi times that in plan time.
-    const double t_change = 2.0 * (std::abs(s_to - s_from) / b.d_max + b.d_max / b.j_max);
-    length = std::max(length, std::min(duration - tau0, s_hi * t_change));
-    if (!(length > 0.0)) break;
+namespace {
+
+// The path's peaks over plan time [t0, t1]: the source's certified bounds, else kSamples samples
+// (false).
+bool stretch_peaks(const SetpointSource& source, double t0, double t1, RateBounds& p) noexcept {
+  if (source.rate_bounds(t0, t1, p)) return true;
+  p = {};
+  const int n = t1 > t0 ? kSamples : 1;
+  for (int i = 0; i < n; ++i) {
+    const double tau = n == 1 ? t0 : std::min(t1, t0 + (t1 - t0) * i / (n - 1));
+    const Setpoint sp = source.at(tau, nullptr);
+    p.omega = std::max(p.omega, sp.omega.norm());
+    p.alpha = std::max(p.alpha, sp.alpha.norm());
+    p.jerk = std::max(p.jerk, sp.jerk.norm());
   }
+  return false;
+}
+
+// D and J from the peaks p at the highest speed s_hi, within a_lim and j_lim (module comment).
+ScaleBounds budget(const RateBounds& p, double s_hi, double a_lim, double j_lim, double max_jerk,
+                   double rate_hz) noexcept {
+  ScaleBounds b;
+  const double w = std::max(p.omega, 1e-12);
+  const double ap = p.alpha;
+  const double jp = std::isfinite(p.jerk) ? p.jerk : 0.0;  // unbounded: not the change's to keep
+  const double d_cap = s_hi * rate_hz;                     // no change of s faster than one tick
+  // s' bound: the acceleration budget left by the path's own alpha_p s^2, and at most half of
+  // the jerk budget for the cross term 3 alpha_p s s'.
+  // Where the path alone uses (nearly) all of a limit, D and J are floored at 5 % of it: the stop
+  // must still end (flagged `saturated`; the limits can then be exceeded by the cross terms).
+  const double d_floor = 0.05 * a_lim / w;
+  const double room_a = a_lim - ap * s_hi * s_hi;
+  double d = room_a / w;
+  b.saturated = room_a <= 0.05 * a_lim;
+  if (max_jerk > 0.0 && ap > 0.0) {
+    const double room = j_lim - jp * s_hi * s_hi * s_hi;
+    b.saturated = b.saturated || room <= 0.05 * j_lim;
+    d = std::min(d, std::max(0.0, room) / (6.0 * ap * s_hi));
+  }
+  d = std::clamp(std::max(d, d_floor), 1e-9, std::max(d_cap, 1e-9));
+  double j = d * rate_hz;
+  if (max_jerk > 0.0) {
+    const double room_j = j_lim - jp * s_hi * s_hi * s_hi - 3.0 * ap * s_hi * d;
+    if (room_j <= 0.05 * j_lim) {
+      b.saturated = true;
+      j = 0.05 * j_lim / w;
+    } else {
+      j = room_j / w;
+    }
+    j = std::min(j, d * rate_hz);
+  }
+  b.d_max = d;
+  b.j_max = std::max(j, 1e-9);
+  return b;
+}
+
+}  // namespace
+
+ScaleBounds scale_bounds(const SetpointSource& source, double tau0, double s_from, double ds_from, double s_to,
+                         double max_acceleration, double max_jerk, double rate_hz) noexcept {
+  const double duration = source.duration();
+  const double rest = std::max(0.0, duration - tau0);
+  double length = 0.0;                           // [s] of plan time the bounds cover
+  double s_hi = std::max({s_from, s_to, 1e-9});  // the highest speed they assume
+  ScaleBounds b;
+  bool certified_source = false;
+  bool covered = false;
+  RateBounds p;
+  for (int round = 0; round < 2 * kRounds && !covered; ++round) {
+    if (round == kRounds) length = rest;  // no fixed point yet: bound the whole rest of the plan
+    certified_source = stretch_peaks(source, tau0, tau0 + length, p);
+    const double m = certified_source ? kCertifiedMargin : kMargin;
+    b = budget(p, s_hi, m * max_acceleration, m * max_jerk, max_jerk, rate_hz);
+    const ScaleProfile change(s_from, ds_from, s_to, b.d_max, b.j_max);
+    const double need_length = std::min(rest, change.covered());
+    const double need_hi = std::max(s_hi, change.peak());
+    covered = need_length <= length && need_hi <= s_hi;
+    if (round < kRounds) length = std::min(rest, std::max(need_length, 1.5 * length));
+    s_hi = need_hi;
+  }
+  // An s' already beyond D when the change starts (a previous change planned with a larger D) is
+  // still within the bounds only if they have room for it.
+  const double w = std::max(p.omega, 1e-12);
+  const double jp = std::isfinite(p.jerk) ? p.jerk : 0.0;
+  const double ds = std::max(b.d_max, std::abs(ds_from));
+  const bool in_alpha = p.alpha * s_hi * s_hi + w * ds <= max_acceleration * kCertifiedMargin;
+  const bool in_jerk = !(max_jerk > 0.0) ||
+                       jp * s_hi * s_hi * s_hi + 3.0 * p.alpha * s_hi * ds + w * b.j_max <= max_jerk * kCertifiedMargin;
+  b.certified = certified_source && covered && !b.saturated && in_alpha && in_jerk;
   return b;
 }
 

@@ -102,5 +102,45 @@ void BM_sim_read_write(benchmark::State& state) {
 }
 BENCHMARK(BM_sim_read_write);
 
+// What a run pays before the loop for certified speed changes (SamplerSource's per-segment
+// bounds), against planning the same path (derived times, both limits) in the same run. A random
+// walk of 0.26 rad steps, as in issue 12.
+PlanRequest walk_request(std::size_t n, Method method) {
+  PlanRequest r;
+  r.method = method;
+  r.ends = Ends::rest;
+  r.limits.max_angular_velocity = 2.0;
+  r.limits.max_angular_acceleration = 8.0;
+  Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
+  std::uint64_t x = 12345;
+  auto next = [&x] {
+    x = x * 6364136223846793005ULL + 1442695040888963407ULL;
+    return static_cast<double>(x >> 11) / 9007199254740992.0 * 2.0 - 1.0;
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    r.waypoints.push_back(Waypoint{std::nullopt, q, ""});
+    const Eigen::Vector3d axis = Eigen::Vector3d(next(), next(), next()).normalized();
+    q = q * Eigen::Quaterniond(Eigen::AngleAxisd(0.26, axis));
+  }
+  return r;
+}
+
+void BM_plan_walk(benchmark::State& state, Method method) {
+  const PlanRequest r = walk_request(static_cast<std::size_t>(state.range(0)), method);
+  for (auto _ : state) benchmark::DoNotOptimize(plan(r).duration());
+}
+BENCHMARK_CAPTURE(BM_plan_walk, bezier, Method::bezier)->Arg(100)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_plan_walk, c2, Method::c2)->Arg(100)->Unit(benchmark::kMillisecond);
+
+void BM_source_bounds(benchmark::State& state, Method method) {
+  const Trajectory tr = plan(walk_request(static_cast<std::size_t>(state.range(0)), method));
+  for (auto _ : state) {
+    const SamplerSource source(Sampler(tr, SamplerOptions{1000.0, EulerConvention{}, std::nullopt}));
+    benchmark::DoNotOptimize(&source);
+  }
+}
+BENCHMARK_CAPTURE(BM_source_bounds, bezier, Method::bezier)->Arg(100)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_source_bounds, c2, Method::c2)->Arg(100)->Unit(benchmark::kMillisecond);
+
 }  // namespace
 }  // namespace rotrax

@@ -1,5 +1,5 @@
 // The loop's bounds (issue 15, classes 1, 2 and 4): a controlled stop never commands an axis past
-// its limits, at any stop deceleration; a cycle count that a double cannot give as an integer is
+// its limits, at any stop deceleration, and no setpoint beyond them is ever written; a cycle count that a double cannot give as an integer is
 // refused before anything starts (GCC's UBSan does not check float-to-integer overflow, so the
 // conversions are tested here).
 #include <gtest/gtest.h>
@@ -81,6 +81,68 @@ TEST(LoopBounds, a_stop_already_on_the_limit_holds_there) {
   const StopRun r = stop_near_limit(1.0, 0.1, -1.0, 0.501);
   EXPECT_LE(r.max_command, 0.501 + 1e-12);
   EXPECT_NEAR(r.report.final_command[0], 0.501, 1e-9);
+}
+
+// A path that leads out of an axis's limits (as a followed target's path can): the setpoint
+// beyond the limit is never written, the run stops on the limit (axis_limit) with a stop per axis
+// that stays within it, also when the loop would otherwise stop along the path.
+TEST(LoopBounds, a_setpoint_beyond_an_axis_limit_is_never_written_and_the_loop_stops) {
+  for (const bool along_path : {false, true}) {
+    // From 5e-10 rad at 1 rad/s: tick 300 lies 5e-10 beyond the limit 0.3 (rounding: clamped onto
+    // it), tick 301 a milliradian beyond (refused).
+    const RampSource source(1, 2.0, 5e-10, 1.0);
+    sim::SimBackend sim;
+    WatchBackend watch(sim);
+    ManualClock clock;
+    double max_command = -1e300;
+    watch.on_write = [&](std::size_t, const Setpoint& sp) { max_command = std::max(max_command, sp.joint_pos[0]); };
+    LoopSetup setup = joint_setup(1);
+    setup.controller.stop_policy = StopPolicy::decelerate;
+    setup.controller.stop_deceleration = 2.0;
+    setup.stop_along_path = along_path;
+    setup.path_limits = PathLimits{0.0, 2.0, 0.0};
+    setup.stop_min[0] = -1.0;
+    setup.stop_max[0] = 0.3;
+    ControlLoop loop(source, watch, clock, setup);
+    const RunReport r = loop.run();
+    EXPECT_EQ(r.reason, StopReason::axis_limit) << r.message;
+    EXPECT_EQ(r.outcome, Outcome::aborted);
+    EXPECT_EQ(r.axis, 0);
+    EXPECT_NEAR(r.value, 0.301, 1e-9);
+    EXPECT_EQ(r.limit, 0.3);
+    EXPECT_LE(max_command, 0.3) << "along_path " << along_path;
+    EXPECT_EQ(r.final_command[0], 0.3);
+    EXPECT_EQ(r.action, StopAction::decelerated);
+    EXPECT_NE(r.message.find("beyond its limit"), std::string::npos) << r.message;
+    EXPECT_FALSE(sim.enabled());
+  }
+}
+
+TEST(LoopBounds, a_non_finite_setpoint_is_never_written) {
+  class NanSource final : public SetpointSource {
+   public:
+    [[nodiscard]] double duration() const noexcept override { return 1.0; }
+    [[nodiscard]] Setpoint at(double t, const Setpoint*) const noexcept override {
+      Setpoint sp;
+      sp.t = t;
+      sp.joint_count = 1;
+      sp.joint_pos[0] = t < 0.1 ? 0.0 : std::numeric_limits<double>::quiet_NaN();
+      return sp;
+    }
+  };
+  const NanSource source;
+  sim::SimBackend sim;
+  WatchBackend watch(sim);
+  ManualClock clock;
+  bool wrote_nan = false;
+  watch.on_write = [&](std::size_t, const Setpoint& sp) { wrote_nan = wrote_nan || std::isnan(sp.joint_pos[0]); };
+  LoopSetup setup = joint_setup(1);
+  setup.stop_min[0] = -1.0;
+  setup.stop_max[0] = 1.0;
+  ControlLoop loop(source, watch, clock, setup);
+  const RunReport r = loop.run();
+  EXPECT_EQ(r.reason, StopReason::axis_limit);
+  EXPECT_FALSE(wrote_nan);
 }
 
 LoopSetup one_axis() { return joint_setup(1); }

@@ -159,8 +159,9 @@ class SaturatedSource final : public SetpointSource {
 
 TEST(ScaleBounds, a_path_at_its_limits_still_gets_a_finite_stop_and_says_so) {
   const SaturatedSource source;
-  const ScaleBounds b = scale_bounds(source, 1.0, 1.0, 0.0, kA, kJ, kRate);
+  const ScaleBounds b = scale_bounds(source, 1.0, 1.0, 0.0, 0.0, kA, kJ, kRate);
   EXPECT_TRUE(b.saturated);
+  EXPECT_FALSE(b.certified);  // sampled (no rate_bounds), and floored
   EXPECT_GE(b.d_max, 0.05 * 0.97 * kA - 1e-12);
   EXPECT_GT(b.j_max, 0.0);
   const ScaleProfile stop(1.0, 0.0, 0.0, b.d_max, b.j_max);
@@ -168,10 +169,11 @@ TEST(ScaleBounds, a_path_at_its_limits_still_gets_a_finite_stop_and_says_so) {
   // With room (the sweep's alpha = jerk = 0) nothing is floored.
   const Sweep sweep;
   const SamplerSource free_path = sweep.source();
-  const ScaleBounds f = scale_bounds(free_path, 1.0, 1.0, 0.0, kA, kJ, kRate);
+  const ScaleBounds f = scale_bounds(free_path, 1.0, 1.0, 0.0, 0.0, kA, kJ, kRate);
   EXPECT_FALSE(f.saturated);
-  EXPECT_NEAR(f.d_max, 0.97 * kA, 1e-9);
-  EXPECT_NEAR(f.j_max, 0.97 * kJ, 1e-9);
+  EXPECT_TRUE(f.certified);  // a planned path's peaks are certified: no margin for samples
+  EXPECT_NEAR(f.d_max, kA, 1e-9);
+  EXPECT_NEAR(f.j_max, kJ, 1e-9);
 }
 
 TEST(PathSpeed, speed_one_to_point_three_to_one_stays_on_the_path_within_the_limits) {

@@ -26,6 +26,7 @@
 // deactivated. decelerate with stop_along_path (what the Runner sets) brings the rate s of plan time
 // to 0 along the current path within path_limits (time_scale.hpp), so the command never leaves the
 // path; past the plan's end there is no path to follow and the end point is held (issue 16.6).
+// No setpoint beyond an axis's [stop_min, stop_max] is ever written (StopReason::axis_limit).
 // Without stop_along_path each axis ramps its velocity down at stop_deceleration on its own.
 // Tracked axes: Setpoint::joint_pos for joint streams, Setpoint::euler for Euler streams (the
 // backend's Feedback::position then holds the three Euler angles). Every read() and write() gets
@@ -59,6 +60,17 @@ class SetpointSource {
   [[nodiscard]] virtual double duration() const noexcept = 0;  // [s]
   // t in [0, duration]; previous: the preceding setpoint, for continuity (nullptr at the start).
   [[nodiscard]] virtual Setpoint at(double t, const Setpoint* previous) const noexcept = 0;
+  // Upper bounds of |omega|, |alpha| and |jerk| of at(t) over every plan time t in [t0, t1]
+  // (0 <= t0 <= t1 <= duration), certified: they hold at every instant, not only where sampled
+  // (jerk may be +infinity where the source's own jerk is unbounded, as at bezier's waypoints).
+  // false: the source cannot bound them, and speed changes sample it instead (time_scale.hpp).
+  // Called on the loop's thread when a speed change or a stop starts: no allocation, no lock.
+  [[nodiscard]] virtual bool rate_bounds(double t0, double t1, RateBounds& out) const noexcept {
+    (void)t0;
+    (void)t1;
+    (void)out;
+    return false;
+  }
 };
 
 // What reaches the loop while it runs besides the stop requests (the target stream of `rotrax run
@@ -93,9 +105,11 @@ struct LoopSetup {
   // |jerk| within these (time_scale.hpp); max_acceleration 0: controller.stop_deceleration.
   PathLimits path_limits;
   bool stop_along_path = false;  // StopPolicy::decelerate brings s to 0 on the path (else per axis)
-  // [rad] per axis: a controlled stop never commands an axis outside [stop_min, stop_max] (the
-  // joint limits of the mount; infinite = none). Where stop_deceleration would carry an axis past
-  // a limit, that axis brakes harder, just enough to come to rest on the limit.
+  // [rad] per axis: no command puts an axis outside [stop_min, stop_max] (the joint limits of the
+  // mount; infinite = none). A motion setpoint beyond them (a followed target's path can lead out of
+  // them) is not written: the loop stops (StopReason::axis_limit) with a controlled stop per axis.
+  // Where stop_deceleration would carry an axis past a limit, that axis brakes harder, just enough
+  // to come to rest on the limit.
   std::array<double, kMaxAxes> stop_min = per_axis(-std::numeric_limits<double>::infinity());
   std::array<double, kMaxAxes> stop_max = per_axis(std::numeric_limits<double>::infinity());
 };
@@ -131,6 +145,9 @@ class ControlLoop {
   [[nodiscard]] double axis_velocity(const Setpoint& sp, std::size_t i) const noexcept;
   void set_axis(Setpoint& sp, std::size_t i, double value, double velocity) const noexcept;
   void change_speed(double target) noexcept;  // from the state due, toward target
+  // Clamps sp onto [stop_min, stop_max] within kAxisLimitSlack; beyond it a fault (false).
+  bool within_axis_limits(Setpoint& sp, double plan_time) noexcept;
+  static constexpr double kAxisLimitSlack = 1e-9;  // [rad] rounding of a path planned onto a limit
   [[nodiscard]] double acceleration_limit() const noexcept;
   [[nodiscard]] int stop_requests() const noexcept;
   [[nodiscard]] hal::CycleTime cycle_time(std::int64_t now_ns) const noexcept { return {now_ns, period_ns_}; }

@@ -36,6 +36,8 @@ enum class StopReason : std::uint8_t {
   second_signal,        // another signal during the controlled stop: stopped at once
   stop_command,         // a `stop` line of the target stream: controlled stop
   target_timeout,       // the target stream was silent for controller.target_timeout: controlled stop
+  axis_limit,           // the next setpoint would put an axis outside [stop_min, stop_max] (a mount joint's
+                        // position limits): not written; controlled stop per axis, within the limits
 };
 
 enum class StopAction : std::uint8_t {
@@ -74,8 +76,10 @@ struct RunReport {
   double stop_ramp_time = 0.0;
   double stop_minimal_time = 0.0;
   bool stop_saturated = false;
-  double final_speed = 0.0;         // the rate s of plan time in force at the end
-  std::uint64_t speed_changes = 0;  // speed requests applied
+  bool stop_certified = false;                // the stop's |alpha| and |jerk| bounds are certified (time_scale.hpp)
+  double final_speed = 0.0;                   // the rate s of plan time in force at the end
+  std::uint64_t speed_changes = 0;            // speed requests applied
+  std::uint64_t speed_changes_certified = 0;  // of those, with certified |alpha| and |jerk| bounds
   LoopStats stats;
   RealtimeResult realtime;
   std::vector<std::pair<std::string, double>> counters;  // the backend's

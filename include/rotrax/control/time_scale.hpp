@@ -31,6 +31,12 @@ struct PathLimits {
   double max_jerk = 0.0;
 };
 
+// Upper bounds of a path's |omega_p| [rad/s], |alpha_p| [rad/s^2], |jerk_p| [rad/s^3] over a
+// stretch of plan time (SetpointSource::rate_bounds).
+struct RateBounds {
+  double omega = 0.0, alpha = 0.0, jerk = 0.0;
+};
+
 // A time-optimal change of s from (s0, s0') to (s1, 0) under |s'| <= D, |s''| <= J: three phases,
 // s'' = +-J toward a peak rate v, cruise at v (|v| <= D), s'' = -+J down to s' = 0 on arrival.
 // Derivation (mirrored so that s1 - s0 >= the stopping distance s0' |s0'| / (2 J)): with
@@ -52,6 +58,10 @@ class ScaleProfile {
   [[nodiscard]] Point at(double t) const noexcept;  // t [s] from the start; past duration(): s1
   [[nodiscard]] double duration() const noexcept { return end_[2]; }
   [[nodiscard]] double target() const noexcept { return s1_; }
+  // The largest s on the way, and the plan time covered from the start to the end of the change
+  // [s]: exact (s is quadratic in each phase), for the stretch scale_bounds bounds.
+  [[nodiscard]] double peak() const noexcept;
+  [[nodiscard]] double covered() const noexcept { return phase_[3].integral; }
 
  private:
   struct Start {
@@ -97,17 +107,27 @@ class TimeScale {
   ScaleProfile profile_;
 };
 
-// D and J for a change of s between s_from and s_to, starting at plan time tau0 (module comment):
-// samples the source's |omega_p|, |alpha_p|, |jerk_p| over the stretch the change can cover (found by
-// iterating its length) and keeps a margin for what falls between samples. max_acceleration > 0;
-// max_jerk 0 = none (J then reaches D within one tick). No allocation.
+// D and J for a change of s from (s_from, ds_from) to s_to, starting at plan time tau0 (module
+// comment). The peaks W, Ap, Jp come from the source's certified rate_bounds over the stretch of
+// plan time the change can cover; that stretch and the change's highest speed s_hi (s_from plus
+// the overshoot of an s' that still points away from s_to) depend on D and J, so they are
+// iterated to a fixed point: the result is `certified` when the last bounds were taken over a
+// stretch at least as long, and at an s_hi at least as high, as the change with that D and J needs
+// (else over the whole rest of the plan). A source without rate_bounds is sampled at 48 points
+// per stretch with a 3 % margin for what falls between them (`certified` false). The path's own
+// jerk, where unbounded (bezier, slerp), is left out of the jerk budget: only the terms the change
+// adds are kept within it. max_acceleration > 0; max_jerk 0 = none (J then reaches D within one
+// tick). No allocation.
 struct ScaleBounds {
   double d_max = 0.0;      // [1/s]
   double j_max = 0.0;      // [1/s^2]
-  bool saturated = false;  // the plan alone uses (nearly) all of a limit there: D or J was floored
+  bool saturated = false;  // the plan alone uses (nearly) all of a limit there: D or J was floored at
+                           // 5 % of the limit so the change still ends, and the cross terms may then
+                           // exceed the limit by up to that much
+  bool certified = false;  // the bounds hold at every instant of the change (see above)
 };
-[[nodiscard]] ScaleBounds scale_bounds(const SetpointSource& source, double tau0, double s_from, double s_to,
-                                       double max_acceleration, double max_jerk, double rate_hz) noexcept;
+[[nodiscard]] ScaleBounds scale_bounds(const SetpointSource& source, double tau0, double s_from, double ds_from,
+                                       double s_to, double max_acceleration, double max_jerk, double rate_hz) noexcept;
 
 // The plan's setpoint `sp` (sampled at tick.tau) as commanded at rate s: the chain rule above on
 // omega, alpha, jerk, and the Euler and joint feed-forward scaled by s.
