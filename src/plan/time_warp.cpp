@@ -9,10 +9,11 @@
 //   omega(u) = omega_g(u) sqrt(x(u)),   alpha(u) = g(u) = alpha_g(u) x(u) + omega_g(u) k.
 // Planning (TOPP-RA, Pham and Pham, IEEE T-RO 2018: backward pass of the largest controllable x,
 // forward pass of the largest reachable x; greedy maximal x is time optimal for the
-// discretisation): per interval, |omega_g| x <= w^2 through a certified cap W_i >= sup |omega_g|
-// (below), and at both ends the exact second-order cone |alpha_g,e x_e + omega_g,e k| <= c_i, which
-// for a fixed x_l is a quadratic inequality in x_r (an interval of x_r, solved in closed form).
-// c_i starts at the limit a and only goes down.
+// discretisation): |omega_g| x <= w^2 at every grid point (W_i^2 x <= w^2 on an interval whose
+// velocity certificate failed), and at both ends of every interval the exact second-order cone
+// |alpha_g,e x_e + omega_g,e k| <= c_i: for a fixed x_l a quadratic inequality in x_r (an interval,
+// closed form); the backward step's largest x_l is a cone's tangent or the cones' crossing.
+// c_i starts 0.5 % below the limit a and only goes down.
 // Certificate per interval (with the rates and d2tau/dt2 exactly as warp_at evaluates them): the
 // linear interpolant L of g between its end values has |L| <= max(|g_l|, |g_r|) (a norm is convex),
 // and per component the interpolation error is (u - u_l)(u_r - u)/2 g_c''(xi) (Peano kernel), so
@@ -25,12 +26,15 @@
 // for omega_g: W_i = the least of sup |omega_g| on the box, max(|omega_g,l|, |omega_g,r|) +
 // (D^2/8) h sup |d alpha_g/du| and the Lipschitz bound (|omega_l| + |omega_r|)/2 + (D/2) h sup |alpha_g|;
 // |omega| <= W_i sqrt(max(x_l, x_r)).
-// An interval whose certificate exceeds a (1 + 1e-11) gets c_i lowered below its end values by
-// 1.25 x the excess (or, where the remainder alone is large, finer enclosures for its segment),
-// and the passes run again (x only goes down); at most kRounds rounds, else nullopt (plan()
-// then stretches). Point values are floating-point evaluations of the closed forms (a few
-// hundred correctly rounded operations), covered by a relative margin of 1e-12 of the segment's
-// enclosed magnitudes. O(N K) per round; enclosures: kGroups0 per segment, more only where needed.
+// Where such a bound is loose (its remainder over 5 % of a limit) the segment gets 4 x finer
+// enclosures, and at one box per interval the branch and bound of peaks.hpp decides on that
+// interval through the map (warped_interval_peak, rare). An interval whose certificate exceeds the
+// limit (1 + 1e-11) gets c_i lowered below its end values by 1.25 x the excess over the limit
+// (certified or attained), or an x cap where the remainder dominates, or W_i's cap for velocity;
+// the passes run again (x only goes down); at most kRounds rounds, else nullopt (plan() then
+// stretches). Point values are floating-point evaluations of the closed forms (a few hundred
+// correctly rounded operations), covered by a relative margin of 1e-12 of the enclosed
+// magnitudes. O(N K) per round; enclosures: kGroups0 per segment, more only where needed.
 #include <Eigen/Core>
 #include <algorithm>
 #include <array>
