@@ -10,6 +10,7 @@
 
 #include <atomic>
 #include <cmath>
+#include <cstdio>
 #include <vector>
 
 #include "backend/sim_backend.hpp"
@@ -224,6 +225,10 @@ TEST(PathSpeed, a_stop_request_stops_on_the_path_within_the_limits_in_near_minim
   EXPECT_LE(measured, 1.1 * minimal);
   EXPECT_GE(measured, minimal - 2.0 / kRate);  // no stop within the limits is faster
   EXPECT_LE(r.stop_ramp_time, 1.1 * minimal);
+  EXPECT_TRUE(r.stop_certified);
+  EXPECT_FALSE(r.stop_saturated);
+  std::printf("stop along the path: %.3f s, %.4f x the minimal %.3f s (certified bounds)\n", measured,
+              measured / minimal, minimal);
   // Rests where it stopped: the last command is the last one on the path, with zero velocity.
   EXPECT_EQ(w.sp.back().omega.norm(), 0.0);
   EXPECT_EQ(w.sp.back().euler_vel.norm(), 0.0);
