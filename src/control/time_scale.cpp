@@ -18,6 +18,9 @@ constexpr double kMargin = 0.97;
 // With certified peaks nothing falls between samples: the margin only covers the rounding of the
 // profile's closed forms (a few operations, relative 1e-15 each).
 constexpr double kCertifiedMargin = 1.0 - 1e-12;
+// The check of the result against the limits: between the budget's margin and the limit, so the
+// budget's own rounding passes it and the motion stays within the limits.
+constexpr double kCheckMargin = 1.0 - 1e-13;
 // Sampled points over the stretch a change covers (sources without certified bounds), and rounds
 // of finding that stretch (then as many again over the whole rest of the plan).
 constexpr int kSamples = 48;
@@ -213,9 +216,9 @@ ScaleBounds scale_bounds(const SetpointSource& source, double tau0, double s_fro
   const double w = std::max(p.omega, 1e-12);
   const double jp = std::isfinite(p.jerk) ? p.jerk : 0.0;
   const double ds = std::max(b.d_max, std::abs(ds_from));
-  const bool in_alpha = p.alpha * s_hi * s_hi + w * ds <= max_acceleration * kCertifiedMargin;
+  const bool in_alpha = p.alpha * s_hi * s_hi + w * ds <= max_acceleration * kCheckMargin;
   const bool in_jerk = !(max_jerk > 0.0) ||
-                       jp * s_hi * s_hi * s_hi + 3.0 * p.alpha * s_hi * ds + w * b.j_max <= max_jerk * kCertifiedMargin;
+                       jp * s_hi * s_hi * s_hi + 3.0 * p.alpha * s_hi * ds + w * b.j_max <= max_jerk * kCheckMargin;
   b.certified = certified_source && covered && !b.saturated && in_alpha && in_jerk;
   return b;
 }

@@ -184,6 +184,7 @@ TEST(PathSpeed, speed_one_to_point_three_to_one_stays_on_the_path_within_the_lim
   const RunReport r = run_sweep(sweep, w, kNoStop, &speeds);
   ASSERT_EQ(r.outcome, Outcome::completed) << r.message;
   EXPECT_EQ(r.speed_changes, 2U);
+  EXPECT_EQ(r.speed_changes_certified, 2U);  // a planned path: certified bounds for both
   EXPECT_LE(w.max_deviation, 1e-9);
   EXPECT_LE(w.max_alpha, kA * (1 + 1e-9));
   EXPECT_LE(w.max_jerk, kJ * (1 + 1e-9));
