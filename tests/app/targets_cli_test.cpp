@@ -162,6 +162,8 @@ TEST_F(TargetsCli, a_stop_line_stops_along_the_path_in_near_minimal_time) {
   const double minimal = j["stop_minimal_s"].get<double>();
   EXPECT_NEAR(minimal, 1.0 / kA + kA / kJ, 1e-9);  // from 1 rad/s
   EXPECT_LE(j["stop_ramp_s"].get<double>(), 1.1 * minimal);
+  EXPECT_EQ(j["stop_certified"], true);
+  EXPECT_EQ(j["stop_saturated"], false);
   const auto rows = read_log(dir_ / "log.csv");
   double worst = 0.0, stop_start = -1.0, rest = -1.0;
   for (const Row& row : rows) {
