@@ -217,8 +217,8 @@ ScaleBounds scale_bounds(const SetpointSource& source, double tau0, double s_fro
   const double jp = std::isfinite(p.jerk) ? p.jerk : 0.0;
   const double ds = std::max(b.d_max, std::abs(ds_from));
   const bool in_alpha = p.alpha * s_hi * s_hi + w * ds <= max_acceleration * kCheckMargin;
-  const bool in_jerk = !(max_jerk > 0.0) ||
-                       jp * s_hi * s_hi * s_hi + 3.0 * p.alpha * s_hi * ds + w * b.j_max <= max_jerk * kCheckMargin;
+  const bool in_jerk =
+      !(max_jerk > 0.0) || jp * s_hi * s_hi * s_hi + 3.0 * p.alpha * s_hi * ds + w * b.j_max <= max_jerk * kCheckMargin;
   b.certified = certified_source && covered && !b.saturated && in_alpha && in_jerk;
   return b;
 }
