@@ -153,6 +153,8 @@ nlohmann::json report_json(const RunReport& r, const JobConfig& job, const RunOp
   j["stop_certified"] = r.stop_certified;
   j["speed_changes"] = r.speed_changes;
   j["speed_changes_certified"] = r.speed_changes_certified;
+  j["speed_replans"] = r.speed_replans;
+  j["speed_replans_uncertified"] = r.speed_replans_uncertified;
   j["final_speed"] = r.final_speed;
   j["plan_time_s"] = r.plan_time;
   j["plan_duration_s"] = r.plan_duration;

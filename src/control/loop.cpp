@@ -127,13 +127,22 @@ bool ControlLoop::within_axis_limits(Setpoint& sp, double plan_time) noexcept {
   return true;
 }
 
-void ControlLoop::change_speed(double target) noexcept {
+void ControlLoop::change_speed(double target, bool requested) noexcept {
   const TimeScale::Tick now = scale_.at(due_tick_);
   if (now.end || !(target >= 0.0)) return;
+  if (!requested) {
+    // Only while a change is under way: at a constant s the triangle bound needs no new budget.
+    if (!(now.s != target || now.ds != 0.0)) return;
+    ++report_.speed_replans;
+  }
   target = std::min(target, bounds::kMaxSpeed);
   const ScaleBounds b = scale_bounds(source_, now.tau, now.s, now.ds, target, acceleration_limit(),
                                      setup_.path_limits.max_jerk, setup_.rate_hz);
   scale_.retarget(due_tick_, target, b.d_max, b.j_max);
+  if (!requested) {
+    if (!b.certified) ++report_.speed_replans_uncertified;
+    return;
+  }
   ++report_.speed_changes;
   if (b.certified) ++report_.speed_changes_certified;
 }
@@ -309,7 +318,11 @@ RunReport ControlLoop::run() {
         next = Next::fault;
         break;
       }
-      if (command.speed >= 0.0) change_speed(command.speed);
+      if (command.speed >= 0.0) {
+        change_speed(command.speed);
+      } else if (command.replanned) {
+        change_speed(scale_.target(), false);
+      }
       if (command.finish) scale_.finish_at(due_tick_);
     }
 

@@ -46,7 +46,10 @@ LoopCommand StreamInput::poll(double time, const Setpoint& due) noexcept {
         command.reason = StopReason::stop_command;
         break;
       case LineKind::orientation:
-      case LineKind::plan: applied = sink_ != nullptr && sink_->target(l, time, due); break;
+      case LineKind::plan:
+        applied = sink_ != nullptr && sink_->target(l, time, due);
+        command.replanned = command.replanned || applied;
+        break;
       case LineKind::ignored: applied = false; break;
     }
     ++(applied ? counts_.applied : counts_.refused);

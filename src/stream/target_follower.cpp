@@ -59,6 +59,27 @@ Setpoint TargetFollower::at(double t, const Setpoint* previous) const noexcept {
   return to_setpoint(t, state(t), options_.euler, joints_ ? &*joints_ : nullptr, previous);
 }
 
+namespace {
+
+// A generator piece's bounds: its certificate over [0, duration()], and after that the target's own
+// motion (constant omega, no alpha or jerk).
+RateBounds piece_bounds(const online::Generator& g) noexcept {
+  const online::Generator::Certificate& c = g.certificate();
+  return {std::max(c.omega, g.at(g.duration()).omega.norm()), c.alpha, c.jerk};
+}
+
+}  // namespace
+
+bool TargetFollower::rate_bounds(double t0, double t1, RateBounds& out) const noexcept {
+  if (plan_ == nullptr) {
+    out = piece_bounds(generator_);
+    return true;
+  }
+  if (t1 >= plan_start_ && t0 <= plan_end_) return false;
+  out = t1 < plan_start_ ? piece_bounds(generator_) : piece_bounds(tail_);
+  return true;
+}
+
 bool TargetFollower::finished(double tau) const noexcept {
   if (plan_ == nullptr) return tau - origin_ >= generator_.duration();
   return tau >= plan_end_ + tail_.duration();

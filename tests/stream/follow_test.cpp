@@ -10,6 +10,7 @@
 
 #include <atomic>
 #include <cmath>
+#include <cstdio>
 #include <vector>
 
 #include "../control/test_sources.hpp"
@@ -90,6 +91,89 @@ TEST(Follow, a_50_hz_stream_at_1_rad_s_is_followed_without_stop_and_go_lagging_a
   EXPECT_LE(max_lag, 2.0 * kTargetPeriod);
   EXPECT_LE(max_alpha, config.max_angular_acceleration * (1 + 1e-6));
   EXPECT_LE(max_jerk, config.max_angular_jerk * (1 + 1e-6));
+}
+
+// The same stream with `speed` 0.3 at 2 s and 1 at 3 s, and a `stop` at 4 s. The stop is planned
+// on the followed path's certified bounds (the generator's certificates; no target is taken during
+// a stop) and keeps the limits at every tick. A speed change is planned again whenever a target
+// replaces the path during it; a followed path is time-optimal toward each target, so its
+// certificates sit at the limits and leave a change no room: the change is floored, reported
+// (not certified, replans uncertified), and may exceed a limit by about 5 %.
+class SpeedStream final : public LoopInput {
+ public:
+  explicit SpeedStream(TargetFollower& f) : subject_(f) {}
+  LoopCommand poll(double time, const Setpoint& due) noexcept override {
+    const int before = subject_.accepted;
+    LoopCommand c = subject_.poll(time, due);
+    c.replanned = subject_.accepted != before;
+    if (step_ < 3 && time + 1e-9 >= kTimes[step_]) {
+      if (step_ == 2) {
+        c.stop = true;
+        c.reason = StopReason::stop_command;
+      } else {
+        c.speed = kSpeeds[step_];
+      }
+      ++step_;
+    }
+    return c;
+  }
+  static constexpr double kTimes[3] = {2.0, 3.0, 4.0};
+
+ private:
+  static constexpr double kSpeeds[2] = {0.3, 1.0};
+  SubjectStream subject_;
+  int step_ = 0;
+};
+
+TEST(Follow, a_stop_of_a_followed_stream_is_certified_and_speed_changes_say_when_they_are_not) {
+  OnlineConfig config;
+  config.max_angular_velocity = 3.0;
+  config.max_angular_acceleration = 20.0;
+  config.max_angular_jerk = 400.0;
+  TargetFollower follower(config, SamplerOptions{kRate, EulerConvention{}, std::nullopt}, subject(0.0));
+  sim::SimBackend sim;
+  test::WatchBackend watch(sim);
+  ManualClock clock;
+  double change_alpha = 0.0, change_jerk = 0.0, stop_alpha = 0.0, stop_jerk = 0.0;
+  watch.on_write = [&](std::size_t n, const Setpoint& sp) {
+    const bool stopping = static_cast<double>(n + 1) / kRate > SpeedStream::kTimes[2] + 1e-9;
+    (stopping ? stop_alpha : change_alpha) = std::max(stopping ? stop_alpha : change_alpha, sp.alpha.norm());
+    (stopping ? stop_jerk : change_jerk) = std::max(stopping ? stop_jerk : change_jerk, sp.jerk.norm());
+  };
+  SpeedStream stream(follower);
+  LoopSetup setup;
+  setup.stream = hal::CommandKind::euler;
+  setup.axis_names = {"e1", "e2", "e3"};
+  setup.rate_hz = kRate;
+  setup.controller.path_tolerance = per_axis(0.0);
+  setup.input = &stream;
+  setup.stop_along_path = true;
+  setup.path_limits = PathLimits{config.max_angular_velocity, config.max_angular_acceleration, config.max_angular_jerk};
+  ControlLoop loop(follower, watch, clock, setup);
+  const RunReport r = loop.run();
+  EXPECT_EQ(r.reason, StopReason::stop_command) << r.message;
+  EXPECT_TRUE(r.stop_certified);
+  EXPECT_FALSE(r.stop_saturated);
+  EXPECT_LE(stop_alpha, config.max_angular_acceleration * (1 + 1e-9));
+  EXPECT_LE(stop_jerk, config.max_angular_jerk * (1 + 1e-9));
+  EXPECT_EQ(r.speed_changes, 2U);
+  EXPECT_GT(r.speed_replans, 10U);  // targets arrive every 20 ms while s changes
+  // What is reported matches what happened: a change beyond a limit was not called certified.
+  const bool beyond =
+      change_alpha > config.max_angular_acceleration * (1 + 1e-9) || change_jerk > config.max_angular_jerk * (1 + 1e-9);
+  if (beyond)
+    EXPECT_LT(r.speed_changes_certified + (r.speed_replans - r.speed_replans_uncertified),
+              r.speed_changes + r.speed_replans);
+  EXPECT_LE(change_alpha, config.max_angular_acceleration * 1.06);
+  EXPECT_LE(change_jerk, config.max_angular_jerk * 1.06);
+  std::printf(
+      "followed stream: speed 1 -> 0.3 -> 1 peak |alpha| %.4f (limit %.1f), |jerk| %.2f (limit %.0f), "
+      "%llu of 2 changes and %llu of %llu replanned changes certified; the stop certified: %.3f s "
+      "(minimal %.3f s), peak |alpha| %.4f, |jerk| %.2f\n",
+      change_alpha, config.max_angular_acceleration, change_jerk, config.max_angular_jerk,
+      static_cast<unsigned long long>(r.speed_changes_certified),
+      static_cast<unsigned long long>(r.speed_replans - r.speed_replans_uncertified),
+      static_cast<unsigned long long>(r.speed_replans), r.stop_ramp_time, r.stop_minimal_time, stop_alpha, stop_jerk);
 }
 
 }  // namespace

@@ -79,8 +79,10 @@ struct LoopCommand {
   double speed = -1.0;                           // a new rate of plan time in [0, 1] (0: pause on the path); < 0: none
   bool stop = false;                             // a controlled stop, for `reason`
   StopReason reason = StopReason::stop_command;  // stop_command or target_timeout
-  bool finish = false;  // the source's motion is over (a target stream ended and its last target is reached):
-                        // the plan's end is the command due, the goal phase follows
+  bool finish = false;     // the source's motion is over (a target stream ended and its last target is reached):
+                           // the plan's end is the command due, the goal phase follows
+  bool replanned = false;  // the source's path ahead changed (a target was followed): a speed change in
+                           // progress is planned again from the state due, on the new path's bounds
 };
 // Polled once per cycle on the loop's thread, after the checks and before the next setpoint is
 // sampled: no allocation, no lock, no blocking. `time` [s] loop time of the cycle, `due` the command
@@ -144,7 +146,9 @@ class ControlLoop {
   [[nodiscard]] double axis_value(const Setpoint& sp, std::size_t i) const noexcept;
   [[nodiscard]] double axis_velocity(const Setpoint& sp, std::size_t i) const noexcept;
   void set_axis(Setpoint& sp, std::size_t i, double value, double velocity) const noexcept;
-  void change_speed(double target) noexcept;  // from the state due, toward target
+  // From the state due, toward target; `requested` counts it as a speed change (else the change in
+  // progress is planned again, the source's path having changed).
+  void change_speed(double target, bool requested = true) noexcept;
   // Clamps sp onto [stop_min, stop_max] within kAxisLimitSlack; beyond it a fault (false).
   bool within_axis_limits(Setpoint& sp, double plan_time) noexcept;
   static constexpr double kAxisLimitSlack = 1e-9;  // [rad] rounding of a path planned onto a limit

@@ -80,6 +80,10 @@ struct RunReport {
   double final_speed = 0.0;                   // the rate s of plan time in force at the end
   std::uint64_t speed_changes = 0;            // speed requests applied
   std::uint64_t speed_changes_certified = 0;  // of those, with certified |alpha| and |jerk| bounds
+  // A change in progress when the source's path changed (a followed target): planned again from the
+  // state due on the new path's bounds; how often, and how often those bounds were not certified.
+  std::uint64_t speed_replans = 0;
+  std::uint64_t speed_replans_uncertified = 0;
   LoopStats stats;
   RealtimeResult realtime;
   std::vector<std::pair<std::string, double>> counters;  // the backend's

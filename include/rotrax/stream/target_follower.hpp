@@ -57,6 +57,11 @@ class TargetFollower final : public SetpointSource, public TargetSink {
 
   [[nodiscard]] double duration() const noexcept override;
   [[nodiscard]] Setpoint at(double t, const Setpoint* previous) const noexcept override;
+  // The current pieces' certified peaks (the generator's Certificate over its trajectory, and the
+  // target's own rate after it); false over a plan piece (a speed change there samples it). A
+  // followed target replaces the path ahead: the loop then plans a change in progress again
+  // (LoopCommand::replanned), so every change is planned on the bounds of the path it runs on.
+  [[nodiscard]] bool rate_bounds(double t0, double t1, RateBounds& out) const noexcept override;
   [[nodiscard]] bool target(const TargetLine& line, double time, const Setpoint& due) noexcept override;
   // The last target is reached at plan time tau (the generator's trajectory has ended there).
   [[nodiscard]] bool finished(double tau) const noexcept override;
