@@ -10,6 +10,7 @@
 
 #include <atomic>
 #include <cmath>
+#include <cstdio>
 #include <vector>
 
 #include "backend/sim_backend.hpp"
@@ -183,6 +184,7 @@ TEST(PathSpeed, speed_one_to_point_three_to_one_stays_on_the_path_within_the_lim
   const RunReport r = run_sweep(sweep, w, kNoStop, &speeds);
   ASSERT_EQ(r.outcome, Outcome::completed) << r.message;
   EXPECT_EQ(r.speed_changes, 2U);
+  EXPECT_EQ(r.speed_changes_certified, 2U);  // a planned path: certified bounds for both
   EXPECT_LE(w.max_deviation, 1e-9);
   EXPECT_LE(w.max_alpha, kA * (1 + 1e-9));
   EXPECT_LE(w.max_jerk, kJ * (1 + 1e-9));
@@ -224,6 +226,10 @@ TEST(PathSpeed, a_stop_request_stops_on_the_path_within_the_limits_in_near_minim
   EXPECT_LE(measured, 1.1 * minimal);
   EXPECT_GE(measured, minimal - 2.0 / kRate);  // no stop within the limits is faster
   EXPECT_LE(r.stop_ramp_time, 1.1 * minimal);
+  EXPECT_TRUE(r.stop_certified);
+  EXPECT_FALSE(r.stop_saturated);
+  std::printf("stop along the path: %.3f s, %.4f x the minimal %.3f s (certified bounds)\n", measured,
+              measured / minimal, minimal);
   // Rests where it stopped: the last command is the last one on the path, with zero velocity.
   EXPECT_EQ(w.sp.back().omega.norm(), 0.0);
   EXPECT_EQ(w.sp.back().euler_vel.norm(), 0.0);
