@@ -5,11 +5,13 @@
 // previous trajectory is kept). Starts at rest towards targets at rest are always ok, and a start
 // within the limits (|omega| <= V, |alpha| <= A, and braking alpha at J does not take |omega|
 // over V; tested here, not asked of the generator) is never uncertified. Printed: the counts, the
-// share of plans that used the fallback (stop, then go), and the duration over the 1-D optimum
-// over the geodesic angle (issue 14's time figure; a lower bound only from rest).
+// share of plans that used the fallback (stop, then go), and the duration over issue 14's
+// reference, the 1-D optimum along the geodesic from the start's components of omega and alpha
+// along it (online_support.hpp: geodesic_reference, with the lower-bound argument), in classes.
 // Count: ROTRAX_ONLINE_COUNT (default 100000, the CI figure; 1000000 by hand), divided by
 // ROTRAX_ONLINE_COUNT_DIVISOR (the ASan build sets 20, see CMakeLists.txt). Seed: ROTRAX_TEST_SEED.
 #include <algorithm>
+#include <array>
 #include <cstdio>
 #include <map>
 #include <vector>
@@ -28,7 +30,8 @@ TEST(OnlineGeneratorProperty, every_case_is_certified_within_the_limits_or_names
   const int samples = static_cast<int>(env_or("ROTRAX_ONLINE_SAMPLES", 400));
   std::map<online::Result, std::size_t> seen;
   std::size_t rest_cases = 0, inside_cases = 0, stopped = 0;
-  std::vector<double> ratios;
+  std::vector<double> ratios, ratios_from_rest;
+  std::array<std::vector<double>, 4> by_class;
   double worst_omega = 0.0, worst_alpha = 0.0, worst_jerk = 0.0;
   for (std::size_t n = 0; n < count; ++n) {
     const Case c = random_case(rng);
@@ -60,8 +63,16 @@ TEST(OnlineGeneratorProperty, every_case_is_certified_within_the_limits_or_names
     }
     if (g.certificate().stopped) ++stopped;
     if (r == online::Result::ok) {
-      const double optimum = double_s_time(angular_distance(c.start.q, c.target.q), V, A, J);
-      if (optimum > 0.0) ratios.push_back(g.duration() / optimum);
+      const double from_rest = double_s_time(angular_distance(c.start.q, c.target.q), V, A, J);
+      if (from_rest > 0.0) ratios_from_rest.push_back(g.duration() / from_rest);
+      const double reference = geodesic_reference(c.start, c.target.q, c.target.omega, c.limits);
+      if (reference > 0.0) {
+        const double ratio = g.duration() / reference;
+        ratios.push_back(ratio);
+        // Classes: the chart plan alone, or the fallback; and how much of omega_0 is sideways.
+        const double side = sideways_share(c.start, c.target.q);
+        (g.certificate().stopped ? by_class[side < 0.1 ? 1 : (side < 0.5 ? 2 : 3)] : by_class[0]).push_back(ratio);
+      }
     }
     const Peaks p = sampled_peaks(g, samples);
     const double a_lim = std::max(A, c.start.alpha.norm());
@@ -92,12 +103,20 @@ TEST(OnlineGeneratorProperty, every_case_is_certified_within_the_limits_or_names
   std::printf(" (from rest %zu, all ok; within the limits %zu, none uncertified; fallback used %zu)\n", rest_cases,
               inside_cases, stopped);
   std::printf("worst sampled peak / limit: omega %.12f alpha %.12f jerk %.12f\n", worst_omega, worst_alpha, worst_jerk);
-  std::sort(ratios.begin(), ratios.end());
-  if (!ratios.empty()) {
-    std::printf("ok plans %zu: duration / 1-D optimum over the angle: median %.3f p90 %.3f p99 %.3f worst %.3f\n",
-                ratios.size(), ratios[ratios.size() / 2], ratios[ratios.size() * 9 / 10],
-                ratios[ratios.size() * 99 / 100], ratios.back());
-  }
+  const auto print = [](const char* what, std::vector<double>& v) {
+    if (v.empty()) return;
+    std::sort(v.begin(), v.end());
+    std::printf("%s (%zu): median %.3f p90 %.3f p99 %.3f worst %.3f, <= 1.5: %.1f %%\n", what, v.size(),
+                v[v.size() / 2], v[v.size() * 9 / 10], v[v.size() * 99 / 100], v.back(),
+                100.0 * static_cast<double>(std::upper_bound(v.begin(), v.end(), 1.5) - v.begin()) /
+                    static_cast<double>(v.size()));
+  };
+  print("ok plans, duration / 1-D optimum along the geodesic (issue 14's reference)", ratios);
+  print("  chart plan alone", by_class[0]);
+  print("  fallback, sideways share of omega_0 < 0.1", by_class[1]);
+  print("  fallback, sideways share 0.1 .. 0.5", by_class[2]);
+  print("  fallback, sideways share >= 0.5", by_class[3]);
+  print("ok plans, duration / 1-D optimum over the angle from rest (the session-4 figure)", ratios_from_rest);
   EXPECT_GT(rest_cases, 0U);
 }
 

@@ -106,23 +106,28 @@ TEST(OnlineGenerator, rest_to_rest_on_a_great_circle_takes_the_one_dimensional_o
     worst = std::max(worst, ratio);
     ASSERT_LE(ratio, 1.10) << n;
     ASSERT_GE(ratio, 1.0 - 1e-9) << n;  // nothing beats the 1-D optimum (a check of the check)
+    // The general reference (online_support.hpp) from rest is this double S too.
+    ASSERT_NEAR(fastest_1d(angle, 0.0, 0.0, 0.0, l.max_velocity, l.max_acceleration, l.max_jerk), optimum,
+                1e-9 * optimum)
+        << n;
   }
   std::printf("rest to rest on a great circle: worst duration / 1-D optimum %.12f over %zu cases\n", worst, count);
 }
 
 TEST(OnlineGenerator, general_time_is_reported_against_a_lower_bound) {
-  // Lower bound: the 1-D optimum over the geodesic angle from rest, and the least time to brake
-  // |omega_0| to 0 (|d|omega|/dt| <= |alpha|, jerk-limited), the larger of the two.
+  // Lower bound: issue 14's reference (geodesic_reference in online_support.hpp, the 1-D optimum
+  // along the geodesic from the start's along-components), and the least time to brake |omega_0|
+  // to 0 (|d|omega|/dt| <= |alpha|, jerk-limited), the larger of the two.
   Random rng;
   std::vector<double> ratios;
   for (std::size_t n = 0; n < 5000; ++n) {
     const Case c = random_case(rng);
     Generator g(c.limits);
     if (g.update(c.start, c.target) != Result::ok) continue;
-    const double V = c.limits.max_velocity, A = c.limits.max_acceleration, J = c.limits.max_jerk;
+    const double A = c.limits.max_acceleration, J = c.limits.max_jerk;
     const double w0 = c.start.omega.norm();
     const double brake = w0 >= A * A / J ? w0 / A + A / J : 2.0 * std::sqrt(w0 / J);
-    const double bound = std::max(double_s_time(angular_distance(c.start.q, c.target.q), V, A, J), brake);
+    const double bound = std::max(geodesic_reference(c.start, c.target.q, c.target.omega, c.limits), brake);
     if (bound > 0.0) ratios.push_back(g.duration() / bound);
   }
   ASSERT_FALSE(ratios.empty());

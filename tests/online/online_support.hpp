@@ -4,9 +4,11 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstddef>
 #include <string>
+#include <utility>
 
 #include <Eigen/Geometry>
 
@@ -127,6 +129,132 @@ inline double double_s_time(double angle, double V, double A, double J) {
     (m * accel_time(m) <= angle ? lo : hi) = m;
   }
   return 2.0 * accel_time(lo);
+}
+
+// The time-optimal 1-D jerk-limited velocity change (v0, a0) -> (v1, 0) under |a| <= A, |j| <= J
+// (|a0| <= A): time and distance. Written here independently of src/online/profile.cpp: braking a0
+// to 0 at once ends at v0 + a0 |a0| / (2 J); the change goes that way or the other (sign s), a
+// ramps to a peak a_p (capped at A, with a hold) and back to 0.
+struct Change1d {
+  double time = 0.0, distance = 0.0;
+};
+inline Change1d velocity_change_1d(double v0, double a0, double v1, double A, double J) {
+  const double s = v1 >= v0 + a0 * std::abs(a0) / (2.0 * J) ? 1.0 : -1.0;
+  const double b0 = s * a0, dv = s * (v1 - v0);
+  double ap = std::sqrt(std::max(0.0, J * dv + 0.5 * b0 * b0)), hold = 0.0;
+  if (ap > A) {
+    ap = A;
+    hold = std::max(0.0, (dv - (A * A - b0 * b0) / (2.0 * J) - A * A / (2.0 * J)) / A);
+  }
+  // Three phases of jerk +-J (to ap), 0 (hold), -J (to 0), in the mirrored frame; the distance by
+  // the constant-jerk kinematics, phase by phase.
+  double v = s * v0, a = b0, x = 0.0;
+  const std::array<std::pair<double, double>, 3> ph{
+      {{std::abs(ap - b0) / J, ap >= b0 ? J : -J}, {hold, 0.0}, {ap / J, -J}}};
+  Change1d c;
+  for (const auto& [t, j] : ph) {
+    x += t * (v + t * (0.5 * a + t * j / 6.0));
+    v += t * (a + 0.5 * t * j);
+    a += t * j;
+    c.time += t;
+  }
+  c.distance = s * x;
+  return c;
+}
+
+// The fastest 1-D jerk-limited motion from (0, v0, a0) to (d, vT, 0) (|v| <= V, |a| <= A,
+// |j| <= J) of the standard 7-phase family: velocity change to a cruise velocity vc, cruise at vc,
+// velocity change to vT. vc is scanned on 401 points of [-V, V]: where the two changes alone
+// cover d (no cruise) the root is bisected to 1e-13 of V; the best cruising point is refined by a
+// golden-section search between its neighbours. The generator plans each axis in this family too
+// (profile.hpp). Its time is the 1-D optimum when the optimum has this form (it does from rest,
+// the double S); profiles that reverse the acceleration twice without a = 0 in between (Ruckig's
+// UDUD) are not in it, so in rare cases this is above the true 1-D optimum.
+inline double fastest_1d(double d, double v0, double a0, double vT, double V, double A, double J) {
+  // Time with the cruise at vc that covers the rest of d (INFINITY if the cruise would go backwards).
+  const auto total = [&](double vc, double* gap) {
+    const Change1d c1 = velocity_change_1d(v0, a0, vc, A, J), c2 = velocity_change_1d(vc, 0.0, vT, A, J);
+    *gap = d - c1.distance - c2.distance;
+    const double cruise = *gap == 0.0 ? 0.0 : (vc != 0.0 && *gap / vc >= 0.0 ? *gap / vc : INFINITY);
+    return c1.time + c2.time + cruise;
+  };
+  constexpr int kN = 400;
+  double best = INFINITY, prev_gap = 0.0;
+  int best_i = -1;
+  const auto vc_at = [&](int i) { return -V + 2.0 * V * i / kN; };
+  for (int i = 0; i <= kN; ++i) {
+    double gap = 0.0;
+    const double t = total(vc_at(i), &gap);
+    if (t < best) {
+      best = t;
+      best_i = i;
+    }
+    if (i > 0 && (gap > 0.0) != (prev_gap > 0.0)) {
+      double lo = vc_at(i - 1), hi = vc_at(i), glo = prev_gap, g = 0.0;
+      for (int it = 0; it < 200 && hi - lo > 1e-13 * V; ++it) {
+        const double m = 0.5 * (lo + hi);
+        (void)total(m, &g);
+        if ((g > 0.0) == (glo > 0.0)) {
+          lo = m;
+          glo = g;
+        } else {
+          hi = m;
+        }
+      }
+      const Change1d c1 = velocity_change_1d(v0, a0, 0.5 * (lo + hi), A, J);
+      const Change1d c2 = velocity_change_1d(0.5 * (lo + hi), 0.0, vT, A, J);
+      best = std::min(best, c1.time + c2.time);  // the root: the two changes cover d
+    }
+    prev_gap = gap;
+  }
+  if (best_i >= 0) {
+    double lo = vc_at(std::max(0, best_i - 1)), hi = vc_at(std::min(kN, best_i + 1)), g = 0.0;
+    constexpr double r = 0.6180339887498949;
+    for (int it = 0; it < 60; ++it) {
+      const double x1 = hi - r * (hi - lo), x2 = lo + r * (hi - lo);
+      const double f1 = total(x1, &g), f2 = total(x2, &g);
+      best = std::min({best, f1, f2});
+      (f1 < f2 ? hi : lo) = f1 < f2 ? x2 : x1;
+    }
+  }
+  return best;
+}
+
+// Issue 14's reference for the general time: the fastest 1-D motion along the geodesic from the
+// start to the target, from the start's components of omega and alpha along it to the target's
+// component of omega along it (the sideways parts ignored). Why it bounds every motion from below
+// (the argument, and where it stops being a proof): let d(t) be the angle from q(t) to the target
+// and n(t) the world axis of the geodesic from q(t) to it (q_T = Exp(d n) q). Then d' = -n.omega
+// (|d'| <= |omega|), and d'' = -n.alpha + c with c >= 0: the sideways part of omega only adds the
+// centripetal term c (the spheres of constant angle about the target are convex for d < pi), so
+// it never brings the target closer. In R^3 the same holds with a fixed n (the projection of any
+// motion on the line through the target is a 1-D motion within the limits), and there the
+// reference is a proof; on SO(3) the argument covers omega and alpha, not the jerk (the third
+// derivative of d carries a curvature term of either sign). Reported, never asserted against 1.5.
+inline double geodesic_reference(const State& start, const Eigen::Quaterniond& qT, const Eigen::Vector3d& omega_T,
+                                 const online::Limits& l) {
+  Eigen::Quaterniond qt = qT;
+  if (qt.dot(start.q) < 0.0) qt.coeffs() = -qt.coeffs();
+  const Eigen::Vector3d r = to_rotvec(qt * start.q.conjugate());  // world rotation vector to the target
+  const double d = r.norm();
+  // With no direction (at the target already) the start's own omega direction is the line.
+  const Eigen::Vector3d n =
+      d > 0.0 ? Eigen::Vector3d(r / d)
+              : (start.omega.norm() > 0.0 ? Eigen::Vector3d(start.omega.normalized()) : Eigen::Vector3d::UnitX());
+  const double V = l.max_velocity, A = l.max_acceleration, J = l.max_jerk;
+  const double v0 = std::clamp(n.dot(start.omega), -V, V), a0 = std::clamp(n.dot(start.alpha), -A, A);
+  return fastest_1d(d, v0, a0, std::clamp(n.dot(omega_T), -V, V), V, A, J);
+}
+
+// |omega_0 across the geodesic to the target| / |omega_0| (0 at rest or with no direction).
+inline double sideways_share(const State& start, const Eigen::Quaterniond& qT) {
+  Eigen::Quaterniond qt = qT;
+  if (qt.dot(start.q) < 0.0) qt.coeffs() = -qt.coeffs();
+  const Eigen::Vector3d r = to_rotvec(qt * start.q.conjugate());
+  const double w = start.omega.norm();
+  if (w == 0.0 || r.norm() == 0.0) return 0.0;
+  const Eigen::Vector3d n = r.normalized();
+  return (start.omega - n.dot(start.omega) * n).norm() / w;
 }
 
 }  // namespace rotrax::test
