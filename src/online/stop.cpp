@@ -48,24 +48,18 @@ bool plan_stop(const Eigen::Quaterniond& q0, const Eigen::Vector3d& omega0, cons
     out.j = J;
     out.tau = a / J;
     ws = omega0 + (0.5 * a * out.tau) * out.u;
-    // Steps: a first guess from the fit of the counts the error asks for (stop.hpp), then the
-    // count the error estimate asks for (order 6), at most twice, at most kMaxSteps. The guess
-    // only decides the cost; the estimate decides acceptance.
+    // Steps: a first guess from the sweep, then (order 6: error ~ h^6 over the settle) the count
+    // the step-doubling estimate asks for, at most twice, at most kMaxSteps.
     const double sweep = out.tau * std::max(omega0.norm(), ws.norm());
     if (!(sweep <= kMaxSweep)) return false;  // beyond what kMaxSteps steps hold (measured)
     const double tol = kIntegrationTol * std::max(1.0, sweep);
-    const double w_perp = (omega0 - omega0.dot(out.u) * out.u).norm();
-    double want = std::max(sweep / kMaxStepAngle, kGuessScale * std::pow(sweep, 0.182) *
-                                                      std::pow(w_perp * out.tau + 1e-3, 0.232) *
-                                                      std::pow(0.5 * a * out.tau * out.tau + 1e-3, 0.137));
+    double want = sweep / kStepAngle;
     double error = INFINITY;
     for (int round = 0; round < 3 && !(error <= tol); ++round) {
       if (round > 0) {
         if (out.steps == Stop::kMaxSteps) break;
-        // Order 6; at most doubled (an estimate far out of the asymptotic range is high).
-        const double asked = out.steps * 1.2 * std::pow(error / tol, 1.0 / 6.0);
-        if (asked > 1.2 * Stop::kMaxSteps) break;  // the error model says kMaxSteps will not do
-        want = std::clamp(asked, 1.25 * out.steps, 2.0 * out.steps);
+        want = out.steps * 1.25 * std::pow(error / tol, 1.0 / 6.0);
+        if (want > 1.2 * Stop::kMaxSteps) break;  // the error model says kMaxSteps will not do
       }
       int n = static_cast<int>(std::min(std::ceil(want), double{Stop::kMaxSteps}));
       n = std::clamp(n + (n & 1), 2, Stop::kMaxSteps);

@@ -18,18 +18,9 @@
 // a3 = 10/3 h (w3 - 2 w2 + w1), c1 = a1 x a2, c2 = -(a1 x (2 a3 + c1))/60,
 // q_{k+1} = Exp(a1 + a3/12 + ((-20 a1 - a3 + c1) x (a2 + c2))/240) q_k. At most kMaxSteps steps of equal length, the knots
 // stored; at(t) is one partial step from the knot before t (equal to the next knot at its time).
-// The integration error is estimated by step doubling (order 6: error ~ |q_h - q_2h| / 63;
-// measured against a reference of 16 steps per rad on 4 000 random settles: the estimate over the
-// true error has median 1.0, 0.1st percentile 0.43; it is far too high where the double steps
-// exceed ~pi, the convergence radius of the Magnus series), and the stop is refused above kIntegrationTol times the angle
-// swept (at least 1 rad; so 1e-9 relative), or when the sweep exceeds kMaxSweep (then the
-// generator says `uncertified`). The first step count is a fit (log-linear over 1 544 random
-// settles, residual within x1.6) of the least count that meets the tolerance at the end:
-// kGuessScale sweep^0.182 (|omega_perp| tau)^0.232 (|alpha_0| tau^2 / 2)^0.137 (omega_perp the part
-// of omega_0 across u; all three in rad), but at least one step per kMaxStepAngle swept: the errors
-// of the steps cancel at the knots (the fit needs far fewer steps than the sweep), not inside a
-// step, where at() samples a partial step (at 2 rad per step, the finite-difference check of the
-// returned omega in generator_test.cpp fails). A low guess costs a second round, never accuracy.
+// The integration error is estimated by step doubling (order 6: error ~ |q_h - q_2h| / 63) and
+// the stop is refused above kIntegrationTol times the angle swept (at least 1 rad; so 1e-9
+// relative), or when the sweep exceeds kMaxSweep (then the generator says `uncertified`).
 //
 // Brake: from q_s, omega_s (alpha = 0) a rotation about the fixed world axis n = omega_s / |omega_s|,
 // q = Exp(phi(t) n) q_s, phi the time-optimal 1-D velocity change |omega_s| -> 0 (profile.hpp):
@@ -43,8 +34,7 @@ namespace rotrax::online::detail {
 
 inline constexpr double kIntegrationTol = 1e-9;  // [rad per rad swept] refused above (step doubling)
 inline constexpr double kMaxSweep = 400.0;       // [rad] refused above without trying
-inline constexpr double kMaxStepAngle = 1.0;     // [rad] most rotation per step (partial steps in at())
-inline constexpr double kGuessScale = 13.0;      // first step count (the fit above x1.6, its largest residual)
+inline constexpr double kStepAngle = 1.0;        // [rad] target rotation per Magnus step
 
 struct StopPeaks {
   double omega = 0.0, alpha = 0.0, jerk = 0.0;

@@ -1,5 +1,5 @@
 // Benchmark of the online generator (issue 14): one replan (Generator::update; all cases, only
-// the moving starts, only from rest) and one sample
+// the moving starts, only the moving starts within the limits, only from rest) and one sample
 // (at) over 4096 seeded random cases (limits, states within them, targets; the property test's
 // kind), each call timed on its own with steady_clock, p50 / p99 in ns; the baseline in the same
 // run is one Eigen slerp plus one quaternion log (rotrax::log), timed the same way.
@@ -94,6 +94,24 @@ void online_replan_moving(benchmark::State& state) {
   });
 }
 
+// The moving starts within the limits only (not `recovering`: braking alpha at the jerk limit
+// stays within the velocity limit), the class whose every start is certified.
+void online_replan_moving_within_limits(benchmark::State& state) {
+  std::vector<std::size_t> inside;
+  for (std::size_t i = 0; i < kCases; ++i) {
+    const Case& c = cases()[i];
+    const double a = c.start.alpha.norm();
+    const Eigen::Vector3d settled = c.start.omega + c.start.alpha * (a / (2.0 * c.limits.max_jerk));
+    if (!c.start.omega.isZero(0.0) && settled.norm() <= c.limits.max_velocity) inside.push_back(i);
+  }
+  std::vector<rotrax::online::Generator> g;
+  for (const Case& c : cases()) g.emplace_back(c.limits);
+  timed(state, [&](std::size_t i) {
+    const std::size_t k = inside[i % inside.size()];
+    benchmark::DoNotOptimize(g[k].update(cases()[k].start, cases()[k].target));
+  });
+}
+
 void online_replan_from_rest(benchmark::State& state) {
   std::vector<rotrax::online::Generator> g;
   for (const Case& c : cases()) g.emplace_back(c.limits);
@@ -122,6 +140,7 @@ void baseline_eigen_slerp_and_log(benchmark::State& state) {
 BENCHMARK(baseline_eigen_slerp_and_log);
 BENCHMARK(online_replan);
 BENCHMARK(online_replan_moving);
+BENCHMARK(online_replan_moving_within_limits);
 BENCHMARK(online_replan_from_rest);
 BENCHMARK(online_sample);
 
