@@ -30,7 +30,8 @@ TEST(OnlineGeneratorProperty, every_case_is_certified_within_the_limits_or_names
   const int samples = static_cast<int>(env_or("ROTRAX_ONLINE_SAMPLES", 400));
   std::map<online::Result, std::size_t> seen;
   std::size_t rest_cases = 0, inside_cases = 0, stopped = 0;
-  std::vector<double> ratios, ratios_from_rest;
+  std::vector<double> ratios, ratios_from_rest, ratios_both;
+  std::size_t change_larger = 0;
   std::array<std::vector<double>, 4> by_class;
   double worst_omega = 0.0, worst_alpha = 0.0, worst_jerk = 0.0;
   for (std::size_t n = 0; n < count; ++n) {
@@ -72,6 +73,12 @@ TEST(OnlineGeneratorProperty, every_case_is_certified_within_the_limits_or_names
         // Classes: the chart plan alone, or the fallback; and how much of omega_0 is sideways.
         const double side = sideways_share(c.start, c.target.q);
         (g.certificate().stopped ? by_class[side < 0.1 ? 1 : (side < 0.5 ? 2 : 3)] : by_class[0]).push_back(ratio);
+        // Against the larger of the reference and the velocity-change bound (both lower bounds).
+        Eigen::Vector3d omega_T = c.target.omega;
+        if (omega_T.norm() > V) omega_T *= V / omega_T.norm();
+        const double change = velocity_change_bound(c.start, omega_T, c.limits);
+        ratios_both.push_back(g.duration() / std::max(reference, change));
+        if (change > reference) ++change_larger;
       }
     }
     const Peaks p = sampled_peaks(g, samples);
@@ -116,6 +123,8 @@ TEST(OnlineGeneratorProperty, every_case_is_certified_within_the_limits_or_names
   print("  fallback, sideways share of omega_0 < 0.1", by_class[1]);
   print("  fallback, sideways share 0.1 .. 0.5", by_class[2]);
   print("  fallback, sideways share >= 0.5", by_class[3]);
+  print("ok plans, duration / max(reference, velocity-change bound)", ratios_both);
+  std::printf("  (the velocity-change bound is the larger in %zu)\n", change_larger);
   print("ok plans, duration / 1-D optimum over the angle from rest (the session-4 figure)", ratios_from_rest);
   EXPECT_GT(rest_cases, 0U);
 }

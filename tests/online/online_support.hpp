@@ -257,4 +257,18 @@ inline double sideways_share(const State& start, const Eigen::Quaterniond& qT) {
   return (start.omega - n.dot(start.omega) * n).norm() / w;
 }
 
+// A second lower bound, a proof: the world omega must change from omega_0 to omega_T, and with d
+// the unit direction of omega_T - omega_0, s(t) = d.omega(t) has s' = d.alpha (|s'| <= A) and
+// s'' = d.jerk (|s''| <= J) exactly (world frame: alpha = omega', jerk = alpha'). So no motion is
+// faster than the 1-D time-optimal velocity change from (d.omega_0, d.alpha_0) to (d.omega_T, 0).
+// It holds the sideways velocity that geodesic_reference ignores (0 when omega_0 = omega_T).
+inline double velocity_change_bound(const State& start, const Eigen::Vector3d& omega_T, const online::Limits& l) {
+  const Eigen::Vector3d dw = omega_T - start.omega;
+  if (dw.norm() == 0.0) return 0.0;
+  const Eigen::Vector3d d = dw.normalized();
+  const double A = l.max_acceleration;
+  return velocity_change_1d(d.dot(start.omega), std::clamp(d.dot(start.alpha), -A, A), d.dot(omega_T), A, l.max_jerk)
+      .time;
+}
+
 }  // namespace rotrax::test
