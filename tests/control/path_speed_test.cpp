@@ -10,6 +10,7 @@
 
 #include <atomic>
 #include <cmath>
+#include <cstdio>
 #include <vector>
 
 #include "backend/sim_backend.hpp"
@@ -159,8 +160,9 @@ class SaturatedSource final : public SetpointSource {
 
 TEST(ScaleBounds, a_path_at_its_limits_still_gets_a_finite_stop_and_says_so) {
   const SaturatedSource source;
-  const ScaleBounds b = scale_bounds(source, 1.0, 1.0, 0.0, kA, kJ, kRate);
+  const ScaleBounds b = scale_bounds(source, 1.0, 1.0, 0.0, 0.0, kA, kJ, kRate);
   EXPECT_TRUE(b.saturated);
+  EXPECT_FALSE(b.certified);  // sampled (no rate_bounds), and floored
   EXPECT_GE(b.d_max, 0.05 * 0.97 * kA - 1e-12);
   EXPECT_GT(b.j_max, 0.0);
   const ScaleProfile stop(1.0, 0.0, 0.0, b.d_max, b.j_max);
@@ -168,10 +170,11 @@ TEST(ScaleBounds, a_path_at_its_limits_still_gets_a_finite_stop_and_says_so) {
   // With room (the sweep's alpha = jerk = 0) nothing is floored.
   const Sweep sweep;
   const SamplerSource free_path = sweep.source();
-  const ScaleBounds f = scale_bounds(free_path, 1.0, 1.0, 0.0, kA, kJ, kRate);
+  const ScaleBounds f = scale_bounds(free_path, 1.0, 1.0, 0.0, 0.0, kA, kJ, kRate);
   EXPECT_FALSE(f.saturated);
-  EXPECT_NEAR(f.d_max, 0.97 * kA, 1e-9);
-  EXPECT_NEAR(f.j_max, 0.97 * kJ, 1e-9);
+  EXPECT_TRUE(f.certified);  // a planned path's peaks are certified: no margin for samples
+  EXPECT_NEAR(f.d_max, kA, 1e-9);
+  EXPECT_NEAR(f.j_max, kJ, 1e-9);
 }
 
 TEST(PathSpeed, speed_one_to_point_three_to_one_stays_on_the_path_within_the_limits) {
@@ -181,6 +184,7 @@ TEST(PathSpeed, speed_one_to_point_three_to_one_stays_on_the_path_within_the_lim
   const RunReport r = run_sweep(sweep, w, kNoStop, &speeds);
   ASSERT_EQ(r.outcome, Outcome::completed) << r.message;
   EXPECT_EQ(r.speed_changes, 2U);
+  EXPECT_EQ(r.speed_changes_certified, 2U);  // a planned path: certified bounds for both
   EXPECT_LE(w.max_deviation, 1e-9);
   EXPECT_LE(w.max_alpha, kA * (1 + 1e-9));
   EXPECT_LE(w.max_jerk, kJ * (1 + 1e-9));
@@ -222,6 +226,10 @@ TEST(PathSpeed, a_stop_request_stops_on_the_path_within_the_limits_in_near_minim
   EXPECT_LE(measured, 1.1 * minimal);
   EXPECT_GE(measured, minimal - 2.0 / kRate);  // no stop within the limits is faster
   EXPECT_LE(r.stop_ramp_time, 1.1 * minimal);
+  EXPECT_TRUE(r.stop_certified);
+  EXPECT_FALSE(r.stop_saturated);
+  std::printf("stop along the path: %.3f s, %.4f x the minimal %.3f s (certified bounds)\n", measured,
+              measured / minimal, minimal);
   // Rests where it stopped: the last command is the last one on the path, with zero velocity.
   EXPECT_EQ(w.sp.back().omega.norm(), 0.0);
   EXPECT_EQ(w.sp.back().euler_vel.norm(), 0.0);
