@@ -151,6 +151,7 @@ nlohmann::json report_json(const RunReport& r, const JobConfig& job, const RunOp
   j["stop_minimal_s"] = r.stop_minimal_time;
   j["stop_saturated"] = r.stop_saturated;
   j["stop_certified"] = r.stop_certified;
+  j["stop_left_path"] = r.stop_left_path;
   j["speed_changes"] = r.speed_changes;
   j["speed_changes_certified"] = r.speed_changes_certified;
   j["speed_replans"] = r.speed_replans;

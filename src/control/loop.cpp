@@ -109,22 +109,33 @@ double ControlLoop::acceleration_limit() const noexcept {
                                                    : setup_.controller.stop_deceleration;
 }
 
-// A setpoint never leaves [stop_min, stop_max] (a mount joint's limits): one beyond them by more
-// than rounding (kAxisLimitSlack) is a fault, within it the value is clamped onto the limit.
-bool ControlLoop::within_axis_limits(Setpoint& sp, double plan_time) noexcept {
+// A setpoint never leaves [stop_min, stop_max] (a mount joint's limits): within kAxisLimitSlack
+// of a limit the value is clamped onto it (rounding); beyond, the index of the first axis out
+// (also for NaN), else -1.
+int ControlLoop::beyond_axis_limit(Setpoint& sp) const noexcept {
+  bool clamped = false;
   for (std::size_t i = 0; i < axes_; ++i) {
     const double v = axis_value(sp, i);
     const double lo = setup_.stop_min[i], hi = setup_.stop_max[i];
     if (v >= lo && v <= hi) continue;
     const double limit = v < lo ? lo : hi;
-    if (!(std::abs(v - limit) <= kAxisLimitSlack)) {
-      fault(StopReason::axis_limit, hal::Status::ok, static_cast<int>(i), v, limit);
-      report_.plan_time = plan_time;
-      return false;
-    }
+    if (!(std::abs(v - limit) <= kAxisLimitSlack)) return static_cast<int>(i);
     set_axis(sp, i, limit, axis_velocity(sp, i));
+    clamped = true;
   }
-  return true;
+  if (clamped && setup_.stream == hal::CommandKind::euler) sp.q = from_euler(sp.euler, setup_.euler);
+  return -1;
+}
+
+bool ControlLoop::within_axis_limits(Setpoint& sp, double plan_time) noexcept {
+  const int axis = beyond_axis_limit(sp);
+  if (axis < 0) return true;
+  const double v = axis_value(sp, static_cast<std::size_t>(axis));
+  const auto i = static_cast<std::size_t>(axis);
+  fault(StopReason::axis_limit, hal::Status::ok, axis, v,
+        v < setup_.stop_min[i] ? setup_.stop_min[i] : setup_.stop_max[i]);
+  report_.plan_time = plan_time;
+  return false;
 }
 
 void ControlLoop::change_speed(double target, bool requested) noexcept {
@@ -137,7 +148,7 @@ void ControlLoop::change_speed(double target, bool requested) noexcept {
   }
   target = std::min(target, bounds::kMaxSpeed);
   const ScaleBounds b = scale_bounds(source_, now.tau, now.s, now.ds, target, acceleration_limit(),
-                                     setup_.path_limits.max_jerk, setup_.rate_hz);
+                                     setup_.path_limits.max_jerk, setup_.rate_hz, setup_.path_limits.max_velocity);
   scale_.retarget(due_tick_, target, b.d_max, b.j_max);
   if (!requested) {
     if (!b.certified) ++report_.speed_replans_uncertified;

@@ -17,10 +17,7 @@ void ControlLoop::controlled_stop() noexcept {
   const bool decelerate = c.stop_policy == StopPolicy::decelerate && !past_end;
   report_.action = decelerate ? StopAction::decelerated : StopAction::held;
   // At an axis limit the path leads out of the limits: the stop brakes each axis within them.
-  if (decelerate && setup_.stop_along_path && report_.reason != StopReason::axis_limit) {
-    stop_on_path();
-    return;
-  }
+  if (decelerate && setup_.stop_along_path && report_.reason != StopReason::axis_limit && stop_on_path()) return;
   const int requests_at_start = stop_requests();
 
   // Commanded velocity per axis [rad/s] at the moment of the stop (the sampler's feed-forward).
@@ -83,6 +80,10 @@ void ControlLoop::controlled_stop() noexcept {
 // One cycle of a controlled stop, up to the command: wait for the tick, count it, read feedback and
 // log. A new stop request since the stop began ends it at once (backend stop()): false.
 bool ControlLoop::next_stop_cycle(int requests_at_start) noexcept {
+  if (resume_cycle_) {  // the along-path stop gave this cycle up before writing: it is still due
+    resume_cycle_ = false;
+    return true;
+  }
   ++cycle_;
   const std::int64_t deadline = t0_ns_ + static_cast<std::int64_t>(cycle_) * period_ns_;
   clock_.sleep_until(deadline);
@@ -111,12 +112,12 @@ bool ControlLoop::write_stop_command(const Setpoint& command) noexcept {
 // The rate s goes to 0 along the current path (time_scale.hpp), from the state due; each cycle
 // streams the next tick of the scaled plan, as the motion did; once s is 0 (or the plan's end is
 // reached: hold) the command rests on the path for the hold time.
-void ControlLoop::stop_on_path() noexcept {
+bool ControlLoop::stop_on_path() noexcept {
   const int requests_at_start = stop_requests();
   const TimeScale::Tick now = scale_.at(due_tick_);
   const double a = acceleration_limit();
-  const ScaleBounds b =
-      scale_bounds(source_, now.tau, now.s, now.ds, 0.0, a, setup_.path_limits.max_jerk, setup_.rate_hz);
+  const ScaleBounds b = scale_bounds(source_, now.tau, now.s, now.ds, 0.0, a, setup_.path_limits.max_jerk,
+                                     setup_.rate_hz, setup_.path_limits.max_velocity);
   scale_.retarget(due_tick_, 0.0, b.d_max, b.j_max);
   report_.stop_ramp_time = scale_.change_duration();
   report_.stop_minimal_time = minimal_stop_time(due_.omega.norm(), a, setup_.path_limits.max_jerk);
@@ -129,11 +130,19 @@ void ControlLoop::stop_on_path() noexcept {
   std::uint64_t tick = due_tick_;
   std::uint64_t held = 0;
   while (held < hold_cycles_ && cycle_ < last_cycle) {
-    if (!next_stop_cycle(requests_at_start)) return;
+    if (!next_stop_cycle(requests_at_start)) return true;
     const TimeScale::Tick k = scale_.at(++tick);
     Setpoint command = source_.at(k.tau, &due_);
     scale_setpoint(command, k);
-    if (!write_stop_command(command)) return;
+    if (const int axis = beyond_axis_limit(command); axis >= 0) {
+      // The path leads out of an axis's limits: not written; each axis brakes within them from
+      // the command due (controlled_stop's per-axis stop), this cycle already counted.
+      report_.stop_limited_axis = axis;
+      report_.stop_left_path = true;
+      resume_cycle_ = true;
+      return false;
+    }
+    if (!write_stop_command(command)) return true;
     due_ = command;
     due_tick_ = tick;
     due_end_ = k.end;
@@ -141,6 +150,7 @@ void ControlLoop::stop_on_path() noexcept {
     if (k.end || (k.s <= 0.0 && k.ds == 0.0)) ++held;
   }
   backend_.stop();
+  return true;
 }
 
 void ControlLoop::finish() noexcept {
@@ -203,7 +213,10 @@ void ControlLoop::finish() noexcept {
       if (const std::string detail = backend_.last_error(); !detail.empty()) m << " (" << detail << ")";
     }
     if (r.reason != StopReason::none && r.action != StopAction::none) m << "; stop: " << to_string(r.action);
-    if (r.stop_limited_axis >= 0) {
+    if (r.stop_limited_axis >= 0 && r.stop_left_path) {
+      m << " (the path led beyond the limits of axis " << r.axis_names[static_cast<std::size_t>(r.stop_limited_axis)]
+        << ": each axis braked within its limits instead)";
+    } else if (r.stop_limited_axis >= 0) {
       m << " (axis " << r.axis_names[static_cast<std::size_t>(r.stop_limited_axis)]
         << " braked harder than stop_deceleration to stay within its limits)";
     }

@@ -81,6 +81,21 @@ ScaleProfile::Point ScaleProfile::at(double t) const noexcept {
           p.integral + p.s * h + 0.5 * p.ds * h * h + a * h * h * h / 6.0};
 }
 
+double ScaleProfile::trough() const noexcept {
+  double lo = std::min(phase_[0].s, phase_[3].s);
+  for (int i = 0; i < 3; ++i) {
+    const Start& p = phase_[i];
+    lo = std::min(lo, phase_[i + 1].s);
+    const double a = dds_[i];
+    const double len = end_[i] - (i == 0 ? 0.0 : end_[i - 1]);
+    if (a != 0.0) {
+      const double h = -p.ds / a;
+      if (h > 0.0 && h < len) lo = std::min(lo, p.s + p.ds * h + 0.5 * a * h * h);
+    }
+  }
+  return lo;
+}
+
 double ScaleProfile::peak() const noexcept {
   double hi = std::max(phase_[0].s, phase_[3].s);
   for (int i = 0; i < 3; ++i) {
@@ -136,7 +151,14 @@ namespace {
 // The path's peaks over plan time [t0, t1]: the source's certified bounds, else kSamples samples
 // (false).
 bool stretch_peaks(const SetpointSource& source, double t0, double t1, RateBounds& p) noexcept {
-  if (source.rate_bounds(t0, t1, p)) return true;
+  if (source.rate_bounds(t0, t1, p)) {
+    // A bound that is not a number bounds nothing.
+    constexpr double kInf = std::numeric_limits<double>::infinity();
+    if (std::isnan(p.omega)) p.omega = kInf;
+    if (std::isnan(p.alpha)) p.alpha = kInf;
+    if (std::isnan(p.jerk)) p.jerk = kInf;
+    return true;
+  }
   p = {};
   const int n = t1 > t0 ? kSamples : 1;
   for (int i = 0; i < n; ++i) {
@@ -190,7 +212,10 @@ ScaleBounds budget(const RateBounds& p, double s_hi, double a_lim, double j_lim,
 }  // namespace
 
 ScaleBounds scale_bounds(const SetpointSource& source, double tau0, double s_from, double ds_from, double s_to,
-                         double max_acceleration, double max_jerk, double rate_hz) noexcept {
+                         double max_acceleration, double max_jerk, double rate_hz, double max_velocity) noexcept {
+  // s must not fall below 0 on the way (plan time would run back): an s' < 0 needs
+  // J >= s'^2 / (2 s) to come to rest first. Above the budget's J that is not certified.
+  const double j_keep = ds_from < 0.0 && s_from > 0.0 ? ds_from * ds_from / (2.0 * s_from) * (1.0 + 1e-9) : 0.0;
   const double duration = source.duration();
   const double rest = std::max(0.0, duration - tau0);
   double length = 0.0;                           // [s] of plan time the bounds cover
@@ -198,13 +223,16 @@ ScaleBounds scale_bounds(const SetpointSource& source, double tau0, double s_fro
   ScaleBounds b;
   bool certified_source = false;
   bool covered = false;
+  double trough = 0.0;
   RateBounds p;
   for (int round = 0; round < 2 * kRounds && !covered; ++round) {
     if (round == kRounds) length = rest;  // no fixed point yet: bound the whole rest of the plan
     certified_source = stretch_peaks(source, tau0, tau0 + length, p);
     const double m = certified_source ? kCertifiedMargin : kMargin;
     b = budget(p, s_hi, m * max_acceleration, m * max_jerk, max_jerk, rate_hz);
+    b.j_max = std::max(b.j_max, j_keep);
     const ScaleProfile change(s_from, ds_from, s_to, b.d_max, b.j_max);
+    trough = change.trough();
     const double need_length = std::min(rest, change.covered());
     const double need_hi = std::max(s_hi, change.peak());
     covered = need_length <= length && need_hi <= s_hi;
@@ -219,7 +247,13 @@ ScaleBounds scale_bounds(const SetpointSource& source, double tau0, double s_fro
   const bool in_alpha = p.alpha * s_hi * s_hi + w * ds <= max_acceleration * kCheckMargin;
   const bool in_jerk =
       !(max_jerk > 0.0) || jp * s_hi * s_hi * s_hi + 3.0 * p.alpha * s_hi * ds + w * b.j_max <= max_jerk * kCheckMargin;
-  b.certified = certified_source && covered && !b.saturated && in_alpha && in_jerk;
+  // s above 1 (a change that overshoots) raises |omega| = |omega_p| s above the path's own.
+  // A change that stays at or below the larger of its two speeds and 1 adds nothing to a path
+  // planned within the limit (its own |omega_p| s is the plan's, or the run's --speed).
+  const bool in_velocity = s_hi <= std::max({1.0, s_from, s_to}) * (1.0 + 1e-12) || !(max_velocity > 0.0) ||
+                           p.omega * s_hi <= max_velocity * kCheckMargin;
+  b.certified = certified_source && covered && !b.saturated && in_alpha && in_jerk && in_velocity && trough >= -1e-12 &&
+                !(ds_from < 0.0 && s_from <= 0.0);
   return b;
 }
 

@@ -118,6 +118,54 @@ TEST(LoopBounds, a_setpoint_beyond_an_axis_limit_is_never_written_and_the_loop_s
   }
 }
 
+// A stop along a path that leads beyond an axis limit before the stop ends: the along-path stop
+// hands over to braking each axis within its limits, and nothing beyond the limit is written.
+TEST(LoopBounds, a_stop_along_a_path_that_leads_beyond_a_limit_brakes_per_axis_within_it) {
+  // One joint at 1 rad/s from 0 for 2 s; |omega| = 1 rad/s so the along-path stop at 1 rad/s^2
+  // would cover 0.5 rad of path from where it starts (0.2 rad), past the limit 0.5.
+  class Sweep1 final : public SetpointSource {
+   public:
+    [[nodiscard]] double duration() const noexcept override { return 2.0; }
+    [[nodiscard]] Setpoint at(double t, const Setpoint*) const noexcept override {
+      Setpoint sp;
+      sp.t = t;
+      sp.joint_count = 1;
+      sp.joint_pos[0] = t;
+      sp.joint_vel[0] = 1.0;
+      sp.omega = Eigen::Vector3d(1.0, 0.0, 0.0);
+      return sp;
+    }
+  };
+  const Sweep1 source;
+  sim::SimBackend sim;
+  WatchBackend watch(sim);
+  ManualClock clock;
+  std::atomic<int> requests{0};
+  double max_command = -1e300;
+  watch.on_write = [&](std::size_t n, const Setpoint& sp) {
+    if (n == 200) requests = 1;
+    max_command = std::max(max_command, sp.joint_pos[0]);
+  };
+  LoopSetup setup = joint_setup(1);
+  setup.stop_requests = &requests;
+  setup.controller.stop_policy = StopPolicy::decelerate;
+  setup.controller.stop_deceleration = 1.0;
+  setup.stop_along_path = true;
+  setup.path_limits = PathLimits{0.0, 1.0, 0.0};
+  setup.stop_min[0] = -1.0;
+  setup.stop_max[0] = 0.5;
+  ControlLoop loop(source, watch, clock, setup);
+  const RunReport r = loop.run();
+  EXPECT_EQ(r.reason, StopReason::signal) << r.message;
+  EXPECT_EQ(r.action, StopAction::decelerated);
+  EXPECT_TRUE(r.stop_left_path);
+  EXPECT_EQ(r.stop_limited_axis, 0);
+  EXPECT_LE(max_command, 0.5);
+  EXPECT_GT(r.final_command[0], 0.45);  // it used the room it had
+  EXPECT_NE(r.message.find("the path led beyond the limits of axis j0"), std::string::npos) << r.message;
+  EXPECT_FALSE(sim.enabled());
+}
+
 TEST(LoopBounds, a_non_finite_setpoint_is_never_written) {
   class NanSource final : public SetpointSource {
    public:

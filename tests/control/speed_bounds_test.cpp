@@ -12,6 +12,7 @@
 #include "rotrax/control/sampler_source.hpp"
 #include "rotrax/control/time_scale.hpp"
 #include "rotrax/plan/plan.hpp"
+#include "rotrax/plan/trajectory.hpp"
 
 namespace rotrax {
 namespace {
@@ -52,8 +53,8 @@ TEST(SamplerSource, rate_bounds_enclose_every_instant_and_are_tight_per_segment)
     const Trajectory tr = random_plan(rng, static_cast<int>(i));
     const SamplerSource source(Sampler(tr, SamplerOptions{1000.0, EulerConvention{}, std::nullopt}));
     const std::vector<double>& knots = tr.knot_times();
-    // Per segment: dense samples (every 1/400 of it, and at both ends) stay within the segment's
-    // bound, and the bound is within 1 % of the largest sample (it is certified to 1e-3).
+    // Per segment: dense samples (every 1/256 of it, and at both ends) stay within the segment's
+    // bound (and, unwarped, the bound is close to them: below).
     std::vector<RateBounds> seen(tr.segment_count());
     for (std::size_t n = 0; n < tr.segment_count(); ++n) {
       RateBounds b;
@@ -85,9 +86,15 @@ TEST(SamplerSource, rate_bounds_enclose_every_instant_and_are_tight_per_segment)
         if (v > 1e-6 && tr.warped()) worst_warped = std::max(worst_warped, bound / v);
       }
     }
-    // A stretch's bound is the largest of the segments it meets.
-    for (int k = 0; k < 20; ++k) {
+    // A stretch's bound is the largest of the segments it meets (a knot belongs to both of its
+    // segments): random stretches, and stretches starting or ending exactly on a knot.
+    for (int k = 0; k < 24; ++k) {
       double t0 = rng.uniform(0.0, tr.duration()), t1 = rng.uniform(0.0, tr.duration());
+      if (k >= 20) {
+        const auto at = static_cast<std::size_t>(rng.uniform(0.0, static_cast<double>(knots.size()) - 1e-9));
+        t0 = knots[at];
+        t1 = k % 2 == 0 ? knots[at] : rng.uniform(knots[at], tr.duration());
+      }
       if (t0 > t1) std::swap(t0, t1);
       RateBounds b;
       ASSERT_TRUE(source.rate_bounds(t0, t1, b));
@@ -173,6 +180,40 @@ TEST(ScaleBounds, a_narrow_peak_of_the_path_between_samples_is_within_the_certif
   EXPECT_LE(pc, kA * (1.0 + 1e-9));
   // The same change planned from samples misses the bump: that is why sampling is not enough.
   EXPECT_GT(ps, kA);
+}
+
+// A change that starts with s' < 0 near s = 0 (a pause requested again while s still falls): s must
+// not go below 0 (plan time would run back). It needs J >= s'^2 / (2 s); where that is above the
+// jerk budget the change takes it and is not certified.
+TEST(ScaleBounds, s_never_falls_below_zero_and_a_change_that_needs_more_jerk_is_not_certified) {
+  constexpr double kA = 0.5, kJ = 1.0, kRate = 1000.0;
+  const BumpSource path(true, 1e9);  // no bump near: |alpha_p| ~ 0
+  for (const double ds : {-0.05, -0.1}) {
+    const ScaleBounds b = scale_bounds(path, 1.0, 0.004, ds, 0.0, kA, kJ, kRate);
+    const ScaleProfile change(0.004, ds, 0.0, b.d_max, b.j_max);
+    EXPECT_GE(change.trough(), -1e-15) << ds;
+    EXPECT_NEAR(change.at(change.duration()).s, 0.0, 1e-12);
+    // s'^2 / (2 s): 0.3125 within the budget of 1, 1.25 beyond it.
+    EXPECT_EQ(b.certified, ds * ds / (2.0 * 0.004) <= kJ) << ds;
+  }
+}
+
+// A change whose s overshoots above 1 (a stop while s' > 0 still climbs) raises |omega| above the
+// path's own: not certified where that passes the velocity limit.
+TEST(ScaleBounds, an_overshoot_above_the_velocity_limit_is_not_certified) {
+  constexpr double kA = 0.5, kJ = 1.0, kRate = 1000.0;
+  // 3 rad about z in 3 s: |omega_p| = 1 rad/s, no alpha; s rises 0.3^2 / 2 = 0.045 above 0.99.
+  const SamplerSource path(Sampler(
+      Trajectory(Method::slerp,
+                 {Eigen::Quaterniond::Identity(), Eigen::Quaterniond(Eigen::AngleAxisd(3.0, Eigen::Vector3d::UnitZ()))},
+                 {0.0, 3.0}),
+      SamplerOptions{kRate, EulerConvention{}, std::nullopt}));
+  const ScaleBounds within = scale_bounds(path, 1.0, 0.99, 0.3, 0.0, kA, kJ, kRate, 2.0);
+  EXPECT_TRUE(within.certified);
+  const ScaleBounds beyond = scale_bounds(path, 1.0, 0.99, 0.3, 0.0, kA, kJ, kRate, 1.0);
+  const ScaleProfile change(0.99, 0.3, 0.0, beyond.d_max, beyond.j_max);
+  EXPECT_GT(change.peak(), 1.0);
+  EXPECT_FALSE(beyond.certified);
 }
 
 }  // namespace

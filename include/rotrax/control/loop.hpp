@@ -149,7 +149,9 @@ class ControlLoop {
   // From the state due, toward target; `requested` counts it as a speed change (else the change in
   // progress is planned again, the source's path having changed).
   void change_speed(double target, bool requested = true) noexcept;
-  // Clamps sp onto [stop_min, stop_max] within kAxisLimitSlack; beyond it a fault (false).
+  // Clamps sp onto [stop_min, stop_max] within kAxisLimitSlack; beyond it the first axis out (or
+  // NaN), else -1. within_axis_limits: the same, beyond it a fault (false).
+  [[nodiscard]] int beyond_axis_limit(Setpoint& sp) const noexcept;
   bool within_axis_limits(Setpoint& sp, double plan_time) noexcept;
   static constexpr double kAxisLimitSlack = 1e-9;  // [rad] rounding of a path planned onto a limit
   [[nodiscard]] double acceleration_limit() const noexcept;
@@ -159,7 +161,9 @@ class ControlLoop {
   void log(std::uint64_t cycle, double time, LoopPhase phase, const Setpoint& due) noexcept;
   void fault(StopReason reason, hal::Status status, int axis, double value, double limit) noexcept;
   void controlled_stop() noexcept;  // ends with stop(); at once on a new stop request or a failed write
-  void stop_on_path() noexcept;     // controlled_stop() for decelerate with stop_along_path
+  // controlled_stop() for decelerate with stop_along_path. false: the path led beyond an axis
+  // limit (nothing written there); the per-axis stop takes over from the command due.
+  bool stop_on_path() noexcept;
   bool next_stop_cycle(int requests_at_start) noexcept;       // false: a new stop request ended the stop
   bool write_stop_command(const Setpoint& command) noexcept;  // false: the write failed, stop() done
   void finish() noexcept;
@@ -189,6 +193,7 @@ class ControlLoop {
   Setpoint due_{};              // command for the current cycle (written one cycle earlier)
   std::uint64_t due_tick_ = 0;  // the tick due_ was sampled for: cycle_, or less after skipped ticks
   bool due_end_ = false;        // due_ is the plan's end
+  bool resume_cycle_ = false;   // next_stop_cycle: the current cycle is still due (no wait, no count)
   TimeScale scale_{1.0, 1.0, 0.0, 0};
   std::array<double, kMaxAxes> error_{};
 };

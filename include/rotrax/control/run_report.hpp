@@ -76,7 +76,10 @@ struct RunReport {
   double stop_ramp_time = 0.0;
   double stop_minimal_time = 0.0;
   bool stop_saturated = false;
-  bool stop_certified = false;                // the stop's |alpha| and |jerk| bounds are certified (time_scale.hpp)
+  // The stop's |alpha| and |jerk| bounds are certified (time_scale.hpp): what the stop adds keeps the
+  // limits; impulses of the plan itself (bezier's jerk, plain slerp's alpha at its waypoints) stay the plan's.
+  bool stop_certified = false;
+  bool stop_left_path = false;                // the path ahead led beyond stop_limited_axis's limits: stopped per axis
   double final_speed = 0.0;                   // the rate s of plan time in force at the end
   std::uint64_t speed_changes = 0;            // speed requests applied
   std::uint64_t speed_changes_certified = 0;  // of those, with certified |alpha| and |jerk| bounds

@@ -15,7 +15,7 @@ namespace rotrax {
 // converged; here to 5 % relative, which is all a speed change needs; a time-warped segment from
 // its geometry's certified peaks and its time map, sampler_source.cpp) and kept in a segment tree
 // of maxima, so a query over any stretch of plan time costs O(log N) and allocates nothing.
-// Memory: 2 x 24 bytes per segment. Construction costs what the certification of the plan costs
+// Memory: 2 x 24 bytes per leaf of a power-of-two tree, up to 96 bytes per segment. Construction costs what the certification of the plan costs
 // (it runs before the loop starts, never in it).
 class SamplerSource final : public SetpointSource {
  public:

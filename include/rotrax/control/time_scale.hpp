@@ -61,6 +61,7 @@ class ScaleProfile {
   // The largest s on the way, and the plan time covered from the start to the end of the change
   // [s]: exact (s is quadratic in each phase), for the stretch scale_bounds bounds.
   [[nodiscard]] double peak() const noexcept;
+  [[nodiscard]] double trough() const noexcept;  // the smallest s on the way
   [[nodiscard]] double covered() const noexcept { return phase_[3].integral; }
 
  private:
@@ -124,10 +125,12 @@ struct ScaleBounds {
   bool saturated = false;  // the plan alone uses (nearly) all of a limit there: D or J was floored at
                            // 5 % of the limit so the change still ends, and the cross terms may then
                            // exceed the limit by up to that much
-  bool certified = false;  // the bounds hold at every instant of the change (see above)
+  bool certified = false;  // the bounds hold at every instant of the change (see above), |omega| stays
+                           // within max_velocity (0: none) and s never falls below 0
 };
 [[nodiscard]] ScaleBounds scale_bounds(const SetpointSource& source, double tau0, double s_from, double ds_from,
-                                       double s_to, double max_acceleration, double max_jerk, double rate_hz) noexcept;
+                                       double s_to, double max_acceleration, double max_jerk, double rate_hz,
+                                       double max_velocity = 0.0) noexcept;
 
 // The plan's setpoint `sp` (sampled at tick.tau) as commanded at rate s: the chain rule above on
 // omega, alpha, jerk, and the Euler and joint feed-forward scaled by s.
