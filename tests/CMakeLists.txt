@@ -3,17 +3,19 @@ include(GoogleTest)
 
 set(ROTRAX_TEST_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR}/data)
 
-# rotrax_add_test(NAME SOURCES a.cpp b.cpp LIBS rotrax::x)
+# rotrax_add_test(NAME SOURCES a.cpp b.cpp LIBS rotrax::x [DEFINES X=1] [PREFIX p.])
+# (PREFIX goes before every discovered test name: for a second build of the same test source.)
 function(rotrax_add_test name)
-  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(T "" "PREFIX" "SOURCES;LIBS;DEFINES" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE rotrax::core GTest::gtest GTest::gmock GTest::gtest_main rotrax_warnings ${T_LIBS})
   target_compile_definitions(${name} PRIVATE
     ROTRAX_TEST_DATA_DIR="${ROTRAX_TEST_DATA_DIR}"
     ROTRAX_BINARY_DIR="${PROJECT_BINARY_DIR}"
-    ROTRAX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+    ROTRAX_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    ${T_DEFINES})
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
+  gtest_discover_tests(${name} TEST_PREFIX "${T_PREFIX}" DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 endfunction()
 
 # The one allocation counter (tests/support/alloc_counter.hpp): linked by every allocation test,

@@ -2,8 +2,10 @@
 #include "rotrax/plan/decasteljau.hpp"
 
 #include <cmath>
+#include <type_traits>
 
 #include "jet.hpp"
+#include "rotrax/math/pair.hpp"
 #include "rotrax/math/rotation.hpp"
 #include "rotrax/math/trig_kernels.hpp"
 
@@ -18,55 +20,87 @@ Quat to_quat(const Eigen::Quaterniond& q) noexcept { return {q.w(), q.x(), q.y()
 Eigen::Quaterniond to_eigen(const Quat& q) noexcept { return Eigen::Quaterniond(q.w, q.x, q.y, q.z); }
 Quat difference(const Quat& a, const Quat& b) noexcept { return {a.w - b.w, a.x - b.x, a.y - b.y, a.z - b.z}; }
 
-// Level 1: p exp(u v) with angle = |v| [rad/2] <= pi/2, so u angle is in the kernel's range.
+// Level 1: p exp(u v) with angle = |v| [rad/2] <= pi/2, so u angle is in the kernel's range;
+// exp(u v) = (cos(u angle), u sinc(u angle) v) needs no division and no case at angle = 0.
 [[gnu::always_inline]] inline Quat chord(const Quat& p, const Eigen::Vector3d& v, double angle, double u) noexcept {
-  const double x = u * angle;
-  double k, cx;
-  if (angle < 1e-4) {
-    k = u * sinc(x);
-    cx = 1.0 - 0.5 * x * x;  // next term x^4 / 24 < 5e-18
-  } else {
-    const double inv = 1.0 / angle;  // issued before the polynomial, off the critical path
-    double sx;
-    kernel::sin_cos_small(x, sx, cx);
-    k = sx * inv;
-  }
-  return p * Quat{cx, k * v.x(), k * v.y(), k * v.z()};
+  const simd::Pair sc = kernel::sinc_cos(u * angle);
+  const double k = u * sc[0];
+  return p * Quat{sc[1], k * v.x(), k * v.y(), k * v.z()};
 }
 
 // Levels 2 and 3: S(a, b, u) = w0 a + w1 b' by the header's weights, theta = the angle between a
-// and b' in [0, pi/2]. For c = a . b' < 1/2: theta = acos(c) and sin(theta) = sqrt(1 - c^2), both
-// accurate there; above, with x = |b' - a| = 2 sin(theta/2): theta = 2 asin(x/2) (asin of <= 1/2
-// is accurate) and sin(theta) = x sqrt(1 - x^2/4). (Measured: libm's acos/asin here were faster
-// than theta = 2 atan(|b'-a|/|b'+a|) by the atan kernel, which needs a second square root.)
+// and b' in [0, pi/2].
+// For c = a . b' >= 1/2 (theta <= pi/3): with e = |b' - a|^2 = 4 sin^2(theta/2) <= 1,
+//   theta = sqrt(e) R(e/4), R(z) = asin(sqrt z) / sqrt z (kernel::asin_ratio, no inverse
+//   trigonometric call), sin(theta) = sqrt(e) cos(theta/2), cos(theta/2) = sqrt(1 - e/4), so
+//   w1 = sin(u theta) / sin(theta) = u sinc(u theta) R / cos(theta/2): no 0/0 at theta = 0
+//   (w1 = u, w0 = 1 - u), and the only division, by cos(theta/2) in [0.86, 1], runs beside the
+//   sine polynomial instead of after it.
+// Below c = 1/2: theta = acos(c) (accurate there), sin(theta) = sqrt(1 - c^2).
+// T is double (one slerp) or simd::Pair (two, lane by lane, the same operations in the same order).
+template <class T>
+struct Weights {
+  T w0, w1;
+};
+template <class T>
+[[gnu::always_inline]] inline Weights<T> near_weights(T c, T e, double u) noexcept {
+  using simd::sqrt;
+  using std::sqrt;
+  const T ratio = kernel::asin_ratio(0.25 * e);
+  const T theta_over_sin = ratio / sqrt(1.0 - 0.25 * e);
+  T sc, cut;
+  if constexpr (std::is_same_v<T, double>) {
+    const simd::Pair p = kernel::sinc_cos(u * (sqrt(e) * ratio));
+    sc = p[0];
+    cut = p[1];
+  } else {
+    kernel::sinc_cos(u * (sqrt(e) * ratio), sc, cut);
+  }
+  const T w1 = u * sc * theta_over_sin;
+  return {cut - c * w1, w1};
+}
+
 [[gnu::always_inline]] inline Quat slerp_plain(const Quat& a, Quat b, double u) noexcept {
   double c = plan_detail::dot(a, b);
   if (c < 0.0) {
     b = -1.0 * b;
     c = -c;
   }
-  double theta, st;
-  if (c < 0.5) {
-    theta = std::acos(c);
-    st = std::sqrt(1.0 - c * c);
-  } else {
+  if (c >= 0.5) {
     const Quat diff = difference(b, a);
-    const double x = std::sqrt(plan_detail::dot(diff, diff));
-    theta = 2.0 * std::asin(0.5 * x);
-    st = x * std::sqrt(1.0 - 0.25 * x * x);
+    const Weights<double> w = near_weights(c, plan_detail::dot(diff, diff), u);
+    return w.w0 * a + w.w1 * b;
   }
-  const double ut = u * theta;
-  double w1, cut;
-  if (theta < 1e-4) {
-    w1 = u * sinc(ut) / sinc(theta);
-    cut = 1.0 - 0.5 * ut * ut;  // next term (u theta)^4 / 24 < 5e-18
-  } else {
-    double sut;
-    kernel::sin_cos_small(ut, sut, cut);
-    w1 = sut / st;
+  const double theta = std::acos(c);
+  const simd::Pair sc = kernel::sinc_cos(u * theta);
+  const double w1 = u * theta * sc[0] / std::sqrt(1.0 - c * c);
+  return (sc[1] - c * w1) * a + w1 * b;
+}
+
+// Level 2: the two slerps S(r0, r1, u), S(r1, r2, u) in two lanes (component by component).
+struct QuatPair {
+  simd::Pair w, x, y, z;
+};
+[[gnu::always_inline]] inline QuatPair lanes(const Quat& a, const Quat& b) noexcept {
+  return {simd::pair(a.w, b.w), simd::pair(a.x, b.x), simd::pair(a.y, b.y), simd::pair(a.z, b.z)};
+}
+[[gnu::always_inline]] inline Quat lane(const QuatPair& q, int i) noexcept { return {q.w[i], q.x[i], q.y[i], q.z[i]}; }
+
+[[gnu::always_inline]] inline void slerp_level2(const Quat& r0, const Quat& r1, const Quat& r2, double u, Quat& s0,
+                                                Quat& s1) noexcept {
+  const QuatPair a = lanes(r0, r1);
+  QuatPair b = lanes(r1, r2);
+  simd::Pair c = a.w * b.w + a.x * b.x + a.y * b.y + a.z * b.z;
+  if (!(c[0] >= 0.5 && c[1] >= 0.5)) {  // a lane with theta > pi/3 or b on the far side
+    s0 = slerp_plain(r0, r1, u);
+    s1 = slerp_plain(r1, r2, u);
+    return;
   }
-  const double w0 = cut - c * w1;
-  return w0 * a + w1 * b;
+  const simd::Pair dw = b.w - a.w, dx = b.x - a.x, dy = b.y - a.y, dz = b.z - a.z;
+  const Weights<simd::Pair> w = near_weights(c, dw * dw + dx * dx + dy * dy + dz * dz, u);
+  const QuatPair s{w.w0 * a.w + w.w1 * b.w, w.w0 * a.x + w.w1 * b.x, w.w0 * a.y + w.w1 * b.y, w.w0 * a.z + w.w1 * b.z};
+  s0 = lane(s, 0);
+  s1 = lane(s, 1);
 }
 
 // The same slerp of two jets at u (u the variable, du/du = 1): the weights' identity holds for
@@ -130,7 +164,9 @@ Eigen::Quaterniond decasteljau(const Polygon& s, double u) noexcept {
   const Quat r0 = chord(to_quat(s.p[0]), s.v[0], s.angle[0], u);
   const Quat r1 = chord(to_quat(s.p[1]), s.v[1], s.angle[1], u);
   const Quat r2 = chord(to_quat(s.p[2]), s.v[2], s.angle[2], u);
-  return to_eigen(slerp_plain(slerp_plain(r0, r1, u), slerp_plain(r1, r2, u), u));
+  Quat s0, s1;
+  slerp_level2(r0, r1, r2, u, s0, s1);
+  return to_eigen(slerp_plain(s0, s1, u));
 }
 
 PointJet decasteljau_jet(const Polygon& s, double u) noexcept {

@@ -45,6 +45,56 @@ TEST(TrigKernels, sin_cos_small_is_within_four_ulp_on_the_half_circle) {
   EXPECT_LE(worst_c, 4.0) << "seed " << rng.seed();
 }
 
+TEST(TrigKernels, sinc_cos_pairs_are_within_four_ulp_on_the_half_circle) {
+  // sinc_cos(x) = {sin x / x, cos x} in one pair, and the two-argument form lane by lane: the same
+  // values bit for bit, within 4 ulp of long-double sin(x)/x and cos x (cos in ulps of 1/2 as above).
+  test::Random rng;
+  const std::size_t n = test::Random::count(200000);
+  double worst_s = 0.0, worst_c = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double x = i < 4 ? std::array<double, 4>{0.0, 1e-300, pi / 2, -pi / 2}[i]
+                           : (i % 2 == 0 ? rng.uniform(-pi / 2, pi / 2) : std::pow(10.0, rng.uniform(-9.0, 0.0)));
+    const double other = rng.uniform(-pi / 2, pi / 2);
+    const simd::Pair one = kernel::sinc_cos(x);
+    simd::Pair sinc, cos;
+    kernel::sinc_cos(simd::pair(x, other), sinc, cos);
+    ASSERT_EQ(one[0], sinc[0]) << x;
+    ASSERT_EQ(one[1], cos[0]) << x;
+    const simd::Pair again = kernel::sinc_cos(other);
+    ASSERT_EQ(again[0], sinc[1]) << other;
+    ASSERT_EQ(again[1], cos[1]) << other;
+    const long double lx = x;
+    const long double want_s = x == 0.0 ? 1.0L : std::sin(lx) / lx;
+    worst_s = std::max(worst_s, ulps(one[0], want_s));
+    worst_c = std::max(worst_c, ulps(one[1] + 0.5, std::cos(lx) + 0.5L) / 2.0);
+  }
+  EXPECT_EQ(kernel::sinc_cos(0.0)[0], 1.0);
+  EXPECT_EQ(kernel::sinc_cos(0.0)[1], 1.0);
+  std::printf("worst: sinc %.3g ulp, cos %.3g ulp\n", worst_s, worst_c);
+  EXPECT_LE(worst_s, 4.0) << "seed " << rng.seed();
+  EXPECT_LE(worst_c, 4.0) << "seed " << rng.seed();
+}
+
+TEST(TrigKernels, asin_ratio_is_within_four_ulp_up_to_a_sine_of_one_half) {
+  // asin(sqrt z) / sqrt z on [0, 1/4], uniform and log-uniform z, the ends, scalar and pair.
+  test::Random rng;
+  const std::size_t n = test::Random::count(200000);
+  double worst = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double z = i < 3 ? std::array<double, 3>{0.0, 1e-300, 0.25}[i]
+                           : (i % 2 == 0 ? rng.uniform(0.0, 0.25) : 0.25 * std::pow(10.0, rng.uniform(-16.0, 0.0)));
+    const double got = kernel::asin_ratio(z);
+    const long double lz = z;
+    const long double want = z == 0.0 ? 1.0L : std::asin(std::sqrt(lz)) / std::sqrt(lz);
+    worst = std::max(worst, ulps(got, want));
+    const simd::Pair two = kernel::asin_ratio(simd::pair(z, 0.25 - z));
+    ASSERT_EQ(two[0], got) << z;
+    ASSERT_EQ(two[1], kernel::asin_ratio(0.25 - z)) << z;
+  }
+  std::printf("worst: %.3g ulp\n", worst);
+  EXPECT_LE(worst, 4.0) << "seed " << rng.seed();
+}
+
 TEST(TrigKernels, atan_unit_is_within_four_ulp_on_zero_to_one) {
   test::Random rng;
   const std::size_t n = test::Random::count(200000);

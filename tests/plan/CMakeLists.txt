@@ -8,6 +8,10 @@ rotrax_add_test(rotrax_plan_plan_test SOURCES plan_test.cpp)
 rotrax_add_test(rotrax_plan_amc_test SOURCES amc_test.cpp)
 rotrax_add_test(rotrax_plan_eigen_baseline_test SOURCES eigen_baseline_test.cpp)
 rotrax_add_test(rotrax_plan_decasteljau_test SOURCES decasteljau_test.cpp)
+# The same test on the portable scalar fallback of rotrax/math/pair.hpp (ROTRAX_SCALAR_PAIR): the
+# kernel is compiled into the test, so the library's SSE2 build of it is not linked.
+rotrax_add_test(rotrax_plan_decasteljau_scalar_test PREFIX scalar_pair. DEFINES ROTRAX_SCALAR_PAIR
+  SOURCES decasteljau_test.cpp ${PROJECT_SOURCE_DIR}/src/plan/decasteljau.cpp)
 if(TARGET rotrax_bench)
   target_sources(rotrax_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../bench/bench_plan.cpp)
 endif()

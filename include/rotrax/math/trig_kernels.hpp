@@ -11,6 +11,9 @@
 #include <cmath>
 #include <cstddef>
 #include <numbers>
+#include <type_traits>
+
+#include "rotrax/math/pair.hpp"
 
 namespace rotrax::kernel {
 
@@ -34,9 +37,21 @@ constexpr std::array<double, 10> atan_taylor() {
   for (int k = 0; k < 10; ++k) c[k] = (k % 2 == 0 ? 1.0 : -1.0) / (2.0 * k + 1);
   return c;
 }
+// Taylor coefficients of asin(y)/y in z = y^2 after the leading 1: c_1 .. c_22 with c_0 = 1,
+// c_k = c_{k-1} (2k-1)^2 / (2k (2k+1)).
+constexpr std::array<double, 22> asin_taylor_tail() {
+  std::array<double, 22> t{};
+  double c = 1.0;
+  for (int k = 1; k <= 22; ++k) {
+    c *= ((2.0 * k - 1) * (2.0 * k - 1)) / ((2.0 * k) * (2.0 * k + 1));
+    t[static_cast<std::size_t>(k - 1)] = c;
+  }
+  return t;
+}
 inline constexpr auto kSin = sin_taylor();
 inline constexpr auto kCos = cos_taylor();
 inline constexpr auto kAtan = atan_taylor();
+inline constexpr auto kAsinTail = asin_taylor_tail();
 
 // sum_{k >= 1} c[k] y^(k-1) by Estrin's scheme (independent partial sums instead of one Horner
 // chain). The callers add the leading term c[0] last, so the rounding of the tail, a small
@@ -52,6 +67,52 @@ template <std::size_t N>
   return (q0 + q1 * y2) + (q2 + q3 * y2) * y4 + (q4 + q5 * y2) * y8;
 }
 
+// sum_k c[k] y^k by Estrin's scheme for any length: pairs c[2i] + c[2i+1] y, then the same on
+// those in y^2, and so on (depth log2 N instead of a chain of N). T is double or simd::Pair (two
+// polynomials at once); the coefficients C are doubles or pairs (one polynomial per lane).
+template <class T, class C>
+[[gnu::always_inline]] constexpr T lift(C c) noexcept {
+  if constexpr (std::is_same_v<T, C>) {
+    return c;
+  } else {
+    return T{c, c};
+  }
+}
+template <class T, class C, std::size_t N>
+[[gnu::always_inline]] inline T estrin(const std::array<C, N>& c, T y) noexcept {
+  if constexpr (N == 1) {
+    return lift<T>(c[0]);
+  } else {
+    std::array<T, (N + 1) / 2> p{};
+#pragma GCC unroll 16
+    for (std::size_t i = 0; i < N / 2; ++i) p[i] = c[2 * i] + c[2 * i + 1] * y;
+    if constexpr (N % 2 == 1) p[N / 2] = lift<T>(c[N - 1]);
+    return estrin(p, y * y);
+  }
+}
+
+// The Taylor tails of sin(x)/x and cos x in y = x^2 side by side, lane 0 and lane 1: c_1 .. c_11
+// of each (one more term of sin than sin_cos_small uses: the same length for both lanes).
+constexpr std::array<simd::Pair, 11> sinc_cos_tail() {
+  std::array<simd::Pair, 11> t{};
+  double s = 1.0, c = 1.0;
+  for (int k = 1; k <= 11; ++k) {
+    s = -s / ((2.0 * k) * (2.0 * k + 1));
+    c = -c / ((2.0 * k - 1) * (2.0 * k));
+    t[static_cast<std::size_t>(k - 1)] = simd::pair(s, c);
+  }
+  return t;
+}
+inline constexpr auto kSincCosTail = sinc_cos_tail();
+// The same tails one at a time (for two arguments in two lanes).
+constexpr std::array<double, 11> lane_tail(int lane) {
+  std::array<double, 11> t{};
+  for (std::size_t k = 0; k < 11; ++k) t[k] = kSincCosTail[k][lane];
+  return t;
+}
+inline constexpr auto kSincTail = lane_tail(0);
+inline constexpr auto kCosTail = lane_tail(1);
+
 }  // namespace detail
 
 // sin x and cos x for |x| <= pi/2 [rad]: Taylor series to x^21 / x^22 in x^2. The series
@@ -61,6 +122,34 @@ template <std::size_t N>
   const double x2 = x * x;
   sn = x + (x * x2) * detail::estrin_tail(detail::kSin, x2);
   cs = 1.0 + x2 * detail::estrin_tail(detail::kCos, x2);
+}
+
+// {sin(x) / x, cos x} for |x| <= pi/2 [rad]: the Taylor series to x^22 (sin x / x) and x^22
+// (cos x), both in one Estrin evaluation on a pair. The series alternate with decreasing terms
+// there, so the error is below the first omitted term, (pi/2)^24 / 24! < 3e-19, plus rounding;
+// no division and no special case at x = 0 (exactly {1, 1}).
+[[gnu::always_inline]] inline simd::Pair sinc_cos(double x) noexcept {
+  const double x2 = x * x;
+  return 1.0 + x2 * detail::estrin(detail::kSincCosTail, simd::pair(x2, x2));
+}
+// The same for two arguments, lane by lane: sinc = {sin x0 / x0, sin x1 / x1}, cos likewise.
+[[gnu::always_inline]] inline void sinc_cos(simd::Pair x, simd::Pair& sinc, simd::Pair& cos) noexcept {
+  const simd::Pair x2 = x * x;
+  sinc = 1.0 + x2 * detail::estrin(detail::kSincTail, x2);
+  cos = 1.0 + x2 * detail::estrin(detail::kCosTail, x2);
+}
+
+// asin(sqrt z) / sqrt z for 0 <= z <= 1/4 (the angle over its sine, for sines up to 1/2), by its
+// Taylor series sum c_k z^k, c_k = (2k)! / (4^k (k!)^2 (2k+1)), to z^22. The terms are positive
+// and each is at most z times the one before, so the omitted tail is below
+// c_23 z^23 / (1 - z) <= 4/3 * 2.5e-3 * 4^-23 = 4.7e-17 (0.2 ulp of the result, which is in
+// [1, pi/3 / (1/2)] = [1, 1.05]); rounding adds a few ulp (tests/math/trig_kernels_test.cpp).
+// Why not libm: asin is ~20 ns a call here and this needs no square root before it (the caller
+// has z = sin^2, e.g. from a chord length).
+// T is double or simd::Pair (lane by lane).
+template <class T>
+[[gnu::always_inline]] inline T asin_ratio(T z) noexcept {
+  return 1.0 + z * detail::estrin(detail::kAsinTail, z);
 }
 
 // atan(y / x) [rad] in [0, pi/4] for 0 <= y <= x, x > 0, with one division: the ratio is reduced

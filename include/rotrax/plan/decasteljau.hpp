@@ -4,15 +4,18 @@
 //
 // Level 1 has fixed ends: r_i(u) = slerp(p_i, p_{i+1}, u) = p_i exp(u v_i) with
 // v_i = log(p_i^* p_{i+1}) on the shortest arc, computed once per segment (polygon()), so level 1
-// costs one sin/cos of u |v_i| per point and no inverse trigonometry (a precomputed unit tangent
+// costs one sinc/cos of u |v_i| per point and no inverse trigonometry (a precomputed unit tangent
 // p_i (0, v_i/|v_i|) would save the product but costs 96 bytes per segment, over the README's
 // memory figure for a million waypoints). Levels 2 and 3 slerp points
 // that move with u: s_j = slerp(r_j, r_{j+1}, u), q = slerp(s_0, s_1, u), each by its weights
 // q = w0 a + w1 b' (b' = +-b on a's side), w1 = sin(u theta) / sin(theta),
-// w0 = cos(u theta) - cos(theta) w1, with theta the angle between a and b' in [0, pi/2]: acos(c)
-// below c = a . b' = 1/2, else 2 asin(|b' - a| / 2) (each accurate on its side), and sin and cos of
-// u theta by the inline Taylor kernel (rotrax/math/trig_kernels.hpp). Below theta = 1e-4 rad,
-// w1 = u sinc(u theta) / sinc(theta) by series (no 0/0 for equal points).
+// w0 = cos(u theta) - cos(theta) w1, with theta the angle between a and b' in [0, pi/2]. For
+// c = a . b' >= 1/2, from e = |b' - a|^2 = 4 sin^2(theta/2): theta = sqrt(e) asin(s)/s with
+// s = sin(theta/2) by a series in s^2 = e/4 (rotrax/math/trig_kernels.hpp: no libm call, no
+// 0/0 at theta = 0), w1 = u sinc(u theta) theta / sin(theta); below c = 1/2 theta = acos(c). Sines
+// and cosines by the inline Taylor kernels. Level 2's two slerps run side by side in the two
+// lanes of a simd::Pair (rotrax/math/pair.hpp: SSE2 on x86-64, a scalar struct elsewhere), one
+// lane's arithmetic the same as the one-slerp code's; a lane with c < 1/2 sends both to it.
 // Invariants: the result is unit to rounding (~1e-16) and equals the six-slerp De Casteljau of
 // the same control points up to sign (tests/plan/decasteljau_test.cpp: 1e-12, at near-identical,
 // near-antipodal and random points); q(0) = p_0, q(1) = +-p_3. No allocation, noexcept.
