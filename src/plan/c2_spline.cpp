@@ -10,6 +10,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "rotrax/math/pair.hpp"
 #include "rotrax/math/rotation.hpp"
 #include "rotrax/math/trig_kernels.hpp"
 
@@ -31,57 +32,60 @@ constexpr std::array<double, kTerms> series(int offset) {
 constexpr auto kA = series(2);
 constexpr auto kB = series(3);
 
-// f(x), f'(x), f''(x) of a power series by Horner.
-struct Series3 {
-  double f, f1, f2;
-};
-inline Series3 horner(const std::array<double, kTerms>& c, double x) noexcept {
-  double f = c[kTerms - 1], f1 = 0.0, f2 = 0.0;
-  for (int k = kTerms - 2; k >= 0; --k) {
-    f2 = f2 * x + 2.0 * f1;
-    f1 = f1 * x + f;
-    f = f * x + c[k];
-  }
-  return {f, f1, f2};
-}
+// a (lane 0) and b (lane 1) side by side, and the coefficients of their first and second
+// derivatives in x: f = sum c_k x^k, f' = sum (k+1) c_{k+1} x^k, f'' = sum (k+2)(k+1) c_{k+2} x^k.
+constexpr std::array<simd::Pair, kTerms> kAB = [] {
+  std::array<simd::Pair, kTerms> t{};
+  for (std::size_t k = 0; k < kTerms; ++k) t[k] = simd::pair(kA[k], kB[k]);
+  return t;
+}();
+constexpr std::array<simd::Pair, kTerms - 1> kAB1 = [] {
+  std::array<simd::Pair, kTerms - 1> t{};
+  for (std::size_t k = 0; k + 1 < kTerms; ++k) t[k] = static_cast<double>(k + 1) * kAB[k + 1];
+  return t;
+}();
+constexpr std::array<simd::Pair, kTerms - 2> kAB2 = [] {
+  std::array<simd::Pair, kTerms - 2> t{};
+  for (std::size_t k = 0; k + 2 < kTerms; ++k) t[k] = static_cast<double>((k + 2) * (k + 1)) * kAB[k + 2];
+  return t;
+}();
 
 // The scalar functions of theta in J_r and its derivatives.
 struct Coefficients {
   double a, b, A1, A2, B1, B2;
-  double half_sin, half_cos;  // sin(theta/2), cos(theta/2)
-  double sinc_half;           // sin(theta/2) / theta
+  double half_cos;   // cos(theta/2)
+  double sinc_half;  // sin(theta/2) / theta
 };
 
-inline Coefficients coefficients(double x) noexcept {
+[[gnu::always_inline]] inline Coefficients coefficients(double x) noexcept {
   Coefficients k;
-  const double theta = std::sqrt(x);
-  const double half = 0.5 * theta;
-  if (half <= 0.5 * std::numbers::pi) {
-    kernel::sin_cos_small(half, k.half_sin, k.half_cos);
-  } else {
-    k.half_sin = std::sin(half);
-    k.half_cos = std::cos(half);
-  }
   if (x < 1.0) {
-    const Series3 sa = horner(kA, x), sb = horner(kB, x);
-    k.a = sa.f;
-    k.A1 = 2.0 * sa.f1;
-    k.A2 = 4.0 * sa.f2;
-    k.b = sb.f;
-    k.B1 = 2.0 * sb.f1;
-    k.B2 = 4.0 * sb.f2;
-    // sin(theta/2)/theta = (1/2) sum (-1)^k (theta/2)^2k / (2k+1)!: to (theta/2)^8 below theta = 1e-2,
-    // else the quotient (no cancellation).
-    if (theta < 1e-2) {
-      const double y = 0.25 * x;
-      k.sinc_half = 0.5 * (1.0 - y / 6.0 * (1.0 - y / 20.0 * (1.0 - y / 42.0)));
-    } else {
-      k.sinc_half = k.half_sin / theta;
-    }
+    // The three series by Estrin (kernel::estrin), a and b in the two lanes of each; the half
+    // angle's sine and cosine from (theta/2)^2 = x/4 by the kernel's series (no square root).
+    const simd::Pair xx = simd::pair(x, x);
+    const simd::Pair f = kernel::estrin(kAB, xx), f1 = kernel::estrin(kAB1, xx), f2 = kernel::estrin(kAB2, xx);
+    k.a = f[0];
+    k.b = f[1];
+    k.A1 = 2.0 * f1[0];
+    k.B1 = 2.0 * f1[1];
+    k.A2 = 4.0 * f2[0];
+    k.B2 = 4.0 * f2[1];
+    const simd::Pair h = kernel::sinc_cos_sq(0.25 * x);  // {sin(theta/2) / (theta/2), cos(theta/2)}
+    k.sinc_half = 0.5 * h[0];
+    k.half_cos = h[1];
     return k;
   }
-  const double s = 2.0 * k.half_sin * k.half_cos;    // sin theta
-  const double omc = 2.0 * k.half_sin * k.half_sin;  // 1 - cos theta
+  const double theta = std::sqrt(x);
+  const double half = 0.5 * theta;
+  double half_sin;
+  if (half <= 0.5 * std::numbers::pi) {
+    kernel::sin_cos_small(half, half_sin, k.half_cos);
+  } else {
+    half_sin = std::sin(half);
+    k.half_cos = std::cos(half);
+  }
+  const double s = 2.0 * half_sin * k.half_cos;  // sin theta
+  const double omc = 2.0 * half_sin * half_sin;  // 1 - cos theta
   const double c = 1.0 - omc;
   // One division: the powers of 1/theta by products (theta >= 1 here, no overflow).
   const double i1 = 1.0 / theta, i2 = i1 * i1, i3 = i2 * i1, i4 = i2 * i2;
@@ -92,7 +96,7 @@ inline Coefficients coefficients(double x) noexcept {
   k.A2 = (x * c - 5.0 * theta * s + 8.0 * omc) * i6;
   k.B1 = (3.0 * s - 2.0 * theta - theta * c) * i5;
   k.B2 = (x * s + 7.0 * theta * c + 8.0 * theta - 15.0 * s) * i7;
-  k.sinc_half = k.half_sin * i1;
+  k.sinc_half = half_sin * i1;
   return k;
 }
 
@@ -130,8 +134,9 @@ namespace {
 //   J' w = -a' (r x w) - a (v x w) + b' ((r.w) r - x w) + b ((v.w) r + (r.w) v - 2 s w)
 //   J'' v = -a'' (r x v) + a (v x v') + b'' (s r - x v) + 2 b' ((v.v) r - s v)
 //           + b ((v'.v) r - 2 (r.v') v + s v')
-inline Motion motion(const Eigen::Vector3d& r, const Eigen::Vector3d& v, const Eigen::Vector3d& vd,
-                     const Eigen::Vector3d& vdd, const Coefficients& k) noexcept {
+[[gnu::always_inline]] inline Motion motion(const Eigen::Vector3d& r, const Eigen::Vector3d& v,
+                                            const Eigen::Vector3d& vd, const Eigen::Vector3d& vdd,
+                                            const Coefficients& k) noexcept {
   const double x = r.squaredNorm(), one_bx = 1.0 - k.b * x;
   const double s = r.dot(v), r_vd = r.dot(vd), r_vdd = r.dot(vdd), vv = v.squaredNorm(), v_vd = v.dot(vd);
   const double sd = vv + r_vd;
@@ -170,8 +175,11 @@ Motion evaluate(const Segment& s, double u) noexcept {
   const double ih = 1.0 / s.h;
   const Coefficients k = coefficients(r.squaredNorm());
   Motion m = motion(r, ih * r1, (ih * ih) * r2, (ih * ih * ih) * r3, k);
-  const Eigen::Quaterniond e(k.half_cos, k.sinc_half * r.x(), k.sinc_half * r.y(), k.sinc_half * r.z());
-  m.q = s.base * e;
+  // q = base exp(r) with exp(r) = (cos(theta/2), sin(theta/2)/theta r), the product by components.
+  const double ew = k.half_cos, ex = k.sinc_half * r.x(), ey = k.sinc_half * r.y(), ez = k.sinc_half * r.z();
+  const double bw = s.base.w(), bx = s.base.x(), by = s.base.y(), bz = s.base.z();
+  m.q = Eigen::Quaterniond(bw * ew - bx * ex - by * ey - bz * ez, bw * ex + bx * ew + by * ez - bz * ey,
+                           bw * ey - bx * ez + by * ew + bz * ex, bw * ez + bx * ey - by * ex + bz * ew);
   return m;
 }
 
@@ -251,7 +259,8 @@ std::vector<Segment> build(const std::vector<Eigen::Quaterniond>& q, const std::
     c.A1 = k.A1;
     c.B1 = k.B1;
     // g of A = I + K/2 + g K^2 from the half-angle sine and cosine already at hand (inverse_g).
-    c.g = x < 1e-2 ? inverse_g(x) : 1.0 / x - k.half_cos / (2.0 * std::sqrt(x) * k.half_sin);
+    // (2 theta sin(theta/2) = 2 x sinc_half with sinc_half = sin(theta/2) / theta.)
+    c.g = x < 1e-2 ? inverse_g(x) : 1.0 / x - k.half_cos / (2.0 * x * k.sinc_half);
     chord_rate = std::max(chord_rate, std::sqrt(x) / c.h);
   }
   const bool rest = ends == EndRule::rest;

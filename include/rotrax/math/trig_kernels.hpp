@@ -67,9 +67,7 @@ template <std::size_t N>
   return (q0 + q1 * y2) + (q2 + q3 * y2) * y4 + (q4 + q5 * y2) * y8;
 }
 
-// sum_k c[k] y^k by Estrin's scheme for any length: pairs c[2i] + c[2i+1] y, then the same on
-// those in y^2, and so on (depth log2 N instead of a chain of N). T is double or simd::Pair (two
-// polynomials at once); the coefficients C are doubles or pairs (one polynomial per lane).
+// c as a T: a double as is, or both lanes of a pair.
 template <class T, class C>
 [[gnu::always_inline]] constexpr T lift(C c) noexcept {
   if constexpr (std::is_same_v<T, C>) {
@@ -78,18 +76,25 @@ template <class T, class C>
     return T{c, c};
   }
 }
+}  // namespace detail
+
+// sum_k c[k] y^k by Estrin's scheme for any length: pairs c[2i] + c[2i+1] y, then the same on
+// those in y^2, and so on (depth log2 N instead of a chain of N). T is double or simd::Pair (two
+// polynomials at once); the coefficients C are doubles or pairs (one polynomial per lane).
 template <class T, class C, std::size_t N>
 [[gnu::always_inline]] inline T estrin(const std::array<C, N>& c, T y) noexcept {
   if constexpr (N == 1) {
-    return lift<T>(c[0]);
+    return detail::lift<T>(c[0]);
   } else {
     std::array<T, (N + 1) / 2> p{};
 #pragma GCC unroll 16
     for (std::size_t i = 0; i < N / 2; ++i) p[i] = c[2 * i] + c[2 * i + 1] * y;
-    if constexpr (N % 2 == 1) p[N / 2] = lift<T>(c[N - 1]);
+    if constexpr (N % 2 == 1) p[N / 2] = detail::lift<T>(c[N - 1]);
     return estrin(p, y * y);
   }
 }
+
+namespace detail {
 
 // The Taylor tails of sin(x)/x and cos x in y = x^2 side by side, lane 0 and lane 1: c_1 .. c_11
 // of each (one more term of sin than sin_cos_small uses: the same length for both lanes).
@@ -124,19 +129,20 @@ inline constexpr auto kCosTail = lane_tail(1);
   cs = 1.0 + x2 * detail::estrin_tail(detail::kCos, x2);
 }
 
-// {sin(x) / x, cos x} for |x| <= pi/2 [rad]: the Taylor series to x^22 (sin x / x) and x^22
+// {sin(x) / x, cos x} for |x| <= pi/2 [rad], from x (sinc_cos) or from x^2 (sinc_cos_sq, no square
+// root needed where the square is at hand): the Taylor series to x^22 (sin x / x) and x^22
 // (cos x), both in one Estrin evaluation on a pair. The series alternate with decreasing terms
 // there, so the error is below the first omitted term, (pi/2)^24 / 24! < 3e-19, plus rounding;
 // no division and no special case at x = 0 (exactly {1, 1}).
-[[gnu::always_inline]] inline simd::Pair sinc_cos(double x) noexcept {
-  const double x2 = x * x;
-  return 1.0 + x2 * detail::estrin(detail::kSincCosTail, simd::pair(x2, x2));
+[[gnu::always_inline]] inline simd::Pair sinc_cos_sq(double x2) noexcept {
+  return 1.0 + x2 * estrin(detail::kSincCosTail, simd::pair(x2, x2));
 }
+[[gnu::always_inline]] inline simd::Pair sinc_cos(double x) noexcept { return sinc_cos_sq(x * x); }
 // The same for two arguments, lane by lane: sinc = {sin x0 / x0, sin x1 / x1}, cos likewise.
 [[gnu::always_inline]] inline void sinc_cos(simd::Pair x, simd::Pair& sinc, simd::Pair& cos) noexcept {
   const simd::Pair x2 = x * x;
-  sinc = 1.0 + x2 * detail::estrin(detail::kSincTail, x2);
-  cos = 1.0 + x2 * detail::estrin(detail::kCosTail, x2);
+  sinc = 1.0 + x2 * estrin(detail::kSincTail, x2);
+  cos = 1.0 + x2 * estrin(detail::kCosTail, x2);
 }
 
 // asin(sqrt z) / sqrt z for 0 <= z <= 1/4 (the angle over its sine, for sines up to 1/2), by its
@@ -149,7 +155,7 @@ inline constexpr auto kCosTail = lane_tail(1);
 // T is double or simd::Pair (lane by lane).
 template <class T>
 [[gnu::always_inline]] inline T asin_ratio(T z) noexcept {
-  return 1.0 + z * detail::estrin(detail::kAsinTail, z);
+  return 1.0 + z * estrin(detail::kAsinTail, z);
 }
 
 // atan(y / x) [rad] in [0, pi/4] for 0 <= y <= x, x > 0, with one division: the ratio is reduced
