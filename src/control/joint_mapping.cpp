@@ -137,18 +137,26 @@ JointSolution JointMapping::solve(const Eigen::Quaterniond& q, const EulerAngles
 JointSolution JointMapping::solve(const Eigen::Quaterniond& q, const EulerAngles& principal,
                                   const EulerTrig& principal_trig, const Eigen::Vector3d& omega,
                                   const double* previous) const noexcept {
-  const auto& js = mount_.joints;
   EulerAngles e = principal;
   EulerTrig trig = principal_trig;
-  if (previous != nullptr) {
-    Eigen::Vector3d p = Eigen::Vector3d::Zero();  // 2 joints: the dropped angle is nearest to 0
-    for (std::size_t i = 0; i < n_; ++i) p[static_cast<Eigen::Index>(i)] = (previous[i] - js[i].offset) * js[i].sign;
-    e = nearest_equivalent(q, principal, principal_trig, chain_, p, trig);
-  }
-  const double s2 = trig.s[1], c2 = trig.c[1];
+  if (previous != nullptr) e = nearest_equivalent(q, principal, principal_trig, chain_, chain_previous(previous), trig);
   Eigen::Vector3d rates;
   const bool damped = rates_from(e.angles, chain_, omega, trig, rates);
+  return from_chain(e, trig, rates, damped, previous != nullptr);
+}
 
+Eigen::Vector3d JointMapping::chain_previous(const double* previous) const noexcept {
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();  // 2 joints: the dropped angle is nearest to 0
+  for (std::size_t i = 0; i < n_; ++i) {
+    p[static_cast<Eigen::Index>(i)] = (previous[i] - mount_.joints[i].offset) * mount_.joints[i].sign;
+  }
+  return p;
+}
+
+JointSolution JointMapping::from_chain(const EulerAngles& e, const EulerTrig& trig, const Eigen::Vector3d& rates,
+                                       bool damped, bool has_previous) const noexcept {
+  const auto& js = mount_.joints;
+  const double s2 = trig.s[1], c2 = trig.c[1];
   JointSolution s;
   s.gimbal_lock = damped || e.gimbal_lock;
   s.singularity = chain_.proper() ? std::abs(s2) : std::abs(c2);
@@ -158,7 +166,7 @@ JointSolution JointMapping::solve(const Eigen::Quaterniond& q, const EulerAngles
     const JointSpec& j = js[i];
     const auto k = static_cast<Eigen::Index>(i);
     double pos = j.sign * e.angles[k] + j.offset;
-    if (previous == nullptr && (pos < j.min || pos > j.max)) {
+    if (!has_previous && (pos < j.min || pos > j.max)) {
       // Whole turns into the limits when the principal angle is outside them.
       const double shifted = pos + 2.0 * pi * std::ceil((j.min - pos) / (2.0 * pi));
       if (shifted >= j.min && shifted <= j.max) pos = shifted;

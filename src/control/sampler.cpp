@@ -64,25 +64,45 @@ Setpoint to_setpoint(double t, const State& s, EulerConvention euler, const Join
   // One decomposition serves the setpoint's Euler angles and, when the mount's chain is the same
   // convention (the usual pan-tilt: ZYX), the joints; it also gives the angles' sines and cosines,
   // so the rates below need no trigonometric call.
-  EulerTrig principal_trig, trig;
+  EulerTrig principal_trig;
   const EulerAngles principal = to_euler(sp.q, euler, principal_trig);
-  EulerAngles e = principal;
-  trig = principal_trig;
-  if (previous != nullptr) e = nearest_equivalent(sp.q, principal, principal_trig, euler, previous->euler, trig);
+  const bool shared = joints != nullptr && joints->chain() == euler;
+  const std::size_t n = joints != nullptr ? joints->size() : 0;
+  const double* prev =
+      previous != nullptr && joints != nullptr && previous->joint_count == n ? previous->joint_pos.data() : nullptr;
+  // Shared, with both previous values: both nearest equivalents at once (angles whose previous
+  // values agree are computed once), and the joints' rates from the Euler rates: away from the
+  // damped zone they are the same closed form on sines and cosines that differ only by exact sign
+  // changes, so equal bit for bit (the middle rate negated between the two triples).
+  NearestTriple ne{principal, principal_trig, false}, nj = ne;
+  const bool both = shared && previous != nullptr && prev != nullptr;
+  if (both) {
+    nearest_equivalents(sp.q, principal, principal_trig, euler, previous->euler, joints->chain_previous(prev), ne, nj);
+  } else if (previous != nullptr) {
+    ne.angles = nearest_equivalent(sp.q, principal, principal_trig, euler, previous->euler, ne.trig);
+  }
+  const EulerAngles& e = ne.angles;
   sp.euler = e.angles;
   // Euler rates from omega through the inverse Euler-rate Jacobian (damped near gimbal lock):
   // the one velocity feed-forward of an Euler stream.
   Eigen::Vector3d rates;
-  (void)euler_rates(sp.euler, trig, euler, sp.omega, rates);
+  const bool damped = euler_rates(sp.euler, ne.trig, euler, sp.omega, rates);
   sp.euler_vel = rates;
-  const bool shared = joints != nullptr && joints->chain() == euler;
   // With a shared convention the joints' flag below is the same test on an equivalent middle angle.
   sp.gimbal_lock = e.gimbal_lock || (!shared && near_gimbal_lock(e.angles[1], euler));
   if (joints != nullptr) {
-    const std::size_t n = joints->size();
-    const double* prev = previous != nullptr && previous->joint_count == n ? previous->joint_pos.data() : nullptr;
-    const JointSolution j =
-        shared ? joints->solve(sp.q, principal, principal_trig, sp.omega, prev) : joints->solve(sp.q, sp.omega, prev);
+    JointSolution j;
+    if (both) {
+      Eigen::Vector3d joint_rates = rates;
+      if (damped) {
+        (void)euler_rates(nj.angles.angles, nj.trig, euler, sp.omega, joint_rates);
+      } else if (nj.second != ne.second) {
+        joint_rates[1] = -joint_rates[1];
+      }
+      j = joints->from_chain(nj.angles, nj.trig, joint_rates, damped, true);
+    } else {
+      j = shared ? joints->solve(sp.q, principal, principal_trig, sp.omega, prev) : joints->solve(sp.q, sp.omega, prev);
+    }
     sp.joint_count = static_cast<std::uint8_t>(n);
     for (std::size_t i = 0; i < n; ++i) {
       sp.joint_pos[i] = j.pos[i];

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "euler_nearest.hpp"
 #include "rotrax/math/trig_kernels.hpp"
 
 namespace rotrax {
@@ -41,13 +42,6 @@ double wrap(double x) noexcept {
     return x - 2.0 * pi;
   }
   return x;
-}
-
-// The equivalent of x (mod 2 pi) nearest to p: x + 2 pi round((p - x) / (2 pi)); the call to round
-// is skipped where its result is 0 (|y| < 1/2, the usual case), which gives the same bits.
-double nearest(double x, double p) noexcept {
-  const double y = (p - x) * (0.5 / pi);
-  return x + 2.0 * pi * (std::abs(y) < 0.5 ? 0.0 : std::round(y));
 }
 
 enum class Lock { None, Zero, Pi };  // proper-form middle angle away from, at 0, at pi
@@ -305,18 +299,9 @@ EulerAngles to_euler(const Eigen::Quaterniond& q, EulerConvention c, EulerTrig& 
 
 namespace {
 
-// Away from gimbal lock: the two triples of one rotation are (a1, a2, a3) and
-// (a1 + pi, pi - a2, a3 + pi) for Tait-Bryan, (a1 + pi, -a2, a3 + pi) for proper Euler, each angle
-// also mod 2 pi; the nearer to p wins (the first on a tie).
-// `second` tells which was taken.
 EulerAngles nearest_regular(const Eigen::Vector3d& a, EulerConvention c, const Eigen::Vector3d& p,
-                            bool* second = nullptr) noexcept {
-  const Eigen::Vector3d one(nearest(a[0], p[0]), nearest(a[1], p[1]), nearest(a[2], p[2]));
-  const double mid = c.proper() ? -a[1] : pi - a[1];
-  const Eigen::Vector3d two(nearest(a[0] + pi, p[0]), nearest(mid, p[1]), nearest(a[2] + pi, p[2]));
-  const bool first = (one - p).squaredNorm() <= (two - p).squaredNorm();
-  if (second != nullptr) *second = !first;
-  return EulerAngles{first ? one : two, false};
+                            bool& second) noexcept {
+  return euler_detail::choose(euler_detail::candidates(a, c, p), p, second);
 }
 
 }  // namespace
@@ -324,7 +309,8 @@ EulerAngles nearest_regular(const Eigen::Vector3d& a, EulerConvention c, const E
 EulerAngles nearest_equivalent(const Eigen::Quaterniond& q, const EulerAngles& principal, EulerConvention c,
                                const Eigen::Vector3d& previous) noexcept {
   if (principal.gimbal_lock) return to_euler(q, c, previous);
-  return nearest_regular(principal.angles, c, previous);
+  bool second = false;
+  return nearest_regular(principal.angles, c, previous, second);
 }
 
 EulerAngles nearest_equivalent(const Eigen::Quaterniond& q, const EulerAngles& principal,
@@ -336,32 +322,40 @@ EulerAngles nearest_equivalent(const Eigen::Quaterniond& q, const EulerAngles& p
     return e;
   }
   bool second = false;
-  const EulerAngles e = nearest_regular(principal.angles, c, previous, &second);
-  // Whole turns leave sines and cosines as they are; the second triple adds pi to a1 and a3 and
-  // takes pi - a2 (Tait-Bryan) or -a2 (proper).
-  trig = principal_trig;
-  if (second) {
-    for (int n : {0, 2}) {
-      trig.s[n] = -trig.s[n];
-      trig.c[n] = -trig.c[n];
-    }
-    if (c.proper()) {
-      trig.s[1] = -trig.s[1];
-    } else {
-      trig.c[1] = -trig.c[1];
-    }
-  }
+  const EulerAngles e = nearest_regular(principal.angles, c, previous, second);
+  trig = euler_detail::chosen_trig(principal_trig, c, second);
   return e;
+}
+
+void nearest_equivalents(const Eigen::Quaterniond& q, const EulerAngles& principal, const EulerTrig& principal_trig,
+                         EulerConvention c, const Eigen::Vector3d& previous_a, const Eigen::Vector3d& previous_b,
+                         NearestTriple& a, NearestTriple& b) noexcept {
+  if (principal.gimbal_lock) {
+    a.angles = nearest_equivalent(q, principal, principal_trig, c, previous_a, a.trig);
+    b.angles = nearest_equivalent(q, principal, principal_trig, c, previous_b, b.trig);
+    a.second = b.second = false;
+    return;
+  }
+  const euler_detail::Candidates ka = euler_detail::candidates(principal.angles, c, previous_a);
+  const euler_detail::Candidates kb = euler_detail::candidates(principal.angles, c, previous_b, ka, previous_a);
+  a.angles = euler_detail::choose(ka, previous_a, a.second);
+  b.angles = euler_detail::choose(kb, previous_b, b.second);
+  a.trig = euler_detail::chosen_trig(principal_trig, c, a.second);
+  b.trig = euler_detail::chosen_trig(principal_trig, c, b.second);
 }
 
 EulerAngles to_euler(const Eigen::Quaterniond& q, EulerConvention c, const Eigen::Vector3d& previous) noexcept {
   const Decomposition d = decompose(q, c);
   const Eigen::Vector3d& p = previous;
-  if (d.lock == Lock::None) return nearest_regular(d.angles, c, p);
+  if (d.lock == Lock::None) {
+    bool second = false;
+    return nearest_regular(d.angles, c, p, second);
+  }
   // Lock: only K = a1 + s a3 (mod 2 pi) is fixed. Over the family (K' - s t, t), K' = K + 2 pi n,
   // the distance to p is minimal at t = p3 + s (K' - p1 - s p3) / 2 (both residuals are then
   // (K' - p1 - s p3) / 2), so K' is taken nearest to p1 + s p3.
   const double s = d.lock_sign;
+  using euler_detail::nearest;
   const double k = nearest(d.angles[0] + s * d.angles[2], p[0] + s * p[2]);
   const double t = p[2] + s * (k - p[0] - s * p[2]) / 2.0;
   return EulerAngles{Eigen::Vector3d(k - s * t, nearest(d.angles[1], p[1]), t), true};

@@ -66,6 +66,15 @@ class JointMapping {
                                     const EulerTrig& principal_trig, const Eigen::Vector3d& omega,
                                     const double* previous) const noexcept;
 
+  // The parts of solve() after the decomposition, for a caller that shares one decomposition (and
+  // its nearest equivalents and rates) between an Euler stream and the joints (to_setpoint):
+  // `previous` joint positions (size() values) as chain angles, (pos - offset) * sign, the dropped
+  // third 0; and the solution from the chain angles e nearest to them (or principal without a
+  // previous), their sines and cosines, rates and whether the rates were damped.
+  [[nodiscard]] Eigen::Vector3d chain_previous(const double* previous) const noexcept;
+  [[nodiscard]] JointSolution from_chain(const EulerAngles& e, const EulerTrig& trig, const Eigen::Vector3d& rates,
+                                         bool damped, bool has_previous) const noexcept;
+
  private:
   Mount mount_;
   EulerConvention chain_;

@@ -114,6 +114,21 @@ struct EulerTrig {
                                              const EulerTrig& principal_trig, EulerConvention c,
                                              const Eigen::Vector3d& previous, EulerTrig& trig) noexcept;
 
+// nearest_equivalent(q, principal, principal_trig, c, previous, trig) for two previous triples at
+// once (e.g. a setpoint's Euler stream and a mount's joints in the same convention): the same
+// results bit for bit, each angle's equivalents computed once where its previous values in a and b
+// have the same bits. `second`: the result is the rotation's second triple, (a1 + pi, pi - a2,
+// a3 + pi) for Tait-Bryan or (a1 + pi, -a2, a3 + pi) for proper Euler up to whole turns, whose
+// rates are those of the first with the middle one negated (false at gimbal lock).
+struct NearestTriple {
+  EulerAngles angles;
+  EulerTrig trig;
+  bool second = false;
+};
+void nearest_equivalents(const Eigen::Quaterniond& q, const EulerAngles& principal, const EulerTrig& principal_trig,
+                         EulerConvention c, const Eigen::Vector3d& previous_a, const Eigen::Vector3d& previous_b,
+                         NearestTriple& a, NearestTriple& b) noexcept;
+
 // World-frame angular velocity from Euler rates: omega = J(angles) * d(angles)/dt.
 // det J = 0 exactly at gimbal lock.
 [[nodiscard]] Eigen::Matrix3d euler_rate_jacobian(const Eigen::Vector3d& angles, EulerConvention c) noexcept;
