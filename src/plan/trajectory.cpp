@@ -20,6 +20,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "c2_eval.hpp"
 #include "jet.hpp"
 #include "rotrax/math/rotation.hpp"
 #include "rotrax/math/slerp.hpp"
@@ -209,7 +210,8 @@ Eigen::Quaterniond Trajectory::orientation(double t) const noexcept {
 
 State Trajectory::eval(std::size_t n, double u, Frame frame) const noexcept {
   if (method_ == Method::c2) {
-    const c2::Motion m = c2::evaluate(c2_[n], u);
+    // Inline (c2_eval.hpp), so the body-frame vectors stay in registers for the rotation.
+    const c2::Motion m = c2::detail::evaluate(c2_[n], u);
     State st;
     st.q = m.q;
     if (frame == Frame::body) {
@@ -218,9 +220,9 @@ State Trajectory::eval(std::size_t n, double u, Frame frame) const noexcept {
       st.jerk = m.jerk;
     } else {
       const Eigen::Matrix3d r = m.q.toRotationMatrix();
-      st.omega = r * m.omega;
-      st.alpha = r * m.alpha;
-      st.jerk = r * m.jerk;
+      st.omega.noalias() = r * m.omega;
+      st.alpha.noalias() = r * m.alpha;
+      st.jerk.noalias() = r * m.jerk;
     }
     return st;
   }
