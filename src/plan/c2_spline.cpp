@@ -1,7 +1,6 @@
-// C2 rotation-vector spline: rate equations, their block tridiagonal solve, and evaluation.
-// The derivation is in include/rotrax/plan/c2_spline.hpp; the code follows it term by term.
-// (About 400 lines on purpose: the residual, its closed-form Jacobian and the elimination share
-// the same per-knot terms and read best side by side.)
+// C2 rotation-vector spline: rate equations and their block tridiagonal solve (the evaluation of a
+// segment is in c2_eval.hpp). The derivation is in include/rotrax/plan/c2_spline.hpp; the code
+// follows it term by term.
 #include "rotrax/plan/c2_spline.hpp"
 
 #include <algorithm>
