@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <numbers>
 #include <stdexcept>
 #include <string>
@@ -162,7 +163,9 @@ std::vector<Segment> build(const std::vector<Eigen::Quaterniond>& q, const std::
   BuildReport rep;
   if (hi >= lo && hi <= n_seg) {
     const std::size_t m = hi - lo + 1;
-    std::vector<Row> row(m);
+    // Default-initialized (every field is written before it is read: the fixed parts below, the
+    // factors in the first pass, which always refactors): no zeroing of ~22 MB per 100 000 knots.
+    const std::unique_ptr<Row[]> row(new Row[m]);
     for (std::size_t j = 0; j < m; ++j) {
       const std::size_t k = lo + j;
       Row& r = row[j];
