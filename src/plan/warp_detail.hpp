@@ -31,6 +31,21 @@ struct ExtraLines {
 [[nodiscard]] std::optional<TimeMap> plan_time_map(const Trajectory& g, double w, double a, double max_rate,
                                                    std::size_t k, const ExtraLines* extra = nullptr);
 
+// Magnitude bounds of a bezier geometry on [u0, u1] of segment n (fourth-order interval jets,
+// peaks.cpp): sup |omega_g|, |alpha_g|, |d alpha_g/du|, |d2 alpha_g/du2| (per nominal second,
+// u the segment parameter); ok = false where the enclosure has none (then split the box).
+struct GeometryBounds {
+  double omega = 0.0, alpha = 0.0, dalpha = 0.0, ddalpha = 0.0;
+  bool ok = true;
+};
+[[nodiscard]] GeometryBounds enclose_geometry(const Trajectory& tr, std::size_t n, double u0, double u1) noexcept;
+
+// The certified peak of |omega| or |alpha| on grid interval i of time map m over geometry g (an
+// unwarped bezier, or a warped trajectory: its geometry is enclosed), peaks.hpp's contract with the
+// interval's own parameter in PeakResult::u.
+[[nodiscard]] PeakResult warped_interval_peak(const Trajectory& g, const TimeMap& m, std::size_t i, Rate rate,
+                                              const PeakQuery& query);
+
 // certified_peak for a warped segment (peaks.hpp's contract): branch and bound per grid interval.
 [[nodiscard]] PeakResult certified_warped_peak(const Trajectory& tr, std::size_t n, Rate rate, const PeakQuery& query);
 
