@@ -70,10 +70,20 @@ inline Candidates candidates(const Eigen::Vector3d& a, EulerConvention c, const 
   return k;
 }
 
-// The nearer of the two to p (the first on a tie); `second` tells which was taken.
+// The nearer of the two to p (the first on a tie); `second` tells which was taken. Component by
+// component (the squared distances summed in Eigen's squaredNorm order), so the candidates are
+// not reloaded as 16-byte vectors from 8-byte stores (a store-forwarding stall per call).
 inline EulerAngles choose(const Candidates& k, const Eigen::Vector3d& p, bool& second) noexcept {
-  second = !((k.one - p).squaredNorm() <= (k.two - p).squaredNorm());
-  return EulerAngles{second ? k.two : k.one, false};
+  double d1 = 0.0, d2 = 0.0;
+  for (int n = 0; n < 3; ++n) {
+    const double e1 = k.one[n] - p[n], e2 = k.two[n] - p[n];
+    d1 = n == 0 ? e1 * e1 : d1 + e1 * e1;
+    d2 = n == 0 ? e2 * e2 : d2 + e2 * e2;
+  }
+  second = !(d1 <= d2);
+  EulerAngles e;
+  for (int n = 0; n < 3; ++n) e.angles[n] = second ? k.two[n] : k.one[n];
+  return e;
 }
 
 // The sines and cosines of the chosen triple from those of the principal one: whole turns leave
