@@ -1,100 +1,25 @@
-// C2 rotation-vector spline: rate equations, their block tridiagonal solve, and evaluation.
-// The derivation is in include/rotrax/plan/c2_spline.hpp; the code follows it term by term.
-// (About 400 lines on purpose: the residual, its closed-form Jacobian and the elimination share
-// the same per-knot terms and read best side by side.)
+// C2 rotation-vector spline: rate equations and their block tridiagonal solve (the evaluation of a
+// segment is in c2_eval.hpp). The derivation is in include/rotrax/plan/c2_spline.hpp; the code
+// follows it term by term.
 #include "rotrax/plan/c2_spline.hpp"
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <numbers>
 #include <stdexcept>
 #include <string>
 
+#include "c2_eval.hpp"
 #include "rotrax/math/rotation.hpp"
 #include "rotrax/math/trig_kernels.hpp"
 
 namespace rotrax::c2 {
 namespace {
 
-// Taylor coefficients in x = theta^2 of a = sum (-1)^k x^k / (2k+2)! and b = sum (-1)^k x^k / (2k+3)!.
-constexpr int kTerms = 11;  // to x^10: the omitted terms are below 1e-19 relative (header)
-constexpr std::array<double, kTerms> series(int offset) {
-  std::array<double, kTerms> c{};
-  double f = 1.0;
-  for (int i = 2; i <= offset; ++i) f *= i;  // offset!
-  for (int k = 0; k < kTerms; ++k) {
-    c[k] = (k % 2 == 0 ? 1.0 : -1.0) / f;
-    f *= (2.0 * k + offset + 1) * (2.0 * k + offset + 2);
-  }
-  return c;
-}
-constexpr auto kA = series(2);
-constexpr auto kB = series(3);
-
-// f(x), f'(x), f''(x) of a power series by Horner.
-struct Series3 {
-  double f, f1, f2;
-};
-inline Series3 horner(const std::array<double, kTerms>& c, double x) noexcept {
-  double f = c[kTerms - 1], f1 = 0.0, f2 = 0.0;
-  for (int k = kTerms - 2; k >= 0; --k) {
-    f2 = f2 * x + 2.0 * f1;
-    f1 = f1 * x + f;
-    f = f * x + c[k];
-  }
-  return {f, f1, f2};
-}
-
-// The scalar functions of theta in J_r and its derivatives.
-struct Coefficients {
-  double a, b, A1, A2, B1, B2;
-  double half_sin, half_cos;  // sin(theta/2), cos(theta/2)
-  double sinc_half;           // sin(theta/2) / theta
-};
-
-inline Coefficients coefficients(double x) noexcept {
-  Coefficients k;
-  const double theta = std::sqrt(x);
-  const double half = 0.5 * theta;
-  if (half <= 0.5 * std::numbers::pi) {
-    kernel::sin_cos_small(half, k.half_sin, k.half_cos);
-  } else {
-    k.half_sin = std::sin(half);
-    k.half_cos = std::cos(half);
-  }
-  if (x < 1.0) {
-    const Series3 sa = horner(kA, x), sb = horner(kB, x);
-    k.a = sa.f;
-    k.A1 = 2.0 * sa.f1;
-    k.A2 = 4.0 * sa.f2;
-    k.b = sb.f;
-    k.B1 = 2.0 * sb.f1;
-    k.B2 = 4.0 * sb.f2;
-    // sin(theta/2)/theta = (1/2) sum (-1)^k (theta/2)^2k / (2k+1)!: to (theta/2)^8 below theta = 1e-2,
-    // else the quotient (no cancellation).
-    if (theta < 1e-2) {
-      const double y = 0.25 * x;
-      k.sinc_half = 0.5 * (1.0 - y / 6.0 * (1.0 - y / 20.0 * (1.0 - y / 42.0)));
-    } else {
-      k.sinc_half = k.half_sin / theta;
-    }
-    return k;
-  }
-  const double s = 2.0 * k.half_sin * k.half_cos;    // sin theta
-  const double omc = 2.0 * k.half_sin * k.half_sin;  // 1 - cos theta
-  const double c = 1.0 - omc;
-  // One division: the powers of 1/theta by products (theta >= 1 here, no overflow).
-  const double i1 = 1.0 / theta, i2 = i1 * i1, i3 = i2 * i1, i4 = i2 * i2;
-  const double i5 = i4 * i1, i6 = i4 * i2, i7 = i6 * i1;
-  k.a = omc * i2;
-  k.b = (theta - s) * i3;
-  k.A1 = (theta * s - 2.0 * omc) * i4;
-  k.A2 = (x * c - 5.0 * theta * s + 8.0 * omc) * i6;
-  k.B1 = (3.0 * s - 2.0 * theta - theta * c) * i5;
-  k.B2 = (x * s + 7.0 * theta * c + 8.0 * theta - 15.0 * s) * i7;
-  k.sinc_half = k.half_sin * i1;
-  return k;
-}
+using detail::Coefficients;
+using detail::coefficients;
+using detail::motion;
 
 inline Eigen::Matrix3d skew(const Eigen::Vector3d& v) noexcept {
   Eigen::Matrix3d k;
@@ -122,58 +47,12 @@ Eigen::Matrix3d right_jacobian_inverse(const Eigen::Vector3d& r) noexcept {
   return Eigen::Matrix3d::Identity() + 0.5 * K + inverse_g(r.squaredNorm()) * K * K;
 }
 
-namespace {
-
-// The header's formulas with every double cross product expanded (a x (b x c) = b (a.c) - c (a.b)),
-// so only r x v, r x v', r x v'', v x v' and omega x alpha remain (5 cross products instead of 22):
-//   J w = (1 - b x) w - a (r x w) + b (r.w) r                                     (x = |r|^2)
-//   J' w = -a' (r x w) - a (v x w) + b' ((r.w) r - x w) + b ((v.w) r + (r.w) v - 2 s w)
-//   J'' v = -a'' (r x v) + a (v x v') + b'' (s r - x v) + 2 b' ((v.v) r - s v)
-//           + b ((v'.v) r - 2 (r.v') v + s v')
-inline Motion motion(const Eigen::Vector3d& r, const Eigen::Vector3d& v, const Eigen::Vector3d& vd,
-                     const Eigen::Vector3d& vdd, const Coefficients& k) noexcept {
-  const double x = r.squaredNorm(), one_bx = 1.0 - k.b * x;
-  const double s = r.dot(v), r_vd = r.dot(vd), r_vdd = r.dot(vdd), vv = v.squaredNorm(), v_vd = v.dot(vd);
-  const double sd = vv + r_vd;
-  const double ad = k.A1 * s, bd = k.B1 * s;
-  const double add = k.A2 * s * s + k.A1 * sd, bdd = k.B2 * s * s + k.B1 * sd;
-  const Eigen::Vector3d rv = r.cross(v), rvd = r.cross(vd), rvdd = r.cross(vdd), v_x_vd = v.cross(vd);
-  Motion m;
-  m.omega = one_bx * v - k.a * rv + (k.b * s) * r;
-  // alpha = J v' + J' v, where J' v has v x v = 0 and (v.v) r + s v - 2 s v = (v.v) r - s v.
-  m.alpha = one_bx * vd - k.a * rvd + (k.b * r_vd) * r  // J v'
-            - ad * rv + bd * (s * r - x * v) + k.b * (vv * r - s * v);
-  // jerk = J v'' + 2 J' v' + J'' v + omega x alpha.
-  const Eigen::Vector3d j_vdd = one_bx * vdd - k.a * rvdd + (k.b * r_vdd) * r;
-  const Eigen::Vector3d jd_vd =
-      -ad * rvd - k.a * v_x_vd + bd * (r_vd * r - x * vd) + k.b * (v_vd * r + r_vd * v - 2.0 * s * vd);
-  const Eigen::Vector3d jdd_v = -add * rv + k.a * v_x_vd + bdd * (s * r - x * v) + 2.0 * bd * (vv * r - s * v) +
-                                k.b * (v_vd * r - 2.0 * r_vd * v + s * vd);
-  m.jerk = j_vdd + 2.0 * jd_vd + jdd_v + m.omega.cross(m.alpha);
-  return m;
-}
-
-}  // namespace
-
 Motion rotvec_motion(const Eigen::Vector3d& r, const Eigen::Vector3d& v, const Eigen::Vector3d& vd,
                      const Eigen::Vector3d& vdd) noexcept {
   return motion(r, v, vd, vdd, coefficients(r.squaredNorm()));
 }
 
-Motion evaluate(const Segment& s, double u) noexcept {
-  // Horner for r and its u-derivatives: r = sum c_k u^(k+1).
-  const auto& c = s.c;
-  const Eigen::Vector3d r = u * (c[0] + u * (c[1] + u * (c[2] + u * (c[3] + u * c[4]))));
-  const Eigen::Vector3d r1 = c[0] + u * (2.0 * c[1] + u * (3.0 * c[2] + u * (4.0 * c[3] + u * 5.0 * c[4])));
-  const Eigen::Vector3d r2 = 2.0 * c[1] + u * (6.0 * c[2] + u * (12.0 * c[3] + u * 20.0 * c[4]));
-  const Eigen::Vector3d r3 = 6.0 * c[2] + u * (24.0 * c[3] + u * 60.0 * c[4]);
-  const double ih = 1.0 / s.h;
-  const Coefficients k = coefficients(r.squaredNorm());
-  Motion m = motion(r, ih * r1, (ih * ih) * r2, (ih * ih * ih) * r3, k);
-  const Eigen::Quaterniond e(k.half_cos, k.sinc_half * r.x(), k.sinc_half * r.y(), k.sinc_half * r.z());
-  m.q = s.base * e;
-  return m;
-}
+Motion evaluate(const Segment& s, double u) noexcept { return detail::evaluate(s, u); }
 
 namespace {
 
@@ -251,7 +130,8 @@ std::vector<Segment> build(const std::vector<Eigen::Quaterniond>& q, const std::
     c.A1 = k.A1;
     c.B1 = k.B1;
     // g of A = I + K/2 + g K^2 from the half-angle sine and cosine already at hand (inverse_g).
-    c.g = x < 1e-2 ? inverse_g(x) : 1.0 / x - k.half_cos / (2.0 * std::sqrt(x) * k.half_sin);
+    // (2 theta sin(theta/2) = 2 x sinc_half with sinc_half = sin(theta/2) / theta.)
+    c.g = x < 1e-2 ? inverse_g(x) : 1.0 / x - k.half_cos / (2.0 * x * k.sinc_half);
     chord_rate = std::max(chord_rate, std::sqrt(x) / c.h);
   }
   const bool rest = ends == EndRule::rest;
@@ -283,7 +163,9 @@ std::vector<Segment> build(const std::vector<Eigen::Quaterniond>& q, const std::
   BuildReport rep;
   if (hi >= lo && hi <= n_seg) {
     const std::size_t m = hi - lo + 1;
-    std::vector<Row> row(m);
+    // Default-initialized (every field is written before it is read: the fixed parts below, the
+    // factors in the first pass, which always refactors): no zeroing of ~22 MB per 100 000 knots.
+    const std::unique_ptr<Row[]> row(new Row[m]);
     for (std::size_t j = 0; j < m; ++j) {
       const std::size_t k = lo + j;
       Row& r = row[j];
