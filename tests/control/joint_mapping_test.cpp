@@ -130,7 +130,9 @@ TEST(NearestEquivalent, two_previous_triples_at_once_equal_two_calls_bit_for_bit
         }
         // `second`: the other triple of the same rotation, half a turn away in a1 (mod 2 pi).
         const double d = std::remainder(got.angles.angles[0] - principal.angles[0], 2.0 * kPi);
-        if (!want.gimbal_lock) EXPECT_NEAR(std::abs(d), got.second ? kPi : 0.0, 1e-9) << c.name() << " " << k;
+        if (!want.gimbal_lock) {
+          EXPECT_NEAR(std::abs(d), got.second ? kPi : 0.0, 1e-9) << c.name() << " " << k;
+        }
       }
     }
   }
