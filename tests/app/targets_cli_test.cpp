@@ -257,6 +257,32 @@ TEST_F(TargetsCli, orientation_targets_are_followed_and_the_run_completes_when_s
   EXPECT_LE(worst, 1e-9);  // every target lies on the great circle about z, so does the motion
 }
 
+TEST_F(TargetsCli, a_speed_change_while_following_is_planned_again_as_targets_arrive_and_a_stop_is_certified) {
+  // The same subject; `speed,0.5` at 0.3 s while targets keep arriving every 20 ms, `stop` at 0.8 s.
+  std::string cfg_text = job();
+  cfg_text.replace(cfg_text.find("  follow: false\n"), 16, "");
+  const std::string cfg = write("follow.yaml", cfg_text);
+  std::string lines;
+  for (int k = 0; k <= 50; ++k) {
+    const double t = 0.02 * k;
+    lines += "@" + std::to_string(t) + ",rotvec,0,0," + std::to_string(t) + ";omega,0,0,1\n";
+    if (k == 15) lines += "@0.3,speed,0.5\n";
+    if (k == 40) lines += "@0.8,stop\n";
+  }
+  const std::string stream = write("targets.txt", lines);
+  const auto r = rotrax::test::run_rotrax(args(cfg, "-"), dir_, stream);
+  ASSERT_EQ(r.status, 1) << r.out << r.err;
+  const auto j = report();
+  EXPECT_EQ(j["reason"], "stop_command");
+  EXPECT_EQ(j["speed_changes"], 1);
+  EXPECT_GT(j["speed_replans"].get<int>(), 0);  // the change was planned again on each new path
+  EXPECT_LE(j["speed_replans_uncertified"].get<int>(), j["speed_replans"].get<int>());
+  EXPECT_EQ(j["stop_certified"], true);
+  double worst = 0.0;
+  for (const Row& row : read_log(dir_ / "log.csv")) worst = std::max(worst, deviation(row.q));
+  EXPECT_LE(worst, 1e-9);  // still on the great circle about z
+}
+
 TEST_F(TargetsCli, a_plan_line_is_spliced_and_bad_plan_files_are_refused_and_counted) {
   // Follows targets (held at rest until the first line), may load plans. Three plan lines: a missing
   // file, a file at another rate (refused, naming the key), a c2 plan of 1 rad about z (spliced).
