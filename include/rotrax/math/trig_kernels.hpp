@@ -109,10 +109,16 @@ constexpr std::array<simd::Pair, 11> sinc_cos_tail() {
   return t;
 }
 inline constexpr auto kSincCosTail = sinc_cos_tail();
-// The same tails one at a time (for two arguments in two lanes).
+// The same tails one at a time (for two arguments in two lanes), by the same arithmetic as
+// sinc_cos_tail (so the same bits); not read back from the pairs: Clang does not evaluate a
+// vector-extension element access in a constant expression.
 constexpr std::array<double, 11> lane_tail(int lane) {
   std::array<double, 11> t{};
-  for (std::size_t k = 0; k < 11; ++k) t[k] = kSincCosTail[k][lane];
+  double v = 1.0;
+  for (int k = 1; k <= 11; ++k) {
+    v = lane == 0 ? -v / ((2.0 * k) * (2.0 * k + 1)) : -v / ((2.0 * k - 1) * (2.0 * k));
+    t[static_cast<std::size_t>(k - 1)] = v;
+  }
   return t;
 }
 inline constexpr auto kSincTail = lane_tail(0);
