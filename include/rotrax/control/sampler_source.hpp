@@ -11,12 +11,15 @@ namespace rotrax {
 
 // Holds its own Sampler (a copy shares the trajectory), so it is safe to hold.
 // rate_bounds: certified upper bounds of |omega|, |alpha| and |jerk| per segment, found once at
-// construction (rotrax/plan/peaks.hpp: certified_peak, whose upper bound holds whether or not it
-// converged; here to 5 % relative, which is all a speed change needs; a time-warped segment from
-// its geometry's certified peaks and its time map, sampler_source.cpp) and kept in a segment tree
-// of maxima, so a query over any stretch of plan time costs O(log N) and allocates nothing.
-// Memory: 2 x 24 bytes per leaf of a power-of-two tree, up to 96 bytes per segment. Construction costs what the certification of the plan costs
-// (it runs before the loop starts, never in it).
+// construction and kept in a segment tree of maxima, so a query over any stretch of plan time costs
+// O(log N) and allocates nothing. Per segment (sampler_source.cpp): the values at 33 grid points
+// (unwarped) or at the time map's grid points (time-warped, taken as the warped vectors) plus a
+// Lipschitz remainder from one interval enclosure per eighth of the segment (peaks.hpp); where that
+// is more than 10 % above the grid values, the eighth's branch-and-bound certificate to 5 % caps it;
+// a segment without enclosures, and slerp, by certified_peak. c2's jerk by certified_peak; bezier's
+// and slerp's jerk is unbounded at their waypoints (+infinity). Memory: 2 x 24 bytes per leaf of a
+// power-of-two tree, up to 96 bytes per segment. Construction runs before the loop starts, never in
+// it (measured: about the cost of planning the path, BM_source_bounds).
 class SamplerSource final : public SetpointSource {
  public:
   explicit SamplerSource(Sampler sampler);

@@ -124,7 +124,7 @@ struct ScaleBounds {
   double j_max = 0.0;      // [1/s^2]
   bool saturated = false;  // the plan alone uses (nearly) all of a limit there: D or J was floored at
                            // 5 % of the limit so the change still ends, and the cross terms may then
-                           // exceed the limit by up to that much
+                           // exceed the limit by about that much
   bool certified = false;  // the bounds hold at every instant of the change (see above), |omega| stays
                            // within max_velocity (0: none) and s never falls below 0
 };
