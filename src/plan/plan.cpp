@@ -73,7 +73,9 @@ double p2p_time(double theta, const Limits& l) {
 Trajectory plan_p2p(const std::vector<Eigen::Quaterniond>& q, const std::vector<double>* given,
                     const std::vector<Waypoint>& wp, const Limits& l) {
   const std::size_t segments = q.size() - 1;
-  std::vector<double> t(q.size(), given ? (*given)[0] : 0.0);
+  // From 0 (the trajectory starts at 0 whatever the first given time): an offset would round the
+  // sum again when the trajectory shifts it back, and undo the nudge below.
+  std::vector<double> t(q.size(), 0.0);
   for (std::size_t n = 0; n < segments; ++n) {
     const double theta = angular_distance(q[n], q[n + 1]);
     const double least = p2p_time(theta, l) * (1.0 + 1e-12);

@@ -207,6 +207,34 @@ TEST(PlanTiming, point_to_point_slerp_given_times_too_short_name_the_segment) {
   EXPECT_LT(a, 0.1 * kTol);
 }
 
+// A long point-to-point plan keeps every segment's least duration through the running sum of the
+// times (rounding once refused segment 7920 of 10 000), with derived times and with given times
+// far from 0 that are stretched.
+TEST(PlanTiming, a_long_point_to_point_plan_keeps_every_segment_through_the_sum_of_times) {
+  for (const bool given : {false, true}) {
+    PlanRequest r;
+    r.method = Method::slerp;
+    r.limits.max_angular_velocity = 2.0;
+    r.limits.max_angular_acceleration = 8.0;
+    r.limits.enforce = Limits::Enforce::stretch;
+    constexpr int kN = 10001;
+    for (int i = 0; i < kN; ++i) {
+      Waypoint w;
+      w.q = from_rotvec(Eigen::Vector3d(0.0, 0.0, 0.013 * (i % 2)));
+      if (given) w.t = 1000.0 + 2e-3 * i;  // far too short: stretched to the least
+      r.waypoints.push_back(w);
+    }
+    Trajectory tr =
+        Trajectory(Method::slerp, {Eigen::Quaterniond::Identity(), Eigen::Quaterniond::Identity()}, {0.0, 1.0});
+    ASSERT_NO_THROW(tr = plan(r)) << (given ? "given" : "derived");
+    ASSERT_EQ(tr.segment_count(), static_cast<std::size_t>(kN - 1));
+    const double least = 2.0 * std::sqrt(0.013 / 8.0);  // the triangle: 0.013 < w^2 / a
+    for (std::size_t n = 0; n < tr.segment_count(); ++n) {
+      ASSERT_GE(tr.knot_times()[n + 1] - tr.knot_times()[n], least) << n;
+    }
+  }
+}
+
 TEST(PlanTiming, hold_without_times_is_refused) {
   auto q = test::reference_waypoints(0);
   q.insert(q.begin() + 2, q[2]);
