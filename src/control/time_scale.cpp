@@ -81,35 +81,21 @@ ScaleProfile::Point ScaleProfile::at(double t) const noexcept {
           p.integral + p.s * h + 0.5 * p.ds * h * h + a * h * h * h / 6.0};
 }
 
-double ScaleProfile::trough() const noexcept {
-  double lo = std::min(phase_[0].s, phase_[3].s);
+// The smallest (sign -1) or largest (+1) s of the profile: s is quadratic in each phase, so its
+// extremes lie at the phase ends or where s' = p.ds + a h is zero inside a phase.
+double ScaleProfile::extreme(double sign) const noexcept {
+  double e = std::max(sign * phase_[0].s, sign * phase_[3].s);
   for (int i = 0; i < 3; ++i) {
     const Start& p = phase_[i];
-    lo = std::min(lo, phase_[i + 1].s);
+    e = std::max(e, sign * phase_[i + 1].s);
     const double a = dds_[i];
     const double len = end_[i] - (i == 0 ? 0.0 : end_[i - 1]);
     if (a != 0.0) {
       const double h = -p.ds / a;
-      if (h > 0.0 && h < len) lo = std::min(lo, p.s + p.ds * h + 0.5 * a * h * h);
+      if (h > 0.0 && h < len) e = std::max(e, sign * (p.s + p.ds * h + 0.5 * a * h * h));
     }
   }
-  return lo;
-}
-
-double ScaleProfile::peak() const noexcept {
-  double hi = std::max(phase_[0].s, phase_[3].s);
-  for (int i = 0; i < 3; ++i) {
-    const Start& p = phase_[i];
-    hi = std::max(hi, phase_[i + 1].s);
-    // s' = p.ds + a h is zero inside the phase: s has its extremum there.
-    const double a = dds_[i];
-    const double len = end_[i] - (i == 0 ? 0.0 : end_[i - 1]);
-    if (a != 0.0) {
-      const double h = -p.ds / a;
-      if (h > 0.0 && h < len) hi = std::max(hi, p.s + p.ds * h + 0.5 * a * h * h);
-    }
-  }
-  return hi;
+  return sign * e;
 }
 
 TimeScale::TimeScale(double rate_hz, double s0, double duration, std::uint64_t end_tick) noexcept

@@ -60,11 +60,12 @@ class ScaleProfile {
   [[nodiscard]] double target() const noexcept { return s1_; }
   // The largest s on the way, and the plan time covered from the start to the end of the change
   // [s]: exact (s is quadratic in each phase), for the stretch scale_bounds bounds.
-  [[nodiscard]] double peak() const noexcept;
-  [[nodiscard]] double trough() const noexcept;  // the smallest s on the way
+  [[nodiscard]] double peak() const noexcept { return extreme(1.0); }
+  [[nodiscard]] double trough() const noexcept { return extreme(-1.0); }  // the smallest s on the way
   [[nodiscard]] double covered() const noexcept { return phase_[3].integral; }
 
  private:
+  [[nodiscard]] double extreme(double sign) const noexcept;
   struct Start {
     double s, ds, integral;
   };
