@@ -168,52 +168,59 @@ bool refine(const std::array<Profile, 3>& axes, double t0, double t1, const Peak
 
 }  // namespace
 
-Peaks certify(const std::array<Profile, 3>& axes, double T, const Peaks& limit) noexcept {
-  // A line through the target (axes 1 and 2 at rest at 0): a rotation about the fixed axis of
-  // axis 0, so |omega|, |alpha|, |jerk| are |x0'|, |x0''|, |x0'''| exactly (bound.hpp): the largest
-  // over the phase ends (v is monotone or has its extremum where a = 0, at a phase end; a is
-  // piecewise linear; j piecewise constant).
-  const auto still = [](const Profile& p) { return p.n == 0 && p.p[0] == 0.0 && p.v[0] == 0.0 && p.drift == 0.0; };
-  if (still(axes[1]) && still(axes[2])) {
-    const Profile& p = axes[0];
-    Peaks out{std::abs(p.v[0] + p.drift), 0.0, 0.0};
-    for (int k = 0; k < p.n; ++k) {
-      if (!(p.t[k] < T)) break;
-      const Sample a = sample(p, p.t[k]), b = sample(p, std::min(p.t[k + 1], T));
-      out.omega = std::max({out.omega, std::abs(a.v), std::abs(b.v)});
-      out.alpha = std::max({out.alpha, std::abs(a.a), std::abs(b.a)});
-      out.jerk = std::max(out.jerk, std::abs(p.j[k]));
-      // v has an extremum inside a phase where a passes 0.
+// v is monotone within a phase or has its extremum where a = 0; a is piecewise linear, j piecewise
+// constant: the phase ends within the window, the window's ends and those extrema decide.
+Peaks profile_peaks(const Profile& p, double t0, double t1) noexcept {
+  const Sample s0 = sample(p, t0);
+  Peaks out{std::abs(s0.v), std::abs(s0.a), std::abs(s0.j)};
+  double a = t0;
+  for (int k = 0; k <= p.n && a <= t1; ++k) {
+    if (k < p.n && !(p.t[k + 1] > t0)) continue;
+    const double b = k < p.n ? std::min(p.t[k + 1], t1) : t1;  // k == n: the motion at v[n] after the end
+    const Sample sb = sample(p, b);
+    out.omega = std::max(out.omega, std::abs(sb.v));
+    if (k < p.n) {
+      out.alpha = std::max(out.alpha, std::abs(sb.a));
+      if (b > a) out.jerk = std::max(out.jerk, std::abs(p.j[k]));
       if (p.j[k] != 0.0) {
-        const double tc = -p.a[k] / p.j[k];
-        if (tc > 0.0 && p.t[k] + tc < std::min(p.t[k + 1], T))
-          out.omega = std::max(out.omega, std::abs(sample(p, p.t[k] + tc).v));
+        const double tc = p.t[k] - p.a[k] / p.j[k];  // a = 0 there: the extremum of v
+        if (tc > a && tc < b) out.omega = std::max(out.omega, std::abs(sample(p, tc).v));
       }
     }
-    if (T > p.t[p.n]) out.omega = std::max(out.omega, std::abs(p.v[p.n] + p.drift));
-    return out;
+    a = b;
+    if (a >= t1) break;
   }
-  // Merged phase switches of the three axes within [0, T] (at most 3 * 8 + 1 points).
+  return out;
+}
+
+Peaks certify(const std::array<Profile, 3>& axes, double T, const Peaks& limit) noexcept {
+  return certify_window(axes, 0.0, T, limit, true);
+}
+
+Peaks certify_window(const std::array<Profile, 3>& axes, double t0, double t1, const Peaks& limit,
+                     bool stop_at_failure) noexcept {
+  // A line through the target (axes 1 and 2 at rest at 0) is a rotation about the fixed axis of
+  // axis 0: |omega|, |alpha|, |jerk| are |x0'|, |x0''|, |x0'''| exactly (bound.hpp).
+  const auto still = [](const Profile& p) { return p.n == 0 && p.p[0] == 0.0 && p.v[0] == 0.0 && p.drift == 0.0; };
+  if (still(axes[1]) && still(axes[2])) return profile_peaks(axes[0], t0, t1);
+  // Merged phase switches of the three axes within (t0, t1) (at most 3 * 8 + 1 points).
   std::array<double, 3 * (Profile::kMaxPhases + 1) + 1> knots{};
   int n = 0;
-  knots[n++] = T;
+  knots[n++] = t1;
   for (const Profile& pr : axes) {
     for (int k = 0; k <= pr.n; ++k) {
-      if (pr.t[k] > 0.0 && pr.t[k] < T) knots[n++] = pr.t[k];
+      if (pr.t[k] > t0 && pr.t[k] < t1) knots[n++] = pr.t[k];
     }
   }
   std::sort(knots.begin(), knots.begin() + n);
   Peaks out;
-  double t0 = 0.0;
+  double a = t0;
   for (int k = 0; k < n; ++k) {
-    const double t1 = knots[k];
-    if (t1 > t0 && !refine(axes, t0, t1, limit, 0, out)) return out;
-    t0 = std::max(t0, t1);
+    const double b = knots[k];
+    if (b > a && !refine(axes, a, b, limit, 0, out) && stop_at_failure) return out;
+    a = std::max(a, b);
   }
-  if (T <= 0.0) {
-    const Peaks b = piece(axes, 0.0, 0.0);
-    out = b;
-  }
+  if (t1 <= t0) out = piece(axes, t0, t0);
   return out;
 }
 

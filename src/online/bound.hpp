@@ -46,6 +46,16 @@ struct Peaks {
 // the certificate failed; the rest of [0, T] is not looked at).
 [[nodiscard]] Peaks certify(const std::array<Profile, 3>& axes, double T, const Peaks& limit) noexcept;
 
+// The same bound over the window [t0, t1] of chart time (0 <= t0 <= t1), on the pieces between the
+// phase switches inside it. With stop_at_failure false every piece is looked at (a piece still
+// over `limit` at the full depth adds its own bound): the result bounds the whole window.
+[[nodiscard]] Peaks certify_window(const std::array<Profile, 3>& axes, double t0, double t1, const Peaks& limit,
+                                   bool stop_at_failure) noexcept;
+
+// The exact peaks of |v|, |a|, |j| of one 1-D profile over [t0, t1] (0 <= t0 <= t1; past its end
+// it moves at its final velocity).
+[[nodiscard]] Peaks profile_peaks(const Profile& p, double t0, double t1) noexcept;
+
 // The bound at the chart state (x, x', x'') without the chart jerk (Z = 0): at the start, the
 // curvature terms fixed by the start state whatever the chart limits. A piece containing that
 // instant has a bound at least this (its ranges contain these points and the bound grows with

@@ -282,8 +282,12 @@ Result Generator::update(const State& current, const Target& target) noexcept {
                     kAttempts, plan)) {
       return Result::uncertified;
     }
-    for (int k = 0; k <= stop.spin.n; ++k) sp.alpha = std::max(sp.alpha, std::abs(stop.spin.a[k]));
-    if (stop.spin.n > 0) sp.jerk = std::max(sp.jerk, J);
+    if (stop.spin.n > 0) {  // the spin-up's exact peaks (|omega| reaches |omega_T| at its end)
+      const detail::Peaks spin = detail::profile_peaks(stop.spin, 0.0, stop.spin.duration());
+      sp.omega = std::max(sp.omega, spin.omega);
+      sp.alpha = std::max(sp.alpha, spin.alpha);
+      sp.jerk = std::max(sp.jerk, spin.jerk);
+    }
     plan.attempts += tried;
     plan.peaks = {std::max(plan.peaks.omega, sp.omega), std::max(plan.peaks.alpha, sp.alpha),
                   std::max(plan.peaks.jerk, sp.jerk)};

@@ -25,7 +25,7 @@ int PlanStore::load(std::string_view path) noexcept {
     return -1;
   }
   try {
-    slots_[n] = std::make_unique<Sampler>(loader_(std::string(path)));
+    slots_[n] = std::make_unique<SamplerSource>(loader_(std::string(path)));
   } catch (const std::exception& e) {
     refuse(path, e.what());
     return -1;
@@ -38,7 +38,7 @@ int PlanStore::load(std::string_view path) noexcept {
   return static_cast<int>(n);
 }
 
-const Sampler* PlanStore::get(int slot) const noexcept {
+const SamplerSource* PlanStore::get(int slot) const noexcept {
   if (slot < 0 || static_cast<std::size_t>(slot) >= filled_.load(std::memory_order_acquire)) return nullptr;
   return slots_[static_cast<std::size_t>(slot)].get();
 }

@@ -37,21 +37,22 @@ TargetFollower::TargetFollower(const OnlineConfig& config, const SamplerOptions&
     : TargetFollower(config, options, initial.trajectory().at(0.0).q, plans) {
   initial_.emplace(std::move(initial));
   // The job's plan starts the run as planned (no approach: the loop starts at its first state).
-  const State end = initial_->trajectory().at(initial_->trajectory().duration());
+  const Trajectory& tr = initial_->sampler().trajectory();
+  const State end = tr.at(tr.duration());
   if (!stored(tail_.update(end, online::Target{end.q, Eigen::Vector3d::Zero()}))) {
     throw std::invalid_argument(
         "online: the plan ends moving and no stop within the online: limits could be certified");
   }
   plan_ = &*initial_;
   plan_start_ = 0.0;
-  plan_end_ = initial_->trajectory().duration();
+  plan_end_ = tr.duration();
 }
 
 double TargetFollower::duration() const noexcept { return bounds::kMaxDuration; }
 
 State TargetFollower::state(double t) const noexcept {
   if (plan_ == nullptr || t < plan_start_) return generator_.at(t - origin_);
-  if (t < plan_end_) return plan_->trajectory().at(t - plan_start_);
+  if (t < plan_end_) return plan_->sampler().trajectory().at(t - plan_start_);
   return tail_.at(t - plan_end_);
 }
 
@@ -61,22 +62,36 @@ Setpoint TargetFollower::at(double t, const Setpoint* previous) const noexcept {
 
 namespace {
 
-// A generator piece's bounds: its certificate over [0, duration()], and after that the target's own
-// motion (constant omega, no alpha or jerk).
-RateBounds piece_bounds(const online::Generator& g) noexcept {
-  const online::Generator::Certificate& c = g.certificate();
-  return {std::max(c.omega, g.at(g.duration()).omega.norm()), c.alpha, c.jerk};
+// A generator piece's bounds over [t0, t1] of its own time (Generator::bounds: the certificate's
+// proofs on the pieces of its motion that meet the window, and the target's own motion after it).
+RateBounds piece_bounds(const online::Generator& g, double t0, double t1) noexcept {
+  const online::Generator::Certificate c = g.bounds(t0, t1);
+  return {c.omega, c.alpha, c.jerk};
 }
 
 }  // namespace
 
 bool TargetFollower::rate_bounds(double t0, double t1, RateBounds& out) const noexcept {
   if (plan_ == nullptr) {
-    out = piece_bounds(generator_);
+    out = piece_bounds(generator_, t0 - origin_, t1 - origin_);
     return true;
   }
-  if (t1 >= plan_start_ && t0 <= plan_end_) return false;
-  out = t1 < plan_start_ ? piece_bounds(generator_) : piece_bounds(tail_);
+  // The approach [origin_, plan_start_), the plan [plan_start_, plan_end_), the tail after it.
+  out = {};
+  const auto add = [&out](const RateBounds& b) {
+    out.omega = std::max(out.omega, b.omega);
+    out.alpha = std::max(out.alpha, b.alpha);
+    out.jerk = std::max(out.jerk, b.jerk);
+  };
+  if (t0 < plan_start_) add(piece_bounds(generator_, t0 - origin_, std::min(t1, plan_start_) - origin_));
+  if (t1 >= plan_start_ && t0 < plan_end_) {
+    RateBounds p;
+    if (!plan_->rate_bounds(std::max(t0, plan_start_) - plan_start_, std::min(t1, plan_end_) - plan_start_, p)) {
+      return false;
+    }
+    add(p);
+  }
+  if (t1 >= plan_end_) add(piece_bounds(tail_, std::max(t0, plan_end_) - plan_end_, t1 - plan_end_));
   return true;
 }
 
@@ -137,8 +152,8 @@ bool TargetFollower::follow(const TargetLine& line, const Setpoint& due) noexcep
   return true;
 }
 
-bool TargetFollower::splice(const Sampler& plan, double tau) noexcept {
-  const Trajectory& tr = plan.trajectory();
+bool TargetFollower::splice(const SamplerSource& plan, double tau) noexcept {
+  const Trajectory& tr = plan.sampler().trajectory();
   // The way to rest after the plan's end first: nothing is replaced unless both pieces are certified.
   online::Generator tail = tail_;
   const State end = tr.at(tr.duration());
@@ -168,7 +183,7 @@ bool TargetFollower::splice(const Sampler& plan, double tau) noexcept {
 bool TargetFollower::target(const TargetLine& line, double /*time*/, const Setpoint& due) noexcept {
   if (line.kind == LineKind::orientation) return follow(line, due);
   if (line.kind != LineKind::plan) return false;
-  const Sampler* plan = plans_ != nullptr ? plans_->get(line.plan_slot) : nullptr;
+  const SamplerSource* plan = plans_ != nullptr ? plans_->get(line.plan_slot) : nullptr;
   if (plan == nullptr || !config_.allow_plan) {
     ++counts_.plans_refused;
     return false;

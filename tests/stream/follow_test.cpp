@@ -91,6 +91,8 @@ TEST(Follow, a_50_hz_stream_at_1_rad_s_is_followed_without_stop_and_go_lagging_a
   EXPECT_LE(max_lag, 2.0 * kTargetPeriod);
   EXPECT_LE(max_alpha, config.max_angular_acceleration * (1 + 1e-6));
   EXPECT_LE(max_jerk, config.max_angular_jerk * (1 + 1e-6));
+  std::printf("stop while following: %.4f s (minimal %.4f s), certified %d, saturated %d\n", r.stop_ramp_time,
+              r.stop_minimal_time, r.stop_certified, r.stop_saturated);
 }
 
 // The same stream with `speed` 0.3 at 2 s and 1 at 3 s, and a `stop` at 4 s. The stop is planned

@@ -5,10 +5,12 @@
 //    hand-off (|dq| <= 1e-12 rad, |d omega| <= 1e-9 rad/s, |d alpha| <= 1e-6 rad/s^2);
 //  - the approach stays within the online limits (dense sampling) and meets the plan's first
 //    q and omega; from then on the motion is the plan's, exactly;
-//  - the run ends at rest on the plan's last waypoint; refused plans change nothing.
+//  - the run ends at rest on the plan's last waypoint; refused plans change nothing;
+//  - the follower's rate bounds over any window of it are certified and hold at dense samples.
 // Seeded random starts and plans (ROTRAX_TEST_SEED / ROTRAX_TEST_COUNT, tests/math/test_support.hpp).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -120,6 +122,21 @@ TEST(Splice, a_plan_spliced_mid_move_is_continuous_within_the_limits_and_then_ex
       const State p = next.trajectory().at(w->start + x - w->start);
       EXPECT_LE(angular_distance(s.q, p.q), 1e-12) << "case " << c << " x " << x;
       EXPECT_LE((s.omega - p.omega).norm(), 1e-9) << "case " << c << " x " << x;
+    }
+    // Its rate bounds are certified over any window (approach, plan, tail, and windows across
+    // them: a speed change or stop here is planned on proofs, not samples) and hold densely.
+    for (int k = 0; k < 6; ++k) {
+      double t0 = rng.uniform(tau, w->end + 0.5), t1 = rng.uniform(tau, w->end + 0.5);
+      if (k == 0) t0 = tau, t1 = w->end + 0.5;
+      if (t1 < t0) std::swap(t0, t1);
+      RateBounds b;
+      ASSERT_TRUE(f.rate_bounds(t0, t1, b)) << "case " << c << " window " << t0 << " " << t1;
+      for (int i = 0; i <= 400; ++i) {
+        const Setpoint s = f.at(t0 + (t1 - t0) * i / 400.0, nullptr);
+        ASSERT_LE(s.omega.norm(), b.omega * (1 + 1e-9) + 1e-12) << "case " << c << " window " << k;
+        ASSERT_LE(s.alpha.norm(), b.alpha * (1 + 1e-9) + 1e-12) << "case " << c << " window " << k;
+        ASSERT_LE(s.jerk.norm(), b.jerk * (1 + 1e-9) + 1e-12) << "case " << c << " window " << k;
+      }
     }
     // The end: at rest on the plan's last waypoint, and the follower says it is finished.
     const double done = w->end + 1.0;

@@ -139,6 +139,11 @@ class Generator {
     bool stopped = false;  // the fallback was used: stop first (src/online/stop.hpp), then the chart plan
   };
   [[nodiscard]] const Certificate& certificate() const noexcept { return certificate_; }
+  // Certified upper bounds of |omega|, |alpha|, |jerk| over the window [t0, t1] of the planned
+  // motion (t from the last update; past duration() the target's own motion): the certificate's
+  // proofs on the pieces that meet the window only (src/online/window.cpp), never above
+  // certificate() within [0, duration()]. O(1), no allocation.
+  [[nodiscard]] Certificate bounds(double t0, double t1) const noexcept;
 
  private:
   Limits limits_;

@@ -4,7 +4,8 @@
 // the run, so the loop never frees anything; a run takes at most kMaxPlans plan lines (further
 // ones are refused and counted). Thread use: load() on one thread (the reader), get() on another
 // (the loop) after the line that names the slot went through the queue (its release/acquire orders
-// the slot's contents); counts() after the reader has stopped.
+// the slot's contents); counts() after the reader has stopped. Each slot keeps the plan as a
+// SamplerSource, so its certified rate bounds (segment tree) are found on the reader's thread too.
 #pragma once
 
 #include <array>
@@ -16,7 +17,7 @@
 #include <string>
 #include <string_view>
 
-#include "rotrax/control/sampler.hpp"
+#include "rotrax/control/sampler_source.hpp"
 
 namespace rotrax::stream {
 
@@ -38,15 +39,15 @@ class PlanStore {
 
   // The slot of the planned file, or -1 when it was refused (counted, first reason kept).
   [[nodiscard]] int load(std::string_view path) noexcept;
-  // The sampler in `slot`, or nullptr for an index that was not filled. No allocation.
-  [[nodiscard]] const Sampler* get(int slot) const noexcept;
+  // The plan in `slot`, or nullptr for an index that was not filled. No allocation.
+  [[nodiscard]] const SamplerSource* get(int slot) const noexcept;
   [[nodiscard]] const PlanCounts& counts() const noexcept { return counts_; }
 
  private:
   void refuse(std::string_view path, std::string_view why) noexcept;
 
   Loader loader_;
-  std::array<std::unique_ptr<Sampler>, kMaxPlans> slots_{};
+  std::array<std::unique_ptr<SamplerSource>, kMaxPlans> slots_{};
   std::atomic<std::size_t> filled_{0};
   PlanCounts counts_;
 };

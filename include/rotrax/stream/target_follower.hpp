@@ -25,6 +25,7 @@
 #include "rotrax/control/joint_mapping.hpp"
 #include "rotrax/control/loop.hpp"
 #include "rotrax/control/sampler.hpp"
+#include "rotrax/control/sampler_source.hpp"
 #include "rotrax/online/generator.hpp"
 #include "rotrax/stream/online_config.hpp"
 #include "rotrax/stream/plan_store.hpp"
@@ -57,8 +58,10 @@ class TargetFollower final : public SetpointSource, public TargetSink {
 
   [[nodiscard]] double duration() const noexcept override;
   [[nodiscard]] Setpoint at(double t, const Setpoint* previous) const noexcept override;
-  // The current pieces' certified peaks (the generator's Certificate over its trajectory, and the
-  // target's own rate after it); false over a plan piece (a speed change there samples it). A
+  // The current pieces' certified peaks over [t0, t1]: online::Generator::bounds on the generator
+  // pieces (its proofs on the parts of its trajectory in the window, and the target's own rate
+  // after it), SamplerSource::rate_bounds on a plan piece (found off the loop when it was loaded),
+  // the largest over the pieces the window meets. A
   // followed target replaces the path ahead: the loop then plans a change in progress again
   // (LoopCommand::replanned), so every change is planned on the bounds of the path it runs on.
   [[nodiscard]] bool rate_bounds(double t0, double t1, RateBounds& out) const noexcept override;
@@ -83,18 +86,18 @@ class TargetFollower final : public SetpointSource, public TargetSink {
   // The commanded state at plan time t (world frame).
   [[nodiscard]] State state(double t) const noexcept;
   bool follow(const TargetLine& line, const Setpoint& due) noexcept;
-  bool splice(const Sampler& plan, double tau) noexcept;
+  bool splice(const SamplerSource& plan, double tau) noexcept;
 
   OnlineConfig config_;
   SamplerOptions options_;
   std::optional<JointMapping> joints_;
-  online::Generator generator_;     // the target piece, or a plan piece's approach
-  online::Generator tail_;          // a plan piece's way to rest after its end
-  double origin_ = 0.0;             // [s] plan time of the last update of generator_
-  const Sampler* plan_ = nullptr;   // the plan piece's plan; nullptr: a target piece
-  double plan_start_ = 0.0;         // [s] plan time its t = 0 runs at
-  double plan_end_ = 0.0;           // [s] plan time of its end, where tail_ starts
-  std::optional<Sampler> initial_;  // the job's plan, when it started the run
+  online::Generator generator_;           // the target piece, or a plan piece's approach
+  online::Generator tail_;                // a plan piece's way to rest after its end
+  double origin_ = 0.0;                   // [s] plan time of the last update of generator_
+  const SamplerSource* plan_ = nullptr;   // the plan piece's plan; nullptr: a target piece
+  double plan_start_ = 0.0;               // [s] plan time its t = 0 runs at
+  double plan_end_ = 0.0;                 // [s] plan time of its end, where tail_ starts
+  std::optional<SamplerSource> initial_;  // the job's plan, when it started the run
   const PlanStore* plans_ = nullptr;
   FollowCounts counts_;
 };
