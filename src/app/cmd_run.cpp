@@ -148,6 +148,7 @@ nlohmann::json report_json(const RunReport& r, const JobConfig& job, const RunOp
                                ? nlohmann::json(r.axis_names[static_cast<std::size_t>(r.stop_limited_axis)])
                                : nlohmann::json();
   j["stop_ramp_s"] = r.stop_ramp_time;
+  j["stop_coast_s"] = r.stop_coast_time;
   j["stop_minimal_s"] = r.stop_minimal_time;
   j["stop_saturated"] = r.stop_saturated;
   j["stop_certified"] = r.stop_certified;

@@ -112,18 +112,46 @@ bool ControlLoop::write_stop_command(const Setpoint& command) noexcept {
 // The rate s goes to 0 along the current path (time_scale.hpp), from the state due; each cycle
 // streams the next tick of the scaled plan, as the motion did; once s is 0 (or the plan's end is
 // reached: hold) the command rests on the path for the hold time.
+// A stop may first coast at its constant rate s (s' = 0, s <= 1: the commanded motion is the path's
+// own, scaled by s, so within its limits) to where the source's motion moves to its next piece
+// (SetpointSource::next_piece), when braking from there on certified bounds ends sooner than
+// braking now: a followed target's correction uses the whole jerk limit and leaves a brake no room,
+// its steady motion after it leaves all of it. At most one coast, shorter than the minimal stop.
+ControlLoop::StopPlan ControlLoop::plan_stop_on_path(const TimeScale::Tick& now, double a) const noexcept {
+  const double j = setup_.path_limits.max_jerk;
+  const auto plan_from = [&](std::uint64_t coast, double tau) {
+    const ScaleBounds b = scale_bounds(source_, tau, now.s, coast > 0 ? 0.0 : now.ds, 0.0, a, j, setup_.rate_hz,
+                                       setup_.path_limits.max_velocity);
+    const double brake = ScaleProfile(now.s, coast > 0 ? 0.0 : now.ds, 0.0, b.d_max, b.j_max).duration();
+    return StopPlan{b, coast, static_cast<double>(coast) / setup_.rate_hz + brake};
+  };
+  const StopPlan now_plan = plan_from(0, now.tau);
+  const double piece = source_.next_piece(now.tau);
+  const double minimal = minimal_stop_time(due_.omega.norm(), a, j);
+  if (!(now.ds == 0.0 && now.dds == 0.0 && now.s > 0.0 && now.s <= 1.0 && piece < source_.duration() &&
+        (piece - now.tau) / now.s < minimal)) {
+    return now_plan;
+  }
+  const auto coast = static_cast<std::uint64_t>(std::ceil((piece - now.tau) / now.s * setup_.rate_hz));
+  const StopPlan later = plan_from(coast, now.tau + now.s * static_cast<double>(coast) / setup_.rate_hz);
+  const bool better = later.b.certified && (!now_plan.b.certified || later.total < now_plan.total);
+  return better ? later : now_plan;
+}
+
 bool ControlLoop::stop_on_path() noexcept {
   const int requests_at_start = stop_requests();
   const TimeScale::Tick now = scale_.at(due_tick_);
   const double a = acceleration_limit();
-  const ScaleBounds b = scale_bounds(source_, now.tau, now.s, now.ds, 0.0, a, setup_.path_limits.max_jerk,
-                                     setup_.rate_hz, setup_.path_limits.max_velocity);
-  scale_.retarget(due_tick_, 0.0, b.d_max, b.j_max);
-  report_.stop_ramp_time = scale_.change_duration();
+  const StopPlan plan = plan_stop_on_path(now, a);
+  const ScaleBounds& b = plan.b;
+  const std::uint64_t brake_tick = due_tick_ + plan.coast;
+  if (plan.coast == 0) scale_.retarget(due_tick_, 0.0, b.d_max, b.j_max);
+  report_.stop_ramp_time = plan.total;
+  report_.stop_coast_time = static_cast<double>(plan.coast) / setup_.rate_hz;
   report_.stop_minimal_time = minimal_stop_time(due_.omega.norm(), a, setup_.path_limits.max_jerk);
   report_.stop_saturated = b.saturated;
   report_.stop_certified = b.certified;
-  const double ramp = std::ceil((scale_.change_duration() + 1.0) * setup_.rate_hz);
+  const double ramp = std::ceil((plan.total + 1.0) * setup_.rate_hz);
   const std::uint64_t last_cycle =
       cycle_ + hold_cycles_ +
       bounds::to_count(ramp, max_cycles_ / 4).value_or(static_cast<std::uint64_t>(max_cycles_ / 4));
@@ -131,7 +159,8 @@ bool ControlLoop::stop_on_path() noexcept {
   std::uint64_t held = 0;
   while (held < hold_cycles_ && cycle_ < last_cycle) {
     if (!next_stop_cycle(requests_at_start)) return true;
-    const TimeScale::Tick k = scale_.at(++tick);
+    if (++tick == brake_tick && plan.coast > 0) scale_.retarget(tick, 0.0, b.d_max, b.j_max);
+    const TimeScale::Tick k = scale_.at(tick);
     Setpoint command = source_.at(k.tau, &due_);
     scale_setpoint(command, k);
     if (const int axis = beyond_axis_limit(command); axis >= 0) {

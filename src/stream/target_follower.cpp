@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <limits>
 #include <stdexcept>
 
 #include "rotrax/math/euler.hpp"
@@ -93,6 +94,15 @@ bool TargetFollower::rate_bounds(double t0, double t1, RateBounds& out) const no
   }
   if (t1 >= plan_end_) add(piece_bounds(tail_, std::max(t0, plan_end_) - plan_end_, t1 - plan_end_));
   return true;
+}
+
+double TargetFollower::next_piece(double t) const noexcept {
+  constexpr double kNone = std::numeric_limits<double>::infinity();
+  if (plan_ == nullptr) return t < origin_ + generator_.duration() ? origin_ + generator_.duration() : kNone;
+  for (const double end : {plan_start_, plan_end_, plan_end_ + tail_.duration()}) {
+    if (t < end) return end;
+  }
+  return kNone;
 }
 
 bool TargetFollower::finished(double tau) const noexcept {

@@ -2,8 +2,9 @@
 // about a fixed axis at a constant 1 rad/s, one target every 20 ms (its orientation then, with its
 // angular velocity as the feed-forward). After the first second the commanded |omega| never drops
 // below 0.8 rad/s (no stop-and-go between targets) and the command lags the subject by at most two
-// target periods (lag = the angle between command and subject / 1 rad/s). Manual clock: no real
-// time passes, so nothing here depends on the machine.
+// target periods (lag = the angle between command and subject / 1 rad/s); a stop then is
+// certified along the followed path, within the limits, in at most 1.15 x the minimal time.
+// Manual clock: no real time passes, so nothing here depends on the machine.
 #include "rotrax/stream/target_follower.hpp"
 
 #include <gtest/gtest.h>
@@ -59,16 +60,19 @@ TEST(Follow, a_50_hz_stream_at_1_rad_s_is_followed_without_stop_and_go_lagging_a
   test::WatchBackend watch(sim);
   ManualClock clock;
   std::atomic<int> requests{0};
-  double min_omega = 1e9, max_lag = 0.0, max_alpha = 0.0, max_jerk = 0.0;
+  double min_omega = 1e9, max_lag = 0.0, max_alpha = 0.0, max_jerk = 0.0, stop_alpha = 0.0, stop_jerk = 0.0;
   watch.on_write = [&](std::size_t n, const Setpoint& sp) {
     const double t = static_cast<double>(n + 1) / kRate;  // write n carries tick n + 1
     if (t >= 1.0 && t < 5.0) {
       min_omega = std::min(min_omega, sp.omega.norm());
       max_lag = std::max(max_lag, angular_distance(sp.q, subject(t)) / 1.0);
     }
-    if (n <= 5000) {  // while following (the stop after it is the loop's, path_speed_test.cpp)
+    if (n <= 5000) {  // while following
       max_alpha = std::max(max_alpha, sp.alpha.norm());
       max_jerk = std::max(max_jerk, sp.jerk.norm());
+    } else {  // the stop
+      stop_alpha = std::max(stop_alpha, sp.alpha.norm());
+      stop_jerk = std::max(stop_jerk, sp.jerk.norm());
     }
     if (n == 5000) requests = 1;
   };
@@ -91,8 +95,19 @@ TEST(Follow, a_50_hz_stream_at_1_rad_s_is_followed_without_stop_and_go_lagging_a
   EXPECT_LE(max_lag, 2.0 * kTargetPeriod);
   EXPECT_LE(max_alpha, config.max_angular_acceleration * (1 + 1e-6));
   EXPECT_LE(max_jerk, config.max_angular_jerk * (1 + 1e-6));
-  std::printf("stop while following: %.4f s (minimal %.4f s), certified %d, saturated %d\n", r.stop_ramp_time,
-              r.stop_minimal_time, r.stop_certified, r.stop_saturated);
+  // The stop (a signal at 5 s): along the followed path, certified, within the limits at every
+  // tick. The target's correction in force uses the whole jerk limit, so the stop coasts to its end
+  // (at most its 13-14 ms here) and then brakes in the minimal time: at most 1.15 x the minimal.
+  EXPECT_TRUE(r.stop_certified);
+  EXPECT_FALSE(r.stop_saturated);
+  EXPECT_LE(stop_alpha, config.max_angular_acceleration * (1 + 1e-9));
+  EXPECT_LE(stop_jerk, config.max_angular_jerk * (1 + 1e-9));
+  EXPECT_LE(r.stop_ramp_time, 1.15 * r.stop_minimal_time);
+  EXPECT_LE(r.stop_ramp_time - r.stop_coast_time, 1.01 * r.stop_minimal_time);
+  std::printf(
+      "stop while following: %.4f s = %.3f x the minimal %.4f s (coast %.4f s), peak |alpha| %.3f, |jerk| %.1f\n",
+      r.stop_ramp_time, r.stop_ramp_time / r.stop_minimal_time, r.stop_minimal_time, r.stop_coast_time, stop_alpha,
+      stop_jerk);
 }
 
 // The same stream with `speed` 0.3 at 2 s and 1 at 3 s, and a `stop` at 4 s. The stop is planned

@@ -71,6 +71,14 @@ class SetpointSource {
     (void)out;
     return false;
   }
+  // The first plan time after t where the source's motion moves to its next piece (where its
+  // rate bounds may drop: a followed target's correction ends and its steady motion begins);
+  // +infinity when none is known. A stop may coast at a constant rate to there before it brakes
+  // (ControlLoop::stop_on_path). No allocation, no lock.
+  [[nodiscard]] virtual double next_piece(double t) const noexcept {
+    (void)t;
+    return std::numeric_limits<double>::infinity();
+  }
 };
 
 // What reaches the loop while it runs besides the stop requests (the target stream of `rotrax run
@@ -164,6 +172,12 @@ class ControlLoop {
   // controlled_stop() for decelerate with stop_along_path. false: the path led beyond an axis
   // limit (nothing written there); the per-axis stop takes over from the command due.
   bool stop_on_path() noexcept;
+  struct StopPlan {
+    ScaleBounds b;            // the brake's bounds
+    std::uint64_t coast = 0;  // ticks at the constant rate before it
+    double total = 0.0;       // [s] coast and brake
+  };
+  [[nodiscard]] StopPlan plan_stop_on_path(const TimeScale::Tick& now, double a) const noexcept;
   bool next_stop_cycle(int requests_at_start) noexcept;       // false: a new stop request ended the stop
   bool write_stop_command(const Setpoint& command) noexcept;  // false: the write failed, stop() done
   void finish() noexcept;

@@ -71,9 +71,11 @@ struct RunReport {
   int stop_limited_axis =
       -1;  // a controlled stop braked this axis harder than stop_deceleration to stay within its limits
   // A stop along the path (LoopSetup::stop_along_path): the loop time it took to bring the rate s
-  // to 0 [s], the minimal time for the limits from the commanded |omega| at its start [s]
-  // (minimal_stop_time), and whether the plan alone left (nearly) no room in a limit there.
+  // to 0 [s] (a coast at the constant rate first included), the minimal time for the limits from
+  // the commanded |omega| at its start [s] (minimal_stop_time), and whether the plan alone left
+  // (nearly) no room in a limit there.
   double stop_ramp_time = 0.0;
+  double stop_coast_time = 0.0;  // [s] of stop_ramp_time at the constant rate before braking
   double stop_minimal_time = 0.0;
   bool stop_saturated = false;
   // The stop's |alpha| and |jerk| bounds are certified (time_scale.hpp): what the stop adds keeps the

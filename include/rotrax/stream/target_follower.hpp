@@ -65,6 +65,9 @@ class TargetFollower final : public SetpointSource, public TargetSink {
   // followed target replaces the path ahead: the loop then plans a change in progress again
   // (LoopCommand::replanned), so every change is planned on the bounds of the path it runs on.
   [[nodiscard]] bool rate_bounds(double t0, double t1, RateBounds& out) const noexcept override;
+  // The end of the generator piece in force (after it: the target's own motion, or the plan), the
+  // plan's end, or the end of the way to rest after it.
+  [[nodiscard]] double next_piece(double t) const noexcept override;
   [[nodiscard]] bool target(const TargetLine& line, double time, const Setpoint& due) noexcept override;
   // The last target is reached at plan time tau (the generator's trajectory has ended there).
   [[nodiscard]] bool finished(double tau) const noexcept override;
