@@ -142,13 +142,33 @@ void ControlLoop::change_speed(double target, bool requested) noexcept {
   const TimeScale::Tick now = scale_.at(due_tick_);
   if (now.end || !(target >= 0.0)) return;
   if (!requested) {
-    // Only while a change is under way: at a constant s the triangle bound needs no new budget.
-    if (!(now.s != target || now.ds != 0.0)) return;
+    // Only while a change is under way (or waits): at a constant s the triangle bound needs no new budget.
+    if (!(pending_.active || now.s != target || now.ds != 0.0)) return;
     ++report_.speed_replans;
   }
   target = std::min(target, bounds::kMaxSpeed);
-  const ScaleBounds b = scale_bounds(source_, now.tau, now.s, now.ds, target, acceleration_limit(),
-                                     setup_.path_limits.max_jerk, setup_.rate_hz, setup_.path_limits.max_velocity);
+  const double a = acceleration_limit(), j = setup_.path_limits.max_jerk;
+  const ScaleBounds b = scale_bounds(source_, now.tau, now.s, now.ds, target, a, j, setup_.rate_hz,
+                                     setup_.path_limits.max_velocity, true);
+  pending_.active = false;
+  // Not certified from here at a constant rate: coast to the source's next piece (within one
+  // second) when the change is certified from there.
+  const double piece = source_.next_piece(now.tau);
+  if (!b.certified && now.ds == 0.0 && now.dds == 0.0 && now.s > 0.0 && now.s <= 1.0 && piece < source_.duration() &&
+      (piece - now.tau) / now.s <= 1.0) {
+    const auto coast = static_cast<std::uint64_t>(std::ceil((piece - now.tau) / now.s * setup_.rate_hz));
+    const double tau = now.tau + now.s * static_cast<double>(coast) / setup_.rate_hz;
+    const ScaleBounds later =
+        scale_bounds(source_, tau, now.s, 0.0, target, a, j, setup_.rate_hz, setup_.path_limits.max_velocity, true);
+    if (later.certified) {
+      pending_ = {true, due_tick_ + coast, target, later};
+      if (requested) {
+        ++report_.speed_changes;
+        ++report_.speed_changes_certified;
+      }
+      return;
+    }
+  }
   scale_.retarget(due_tick_, target, b.d_max, b.j_max);
   if (!requested) {
     if (!b.certified) ++report_.speed_replans_uncertified;
@@ -322,7 +342,14 @@ RunReport ControlLoop::run() {
     progress_.plan_time.store(due_.t, std::memory_order_relaxed);
     progress_.error.store(worst, std::memory_order_relaxed);
     if (next != Next::keep_going) break;
+    if (pending_.active && due_tick_ >= pending_.tick) {  // a coasted change starts
+      pending_.active = false;
+      scale_.retarget(due_tick_, pending_.target, pending_.b.d_max, pending_.b.j_max);
+    }
     if (setup_.input != nullptr) {
+      const TimeScale::Tick now = scale_.at(due_tick_);
+      setup_.input->scale_changing(pending_.active ||
+                                   (!now.end && (now.s != scale_.target() || now.ds != 0.0 || now.dds != 0.0)));
       const LoopCommand command = setup_.input->poll(time, due_);
       if (command.stop) {
         fault(command.reason, hal::Status::ok, -1, 0.0, 0.0);
@@ -332,7 +359,7 @@ RunReport ControlLoop::run() {
       if (command.speed >= 0.0) {
         change_speed(command.speed);
       } else if (command.replanned) {
-        change_speed(scale_.target(), false);
+        change_speed(pending_.active ? pending_.target : scale_.target(), false);
       }
       if (command.finish) scale_.finish_at(due_tick_);
     }

@@ -198,7 +198,8 @@ ScaleBounds budget(const RateBounds& p, double s_hi, double a_lim, double j_lim,
 }  // namespace
 
 ScaleBounds scale_bounds(const SetpointSource& source, double tau0, double s_from, double ds_from, double s_to,
-                         double max_acceleration, double max_jerk, double rate_hz, double max_velocity) noexcept {
+                         double max_acceleration, double max_jerk, double rate_hz, double max_velocity,
+                         bool path_may_change) noexcept {
   // s must not fall below 0 on the way (plan time would run back): an s' < 0 needs
   // J >= s'^2 / (2 s) to come to rest first. Above the budget's J that is not certified.
   const double j_keep = ds_from < 0.0 && s_from > 0.0 ? ds_from * ds_from / (2.0 * s_from) * (1.0 + 1e-9) : 0.0;
@@ -214,6 +215,12 @@ ScaleBounds scale_bounds(const SetpointSource& source, double tau0, double s_fro
   for (int round = 0; round < 2 * kRounds && !covered; ++round) {
     if (round == kRounds) length = rest;  // no fixed point yet: bound the whole rest of the plan
     certified_source = stretch_peaks(source, tau0, tau0 + length, p);
+    RateBounds envelope;
+    if (path_may_change && source.replan_envelope(envelope)) {
+      p.omega = std::max(p.omega, envelope.omega);
+      p.alpha = std::max(p.alpha, envelope.alpha);
+      p.jerk = std::max(p.jerk, envelope.jerk);
+    }
     const double m = certified_source ? kCertifiedMargin : kMargin;
     b = budget(p, s_hi, m * max_acceleration, m * max_jerk, max_jerk, rate_hz);
     b.j_max = std::max(b.j_max, j_keep);

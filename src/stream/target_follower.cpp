@@ -17,6 +17,11 @@ online::Limits limits_of(const OnlineConfig& c) {
   return online::Limits{c.max_angular_velocity, c.max_angular_acceleration, c.max_angular_jerk};
 }
 
+// The limits a target is followed within while the rate of plan time changes.
+online::Limits reserved_limits(const online::Limits& l) noexcept {
+  return {l.max_velocity, l.max_acceleration * TargetFollower::kChangeShare, l.max_jerk * TargetFollower::kChangeShare};
+}
+
 // The generator stored a new trajectory (ok, recovering, target_clamped).
 bool stored(online::Result r) noexcept {
   return r != online::Result::invalid_input && r != online::Result::uncertified;
@@ -26,7 +31,12 @@ bool stored(online::Result r) noexcept {
 
 TargetFollower::TargetFollower(const OnlineConfig& config, const SamplerOptions& options,
                                const Eigen::Quaterniond& start, const PlanStore* plans)
-    : config_(config), options_(options), generator_(limits_of(config)), tail_(limits_of(config)), plans_(plans) {
+    : config_(config),
+      options_(options),
+      generator_(limits_of(config)),
+      reserved_(reserved_limits(limits_of(config))),
+      tail_(limits_of(config)),
+      plans_(plans) {
   if (options_.mount) joints_.emplace(*options_.mount);
   State rest;
   rest.q = start.normalized();
@@ -96,6 +106,12 @@ bool TargetFollower::rate_bounds(double t0, double t1, RateBounds& out) const no
   return true;
 }
 
+bool TargetFollower::replan_envelope(RateBounds& out) const noexcept {
+  const online::Limits& l = reserved_.limits();
+  out = {l.max_velocity, l.max_acceleration, l.max_jerk};
+  return true;
+}
+
 double TargetFollower::next_piece(double t) const noexcept {
   constexpr double kNone = std::numeric_limits<double>::infinity();
   if (plan_ == nullptr) return t < origin_ + generator_.duration() ? origin_ + generator_.duration() : kNone;
@@ -143,7 +159,9 @@ bool TargetFollower::follow(const TargetLine& line, const Setpoint& due) noexcep
   // The plan-time state in force: the current piece at the plan time of the command due.
   const State current = state(due.t);
   const auto t0 = std::chrono::steady_clock::now();
-  const online::Result r = generator_.update(current, goal);
+  // While the rate changes, within the reserved limits (a copy of a few KB on success, no allocation).
+  const online::Result r = changing_ ? reserved_.update(current, goal) : generator_.update(current, goal);
+  if (changing_ && stored(r)) generator_ = reserved_;
   const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - t0).count();
   counts_.peak_replan_ns = std::max<std::int64_t>(counts_.peak_replan_ns, ns);
   if (r == online::Result::invalid_input) {

@@ -43,6 +43,7 @@ class SubjectStream final : public LoopInput {
     }
     return {};
   }
+  void scale_changing(bool changing) noexcept override { follower_.scale_changing(changing); }  // as StreamInput
   int accepted = 0;
 
  private:
@@ -111,11 +112,13 @@ TEST(Follow, a_50_hz_stream_at_1_rad_s_is_followed_without_stop_and_go_lagging_a
 }
 
 // The same stream with `speed` 0.3 at 2 s and 1 at 3 s, and a `stop` at 4 s. The stop is planned
-// on the followed path's certified bounds (the generator's certificates; no target is taken during
-// a stop) and keeps the limits at every tick. A speed change is planned again whenever a target
-// replaces the path during it; a followed path is time-optimal toward each target, so its
-// certificates sit at the limits and leave a change no room: the change is floored, reported
-// (not certified, replans uncertified), and may exceed a limit by about 5 %.
+// on the followed path's certified bounds (the generator's bounds over the window it covers; no
+// target is taken during a stop) and keeps the limits at every tick. A speed change is planned
+// again whenever a target replaces the path during it: while the rate changes, targets are
+// followed within half the acceleration and jerk limits (TargetFollower::kChangeShare) and every
+// change is planned on that envelope too, so each change and each replan of one is certified and
+// the limits hold at every tick. (Before, the time-optimal paths left a change no room: it was
+// floored and exceeded the jerk limit by 5 %.)
 class SpeedStream final : public LoopInput {
  public:
   explicit SpeedStream(TargetFollower& f) : subject_(f) {}
@@ -134,6 +137,7 @@ class SpeedStream final : public LoopInput {
     }
     return c;
   }
+  void scale_changing(bool changing) noexcept override { subject_.scale_changing(changing); }
   static constexpr double kTimes[3] = {2.0, 3.0, 4.0};
 
  private:
@@ -142,7 +146,7 @@ class SpeedStream final : public LoopInput {
   int step_ = 0;
 };
 
-TEST(Follow, a_stop_of_a_followed_stream_is_certified_and_speed_changes_say_when_they_are_not) {
+TEST(Follow, speed_changes_and_a_stop_of_a_followed_stream_are_certified_and_keep_the_limits) {
   OnlineConfig config;
   config.max_angular_velocity = 3.0;
   config.max_angular_acceleration = 20.0;
@@ -175,14 +179,10 @@ TEST(Follow, a_stop_of_a_followed_stream_is_certified_and_speed_changes_say_when
   EXPECT_LE(stop_jerk, config.max_angular_jerk * (1 + 1e-9));
   EXPECT_EQ(r.speed_changes, 2U);
   EXPECT_GT(r.speed_replans, 10U);  // targets arrive every 20 ms while s changes
-  // What is reported matches what happened: a change beyond a limit was not called certified.
-  const bool beyond =
-      change_alpha > config.max_angular_acceleration * (1 + 1e-9) || change_jerk > config.max_angular_jerk * (1 + 1e-9);
-  if (beyond)
-    EXPECT_LT(r.speed_changes_certified + (r.speed_replans - r.speed_replans_uncertified),
-              r.speed_changes + r.speed_replans);
-  EXPECT_LE(change_alpha, config.max_angular_acceleration * 1.06);
-  EXPECT_LE(change_jerk, config.max_angular_jerk * 1.06);
+  EXPECT_EQ(r.speed_changes_certified, 2U);
+  EXPECT_EQ(r.speed_replans_uncertified, 0U);
+  EXPECT_LE(change_alpha, config.max_angular_acceleration * (1 + 1e-9));
+  EXPECT_LE(change_jerk, config.max_angular_jerk * (1 + 1e-9));
   std::printf(
       "followed stream: speed 1 -> 0.3 -> 1 peak |alpha| %.4f (limit %.1f), |jerk| %.2f (limit %.0f), "
       "%llu of 2 changes and %llu of %llu replanned changes certified; the stop certified: %.3f s "

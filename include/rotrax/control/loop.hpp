@@ -71,6 +71,12 @@ class SetpointSource {
     (void)out;
     return false;
   }
+  // Bounds of every path the source may replace its path ahead with while a speed change runs
+  // (a followed stream takes targets then); false: it keeps its path.
+  [[nodiscard]] virtual bool replan_envelope(RateBounds& out) const noexcept {
+    (void)out;
+    return false;
+  }
   // The first plan time after t where the source's motion moves to its next piece (where its
   // rate bounds may drop: a followed target's correction ends and its steady motion begins);
   // +infinity when none is known. A stop may coast at a constant rate to there before it brakes
@@ -99,6 +105,9 @@ class LoopInput {
  public:
   virtual ~LoopInput() = default;
   [[nodiscard]] virtual LoopCommand poll(double time, const Setpoint& due) noexcept = 0;
+  // Called before each poll: whether a change of the rate of plan time is under way (s moving
+  // toward its target). A follower then leaves the change part of the limits (TargetFollower).
+  virtual void scale_changing(bool changing) noexcept { (void)changing; }
 };
 
 struct LoopSetup {
@@ -157,6 +166,15 @@ class ControlLoop {
   // From the state due, toward target; `requested` counts it as a speed change (else the change in
   // progress is planned again, the source's path having changed).
   void change_speed(double target, bool requested = true) noexcept;
+  // A change that cannot be certified from the state due may coast at the constant rate to the
+  // source's next piece and start there (as a stop does, plan_stop_on_path): held here until then.
+  struct PendingChange {
+    bool active = false;
+    std::uint64_t tick = 0;  // the tick it starts at
+    double target = 0.0;
+    ScaleBounds b;
+  };
+  PendingChange pending_;
   // Clamps sp onto [stop_min, stop_max] within kAxisLimitSlack; beyond it the first axis out (or
   // NaN), else -1. within_axis_limits: the same, beyond it a fault (false).
   [[nodiscard]] int beyond_axis_limit(Setpoint& sp) const noexcept;

@@ -119,7 +119,8 @@ class TimeScale {
 // per stretch with a 3 % margin for what falls between them (`certified` false). The path's own
 // jerk, where unbounded (bezier, slerp), is left out of the jerk budget: only the terms the change
 // adds are kept within it. max_acceleration > 0; max_jerk 0 = none (J then reaches D within one
-// tick). No allocation.
+// tick). A speed change (`path_may_change`) also takes the source's replan_envelope: a followed
+// stream replaces its path ahead during the change, within that envelope. No allocation.
 struct ScaleBounds {
   double d_max = 0.0;      // [1/s]
   double j_max = 0.0;      // [1/s^2]
@@ -131,7 +132,7 @@ struct ScaleBounds {
 };
 [[nodiscard]] ScaleBounds scale_bounds(const SetpointSource& source, double tau0, double s_from, double ds_from,
                                        double s_to, double max_acceleration, double max_jerk, double rate_hz,
-                                       double max_velocity = 0.0) noexcept;
+                                       double max_velocity = 0.0, bool path_may_change = false) noexcept;
 
 // The plan's setpoint `sp` (sampled at tick.tau) as commanded at rate s: the chain rule above on
 // omega, alpha, jerk, and the Euler and joint feed-forward scaled by s.

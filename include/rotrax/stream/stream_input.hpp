@@ -27,6 +27,8 @@ class TargetSink {
   [[nodiscard]] virtual bool target(const TargetLine& line, double time, const Setpoint& due) noexcept = 0;
   // The last target is reached at plan time tau (then a stream that has ended finishes the run).
   [[nodiscard]] virtual bool finished(double /*tau*/) const noexcept { return false; }
+  // Whether the loop is changing the rate of plan time (LoopInput::scale_changing).
+  virtual void scale_changing(bool /*changing*/) noexcept {}
 };
 
 struct StreamCounts {
@@ -41,6 +43,9 @@ class StreamInput final : public LoopInput {
   StreamInput(TargetReader& reader, double timeout, bool sim_time, TargetSink* sink = nullptr) noexcept
       : reader_(reader), timeout_(timeout), sim_time_(sim_time), sink_(sink) {}
   [[nodiscard]] LoopCommand poll(double time, const Setpoint& due) noexcept override;
+  void scale_changing(bool changing) noexcept override {
+    if (sink_ != nullptr) sink_->scale_changing(changing);
+  }
   [[nodiscard]] const StreamCounts& counts() const noexcept { return counts_; }
 
  private:

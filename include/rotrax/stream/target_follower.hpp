@@ -69,6 +69,13 @@ class TargetFollower final : public SetpointSource, public TargetSink {
   // plan's end, or the end of the way to rest after it.
   [[nodiscard]] double next_piece(double t) const noexcept override;
   [[nodiscard]] bool target(const TargetLine& line, double time, const Setpoint& due) noexcept override;
+  // While the loop changes the rate of plan time, targets are followed within kChangeShare of the
+  // acceleration and jerk limits: the rest is the change's (a time-optimal path toward each target
+  // would leave it none, and every target replans the change on the new path's bounds).
+  void scale_changing(bool changing) noexcept override { changing_ = changing; }
+  // The reserved limits: every target followed during a change stays within them (certified).
+  [[nodiscard]] bool replan_envelope(RateBounds& out) const noexcept override;
+  static constexpr double kChangeShare = 0.5;
   // The last target is reached at plan time tau (the generator's trajectory has ended there).
   [[nodiscard]] bool finished(double tau) const noexcept override;
 
@@ -95,6 +102,8 @@ class TargetFollower final : public SetpointSource, public TargetSink {
   SamplerOptions options_;
   std::optional<JointMapping> joints_;
   online::Generator generator_;           // the target piece, or a plan piece's approach
+  online::Generator reserved_;            // plans a target while the rate changes (kChangeShare of A and J)
+  bool changing_ = false;                 // the loop is changing the rate of plan time
   online::Generator tail_;                // a plan piece's way to rest after its end
   double origin_ = 0.0;                   // [s] plan time of the last update of generator_
   const SamplerSource* plan_ = nullptr;   // the plan piece's plan; nullptr: a target piece
