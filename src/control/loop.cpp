@@ -151,11 +151,11 @@ void ControlLoop::change_speed(double target, bool requested) noexcept {
   const ScaleBounds b = scale_bounds(source_, now.tau, now.s, now.ds, target, a, j, setup_.rate_hz,
                                      setup_.path_limits.max_velocity, true);
   pending_.active = false;
-  // Not certified from here at a constant rate: coast to the source's next piece (within one
-  // second) when the change is certified from there.
+  // Not certified from here at a constant rate: coast to the source's next piece (within
+  // kMaxCoast) when the change is certified from there.
   const double piece = source_.next_piece(now.tau);
   if (!b.certified && now.ds == 0.0 && now.dds == 0.0 && now.s > 0.0 && now.s <= 1.0 && piece < source_.duration() &&
-      (piece - now.tau) / now.s <= 1.0) {
+      (piece - now.tau) / now.s <= kMaxCoast) {
     const auto coast = static_cast<std::uint64_t>(std::ceil((piece - now.tau) / now.s * setup_.rate_hz));
     const double tau = now.tau + now.s * static_cast<double>(coast) / setup_.rate_hz;
     const ScaleBounds later =

@@ -116,7 +116,7 @@ bool ControlLoop::write_stop_command(const Setpoint& command) noexcept {
 // own, scaled by s, so within its limits) to where the source's motion moves to its next piece
 // (SetpointSource::next_piece), when braking from there on certified bounds ends sooner than
 // braking now: a followed target's correction uses the whole jerk limit and leaves a brake no room,
-// its steady motion after it leaves all of it. At most one coast, shorter than the minimal stop.
+// its steady motion after it leaves all of it. At most one coast, of at most kMaxCoast.
 ControlLoop::StopPlan ControlLoop::plan_stop_on_path(const TimeScale::Tick& now, double a) const noexcept {
   const double j = setup_.path_limits.max_jerk;
   const auto plan_from = [&](std::uint64_t coast, double tau) {
@@ -127,9 +127,8 @@ ControlLoop::StopPlan ControlLoop::plan_stop_on_path(const TimeScale::Tick& now,
   };
   const StopPlan now_plan = plan_from(0, now.tau);
   const double piece = source_.next_piece(now.tau);
-  const double minimal = minimal_stop_time(due_.omega.norm(), a, j);
   if (!(now.ds == 0.0 && now.dds == 0.0 && now.s > 0.0 && now.s <= 1.0 && piece < source_.duration() &&
-        (piece - now.tau) / now.s < minimal)) {
+        (piece - now.tau) / now.s <= kMaxCoast)) {
     return now_plan;
   }
   const auto coast = static_cast<std::uint64_t>(std::ceil((piece - now.tau) / now.s * setup_.rate_hz));

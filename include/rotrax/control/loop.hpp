@@ -175,6 +175,7 @@ class ControlLoop {
     ScaleBounds b;
   };
   PendingChange pending_;
+  static constexpr double kMaxCoast = 1.0;  // [s] of loop time a stop or a change may coast first
   // Clamps sp onto [stop_min, stop_max] within kAxisLimitSlack; beyond it the first axis out (or
   // NaN), else -1. within_axis_limits: the same, beyond it a fault (false).
   [[nodiscard]] int beyond_axis_limit(Setpoint& sp) const noexcept;
