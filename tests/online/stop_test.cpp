@@ -1,7 +1,9 @@
 // The online generator's fallback (src/online/stop.hpp: settle alpha at constant world jerk, brake
 // about a fixed axis, then the chart plan from rest), checked from outside: the orientation the
 // generator returns is the integral of the omega it returns (an independent classical RK4
-// integration of q' = omega q / 2 on a fine grid), and the peaks hold when sampled.
+// integration of q' = omega q / 2 with error control), and the peaks hold when sampled.
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 
 #include <gtest/gtest.h>
@@ -11,30 +13,48 @@
 namespace rotrax::test {
 namespace {
 
-// q' = omega(t) q / 2 (world omega), classical RK4 with the generator's own omega(t).
-Eigen::Quaterniond rk4(const online::Generator& g, const Eigen::Quaterniond& q0, double t0, double t1, int steps) {
-  const auto f = [&](double t, const Eigen::Quaterniond& q) {
+// q' = omega(t) q / 2 (world omega) with the generator's own omega(t): classical RK4 with step
+// doubling (Richardson: two half steps against one full step, local error ~ |half - full| / 15,
+// then the extrapolated half + (half - full) / 15 kept). A step is accepted when its error estimate
+// is within tol times its share of [t0, t1] (at least 1e-15, the rounding of one step), so the
+// accepted estimates sum to at most tol plus rounding; the step grows or shrinks by the usual
+// (allowed / error)^(1/5) rule. At least `min_steps` steps, so omega is sampled at least that
+// densely (a feature shorter than that could otherwise go unseen by both estimates). Ends after
+// 10^7 tries whatever happens (then q is where it got to, and the check fails).
+// It replaces a fixed-step RK4 of 2e-4 rad per step (up to 400 000 steps a piece, 185 s under
+// ASan): that one's own error reached 0.73 of the allowance on plans with short jerk phases
+// (steps set by the angle, not by the time scale of omega); this one's stays below 1e-3 of it.
+Eigen::Quaterniond rk4_adaptive(const online::Generator& g, const Eigen::Quaterniond& q0, double t0, double t1,
+                                double tol, int min_steps) {
+  const auto f = [&](double t, const Eigen::Vector4d& q) {
     const Eigen::Vector3d w = g.at(t).omega;
-    Eigen::Quaterniond d = Eigen::Quaterniond(0.0, w.x(), w.y(), w.z()) * q;
-    d.coeffs() *= 0.5;
-    return d.coeffs();
+    const Eigen::Quaterniond d = Eigen::Quaterniond(0.0, w.x(), w.y(), w.z()) * Eigen::Quaterniond(q);
+    return Eigen::Vector4d(0.5 * d.coeffs());
   };
-  Eigen::Quaterniond q = q0;
-  const double h = (t1 - t0) / steps;
-  for (int k = 0; k < steps; ++k) {
-    const double t = t0 + h * k;
+  const auto step = [&](double t, const Eigen::Vector4d& q, const Eigen::Vector4d& k1, double h) {
+    const Eigen::Vector4d k2 = f(t + 0.5 * h, q + 0.5 * h * k1);
+    const Eigen::Vector4d k3 = f(t + 0.5 * h, q + 0.5 * h * k2);
+    const Eigen::Vector4d k4 = f(t + h, q + h * k3);
+    return Eigen::Vector4d(q + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4));
+  };
+  const double L = t1 - t0, h_max = L / min_steps;
+  Eigen::Vector4d q = q0.coeffs();
+  double t = t0, h = h_max;
+  for (long it = 0; t < t1 && it < 10'000'000; ++it) {  // bounded: a non-finite omega ends it
+    h = std::min(h, t1 - t);
     const Eigen::Vector4d k1 = f(t, q);
-    Eigen::Quaterniond q2, q3, q4;
-    q2.coeffs() = q.coeffs() + 0.5 * h * k1;
-    const Eigen::Vector4d k2 = f(t + 0.5 * h, q2);
-    q3.coeffs() = q.coeffs() + 0.5 * h * k2;
-    const Eigen::Vector4d k3 = f(t + 0.5 * h, q3);
-    q4.coeffs() = q.coeffs() + h * k3;
-    const Eigen::Vector4d k4 = f(t + h, q4);
-    q.coeffs() += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
-    q.normalize();
+    const Eigen::Vector4d full = step(t, q, k1, h);
+    const Eigen::Vector4d mid = step(t, q, k1, 0.5 * h);
+    const Eigen::Vector4d half = step(t + 0.5 * h, mid, f(t + 0.5 * h, mid), 0.5 * h);
+    const double error = (half - full).norm() / 15.0, allowed = std::max(tol * h / L, 1e-15);
+    if (error <= allowed) {
+      t = h >= t1 - t ? t1 : t + h;
+      q = half + (half - full) / 15.0;
+      q.normalize();
+    }
+    h = std::min(h_max, h * std::clamp(0.9 * std::pow(allowed / std::max(error, 1e-300), 0.2), 0.2, 2.0));
   }
-  return q;
+  return Eigen::Quaterniond(q(3), q(0), q(1), q(2));
 }
 
 TEST(OnlineStop, the_returned_orientation_is_the_integral_of_the_returned_omega) {
@@ -56,9 +76,8 @@ TEST(OnlineStop, the_returned_orientation_is_the_integral_of_the_returned_omega)
     const double allowed = 1e-8 * std::max(1.0, T * w_max);
     for (int k = 0; k < 8; ++k) {
       const double t0 = T * k / 8.0, t1 = T * (k + 1) / 8.0;
-      const double sweep = (t1 - t0) * w_max;
-      const int steps = std::clamp(static_cast<int>(sweep / 2e-4), 400, 400000);
-      const Eigen::Quaterniond q = rk4(g, g.at(t0).q, t0, t1, steps);
+      // The reference's own error: at most 1e-3 of the allowance (plus rounding).
+      const Eigen::Quaterniond q = rk4_adaptive(g, g.at(t0).q, t0, t1, 1e-3 * allowed, 100);
       const double d = angular_distance(q, g.at(t1).q);
       worst = std::max(worst, d / allowed * 1e-8);
       ASSERT_LE(d, allowed) << n << " piece " << k;
