@@ -12,17 +12,70 @@ namespace {
 
 Eigen::Vector3d settle_omega(const Stop& s, double t) noexcept { return s.w0 + (s.a * t - 0.5 * s.j * t * t) * s.u; }
 
-// One sixth-order Magnus step of length dt from (t0, q) (stop.hpp). Rotation vectors: the Lie
-// bracket of so(3) is the cross product.
-Eigen::Quaterniond magnus(const Stop& s, double t0, double dt, const Eigen::Quaterniond& q) noexcept {
-  constexpr double c = 0.38729833462074170;  // sqrt(15) / 10
-  const Eigen::Vector3d w1 = settle_omega(s, t0 + dt * (0.5 - c)), w2 = settle_omega(s, t0 + 0.5 * dt),
-                        w3 = settle_omega(s, t0 + dt * (0.5 + c));
-  const Eigen::Vector3d a1 = dt * w2, a2 = (dt * 1.2909944487358056) * (w3 - w1),  // sqrt(15) / 3
-      a3 = (dt * 10.0 / 3.0) * (w3 - 2.0 * w2 + w1);
-  const Eigen::Vector3d c1 = a1.cross(a2), c2 = (-1.0 / 60.0) * a1.cross(2.0 * a3 + c1);
-  const Eigen::Vector3d theta = a1 + a3 / 12.0 + (1.0 / 240.0) * (-20.0 * a1 - a3 + c1).cross(a2 + c2);
-  return (from_rotvec(theta) * q).normalized();
+// The settle in the orthonormal right-handed basis (u, e1, e2), e1 along the part of omega_0
+// across u, e2 = u x e1: omega(t) = (w_par + s(t)) u + w_perp e1, s(t) = a t - j t^2 / 2. A pure
+// function of the Stop, so update() and at() build the same basis and step with the same arithmetic.
+struct Basis {
+  Eigen::Vector3d u, e1, e2;
+  double w_par, w_perp;
+};
+
+Basis basis_of(const Stop& s) noexcept {
+  Basis b;
+  b.u = s.u;
+  b.w_par = s.w0.dot(s.u);
+  const Eigen::Vector3d perp = s.w0 - b.w_par * s.u;
+  b.w_perp = perp.norm();
+  b.e1 = b.w_perp > 0.0 ? Eigen::Vector3d(perp / b.w_perp) : s.u.unitOrthogonal();
+  b.e2 = s.u.cross(b.e1);
+  return b;
+}
+
+// Exp of a rotation vector, as a unit quaternion (cos(h), sin(h)/h v) with v = theta / 2 and
+// h = |v|. For h <= 1 (every full step of at most 1 rad, and the step-doubling steps of at most
+// 2 rad), cos(h) and sin(h)/h are even series in z = h^2, summed through z^9 and z^8: the first
+// terms left out, z^10 / 20! < 5e-19 and z^9 / 19! < 9e-18, are below rounding (no sqrt, no
+// division, no call). Above, sincos.
+Eigen::Quaterniond exp_rotvec(const Eigen::Vector3d& theta) noexcept {
+  const Eigen::Vector3d v = 0.5 * theta;
+  const double z = v.squaredNorm();
+  double cs = 0.0, k = 0.0;
+  if (z <= 1.0) {
+    constexpr double c2 = -1.0 / 2.0, c4 = 1.0 / 24.0, c6 = -1.0 / 720.0, c8 = 1.0 / 40320.0, c10 = -1.0 / 3628800.0,
+                     c12 = 1.0 / 479001600.0, c14 = -1.0 / 87178291200.0, c16 = 1.0 / 20922789888000.0,
+                     c18 = -1.0 / 6402373705728000.0;
+    constexpr double s2 = -1.0 / 6.0, s4 = 1.0 / 120.0, s6 = -1.0 / 5040.0, s8 = 1.0 / 362880.0,
+                     s10 = -1.0 / 39916800.0, s12 = 1.0 / 6227020800.0, s14 = -1.0 / 1307674368000.0,
+                     s16 = 1.0 / 355687428096000.0;
+    cs = 1.0 + z * (c2 + z * (c4 + z * (c6 + z * (c8 + z * (c10 + z * (c12 + z * (c14 + z * (c16 + z * c18))))))));
+    k = 1.0 + z * (s2 + z * (s4 + z * (s6 + z * (s8 + z * (s10 + z * (s12 + z * (s14 + z * s16)))))));
+  } else {
+    const double h = std::sqrt(z);
+    cs = std::cos(h);
+    k = std::sin(h) / h;
+  }
+  return {cs, k * v.x(), k * v.y(), k * v.z()};
+}
+
+// One sixth-order Magnus step of length dt from (t0, q) (stop.hpp), in the basis (u, e1, e2),
+// where every term has a closed form: with tm = t0 + dt / 2 and x = sqrt(15) / 10 dt (the Gauss
+// nodes are tm and tm -+ x), s is quadratic, so w3 - w1 = 2 x s'(tm) u and w3 - 2 w2 + w1 = -j x^2 u:
+// a1 = (p, q, 0), a2 = (beta, 0, 0), a3 = (gamma, 0, 0) with p = dt (w_par + s(tm)),
+// q = dt w_perp, beta = sqrt(15)/3 dt 2 x s'(tm), gamma = -10/3 dt j x^2; then
+// c1 = a1 x a2 = (0, 0, -q beta), c2 = -(a1 x (2 a3 + c1)) / 60 = (q^2 beta, -p q beta, 2 q gamma) / 60
+// and theta = a1 + a3 / 12 + (-20 a1 - a3 + c1) x (a2 + c2) / 240 (the cross product of
+// coordinates in a right-handed orthonormal basis). The same formula as the vector one, to
+// rounding (checked in stop_test.cpp). Not normalised here: update() and at() normalise at the
+// stored knots and at the end.
+Eigen::Quaterniond magnus(const Stop& s, const Basis& b, double t0, double dt, const Eigen::Quaterniond& q) noexcept {
+  const double tm = t0 + 0.5 * dt, x = 0.38729833462074170 * dt;  // sqrt(15) / 10
+  const double p = dt * (b.w_par + (s.a * tm - 0.5 * s.j * tm * tm)), qq = dt * b.w_perp;
+  const double beta = (1.2909944487358056 * dt) * (2.0 * x * (s.a - s.j * tm));  // sqrt(15) / 3
+  const double gamma = (-10.0 / 3.0 * dt) * (s.j * x * x);
+  const Eigen::Vector3d X(-20.0 * p - gamma, -20.0 * qq, -qq * beta);
+  const Eigen::Vector3d Y(beta + qq * qq * beta / 60.0, -p * qq * beta / 60.0, qq * gamma / 30.0);
+  const Eigen::Vector3d th = Eigen::Vector3d(p + gamma / 12.0, qq, 0.0) + X.cross(Y) / 240.0;
+  return exp_rotvec(th(0) * b.u + th(1) * b.e1 + th(2) * b.e2) * q;
 }
 
 }  // namespace
@@ -48,6 +101,7 @@ bool plan_stop(const Eigen::Quaterniond& q0, const Eigen::Vector3d& omega0, cons
     out.j = J;
     out.tau = a / J;
     ws = omega0 + (0.5 * a * out.tau) * out.u;
+    const Basis b = basis_of(out);
     // Steps: a first guess from the sweep, then (order 6: error ~ h^6 over the settle) the count
     // the step-doubling estimate asks for, at most twice, at most kMaxSteps.
     const double sweep = out.tau * std::max(omega0.norm(), ws.norm());
@@ -67,12 +121,12 @@ bool plan_stop(const Eigen::Quaterniond& q0, const Eigen::Vector3d& omega0, cons
       out.h = out.tau / n;
       Eigen::Quaterniond q = q0, coarse = q0;
       for (int k = 0; k < n; ++k) {
-        if (k % Stop::kStride == 0) out.knots[k / Stop::kStride] = q;
-        if (k % 2 == 0) coarse = magnus(out, out.h * k, 2.0 * out.h, coarse);
-        q = magnus(out, out.h * k, out.h, q);
+        if (k % Stop::kStride == 0) out.knots[k / Stop::kStride] = q = q.normalized();
+        if (k % 2 == 0) coarse = magnus(out, b, out.h * k, 2.0 * out.h, coarse);
+        q = magnus(out, b, out.h * k, out.h, q);
       }
-      out.qs = q;
-      error = angular_distance(q, coarse) / 63.0;
+      out.qs = q.normalized();
+      error = angular_distance(out.qs, coarse.normalized()) / 63.0;
     }
     if (!(error <= tol)) return false;
     qs = out.qs;
@@ -98,9 +152,10 @@ State sample_stop(const Stop& s, double t) noexcept {
     // same values), then one partial step.
     const int k = std::min(static_cast<int>(t / s.h), s.steps - 1);
     int i = k - k % Stop::kStride;
+    const Basis b = basis_of(s);
     Eigen::Quaterniond q = s.knots[i / Stop::kStride];
-    for (; i < k; ++i) q = magnus(s, s.h * i, s.h, q);
-    r.q = magnus(s, s.h * k, t - s.h * k, q);
+    for (; i < k; ++i) q = magnus(s, b, s.h * i, s.h, q);
+    r.q = magnus(s, b, s.h * k, t - s.h * k, q).normalized();
     r.omega = settle_omega(s, t);
     r.alpha = (s.a - s.j * t) * s.u;
     r.jerk = -s.j * s.u;

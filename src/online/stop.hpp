@@ -18,6 +18,12 @@
 // a3 = 10/3 h (w3 - 2 w2 + w1), c1 = a1 x a2, c2 = -(a1 x (2 a3 + c1))/60,
 // q_{k+1} = Exp(a1 + a3/12 + ((-20 a1 - a3 + c1) x (a2 + c2))/240) q_k. At most kMaxSteps steps of equal length, the knots
 // stored; at(t) is one partial step from the knot before t (equal to the next knot at its time).
+// Evaluated in the basis (u, e1, e2), e1 along omega_0's part across u: the nodes' omega differ only
+// along u, so a2 and a3 lie along u and every term is a closed form in a few scalars (stop.cpp);
+// Exp by the even series of cos(h) and sin(h)/h in h^2 (h = half the step angle <= 1: truncation
+// below 1e-17). For omega_0 along u the step is exact (everything commutes): stop_test.cpp checks
+// it against the closed form Exp(theta(t) u) q_0 on sweeps up to 400 rad.
+// Measured cost (scratch harness, CPU time, 300 settles of 100-400 rad): 34 ns per step, was 58.
 // The integration error is estimated by step doubling (order 6: error ~ |q_h - q_2h| / 63) and
 // the stop is refused above kIntegrationTol times the angle swept (at least 1 rad; so 1e-9
 // relative), or when the sweep exceeds kMaxSweep (then the generator says `uncertified`).

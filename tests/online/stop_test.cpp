@@ -89,5 +89,51 @@ TEST(OnlineStop, the_returned_orientation_is_the_integral_of_the_returned_omega)
   EXPECT_GE(checked, 50U);
 }
 
+// omega_0 along alpha_0 (no part across u): the settle turns about the fixed axis u, so its
+// orientation has a closed form, q(t) = Exp(theta(t) u) q_0 with theta = w t + a t^2 / 2 - J t^3 / 6.
+// The integrator must meet it to 1e-9 of the angle swept (at least 1 rad), on sweeps up to the
+// largest it accepts (400 rad) and on tiny and huge limits (random_limits spans V 0.05 to 20 rad/s,
+// times 0.01 to 10 s; a tenth of the cases are scaled by 1e-3 or 1e3).
+TEST(OnlineStop, a_settle_about_a_fixed_axis_is_the_closed_form_rotation) {
+  Random rng;
+  const std::size_t count = Random::count(400);
+  std::size_t checked = 0;
+  double worst = 0.0, largest = 0.0;
+  for (std::size_t n = 0; n < count; ++n) {
+    online::Limits l = random_limits(rng);
+    const double scale = n % 10 == 0 ? 1e-3 : (n % 10 == 1 ? 1e3 : 1.0);
+    l = {l.max_velocity * scale, l.max_acceleration * scale, l.max_jerk * scale};
+    const Eigen::Vector3d u = in_ball(rng, 1.0).normalized();
+    const double a = l.max_acceleration * rng.uniform(0.05, 1.0), w = l.max_velocity * rng.uniform(-1.0, 1.0);
+    State start;
+    start.q = rng.rotation();
+    start.omega = w * u;
+    start.alpha = a * u;
+    // A target a quarter turn across u: the chart plan is far off the line, the fallback is used.
+    const online::Target target{start.q * from_rotvec(1.5 * u.unitOrthogonal()), Eigen::Vector3d::Zero()};
+    online::Generator g(l);
+    if (g.update(start, target) == online::Result::uncertified || !g.certificate().stopped) continue;
+    ++checked;
+    const double J = l.max_jerk, tau = a / J;
+    const auto theta = [&](double t) { return w * t + a * t * t / 2.0 - J * t * t * t / 6.0; };
+    // The angle swept: |theta'| = |w + a t - J t^2 / 2| changes sign at most once on [0, tau].
+    const double disc = a * a + 2.0 * J * w, root = disc >= 0.0 ? (a - std::sqrt(disc)) / J : -1.0;
+    const double sweep =
+        root > 0.0 && root < tau ? std::abs(theta(root)) + std::abs(theta(tau) - theta(root)) : std::abs(theta(tau));
+    largest = std::max(largest, sweep);
+    const double allowed = 1e-9 * std::max(1.0, sweep);
+    for (int k = 0; k <= 200; ++k) {
+      const double t = tau * k / 200.0 * (1.0 - 1e-12);
+      const double d = angular_distance(g.at(t).q, from_rotvec(theta(t) * u) * start.q);
+      worst = std::max(worst, d / allowed);
+      ASSERT_LE(d, allowed) << n << " t " << t << " of " << tau;
+    }
+  }
+  std::printf("fixed-axis settles %zu (largest sweep %.0f rad): worst |q - closed form| %.3g of the allowance\n",
+              checked, largest, worst);
+  EXPECT_GE(checked, count / 4);
+  EXPECT_GT(largest, 100.0);
+}
+
 }  // namespace
 }  // namespace rotrax::test
