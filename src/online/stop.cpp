@@ -2,6 +2,7 @@
 #include "stop.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "profile.hpp"
@@ -31,51 +32,79 @@ Basis basis_of(const Stop& s) noexcept {
   return b;
 }
 
-// Exp of a rotation vector, as a unit quaternion (cos(h), sin(h)/h v) with v = theta / 2 and
-// h = |v|. For h <= 1 (every full step of at most 1 rad, and the step-doubling steps of at most
-// 2 rad), cos(h) and sin(h)/h are even series in z = h^2, summed through z^9 and z^8: the first
-// terms left out, z^10 / 20! < 5e-19 and z^9 / 19! < 9e-18, are below rounding (no sqrt, no
-// division, no call). Above, sincos.
-Eigen::Quaterniond exp_rotvec(const Eigen::Vector3d& theta) noexcept {
-  const Eigen::Vector3d v = 0.5 * theta;
-  const double z = v.squaredNorm();
-  double cs = 0.0, k = 0.0;
-  if (z <= 1.0) {
-    constexpr double c2 = -1.0 / 2.0, c4 = 1.0 / 24.0, c6 = -1.0 / 720.0, c8 = 1.0 / 40320.0, c10 = -1.0 / 3628800.0,
-                     c12 = 1.0 / 479001600.0, c14 = -1.0 / 87178291200.0, c16 = 1.0 / 20922789888000.0,
-                     c18 = -1.0 / 6402373705728000.0;
-    constexpr double s2 = -1.0 / 6.0, s4 = 1.0 / 120.0, s6 = -1.0 / 5040.0, s8 = 1.0 / 362880.0,
-                     s10 = -1.0 / 39916800.0, s12 = 1.0 / 6227020800.0, s14 = -1.0 / 1307674368000.0,
-                     s16 = 1.0 / 355687428096000.0;
-    cs = 1.0 + z * (c2 + z * (c4 + z * (c6 + z * (c8 + z * (c10 + z * (c12 + z * (c14 + z * (c16 + z * c18))))))));
-    k = 1.0 + z * (s2 + z * (s4 + z * (s6 + z * (s8 + z * (s10 + z * (s12 + z * (s14 + z * s16)))))));
-  } else {
-    const double h = std::sqrt(z);
-    cs = std::cos(h);
-    k = std::sin(h) / h;
-  }
-  return {cs, k * v.x(), k * v.y(), k * v.z()};
+// Exp of a rotation vector theta as a unit quaternion (cos(h), sin(h)/h v), v = theta / 2,
+// h = |v|: for h^2 <= kSeriesZ (every full step of at most 1 rad and the step-doubling steps of at
+// most 2 rad) by the even series in z = h^2 below, else by sqrt, sin and cos.
+constexpr double kSeriesZ = 1.0;
+
+struct Quat {
+  double w, x, y, z;
+};
+
+// cos(h) and sin(h)/h as series in z = h^2, through z^9 and z^8: for z <= 1 the first terms left
+// out, z^10 / 20! < 5e-19 and z^9 / 19! < 9e-18, are below rounding. No sqrt, division or call.
+inline Quat exp_series(double vx, double vy, double vz) noexcept {
+  const double z = vx * vx + vy * vy + vz * vz;
+  constexpr double c2 = -1.0 / 2.0, c4 = 1.0 / 24.0, c6 = -1.0 / 720.0, c8 = 1.0 / 40320.0, c10 = -1.0 / 3628800.0,
+                   c12 = 1.0 / 479001600.0, c14 = -1.0 / 87178291200.0, c16 = 1.0 / 20922789888000.0,
+                   c18 = -1.0 / 6402373705728000.0;
+  constexpr double s2 = -1.0 / 6.0, s4 = 1.0 / 120.0, s6 = -1.0 / 5040.0, s8 = 1.0 / 362880.0, s10 = -1.0 / 39916800.0,
+                   s12 = 1.0 / 6227020800.0, s14 = -1.0 / 1307674368000.0, s16 = 1.0 / 355687428096000.0;
+  const double cs =
+      1.0 + z * (c2 + z * (c4 + z * (c6 + z * (c8 + z * (c10 + z * (c12 + z * (c14 + z * (c16 + z * c18))))))));
+  const double k = 1.0 + z * (s2 + z * (s4 + z * (s6 + z * (s8 + z * (s10 + z * (s12 + z * (s14 + z * s16)))))));
+  return {cs, k * vx, k * vy, k * vz};
 }
 
-// One sixth-order Magnus step of length dt from (t0, q) (stop.hpp), in the basis (u, e1, e2),
-// where every term has a closed form: with tm = t0 + dt / 2 and x = sqrt(15) / 10 dt (the Gauss
-// nodes are tm and tm -+ x), s is quadratic, so w3 - w1 = 2 x s'(tm) u and w3 - 2 w2 + w1 = -j x^2 u:
-// a1 = (p, q, 0), a2 = (beta, 0, 0), a3 = (gamma, 0, 0) with p = dt (w_par + s(tm)),
-// q = dt w_perp, beta = sqrt(15)/3 dt 2 x s'(tm), gamma = -10/3 dt j x^2; then
-// c1 = a1 x a2 = (0, 0, -q beta), c2 = -(a1 x (2 a3 + c1)) / 60 = (q^2 beta, -p q beta, 2 q gamma) / 60
-// and theta = a1 + a3 / 12 + (-20 a1 - a3 + c1) x (a2 + c2) / 240 (the cross product of
-// coordinates in a right-handed orthonormal basis). The same formula as the vector one, to
-// rounding (checked in stop_test.cpp). Not normalised here: update() and at() normalise at the
-// stored knots and at the end.
-Eigen::Quaterniond magnus(const Stop& s, const Basis& b, double t0, double dt, const Eigen::Quaterniond& q) noexcept {
+Quat exp_libm(double vx, double vy, double vz) noexcept {
+  const double h = std::sqrt(vx * vx + vy * vy + vz * vz);
+  const double k = std::sin(h) / h;
+  return {std::cos(h), k * vx, k * vy, k * vz};
+}
+
+// Half the exponent theta of one sixth-order Magnus step of length dt from t0 (stop.hpp), in the
+// world frame. Computed in the basis (u, e1, e2), where every term has a closed form: with
+// tm = t0 + dt / 2 and x = sqrt(15) / 10 dt (the Gauss nodes are tm and tm -+ x), s is quadratic,
+// so w3 - w1 = 2 x s'(tm) u and w3 - 2 w2 + w1 = -j x^2 u: a1 = (p, q, 0), a2 = (beta, 0, 0),
+// a3 = (gamma, 0, 0) with p = dt (w_par + s(tm)), q = dt w_perp, beta = sqrt(15)/3 dt 2 x s'(tm),
+// gamma = -10/3 dt j x^2; then c1 = a1 x a2 = (0, 0, -q beta),
+// c2 = -(a1 x (2 a3 + c1)) / 60 = (q^2 beta, -p q beta, 2 q gamma) / 60 and
+// theta = a1 + a3 / 12 + (-20 a1 - a3 + c1) x (a2 + c2) / 240 (X = -20 a1 - a3 + c1, Y = a2 + c2;
+// the cross product of coordinates in a right-handed orthonormal basis). The vector formula of
+// stop.hpp, to rounding; exact when w_perp = 0 (stop_test.cpp checks the closed form).
+struct Half {
+  double x, y, z;
+};
+inline Half half_exponent(const Stop& s, const Basis& b, double t0, double dt) noexcept {
   const double tm = t0 + 0.5 * dt, x = 0.38729833462074170 * dt;  // sqrt(15) / 10
   const double p = dt * (b.w_par + (s.a * tm - 0.5 * s.j * tm * tm)), qq = dt * b.w_perp;
   const double beta = (1.2909944487358056 * dt) * (2.0 * x * (s.a - s.j * tm));  // sqrt(15) / 3
   const double gamma = (-10.0 / 3.0 * dt) * (s.j * x * x);
-  const Eigen::Vector3d X(-20.0 * p - gamma, -20.0 * qq, -qq * beta);
-  const Eigen::Vector3d Y(beta + qq * qq * beta / 60.0, -p * qq * beta / 60.0, qq * gamma / 30.0);
-  const Eigen::Vector3d th = Eigen::Vector3d(p + gamma / 12.0, qq, 0.0) + X.cross(Y) / 240.0;
-  return exp_rotvec(th(0) * b.u + th(1) * b.e1 + th(2) * b.e2) * q;
+  const double X0 = -20.0 * p - gamma, X1 = -20.0 * qq, X2 = -qq * beta;
+  const double Y0 = beta + qq * qq * beta / 60.0, Y1 = -p * qq * beta / 60.0, Y2 = qq * gamma / 30.0;
+  const double t0c = 0.5 * (p + gamma / 12.0 + (X1 * Y2 - X2 * Y1) / 240.0);
+  const double t1c = 0.5 * (qq + (X2 * Y0 - X0 * Y2) / 240.0);
+  const double t2c = 0.5 * ((X0 * Y1 - X1 * Y0) / 240.0);
+  return {t0c * b.u.x() + t1c * b.e1.x() + t2c * b.e2.x(), t0c * b.u.y() + t1c * b.e1.y() + t2c * b.e2.y(),
+          t0c * b.u.z() + t1c * b.e1.z() + t2c * b.e2.z()};
+}
+
+inline Quat step_exp(const Stop& s, const Basis& b, double t0, double dt) noexcept {
+  const Half v = half_exponent(s, b, t0, dt);
+  if (v.x * v.x + v.y * v.y + v.z * v.z <= kSeriesZ) return exp_series(v.x, v.y, v.z);
+  return exp_libm(v.x, v.y, v.z);
+}
+
+inline Eigen::Quaterniond times(const Quat& e, const Eigen::Quaterniond& q) noexcept {
+  return Eigen::Quaterniond(e.w, e.x, e.y, e.z) * q;
+}
+
+// One Magnus step, Exp(theta) q. Not normalised: update() and at() normalise at the stored knots
+// and at the end, and at() redoes the steps update() took with the same arithmetic (update()
+// computes their exponents in a vectorised loop: the same operations on each element, and no
+// contraction into fused multiply-adds on the baseline x86-64 target, so the same values).
+Eigen::Quaterniond magnus(const Stop& s, const Basis& b, double t0, double dt, const Eigen::Quaterniond& q) noexcept {
+  return times(step_exp(s, b, t0, dt), q);
 }
 
 }  // namespace
@@ -119,11 +148,38 @@ bool plan_stop(const Eigen::Quaterniond& q0, const Eigen::Vector3d& omega0, cons
       n = std::clamp(n + (n & 1), 2, Stop::kMaxSteps);
       out.steps = n;
       out.h = out.tau / n;
+      // The exponents of the n fine and n / 2 coarse steps do not depend on q: computed first, in a
+      // loop without branches or calls (the compiler vectorises it; 15 KB of stack), the few over
+      // kSeriesZ redone by sin and cos, then the products in order. Measured (scratch harness, CPU
+      // time, 300 settles of 100-400 rad): 17.7 ns per step, 34 in one scalar loop, 58 before the basis.
+      const int m = n + n / 2;
+      std::array<double, Stop::kMaxSteps * 3 / 2> ew, ex, ey, ez, zz;
+      for (int i = 0; i < m; ++i) {
+        const bool fine = i < n;
+        const double t0 = fine ? out.h * i : 2.0 * out.h * (i - n), dt = fine ? out.h : 2.0 * out.h;
+        const Half v = half_exponent(out, b, t0, dt);
+        const Quat e = exp_series(v.x, v.y, v.z);
+        zz[i] = v.x * v.x + v.y * v.y + v.z * v.z;
+        ew[i] = e.w;
+        ex[i] = e.x;
+        ey[i] = e.y;
+        ez[i] = e.z;
+      }
+      for (int i = 0; i < m; ++i) {
+        if (zz[i] > kSeriesZ) {
+          const bool fine = i < n;
+          const Quat e = step_exp(out, b, fine ? out.h * i : 2.0 * out.h * (i - n), fine ? out.h : 2.0 * out.h);
+          ew[i] = e.w;
+          ex[i] = e.x;
+          ey[i] = e.y;
+          ez[i] = e.z;
+        }
+      }
       Eigen::Quaterniond q = q0, coarse = q0;
       for (int k = 0; k < n; ++k) {
         if (k % Stop::kStride == 0) out.knots[k / Stop::kStride] = q = q.normalized();
-        if (k % 2 == 0) coarse = magnus(out, b, out.h * k, 2.0 * out.h, coarse);
-        q = magnus(out, b, out.h * k, out.h, q);
+        if (k % 2 == 0) coarse = times({ew[n + k / 2], ex[n + k / 2], ey[n + k / 2], ez[n + k / 2]}, coarse);
+        q = times({ew[k], ex[k], ey[k], ez[k]}, q);
       }
       out.qs = q.normalized();
       error = angular_distance(out.qs, coarse.normalized()) / 63.0;

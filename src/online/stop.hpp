@@ -23,7 +23,8 @@
 // Exp by the even series of cos(h) and sin(h)/h in h^2 (h = half the step angle <= 1: truncation
 // below 1e-17). For omega_0 along u the step is exact (everything commutes): stop_test.cpp checks
 // it against the closed form Exp(theta(t) u) q_0 on sweeps up to 400 rad.
-// Measured cost (scratch harness, CPU time, 300 settles of 100-400 rad): 34 ns per step, was 58.
+// Measured cost (scratch harness, CPU time, 300 settles of 100-400 rad): 17.7 ns per step, was 58
+// (the exponents of all steps in one vectorised loop, then the products; stop.cpp).
 // The integration error is estimated by step doubling (order 6: error ~ |q_h - q_2h| / 63) and
 // the stop is refused above kIntegrationTol times the angle swept (at least 1 rad; so 1e-9
 // relative), or when the sweep exceeds kMaxSweep (then the generator says `uncertified`).
