@@ -9,6 +9,7 @@
 #include <numbers>
 
 #include "euler_nearest.hpp"
+#include "rotrax/math/pair.hpp"
 #include "rotrax/math/trig_kernels.hpp"
 
 namespace rotrax {
@@ -98,10 +99,13 @@ Decomposition decompose(const Eigen::Quaterniond& q, EulerConvention c) noexcept
     d = eps * v[k] - v[i];
   }
   const double n1sq = a * a + b * b, n2sq = cc * cc + d * d;
-  const double n1 = std::sqrt(n1sq), n2 = std::sqrt(n2sq);
+  // The two norms, half_sum = atan2(b, a) and half_diff = atan2(d, cc) = (e3 - e1) / 2 two at a
+  // time in the two lanes of a pair (the same bits as one at a time).
+  const simd::Pair n = simd::sqrt(simd::pair(n1sq, n2sq));
+  const double n1 = n[0], n2 = n[1];
   double theta = 2.0 * kernel::atan2(n2, n1);  // [0, pi]
-  const double half_sum = kernel::atan2(b, a);
-  const double half_diff = kernel::atan2(d, cc);  // (e3 - e1) / 2
+  const simd::Pair halves = kernel::atan2(simd::pair(b, d), simd::pair(a, cc));
+  const double half_sum = halves[0], half_diff = halves[1];
   Decomposition out;
   out.lock = theta <= lock_tolerance ? Lock::Zero : (theta >= pi - lock_tolerance ? Lock::Pi : Lock::None);
   double e1 = 0.0;
@@ -115,7 +119,8 @@ Decomposition decompose(const Eigen::Quaterniond& q, EulerConvention c) noexcept
   if (out.lock == Lock::None) {
     e1 = half_sum - half_diff;
     e3 = half_sum + half_diff;
-    const double r = 1.0 / (n1 * n2), rn = 1.0 / (n1sq + n2sq);
+    const simd::Pair inverses = 1.0 / simd::pair(n1 * n2, n1sq + n2sq);
+    const double r = inverses[0], rn = inverses[1];
     c1 = (a * cc + b * d) * r, s1 = (b * cc - a * d) * r;
     c3 = (a * cc - b * d) * r, s3 = (b * cc + a * d) * r;
     st = 2.0 * n1 * n2 * rn, ct = (n1sq - n2sq) * rn;
@@ -336,10 +341,14 @@ void nearest_equivalents(const Eigen::Quaterniond& q, const EulerAngles& princip
     a.second = b.second = false;
     return;
   }
-  const euler_detail::Candidates ka = euler_detail::candidates(principal.angles, c, previous_a);
-  const euler_detail::Candidates kb = euler_detail::candidates(principal.angles, c, previous_b, ka, previous_a);
-  a.angles = euler_detail::choose(ka, previous_a, a.second);
-  b.angles = euler_detail::choose(kb, previous_b, b.second);
+  if (euler_detail::nearest_first(principal.angles, previous_a, previous_b, a.angles.angles, b.angles.angles)) {
+    a.angles.gimbal_lock = b.angles.gimbal_lock = false;
+    a.second = b.second = false;
+    a.trig = b.trig = principal_trig;
+    return;
+  }
+  a.angles = euler_detail::choose(euler_detail::candidates(principal.angles, c, previous_a), previous_a, a.second);
+  b.angles = euler_detail::choose(euler_detail::candidates(principal.angles, c, previous_b), previous_b, b.second);
   a.trig = euler_detail::chosen_trig(principal_trig, c, a.second);
   b.trig = euler_detail::chosen_trig(principal_trig, c, b.second);
 }

@@ -5,12 +5,13 @@
 // also mod 2 pi; the nearer to p wins (the first on a tie).
 #pragma once
 
-#include <bit>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <numbers>
 
 #include "rotrax/math/euler.hpp"
+#include "rotrax/math/pair.hpp"
 
 namespace rotrax::euler_detail {
 
@@ -32,9 +33,20 @@ inline double nearest(double x, double p) noexcept {
   return x + 2.0 * pi * (std::abs(y) < 0x1p52 ? round_half_away(y) : std::round(y));
 }
 
-// Both triples of principal angles a, each angle nearest to p.
+// The same for two angles at once, lane by lane, given y = (p - x) / (2 pi) with |y| < 2^31
+// (where the truncation is exact): the same bits as nearest() per lane.
+inline simd::Pair nearest_small(simd::Pair x, simd::Pair y) noexcept {
+  using std::numbers::pi;
+  const simd::Pair t = simd::trunc_small(y), f = y - t;
+  const simd::Pair half_or_more =
+      simd::select(simd::less_equal(simd::broadcast(0.5), simd::abs(f)), simd::broadcast(1.0), simd::broadcast(0.0));
+  return x + (2.0 * pi) * (t + simd::copysign(half_or_more, f));
+}
+
+// Both triples of principal angles a, each angle nearest to p: lane 0 of k[n] is angle n of the
+// first triple, lane 1 that of the second.
 struct Candidates {
-  Eigen::Vector3d one, two;
+  std::array<simd::Pair, 3> k;
 };
 
 // The second triple's angle n before the whole turns.
@@ -44,46 +56,78 @@ inline double second_angle(const Eigen::Vector3d& a, EulerConvention c, int n) n
   return a[n] + pi;
 }
 
+// Out of line: a previous angle some 2^31 turns away, or NaN (never on a continuous stream).
+[[gnu::noinline, gnu::cold]] inline Candidates candidates_far(const std::array<simd::Pair, 3>& x,
+                                                              const Eigen::Vector3d& p) noexcept {
+  Candidates k;
+  for (int n = 0; n < 3; ++n) k.k[n] = simd::pair(nearest(x[n][0], p[n]), nearest(x[n][1], p[n]));
+  return k;
+}
+
 inline Candidates candidates(const Eigen::Vector3d& a, EulerConvention c, const Eigen::Vector3d& p) noexcept {
-  Candidates k;
+  using std::numbers::pi;
+  std::array<simd::Pair, 3> x, y;
   for (int n = 0; n < 3; ++n) {
-    k.one[n] = nearest(a[n], p[n]);
-    k.two[n] = nearest(second_angle(a, c, n), p[n]);
+    x[n] = simd::pair(a[n], second_angle(a, c, n));
+    y[n] = (simd::broadcast(p[n]) - x[n]) * (0.5 / pi);
   }
+  const simd::Pair limit = simd::broadcast(0x1p31);
+  if (!simd::all(simd::less(simd::abs(y[0]), limit)) || !simd::all(simd::less(simd::abs(y[1]), limit)) ||
+      !simd::all(simd::less(simd::abs(y[2]), limit))) {
+    return candidates_far(x, p);
+  }
+  Candidates k;
+  for (int n = 0; n < 3; ++n) k.k[n] = nearest_small(x[n], y[n]);
   return k;
 }
 
-// The same for p, given `known` = candidates(a, c, known_p): an angle whose previous value has the
-// same bits in p and known_p is taken from `known` (nearest is a function of its two arguments).
-inline Candidates candidates(const Eigen::Vector3d& a, EulerConvention c, const Eigen::Vector3d& p,
-                             const Candidates& known, const Eigen::Vector3d& known_p) noexcept {
-  Candidates k;
-  for (int n = 0; n < 3; ++n) {
-    if (std::bit_cast<std::uint64_t>(p[n]) == std::bit_cast<std::uint64_t>(known_p[n])) {
-      k.one[n] = known.one[n];
-      k.two[n] = known.two[n];
-    } else {
-      k.one[n] = nearest(a[n], p[n]);
-      k.two[n] = nearest(second_angle(a, c, n), p[n]);
-    }
-  }
-  return k;
-}
-
-// The nearer of the two to p (the first on a tie); `second` tells which was taken. Component by
-// component (the squared distances summed in Eigen's squaredNorm order), so the candidates are
-// not reloaded as 16-byte vectors from 8-byte stores (a store-forwarding stall per call).
+// The nearer of the two to p (the first on a tie); `second` tells which was taken. The squared
+// distances of both triples in the two lanes, summed in Eigen's squaredNorm order.
 inline EulerAngles choose(const Candidates& k, const Eigen::Vector3d& p, bool& second) noexcept {
-  double d1 = 0.0, d2 = 0.0;
-  for (int n = 0; n < 3; ++n) {
-    const double e1 = k.one[n] - p[n], e2 = k.two[n] - p[n];
-    d1 = n == 0 ? e1 * e1 : d1 + e1 * e1;
-    d2 = n == 0 ? e2 * e2 : d2 + e2 * e2;
-  }
-  second = !(d1 <= d2);
+  const simd::Pair e0 = k.k[0] - simd::broadcast(p[0]), e1 = k.k[1] - simd::broadcast(p[1]),
+                   e2 = k.k[2] - simd::broadcast(p[2]);
+  const simd::Pair d = e0 * e0 + e1 * e1 + e2 * e2;
+  second = !(d[0] <= d[1]);
   EulerAngles e;
-  for (int n = 0; n < 3; ++n) e.angles[n] = second ? k.two[n] : k.one[n];
+  for (int n = 0; n < 3; ++n) e.angles[n] = second ? k.k[n][1] : k.k[n][0];
   return e;
+}
+
+// The common case of choose(candidates(a, c, p), p, second) for two previous triples p_a, p_b at
+// once (lanes 0 and 1): the first triple's candidates and their residuals u, m, w (angles 1, 2, 3)
+// to both; where m^2 + 2 pi (u + w) <= 2 pi^2 - kMargin the first triple is the nearer, so choose()
+// would take it, and this returns true with the same bits (the same arithmetic, lane by lane).
+// Proof: the residuals of candidates are circle distances (at most pi); the second triple adds pi
+// to a1 and a3, so its residuals there are pi - u and pi - w, and whatever its middle one m',
+//   d2 - d1 = (pi - u)^2 + (pi - w)^2 + m'^2 - u^2 - w^2 - m^2 >= 2 pi^2 - 2 pi (u + w) - m^2 >= kMargin.
+// kMargin = 1e-3 is far above the rounding of these sums: below 2^20 turns (checked) each residual
+// is exact to a few ulp of 2 pi 2^20, ~4e-9, so the computed d2 - d1 is off by less than 1e-7.
+// False (nothing decided) otherwise, e.g. a dropped third joint angle near pi: choose() decides.
+inline bool nearest_first(const Eigen::Vector3d& a, const Eigen::Vector3d& pa, const Eigen::Vector3d& pb,
+                          Eigen::Vector3d& ea, Eigen::Vector3d& eb) noexcept {
+  using std::numbers::pi;
+  constexpr double kMargin = 1e-3;
+  std::array<simd::Pair, 3> p, y;
+  for (int n = 0; n < 3; ++n) {
+    p[n] = simd::pair(pa[n], pb[n]);
+    y[n] = (p[n] - simd::broadcast(a[n])) * (0.5 / pi);
+  }
+  const simd::Pair limit = simd::broadcast(0x1p20);
+  if (!simd::all(simd::less(simd::abs(y[0]), limit)) || !simd::all(simd::less(simd::abs(y[1]), limit)) ||
+      !simd::all(simd::less(simd::abs(y[2]), limit))) {
+    return false;
+  }
+  std::array<simd::Pair, 3> k;
+  for (int n = 0; n < 3; ++n) k[n] = nearest_small(simd::broadcast(a[n]), y[n]);
+  const simd::Pair u = simd::abs(k[0] - p[0]), m = simd::abs(k[1] - p[1]), w = simd::abs(k[2] - p[2]);
+  if (!simd::all(simd::less_equal(m * m + (2.0 * pi) * (u + w), simd::broadcast(2.0 * pi * pi - kMargin)))) {
+    return false;
+  }
+  for (int n = 0; n < 3; ++n) {
+    ea[n] = k[n][0];
+    eb[n] = k[n][1];
+  }
+  return true;
 }
 
 // The sines and cosines of the chosen triple from those of the principal one: whole turns leave

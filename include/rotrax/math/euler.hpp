@@ -116,8 +116,7 @@ struct EulerTrig {
 
 // nearest_equivalent(q, principal, principal_trig, c, previous, trig) for two previous triples at
 // once (e.g. a setpoint's Euler stream and a mount's joints in the same convention): the same
-// results bit for bit, each angle's equivalents computed once where its previous values in a and b
-// have the same bits. `second`: the result is the rotation's second triple, (a1 + pi, pi - a2,
+// results bit for bit, the decomposition shared. `second`: the result is the rotation's second triple, (a1 + pi, pi - a2,
 // a3 + pi) for Tait-Bryan or (a1 + pi, -a2, a3 + pi) for proper Euler up to whole turns, whose
 // rates are those of the first with the middle one negated (false at gimbal lock).
 struct NearestTriple {

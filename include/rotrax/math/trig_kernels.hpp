@@ -56,13 +56,14 @@ inline constexpr auto kAsinTail = asin_taylor_tail();
 // sum_{k >= 1} c[k] y^(k-1) by Estrin's scheme (independent partial sums instead of one Horner
 // chain). The callers add the leading term c[0] last, so the rounding of the tail, a small
 // correction, moves the result by well under an ulp.
-template <std::size_t N>
-[[gnu::always_inline]] inline double estrin_tail(const std::array<double, N>& c, double y) noexcept {
+// T is double or simd::Pair (lane by lane, the same arithmetic: the same bits per lane).
+template <class T, std::size_t N>
+[[gnu::always_inline]] inline T estrin_tail(const std::array<double, N>& c, T y) noexcept {
   static_assert(N >= 10 && N <= 12);
-  const double y2 = y * y, y4 = y2 * y2, y8 = y4 * y4;
-  const double q0 = c[1] + c[2] * y, q1 = c[3] + c[4] * y, q2 = c[5] + c[6] * y, q3 = c[7] + c[8] * y;
-  double q4 = c[9];
-  if constexpr (N >= 11) q4 += c[10] * y;
+  const T y2 = y * y, y4 = y2 * y2, y8 = y4 * y4;
+  const T q0 = c[1] + c[2] * y, q1 = c[3] + c[4] * y, q2 = c[5] + c[6] * y, q3 = c[7] + c[8] * y;
+  T q4 = T{} + c[9];  // c[9] in every lane
+  if constexpr (N >= 11) q4 = q4 + c[10] * y;
   const double q5 = N >= 12 ? c[N - 1] : 0.0;
   return (q0 + q1 * y2) + (q2 + q3 * y2) * y4 + (q4 + q5 * y2) * y8;
 }
@@ -185,6 +186,24 @@ template <class T>
   return kBase[j] + (z + (z * z2) * detail::estrin_tail(detail::kAtan, z2));
 }
 
+// atan_ratio for two (y, x) in the two lanes: the same arithmetic lane by lane (the same bits as
+// atan_ratio per lane), the reduction's j by selects.
+[[gnu::always_inline]] inline simd::Pair atan_ratio(simd::Pair y, simd::Pair x) noexcept {
+  using simd::broadcast, simd::less, simd::select;
+  using std::numbers::pi;
+  const simd::Pair zero = broadcast(0.0);
+  // j >= 1, >= 2, = 3 by the same edges as the scalar form (y > edge x).
+  const simd::Mask j1 = less(0.13165249758739583 * x, y), j2 = less(0.41421356237309515 * x, y),
+                   j3 = less(0.76732698797896040 * x, y);
+  const simd::Pair tan = select(
+      j3, broadcast(1.0), select(j2, broadcast(0.57735026918962576), select(j1, broadcast(0.26794919243112270), zero)));
+  const simd::Pair base =
+      select(j3, broadcast(pi / 4.0), select(j2, broadcast(pi / 6.0), select(j1, broadcast(pi / 12.0), zero)));
+  const simd::Pair z = (y - tan * x) / (x + tan * y);
+  const simd::Pair z2 = z * z;
+  return base + (z + (z * z2) * detail::estrin_tail(detail::kAtan, z2));
+}
+
 // atan t [rad] for 0 <= t <= 1.
 [[gnu::always_inline]] inline double atan_unit(double t) noexcept { return atan_ratio(t, 1.0); }
 
@@ -201,6 +220,20 @@ template <class T>
   double r = above ? pi / 2.0 - a : a;
   r = std::signbit(x) ? pi - r : r;
   return std::copysign(r, y);
+}
+
+// atan2 for two (y, x) in the two lanes: the same arithmetic lane by lane, so the same bits as
+// atan2(y[i], x[i]) (signed zeros included); one division for both.
+[[gnu::always_inline]] inline simd::Pair atan2(simd::Pair y, simd::Pair x) noexcept {
+  using simd::broadcast, simd::select;
+  using std::numbers::pi;
+  const simd::Pair ax = simd::abs(x), ay = simd::abs(y);
+  const simd::Mask above = simd::less(ax, ay);
+  const simd::Pair lo = select(above, ax, ay), hi = select(above, ay, ax);
+  const simd::Pair a = atan_ratio(lo, select(simd::less(broadcast(0.0), hi), hi, broadcast(1.0)));
+  simd::Pair r = select(above, pi / 2.0 - a, a);
+  r = select(simd::signbit(x), pi - r, r);
+  return simd::copysign(r, y);
 }
 
 }  // namespace rotrax::kernel
