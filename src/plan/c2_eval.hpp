@@ -96,14 +96,16 @@ struct Coefficients {
 }
 
 // The header's formulas with every double cross product expanded (a x (b x c) = b (a.c) - c (a.b)),
-// so only r x v, r x v', r x v'', v x v' and omega x alpha remain (5 cross products instead of 22):
+// so only r x v, r x v', r x v'', v x v' remain (4 cross products instead of 21):
 //   J w = (1 - b x) w - a (r x w) + b (r.w) r                                     (x = |r|^2)
 //   J' w = -a' (r x w) - a (v x w) + b' ((r.w) r - x w) + b ((v.w) r + (r.w) v - 2 s w)
 //   J'' v = -a'' (r x v) + a (v x v') + b'' (s r - x v) + 2 b' ((v.v) r - s v)
 //           + b ((v'.v) r - 2 (r.v') v + s v')
-[[gnu::always_inline]] inline Motion motion(const Eigen::Vector3d& r, const Eigen::Vector3d& v,
-                                            const Eigen::Vector3d& vd, const Eigen::Vector3d& vdd,
-                                            const Coefficients& k) noexcept {
+// Returns omega = J v, alpha = J v' + J' v and d alpha/dt = J v'' + 2 J' v' + J'' v. With k's
+// a, A1, A2 as they are, J = J_r (body frame); negated, J = J_l (world frame, WorldSegment).
+[[gnu::always_inline]] inline Motion derivatives(const Eigen::Vector3d& r, const Eigen::Vector3d& v,
+                                                 const Eigen::Vector3d& vd, const Eigen::Vector3d& vdd,
+                                                 const Coefficients& k) noexcept {
   const double x = r.squaredNorm(), one_bx = 1.0 - k.b * x;
   const double s = r.dot(v), r_vd = r.dot(vd), r_vdd = r.dot(vdd), vv = v.squaredNorm(), v_vd = v.dot(vd);
   const double sd = vv + r_vd;
@@ -115,32 +117,67 @@ struct Coefficients {
   // alpha = J v' + J' v, where J' v has v x v = 0 and (v.v) r + s v - 2 s v = (v.v) r - s v.
   m.alpha = one_bx * vd - k.a * rvd + (k.b * r_vd) * r  // J v'
             - ad * rv + bd * (s * r - x * v) + k.b * (vv * r - s * v);
-  // jerk = J v'' + 2 J' v' + J'' v + omega x alpha.
   const Eigen::Vector3d j_vdd = one_bx * vdd - k.a * rvdd + (k.b * r_vdd) * r;
   const Eigen::Vector3d jd_vd =
       -ad * rvd - k.a * v_x_vd + bd * (r_vd * r - x * vd) + k.b * (v_vd * r + r_vd * v - 2.0 * s * vd);
   const Eigen::Vector3d jdd_v = -add * rv + k.a * v_x_vd + bdd * (s * r - x * v) + 2.0 * bd * (vv * r - s * v) +
                                 k.b * (v_vd * r - 2.0 * r_vd * v + s * vd);
-  m.jerk = j_vdd + 2.0 * jd_vd + jdd_v + m.omega.cross(m.alpha);
+  m.jerk = j_vdd + 2.0 * jd_vd + jdd_v;
   return m;
 }
 
-// Segment s at u (c2::evaluate).
-[[gnu::always_inline]] inline Motion evaluate(const Segment& s, double u) noexcept {
-  // Horner for r and its u-derivatives: r = sum c_k u^(k+1).
-  const auto& c = s.c;
+// Body frame: jerk = R^T d(alpha_world)/dt = d(alpha_body)/dt + omega x alpha.
+[[gnu::always_inline]] inline Motion motion(const Eigen::Vector3d& r, const Eigen::Vector3d& v,
+                                            const Eigen::Vector3d& vd, const Eigen::Vector3d& vdd,
+                                            const Coefficients& k) noexcept {
+  Motion m = derivatives(r, v, vd, vdd, k);
+  m.jerk += m.omega.cross(m.alpha);
+  return m;
+}
+
+// r and its first three time derivatives at u from the coefficients c (r = sum c_k u^(k+1)) of a
+// segment of duration h [s], by Horner.
+struct Rotvec {
+  Eigen::Vector3d r, v, vd, vdd;
+};
+[[gnu::always_inline]] inline Rotvec rotvec(const std::array<Eigen::Vector3d, 5>& c, double h, double u) noexcept {
   const Eigen::Vector3d r = u * (c[0] + u * (c[1] + u * (c[2] + u * (c[3] + u * c[4]))));
   const Eigen::Vector3d r1 = c[0] + u * (2.0 * c[1] + u * (3.0 * c[2] + u * (4.0 * c[3] + u * 5.0 * c[4])));
   const Eigen::Vector3d r2 = 2.0 * c[1] + u * (6.0 * c[2] + u * (12.0 * c[3] + u * 20.0 * c[4]));
   const Eigen::Vector3d r3 = 6.0 * c[2] + u * (24.0 * c[3] + u * 60.0 * c[4]);
-  const double ih = 1.0 / s.h;
-  const Coefficients k = coefficients(r.squaredNorm());
-  Motion m = motion(r, ih * r1, (ih * ih) * r2, (ih * ih * ih) * r3, k);
+  const double ih = 1.0 / h;
+  return {r, ih * r1, (ih * ih) * r2, (ih * ih * ih) * r3};
+}
+
+// Segment s at u (c2::evaluate): q = base exp(r), body frame.
+[[gnu::always_inline]] inline Motion evaluate(const Segment& s, double u) noexcept {
+  const Rotvec rv = rotvec(s.c, s.h, u);
+  const Coefficients k = coefficients(rv.r.squaredNorm());
+  Motion m = motion(rv.r, rv.v, rv.vd, rv.vdd, k);
   // q = base exp(r) with exp(r) = (cos(theta/2), sin(theta/2)/theta r), the product by components.
-  const double ew = k.half_cos, ex = k.sinc_half * r.x(), ey = k.sinc_half * r.y(), ez = k.sinc_half * r.z();
+  const double ew = k.half_cos, ex = k.sinc_half * rv.r.x(), ey = k.sinc_half * rv.r.y(), ez = k.sinc_half * rv.r.z();
   const double bw = s.base.w(), bx = s.base.x(), by = s.base.y(), bz = s.base.z();
   m.q = Eigen::Quaterniond(bw * ew - bx * ex - by * ey - bz * ez, bw * ex + bx * ew + by * ez - bz * ey,
                            bw * ey - bx * ez + by * ew + bz * ex, bw * ez + bx * ey - by * ex + bz * ew);
+  return m;
+}
+
+// World segment s at u: q = exp(r_w) base, world frame (c2_spline.hpp, WorldSegment).
+[[gnu::always_inline]] inline Motion evaluate_world(const WorldSegment& s, double u) noexcept {
+  const Rotvec rv = rotvec(s.c, s.h, u);
+  const Coefficients k = coefficients(rv.r.squaredNorm());
+  Motion m;
+  {
+    Coefficients left = k;  // J_l = J_r(-r): a and its derivatives change sign, b's do not
+    left.a = -k.a;
+    left.A1 = -k.A1;
+    left.A2 = -k.A2;
+    m = derivatives(rv.r, rv.v, rv.vd, rv.vdd, left);
+  }
+  const double ew = k.half_cos, ex = k.sinc_half * rv.r.x(), ey = k.sinc_half * rv.r.y(), ez = k.sinc_half * rv.r.z();
+  const double bw = s.base.w(), bx = s.base.x(), by = s.base.y(), bz = s.base.z();
+  m.q = Eigen::Quaterniond(ew * bw - ex * bx - ey * by - ez * bz, ew * bx + ex * bw + ey * bz - ez * by,
+                           ew * by - ex * bz + ey * bw + ez * bx, ew * bz + ex * by - ey * bx + ez * bw);
   return m;
 }
 

@@ -54,6 +54,15 @@ Motion rotvec_motion(const Eigen::Vector3d& r, const Eigen::Vector3d& v, const E
 
 Motion evaluate(const Segment& s, double u) noexcept { return detail::evaluate(s, u); }
 
+WorldSegment world_segment(const Segment& s) noexcept {
+  WorldSegment w;
+  w.base = s.base;
+  w.h = s.h;
+  const Eigen::Matrix3d r = s.base.toRotationMatrix();
+  for (std::size_t k = 0; k < s.c.size(); ++k) w.c[k] = r * s.c[k];
+  return w;
+}
+
 namespace {
 
 // Per segment: what the rate equations need (A = J_r^-1 applied as I + K/2 + g K^2).

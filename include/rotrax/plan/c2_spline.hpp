@@ -83,6 +83,19 @@ struct Segment {
   double h = 1.0;                      // [s]
 };
 
+// The same segment in world axes, for sampling without rotating the results (Trajectory keeps
+// one per segment): with R = R(base), base exp(r) base^* = exp(R r), so
+//   q(u) = exp(r_w(u)) base,  r_w = R r = sum_k c[k] u^(k+1)  (c[k] = R times the Segment's),
+// and, base being constant, the world-frame omega, alpha and jerk are the left-Jacobian kinematics
+// of r_w: omega = J_l(r_w) v_w with J_l(r) = J_r(-r) = I + a K + b K^2 (the right-Jacobian
+// formulas above with a, a', a'' negated), alpha and jerk its plain time derivatives.
+struct WorldSegment {
+  Eigen::Quaterniond base = Eigen::Quaterniond::Identity();
+  std::array<Eigen::Vector3d, 5> c{};  // [rad] world axes
+  double h = 1.0;                      // [s]
+};
+[[nodiscard]] WorldSegment world_segment(const Segment& s) noexcept;
+
 // Body-frame kinematics at one instant.
 struct Motion {
   Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
