@@ -149,35 +149,30 @@ struct Rotvec {
   return {r, ih * r1, (ih * ih) * r2, (ih * ih * ih) * r3};
 }
 
-// Segment s at u (c2::evaluate): q = base exp(r), body frame.
-[[gnu::always_inline]] inline Motion evaluate(const Segment& s, double u) noexcept {
+// Segment s at u in the world frame (c2_spline.hpp, Segment): q = exp(r_w) base.
+[[gnu::always_inline]] inline Motion evaluate_world(const Segment& s, double u) noexcept {
   const Rotvec rv = rotvec(s.c, s.h, u);
   const Coefficients k = coefficients(rv.r.squaredNorm());
-  Motion m = motion(rv.r, rv.v, rv.vd, rv.vdd, k);
-  // q = base exp(r) with exp(r) = (cos(theta/2), sin(theta/2)/theta r), the product by components.
-  const double ew = k.half_cos, ex = k.sinc_half * rv.r.x(), ey = k.sinc_half * rv.r.y(), ez = k.sinc_half * rv.r.z();
-  const double bw = s.base.w(), bx = s.base.x(), by = s.base.y(), bz = s.base.z();
-  m.q = Eigen::Quaterniond(bw * ew - bx * ex - by * ey - bz * ez, bw * ex + bx * ew + by * ez - bz * ey,
-                           bw * ey - bx * ez + by * ew + bz * ex, bw * ez + bx * ey - by * ex + bz * ew);
-  return m;
-}
-
-// World segment s at u: q = exp(r_w) base, world frame (c2_spline.hpp, WorldSegment).
-[[gnu::always_inline]] inline Motion evaluate_world(const WorldSegment& s, double u) noexcept {
-  const Rotvec rv = rotvec(s.c, s.h, u);
-  const Coefficients k = coefficients(rv.r.squaredNorm());
-  Motion m;
-  {
-    Coefficients left = k;  // J_l = J_r(-r): a and its derivatives change sign, b's do not
-    left.a = -k.a;
-    left.A1 = -k.A1;
-    left.A2 = -k.A2;
-    m = derivatives(rv.r, rv.v, rv.vd, rv.vdd, left);
-  }
+  Coefficients left = k;  // J_l = J_r(-r): a and its derivatives change sign, b's do not
+  left.a = -k.a;
+  left.A1 = -k.A1;
+  left.A2 = -k.A2;
+  Motion m = derivatives(rv.r, rv.v, rv.vd, rv.vdd, left);
+  // exp(r_w) = (cos(theta/2), sin(theta/2)/theta r_w), times base by components.
   const double ew = k.half_cos, ex = k.sinc_half * rv.r.x(), ey = k.sinc_half * rv.r.y(), ez = k.sinc_half * rv.r.z();
   const double bw = s.base.w(), bx = s.base.x(), by = s.base.y(), bz = s.base.z();
   m.q = Eigen::Quaterniond(ew * bw - ex * bx - ey * by - ez * bz, ew * bx + ex * bw + ey * bz - ez * by,
                            ew * by - ex * bz + ey * bw + ez * bx, ew * bz + ex * by - ey * bx + ez * bw);
+  return m;
+}
+
+// The same in the body frame (c2::evaluate): R(q)^T times the world vectors.
+[[gnu::always_inline]] inline Motion evaluate(const Segment& s, double u) noexcept {
+  Motion m = evaluate_world(s, u);
+  const Eigen::Matrix3d rt = m.q.toRotationMatrix().transpose();
+  m.omega = rt * m.omega;
+  m.alpha = rt * m.alpha;
+  m.jerk = rt * m.jerk;
   return m;
 }
 

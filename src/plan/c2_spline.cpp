@@ -54,16 +54,18 @@ Motion rotvec_motion(const Eigen::Vector3d& r, const Eigen::Vector3d& v, const E
 
 Motion evaluate(const Segment& s, double u) noexcept { return detail::evaluate(s, u); }
 
-WorldSegment world_segment(const Segment& s) noexcept {
-  WorldSegment w;
-  w.base = s.base;
-  w.h = s.h;
-  const Eigen::Matrix3d r = s.base.toRotationMatrix();
-  for (std::size_t k = 0; k < s.c.size(); ++k) w.c[k] = r * s.c[k];
-  return w;
-}
-
 namespace {
+
+// R(q) times rho, a and b (Segment: the coefficients in world axes). Not inlined: it keeps the
+// build's final loop small enough for the compiler to inline the helpers above it.
+struct WorldEnds {
+  Eigen::Vector3d rho, a, b;
+};
+[[gnu::noinline]] WorldEnds world_ends(const Eigen::Quaterniond& q, const Eigen::Vector3d& rho,
+                                       const Eigen::Vector3d& a, const Eigen::Vector3d& b) noexcept {
+  const Eigen::Matrix3d r = q.toRotationMatrix();
+  return {r * rho, r * a, r * b};
+}
 
 // Per segment: what the rate equations need (A = J_r^-1 applied as I + K/2 + g K^2).
 struct Chord {
@@ -273,9 +275,9 @@ std::vector<Segment> build(const std::vector<Eigen::Quaterniond>& q, const std::
     const Chord& c = ch[i];
     s.base = q[i];
     s.h = c.h;
-    const Eigen::Vector3d& P = c.rho;
-    const Eigen::Vector3d a = c.h * w[i];                  // r'(0) in u
-    const Eigen::Vector3d b = c.h * apply_a(c, w[i + 1]);  // r'(1) in u
+    // The end conditions in world axes (Segment): the coefficients are linear in them.
+    const WorldEnds e = world_ends(q[i], c.rho, c.h * w[i], c.h * apply_a(c, w[i + 1]));
+    const Eigen::Vector3d &P = e.rho, &a = e.a, &b = e.b;  // r(1), r'(0) and r'(1) in u
     for (auto& x : s.c) x.setZero();
     if (rest_start(i) && rest_end(i)) {  // rho (10 u^3 - 15 u^4 + 6 u^5)
       s.c[2] = 10.0 * P;

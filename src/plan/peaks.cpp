@@ -111,7 +111,7 @@ QJet<N> bezier_jet(const Trajectory& tr, std::size_t n, double u0, double u1, bo
   return slerp_j(slerp_j(r0, r1, uu, ok), slerp_j(r1, r2, uu, ok), uu, ok);
 }
 
-// c2: q(u) = base exp(r(u)), r = sum_k c_k u^(k+1) [rad] (c2_spline.hpp): the polynomial by Horner
+// c2: q(u) = exp(r(u)) base, r = sum_k c_k u^(k+1) [rad] in world axes (c2_spline.hpp): the polynomial by Horner
 // on jets of order N over [u0, u1], then the quaternion exp(r/2) by the series above.
 template <int N>
 QJet<N> c2_jet(const c2::Segment& sg, double u0, double u1, bool& ok) noexcept {
@@ -122,7 +122,7 @@ QJet<N> c2_jet(const c2::Segment& sg, double u0, double u1, bool& ok) noexcept {
     for (int k = 3; k >= 0; --k) p = p * uu + constant<N>(sg.c[static_cast<std::size_t>(k)][j]);
     r[j] = 0.5 * (p * uu);
   }
-  return mul(constant_q<N>(sg.base), exp_pure(r[0], r[1], r[2], ok));
+  return mul(exp_pure(r[0], r[1], r[2], ok), constant_q<N>(sg.base));
 }
 
 // vec(a b^*) (world frame).

@@ -75,8 +75,6 @@ Trajectory::Trajectory(Method method, std::vector<Eigen::Quaterniond> waypoints,
                              : ends_ == Ends::natural ? c2::EndRule::natural
                                                       : c2::EndRule::chord;
     c2_ = c2::build(q_, times_, rule);
-    c2w_.resize(c2_.size());
-    for (std::size_t n = 0; n < c2_.size(); ++n) c2w_[n] = c2::world_segment(c2_[n]);
     sign_.assign(n_seg, 1.0);  // q_n exp(rho_n) = q_{n+1} with its aligned sign: continuous as is
     return;
   }
@@ -212,9 +210,8 @@ Eigen::Quaterniond Trajectory::orientation(double t) const noexcept {
 
 State Trajectory::eval(std::size_t n, double u, Frame frame) const noexcept {
   if (method_ == Method::c2) {
-    // Inline (c2_eval.hpp); the world frame from the world-axes segment (no rotation of the results).
-    const c2::Motion m =
-        frame == Frame::body ? c2::detail::evaluate(c2_[n], u) : c2::detail::evaluate_world(c2w_[n], u);
+    // Inline (c2_eval.hpp); the segment is in world axes, so the world frame needs no rotation.
+    const c2::Motion m = frame == Frame::body ? c2::detail::evaluate(c2_[n], u) : c2::detail::evaluate_world(c2_[n], u);
     State st;
     st.q = m.q;
     st.omega = m.omega;

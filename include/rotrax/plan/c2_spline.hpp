@@ -76,25 +76,18 @@ enum class EndRule {
   rest,     // omega = 0 and alpha = 0 at both ends
 };
 
-// One segment: q(u) = base exp(sum_k c[k] u^(k+1)), u in [0, 1], duration h [s].
+// One segment, stored in world axes (for sampling without rotating the results): with
+// R = R(base), base exp(r) base^* = exp(R r), so the derivation's q(u) = base exp(r(u)) is
+//   q(u) = exp(r_w(u)) base,  r_w = R r = sum_k c[k] u^(k+1)  (c[k]: R times the derivation's c_k),
+// u in [0, 1], duration h [s]; base being constant, the world-frame omega, alpha and jerk are the
+// left-Jacobian kinematics of r_w: omega = J_l(r_w) v_w with J_l(r) = J_r(-r) = I + a K + b K^2
+// (the right-Jacobian formulas above with a, a', a'' negated), alpha and jerk its plain time
+// derivatives; the body frame is R(q)^T times those.
 struct Segment {
-  Eigen::Quaterniond base = Eigen::Quaterniond::Identity();
-  std::array<Eigen::Vector3d, 5> c{};  // [rad]
-  double h = 1.0;                      // [s]
-};
-
-// The same segment in world axes, for sampling without rotating the results (Trajectory keeps
-// one per segment): with R = R(base), base exp(r) base^* = exp(R r), so
-//   q(u) = exp(r_w(u)) base,  r_w = R r = sum_k c[k] u^(k+1)  (c[k] = R times the Segment's),
-// and, base being constant, the world-frame omega, alpha and jerk are the left-Jacobian kinematics
-// of r_w: omega = J_l(r_w) v_w with J_l(r) = J_r(-r) = I + a K + b K^2 (the right-Jacobian
-// formulas above with a, a', a'' negated), alpha and jerk its plain time derivatives.
-struct WorldSegment {
   Eigen::Quaterniond base = Eigen::Quaterniond::Identity();
   std::array<Eigen::Vector3d, 5> c{};  // [rad] world axes
   double h = 1.0;                      // [s]
 };
-[[nodiscard]] WorldSegment world_segment(const Segment& s) noexcept;
 
 // Body-frame kinematics at one instant.
 struct Motion {
@@ -116,7 +109,8 @@ struct BuildReport {
 [[nodiscard]] std::vector<Segment> build(const std::vector<Eigen::Quaterniond>& q, const std::vector<double>& t,
                                          EndRule ends, BuildReport* report = nullptr);
 
-// Segment s at u in [0, 1]: orientation and body-frame derivatives. No allocation.
+// Segment s at u in [0, 1]: orientation and body-frame derivatives (R(q)^T times the world ones).
+// No allocation.
 [[nodiscard]] Motion evaluate(const Segment& s, double u) noexcept;
 
 // Body-frame omega, alpha, jerk of exp(r(t)) from r and its first three time derivatives (the

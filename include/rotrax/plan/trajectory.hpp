@@ -139,12 +139,11 @@ class Trajectory {
   std::vector<double> times_;
   std::vector<Eigen::Quaterniond> q_;
   std::vector<Segment> seg_;
-  std::vector<double> sign_;           // +-1 per segment: keeps at(t).q sign continuous across knots
-  std::vector<c2::Segment> c2_;        // c2 only
-  std::vector<c2::WorldSegment> c2w_;  // c2 only: c2_ in world axes (sampling in the world frame)
-  std::vector<Warp> warp_;             // point-to-point slerp only (else empty)
-  TimeMap tmap_;                       // time-warped bezier only (else per_segment = 0)
-  std::vector<double> nominal_;        // warped: the geometry's knot times [s] (times_ are the plan's)
+  std::vector<double> sign_;     // +-1 per segment: keeps at(t).q sign continuous across knots
+  std::vector<c2::Segment> c2_;  // c2 only
+  std::vector<Warp> warp_;       // point-to-point slerp only (else empty)
+  TimeMap tmap_;                 // time-warped bezier only (else per_segment = 0)
+  std::vector<double> nominal_;  // warped: the geometry's knot times [s] (times_ are the plan's)
 };
 
 }  // namespace rotrax
