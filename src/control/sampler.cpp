@@ -104,7 +104,8 @@ Setpoint to_setpoint(double t, const State& s, EulerConvention euler, const Join
       j = shared ? joints->solve(sp.q, principal, principal_trig, sp.omega, prev) : joints->solve(sp.q, sp.omega, prev);
     }
     sp.joint_count = static_cast<std::uint8_t>(n);
-    for (std::size_t i = 0; i < n; ++i) {
+    // All of j's entries (a fixed count, so no copy loop of n): beyond n they are 0, as sp's.
+    for (std::size_t i = 0; i < j.pos.size(); ++i) {
       sp.joint_pos[i] = j.pos[i];
       sp.joint_vel[i] = j.vel[i];
     }

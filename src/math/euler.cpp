@@ -64,7 +64,7 @@ EulerTrig trig_of(const Eigen::Vector3d& a) noexcept {
   return t;
 }
 
-Decomposition decompose(const Eigen::Quaterniond& q, EulerConvention c) noexcept {
+[[gnu::always_inline]] inline Decomposition decompose(const Eigen::Quaterniond& q, EulerConvention c) noexcept {
   // Static-axes view: R = R_k(e3) R_j(e2) R_i(e1). Rotating axes A, B, C with angles (a1, a2, a3)
   // give R = R_A(a1) R_B(a2) R_C(a3), i.e. static axes (C, B, A) with angles (a3, a2, a1).
   const bool rotating = c.frame == AxesFrame::Rotating;
@@ -103,7 +103,7 @@ Decomposition decompose(const Eigen::Quaterniond& q, EulerConvention c) noexcept
   // time in the two lanes of a pair (the same bits as one at a time).
   const simd::Pair n = simd::sqrt(simd::pair(n1sq, n2sq));
   const double n1 = n[0], n2 = n[1];
-  double theta = 2.0 * kernel::atan2(n2, n1);  // [0, pi]
+  double theta = 2.0 * kernel::atan2_nonnegative(n2, n1);  // [0, pi] (n1, n2 >= +0: square roots of sums of squares)
   const simd::Pair halves = kernel::atan2(simd::pair(b, d), simd::pair(a, cc));
   const double half_sum = halves[0], half_diff = halves[1];
   Decomposition out;

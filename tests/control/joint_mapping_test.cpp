@@ -2,6 +2,7 @@
 // the nearest equivalent triple from a decomposition already made (bit for bit to_euler's), and
 // solve() with a shared decomposition, and to_setpoint's shared Euler/joint path against the
 // separate computations.
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -136,6 +137,52 @@ TEST(NearestEquivalent, two_previous_triples_at_once_equal_two_calls_bit_for_bit
       }
     }
   }
+}
+
+// nearest_equivalents decides most calls from the first triple alone (a bound on the second
+// triple's distance, src/math/euler_nearest.hpp) and leaves the rest to the full comparison: the
+// same bits as nearest_equivalent either way. Here the previous triples sit near the midpoint of
+// the rotation's two triples (where the bound must give way), at the bound itself (a dropped third
+// angle about pi from its previous value), and many turns away (around the 2^20 turns up to which
+// the bound is used and past the 2^31 turns where rounding goes out of line).
+TEST(NearestEquivalent, two_previous_triples_at_once_equal_two_calls_near_the_bound_and_far_away) {
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  constexpr std::array<double, 5> kTurns{0.0, 3.0, 0x1p20 - 2.0, 0x1p20 + 5.0, 0x1p31 + 7.0};
+  int second = 0;
+  for (const EulerConvention& c : EulerConvention::all()) {
+    for (int k = 0; k < kSamples; ++k) {
+      const Eigen::Quaterniond q = random_rotation(rng);
+      EulerTrig trig;
+      const EulerAngles principal = to_euler(q, c, trig);
+      const Eigen::Vector3d& a = principal.angles;
+      const Eigen::Vector3d other(a[0] + kPi, c.proper() ? -a[1] : kPi - a[1], a[2] + kPi);
+      const double turns = kTurns[static_cast<std::size_t>(k) % kTurns.size()];
+      const double spread = std::pow(10.0, -13.0 + 6.0 * (1.0 + unit(rng)));  // 1e-13 .. 1e-1 [rad]
+      Eigen::Vector3d pa = 0.5 * (a + other), pb = a;
+      pb[2] += kPi - std::pow(10.0, -6.0 + 2.0 * (1.0 + unit(rng)));  // 1e-6 .. 1e-2 short of pi
+      for (int i = 0; i < 3; ++i) {
+        pa[i] += spread * unit(rng) + 2.0 * kPi * std::round(turns * unit(rng));
+        pb[i] += 2.0 * kPi * std::round(turns * unit(rng));
+      }
+      NearestTriple ga, gb;
+      nearest_equivalents(q, principal, trig, c, pa, pb, ga, gb);
+      for (const auto& [got, p] : {std::pair{ga, pa}, std::pair{gb, pb}}) {
+        EulerTrig want_trig;
+        const EulerAngles want = nearest_equivalent(q, principal, trig, c, p, want_trig);
+        EXPECT_EQ(got.angles.gimbal_lock, want.gimbal_lock) << c.name() << " " << k;
+        for (int i = 0; i < 3; ++i) {
+          EXPECT_EQ(got.angles.angles[i], want.angles[i]) << c.name() << " " << k << " " << i;
+          EXPECT_EQ(got.trig.s[i], want_trig.s[i]) << c.name() << " " << k << " " << i;
+          EXPECT_EQ(got.trig.c[i], want_trig.c[i]) << c.name() << " " << k << " " << i;
+        }
+        second += got.second ? 1 : 0;
+      }
+    }
+  }
+  // The midpoints are decided both ways: the full comparison ran (the bound never picks the second).
+  std::printf("second triple taken %d times\n", second);
+  EXPECT_GT(second, EulerConvention::all().size() * kSamples / 8);
 }
 
 // to_setpoint with a mount whose chain is the Euler convention shares the decomposition, the

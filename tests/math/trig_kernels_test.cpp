@@ -4,7 +4,10 @@
 // and the signed zeros and axes where atan2 has defined values.
 #include "rotrax/math/trig_kernels.hpp"
 
+#include <array>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <limits>
 #include <numbers>
@@ -150,6 +153,35 @@ TEST(TrigKernels, atan2_matches_libm_at_signed_zeros_and_on_the_axes) {
   // The diagonals: exactly pi/4 multiples to the ulp.
   EXPECT_LE(ulps(kernel::atan2(1.0, 1.0), std::atan2(1.0L, 1.0L)), 1.0);
   EXPECT_LE(ulps(kernel::atan2(-1.0, -1.0), std::atan2(-1.0L, -1.0L)), 1.0);
+}
+
+TEST(TrigKernels, atan2_of_two_pairs_and_of_two_norms_equal_the_scalar_calls_bit_for_bit) {
+  // The two-lane atan2 (the Euler decomposition's) is the scalar kernel's arithmetic lane by lane:
+  // the same bits over every quadrant and scale, at the reduction edges, on the axes and at the
+  // signed zeros (every pair of the special values, in both lanes).
+  const std::array<double, 12> special{
+      0.0,    -0.0,   1.0, -1.0, 0.13165249758739583, 0.41421356237309515, 0.76732698797896040, -0.76732698797896040,
+      1e-300, -1e300, 2.5, -3.0};
+  test::Random rng;
+  const std::size_t n = test::Random::count(100000);
+  const std::size_t m = special.size();
+  const auto bits = [](double v) { return std::bit_cast<std::uint64_t>(v); };
+  for (std::size_t i = 0; i < n + m * m; ++i) {
+    double y0, x0, y1, x1;
+    if (i < m * m) {
+      y0 = special[i / m], x0 = special[i % m], y1 = x0, x1 = y0;
+    } else {
+      const double scale = std::pow(10.0, rng.uniform(-8.0, 3.0));
+      y0 = scale * rng.uniform(-1.0, 1.0), x0 = rng.uniform(-1.0, 1.0);
+      y1 = rng.uniform(-1.0, 1.0), x1 = scale * rng.uniform(-1.0, 1.0);
+    }
+    const simd::Pair got = kernel::atan2(simd::pair(y0, y1), simd::pair(x0, x1));
+    ASSERT_EQ(bits(got[0]), bits(kernel::atan2(y0, x0))) << y0 << " " << x0 << " seed " << rng.seed();
+    ASSERT_EQ(bits(got[1]), bits(kernel::atan2(y1, x1))) << y1 << " " << x1 << " seed " << rng.seed();
+    // The form for two norms (y, x >= +0) is atan2 there, bit for bit.
+    const double ay = std::abs(y0), ax = std::abs(x0);
+    ASSERT_EQ(bits(kernel::atan2_nonnegative(ay, ax)), bits(kernel::atan2(ay, ax))) << ay << " " << ax;
+  }
 }
 
 }  // namespace

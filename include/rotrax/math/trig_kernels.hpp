@@ -64,8 +64,8 @@ template <class T, std::size_t N>
   const T q0 = c[1] + c[2] * y, q1 = c[3] + c[4] * y, q2 = c[5] + c[6] * y, q3 = c[7] + c[8] * y;
   T q4 = T{} + c[9];  // c[9] in every lane
   if constexpr (N >= 11) q4 = q4 + c[10] * y;
-  const double q5 = N >= 12 ? c[N - 1] : 0.0;
-  return (q0 + q1 * y2) + (q2 + q3 * y2) * y4 + (q4 + q5 * y2) * y8;
+  if constexpr (N >= 12) q4 = q4 + c[N - 1] * y2;
+  return (q0 + q1 * y2) + (q2 + q3 * y2) * y4 + q4 * y8;
 }
 
 // c as a T: a double as is, or both lanes of a pair.
@@ -220,6 +220,15 @@ template <class T>
   double r = above ? pi / 2.0 - a : a;
   r = std::signbit(x) ? pi - r : r;
   return std::copysign(r, y);
+}
+
+// atan2(y, x) for y, x >= +0 (e.g. two norms): the same bits, without the sign steps.
+[[gnu::always_inline]] inline double atan2_nonnegative(double y, double x) noexcept {
+  using std::numbers::pi;
+  const bool above = y > x;
+  const double lo = above ? x : y, hi = above ? y : x;
+  const double a = atan_ratio(lo, hi > 0.0 ? hi : 1.0);
+  return above ? pi / 2.0 - a : a;
 }
 
 // atan2 for two (y, x) in the two lanes: the same arithmetic lane by lane, so the same bits as
