@@ -210,20 +210,13 @@ Eigen::Quaterniond Trajectory::orientation(double t) const noexcept {
 
 State Trajectory::eval(std::size_t n, double u, Frame frame) const noexcept {
   if (method_ == Method::c2) {
-    // Inline (c2_eval.hpp), so the body-frame vectors stay in registers for the rotation.
-    const c2::Motion m = c2::detail::evaluate(c2_[n], u);
+    // Inline (c2_eval.hpp); the segment is in world axes, so the world frame needs no rotation.
+    const c2::Motion m = frame == Frame::body ? c2::detail::evaluate(c2_[n], u) : c2::detail::evaluate_world(c2_[n], u);
     State st;
     st.q = m.q;
-    if (frame == Frame::body) {
-      st.omega = m.omega;
-      st.alpha = m.alpha;
-      st.jerk = m.jerk;
-    } else {
-      const Eigen::Matrix3d r = m.q.toRotationMatrix();
-      st.omega.noalias() = r * m.omega;
-      st.alpha.noalias() = r * m.alpha;
-      st.jerk.noalias() = r * m.jerk;
-    }
+    st.omega = m.omega;
+    st.alpha = m.alpha;
+    st.jerk = m.jerk;
     return st;
   }
   const Segment& s = seg_[n];
