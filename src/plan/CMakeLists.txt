@@ -1,5 +1,6 @@
 target_sources(rotrax_core PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/amc.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/c2_bounds.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/c2_spline.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/decasteljau.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/interval_jet.cpp

@@ -20,6 +20,7 @@
 #include "joint_timing.hpp"
 #include "rotrax/math/rotation.hpp"
 #include "rotrax/plan/bounds.hpp"
+#include "rotrax/plan/c2_bounds.hpp"
 #include "rotrax/plan/peaks.hpp"
 #include "warp_detail.hpp"
 
@@ -132,6 +133,14 @@ Peak segment_peak(const Trajectory& tr, std::size_t n, const Limits& l, bool dec
   return p;
 }
 
+// c2 while planning: the cheap certified bounds of c2_bounds.hpp (one call per segment, from the
+// segment's polynomial; a few percent above the peaks) instead of the branch and bound.
+Peak c2_bound_peak(const Trajectory& tr, std::size_t n) {
+  const c2::RateBounds b = c2::rate_bounds(tr.c2_segment(n));
+  const double t0 = tr.knot_times()[n];
+  return Peak{b.omega, t0, b.alpha, t0, b.jerk, t0};
+}
+
 // Ratio of the segment's certified peaks to the limits (> 1: too fast). slerp: velocity only, its
 // acceleration is zero inside segments and unbounded at waypoints.
 double ratio(const Peak& p, const Limits& l, Method m) {
@@ -153,7 +162,7 @@ std::vector<double> times_from(double t0, const std::vector<double>& h) {
 // Stretches durations until every segment's certified peaks are within limit * (1 + 1e-9).
 // Per-segment rounds first; then uniform scaling by the worst ratio, which is exact (see the top),
 // repeated until the certificate holds (the ratios are certified upper bounds, so one pass
-// normally suffices).
+// normally suffices). c2 is certified by the cheap bounds of c2_bounds.hpp here.
 Trajectory stretch(const std::vector<Eigen::Quaterniond>& q, std::vector<double> h, Method m, Ends ends,
                    const Limits& l) {
   // A bezier segment's curve depends on its own and its neighbours' durations only (k_a, k_b at
@@ -172,7 +181,7 @@ Trajectory stretch(const std::vector<Eigen::Quaterniond>& q, std::vector<double>
     Trajectory tr(m, q, times_from(0.0, h), ends);
     double worst = 0.0;
     for (std::size_t n = 0; n < h.size(); ++n) {
-      if (dirty[n]) r[n] = ratio(segment_peak(tr, n, l, true), l, m);
+      if (dirty[n]) r[n] = ratio(m == Method::c2 ? c2_bound_peak(tr, n) : segment_peak(tr, n, l, true), l, m);
       dirty[n] = 0;
       worst = std::max(worst, r[n]);
     }
@@ -207,6 +216,8 @@ Trajectory within_bounds(Trajectory tr, const std::vector<Waypoint>& wp) {
   }
   // A warped plan's time map certifies |omega| <= the bound already (plan_warped caps it there).
   for (std::size_t n = 0; n < tr.segment_count() && !tr.warped(); ++n) {
+    // c2: the cheap bound (c2_bounds.hpp) first.
+    if (tr.method() == Method::c2 && c2_bound_peak(tr, n).omega <= bounds::kMaxAngularVelocity) continue;
     // Decide mode: stop refining once the peak is certified on one side of the bound; refuse on
     // an attained value (the lower bound) beyond it.
     PeakQuery q;
@@ -352,6 +363,8 @@ Trajectory plan(const PlanRequest& request) {
     if (auto warped = plan_warped(q, t, request.ends, l, 1.0, joints)) return within_bounds(std::move(*warped), wp);
   }
   for (std::size_t n = 0; n < segments; ++n) {
+    // c2: the cheap bound first; where it does not hold, the branch and bound decides.
+    if (request.method == Method::c2 && ratio(c2_bound_peak(tr, n), l, request.method) <= kAccept) continue;
     if (ratio(segment_peak(tr, n, l, true), l, request.method) <= kAccept) continue;
     if (l.enforce == Limits::Enforce::stretch) {
       if (request.method == Method::bezier) {
