@@ -81,13 +81,41 @@ Trajectory::Trajectory(Method method, std::vector<Eigen::Quaterniond> waypoints,
   if (ends_ == Ends::natural || ends_ == Ends::scipy) {
     throw std::invalid_argument("trajectory ends natural and scipy need method c2");
   }
+  seg_.reserve(n_seg);  // filled once below (no value-initialization of a large array)
+  if (method_ == Method::slerp) {
+    // The one chord v = log(q_n^* q_{n+1}) per segment; the control points describe it: q_n exp(v/3)
+    // and q_n exp(2v/3) are the slerps at 1/3 and 2/3 of the arc, chords v/3 between them.
+    for (std::size_t n = 0; n < n_seg; ++n) {
+      const Eigen::Quaterniond d = q_[n].conjugate() * q_[n + 1];
+      Segment& s = seg_.emplace_back();
+      s.v[0] = rotrax::log(d.w() < 0.0 ? Eigen::Quaterniond(-d.coeffs()) : d);
+      s.angle[0] = s.v[0].norm();
+      s.v[1] = s.v[2] = s.v[0] / 3.0;
+      s.angle[1] = s.angle[2] = s.angle[0] / 3.0;
+      s.p = {q_[n], q_[n] * rotrax::exp(s.v[1]), q_[n] * rotrax::exp(2.0 * s.v[1]), q_[n + 1]};
+    }
+  } else {
+    build_bezier();
+  }
+  // Sign continuity across knots: segment n starts at sign_[n] q_n; its De Casteljau end may be -q_{n+1}.
+  sign_.resize(n_seg);
+  double sign = 1.0;
+  for (std::size_t n = 0; n < n_seg; ++n) {
+    sign_[n] = sign;
+    if (segment_orientation(n, 1.0).dot(q_[n + 1]) < 0.0) sign = -sign;
+  }
+}
+
+// bezier's control points a_n, b_n (the construction at the top) and its polygons into seg_.
+void Trajectory::build_bezier() {
+  const std::size_t n_seg = q_.size() - 1;
   std::vector<bool> hold(n_seg);
   for (std::size_t i = 0; i < n_seg; ++i) hold[i] = angular_distance(q_[i], q_[i + 1]) < kHold;
 
   // a[n] for n = 0..N-1, b[n] for n = 1..N.
   const std::size_t last = n_seg;
   std::vector<Eigen::Quaterniond> a(q_.size()), b(q_.size());
-  if (method_ == Method::slerp || (n_seg == 1 && ends_ == Ends::lecture)) {
+  if (n_seg == 1 && ends_ == Ends::lecture) {
     for (std::size_t n = 0; n < n_seg; ++n) {
       a[n] = slerp(q_[n], q_[n + 1], 1.0 / 3.0);
       b[n + 1] = slerp(q_[n], q_[n + 1], 2.0 / 3.0);
@@ -114,24 +142,7 @@ Trajectory::Trajectory(Method method, std::vector<Eigen::Quaterniond> waypoints,
       b[n] = slerp(q_[n], a_bar, -k_b / 3.0);
     }
   }
-  seg_.resize(n_seg);
-  for (std::size_t n = 0; n < n_seg; ++n) {
-    Segment& s = seg_[n];
-    s = bezier::polygon(q_[n], a[n], b[n + 1], q_[n + 1]);
-    if (method_ == Method::slerp) {
-      // The one chord q_n -> q_{n+1} (the control points only describe it; n is not used).
-      const Eigen::Quaterniond d = s.p[0].conjugate() * s.p[3];
-      s.v[0] = rotrax::log(d.w() < 0.0 ? Eigen::Quaterniond(-d.coeffs()) : d);
-      s.angle[0] = s.v[0].norm();
-    }
-  }
-  // Sign continuity across knots: segment n starts at sign_[n] q_n; its De Casteljau end may be -q_{n+1}.
-  sign_.resize(n_seg);
-  double sign = 1.0;
-  for (std::size_t n = 0; n < n_seg; ++n) {
-    sign_[n] = sign;
-    if (segment_orientation(n, 1.0).dot(q_[n + 1]) < 0.0) sign = -sign;
-  }
+  for (std::size_t n = 0; n < n_seg; ++n) seg_.push_back(bezier::polygon(q_[n], a[n], b[n + 1], q_[n + 1]));
 }
 
 Trajectory::Trajectory(Method method, std::vector<Eigen::Quaterniond> waypoints, std::vector<double> times,

@@ -129,6 +129,7 @@ class Trajectory {
   // Arc fraction x, dx/dt, d2x/dt2 at local time tau [s] of segment n (point-to-point only).
   void warp_at(std::size_t n, double tau, double& x, double& dx, double& ddx) const noexcept;
   [[nodiscard]] State eval(std::size_t n, double u, Frame frame) const noexcept;
+  void build_bezier();  // bezier's polygons into seg_ (trajectory.cpp)
   // Warped: grid interval holding plan time t within segment n, and the state there.
   [[nodiscard]] std::size_t grid_at(std::size_t n, double t) const noexcept;
   [[nodiscard]] double geometry_u(std::size_t i, double t) const noexcept;
