@@ -109,9 +109,12 @@ Trajectory plan_p2p(const std::vector<Eigen::Quaterniond>& q, const std::vector<
   return Trajectory(Method::slerp, q, t, l.max_angular_acceleration);
 }
 
+// Which rates segment_peak finds (a bit mask).
+constexpr int kOmega = 1, kAlpha = 2, kJerk = 4, kAllRates = 7;
+
 // decide: stop refining once a peak is certified on one side of limit * kAccept (planning);
-// otherwise refine to 1e-9 relative (for messages).
-Peak segment_peak(const Trajectory& tr, std::size_t n, const Limits& l, bool decide) {
+// otherwise refine to 1e-9 relative (for messages), only the rates in `rates`.
+Peak segment_peak(const Trajectory& tr, std::size_t n, const Limits& l, bool decide, int rates = kAllRates) {
   const double t0 = tr.knot_times()[n], h = tr.knot_times()[n + 1] - t0;
   // One rate's certified peak against its limit (0: none), and where it is.
   const auto peak = [&](Rate rate, double limit, double& value, double& at) {
@@ -123,11 +126,13 @@ Peak segment_peak(const Trajectory& tr, std::size_t n, const Limits& l, bool dec
     at = t0 + h * r.u;
   };
   Peak p;
-  if (l.max_angular_velocity > 0.0 || !decide) peak(Rate::omega, l.max_angular_velocity, p.omega, p.t_omega);
-  if (limits_alpha(l, tr.method()) || (!decide && tr.method() != Method::slerp)) {
+  if ((l.max_angular_velocity > 0.0 || !decide) && (rates & kOmega)) {
+    peak(Rate::omega, l.max_angular_velocity, p.omega, p.t_omega);
+  }
+  if ((limits_alpha(l, tr.method()) || (!decide && tr.method() != Method::slerp)) && (rates & kAlpha)) {
     peak(Rate::alpha, l.max_angular_acceleration, p.alpha, p.t_alpha);
   }
-  if (l.max_angular_jerk > 0.0 || (!decide && tr.method() == Method::c2)) {
+  if ((l.max_angular_jerk > 0.0 || (!decide && tr.method() == Method::c2)) && (rates & kJerk)) {
     peak(Rate::jerk, l.max_angular_jerk, p.jerk, p.t_jerk);
   }
   return p;
@@ -365,7 +370,8 @@ Trajectory plan(const PlanRequest& request) {
   for (std::size_t n = 0; n < segments; ++n) {
     // c2: the cheap bound first; where it does not hold, the branch and bound decides.
     if (request.method == Method::c2 && ratio(c2_bound_peak(tr, n), l, request.method) <= kAccept) continue;
-    if (ratio(segment_peak(tr, n, l, true), l, request.method) <= kAccept) continue;
+    const Peak decided = segment_peak(tr, n, l, true);
+    if (ratio(decided, l, request.method) <= kAccept) continue;
     if (l.enforce == Limits::Enforce::stretch) {
       if (request.method == Method::bezier) {
         if (auto warped = plan_warped(q, t, request.ends, l, 1.0, std::nullopt)) {
@@ -376,10 +382,13 @@ Trajectory plan(const PlanRequest& request) {
       for (std::size_t k = 0; k < segments; ++k) h[k] = t[k + 1] - t[k];
       return within_bounds(stretch(q, std::move(h), request.method, request.ends, l), wp);
     }
-    const Peak p = segment_peak(tr, n, l, false);  // refined to 1e-9 for the message
+    // The rate that broke its limit (decided above), refined to 1e-9 for the message (only that one:
+    // refining c2's jerk is the costly part).
+    const bool by_velocity = l.max_angular_velocity > 0.0 && decided.omega > l.max_angular_velocity * kAccept;
+    const bool by_acceleration =
+        !by_velocity && limits_alpha(l, request.method) && decided.alpha > l.max_angular_acceleration * kAccept;
+    const Peak p = segment_peak(tr, n, l, false, by_velocity ? kOmega : by_acceleration ? kAlpha : kJerk);
     const double t0 = tr.knot_times()[n], t1 = tr.knot_times()[n + 1];
-    const bool by_velocity = l.max_angular_velocity > 0.0 && p.omega > l.max_angular_velocity;
-    const bool by_acceleration = l.max_angular_acceleration > 0.0 && p.alpha > l.max_angular_acceleration;
     const std::string what =
         !by_velocity && !by_acceleration
             ? "certified peak angular jerk " + num(p.jerk) + " rad/s^3 at t = " + num(p.t_jerk) +
