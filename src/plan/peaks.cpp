@@ -102,13 +102,33 @@ QJet<N> slerp_j(const QJet<N>& a, QJet<N> b, const Jet<N>& uu, bool& ok) noexcep
 }
 
 // The bezier segment n's q(u) on jets of order N over [u0, u1] (De Casteljau of slerps).
+// Levels 2 and 3 multiply log(a^* b) (whose enclosure is as wide as a's and b's) by u, so a box
+// near u = 1 wraps several times wider than one near 0. Boxes in the second half are therefore
+// evaluated on the reversed construction in s = 1 - u: slerp(a, b, u) = slerp(b, a, 1 - u) on the
+// shortest arc (up to the sign of q, which nothing here depends on: every rate is vec(q^(i) q^(j)*)),
+// so q(u) = Q(s) with Q the De Casteljau of the reversed level-1 chords r_i(1 - s) (the same stored
+// p_i exp(u v_i), evaluated at u = 1 - s), and d^k q/du^k = (-1)^k d^k Q/ds^k.
 template <int N>
 QJet<N> bezier_jet(const Trajectory& tr, std::size_t n, double u0, double u1, bool& ok) noexcept {
-  const Jet<N> uu = variable<N>(u0, u1);
-  const QJet<N> r0 = chord(tr.waypoints()[n], tr.segment_chord(n, 0), uu, ok);
-  const QJet<N> r1 = chord(tr.control_a(n), tr.segment_chord(n, 1), uu, ok);
-  const QJet<N> r2 = chord(tr.control_b(n), tr.segment_chord(n, 2), uu, ok);
-  return slerp_j(slerp_j(r0, r1, uu, ok), slerp_j(r1, r2, uu, ok), uu, ok);
+  const Eigen::Quaterniond* p[3] = {&tr.waypoints()[n], &tr.control_a(n), &tr.control_b(n)};
+  if (u0 + u1 <= 1.0) {
+    const Jet<N> uu = variable<N>(u0, u1);
+    const QJet<N> r0 = chord(*p[0], tr.segment_chord(n, 0), uu, ok);
+    const QJet<N> r1 = chord(*p[1], tr.segment_chord(n, 1), uu, ok);
+    const QJet<N> r2 = chord(*p[2], tr.segment_chord(n, 2), uu, ok);
+    return slerp_j(slerp_j(r0, r1, uu, ok), slerp_j(r1, r2, uu, ok), uu, ok);
+  }
+  // s over a box containing [1 - u1, 1 - u0] (outward rounded), and u = 1 - s as a jet in s.
+  const Jet<N> ss = variable<N>(interval_detail::down(1.0 - u1), interval_detail::up(1.0 - u0));
+  Jet<N> us;
+  us.c[0] = pt(1.0) + (-ss.c[0]);
+  if constexpr (N >= 1) us.c[1] = pt(-1.0);
+  const QJet<N> r0 = chord(*p[0], tr.segment_chord(n, 0), us, ok);
+  const QJet<N> r1 = chord(*p[1], tr.segment_chord(n, 1), us, ok);
+  const QJet<N> r2 = chord(*p[2], tr.segment_chord(n, 2), us, ok);
+  QJet<N> q = slerp_j(slerp_j(r2, r1, ss, ok), slerp_j(r1, r0, ss, ok), ss, ok);
+  for (int k = 1; k <= N; k += 2) q.c[k] = -1.0 * q.c[k];
+  return q;
 }
 
 // c2: q(u) = base exp(r(u)), r = sum_k c_k u^(k+1) [rad] (c2_spline.hpp): the polynomial by Horner
