@@ -113,7 +113,8 @@ Trajectory plan_p2p(const std::vector<Eigen::Quaterniond>& q, const std::vector<
 constexpr int kOmega = 1, kAlpha = 2, kJerk = 4, kAllRates = 7;
 
 // decide: stop refining once a peak is certified on one side of limit * kAccept (planning);
-// otherwise refine to 1e-9 relative (for messages), only the rates in `rates`.
+// otherwise refine to 1e-7 relative (for messages, which print 6 significant digits; a flat
+// maximum to 1e-9 took the branch and bound ~80 ms), only the rates in `rates`.
 Peak segment_peak(const Trajectory& tr, std::size_t n, const Limits& l, bool decide, int rates = kAllRates) {
   const double t0 = tr.knot_times()[n], h = tr.knot_times()[n + 1] - t0;
   // One rate's certified peak against its limit (0: none), and where it is.
@@ -121,6 +122,7 @@ Peak segment_peak(const Trajectory& tr, std::size_t n, const Limits& l, bool dec
     PeakQuery q;
     q.abs_tol = 1e-12 * std::max(1.0, limit);
     if (decide && limit > 0.0) q.limit = limit * kAccept;
+    if (!decide) q.rel_tol = 1e-7;
     const PeakResult r = certified_peak(tr, n, rate, q);
     value = estimate(r, q.limit);
     at = t0 + h * r.u;
