@@ -68,7 +68,8 @@ RateBounds rate_bounds(const Segment& s) noexcept {
   const double al = s2 + c1 * s1 * s1;
   b.omega = s1 / h;
   b.alpha = al / (h * h);
-  b.jerk = (s3 + 1.5 * s1 * s2 + c2 * s1 * s1 * s1 + s1 * al) / (h * h * h);
+  const double cross = std::min(2.5, 0.5 + 2.0 * big_r);  // the S1 S2 terms (c2_bounds.hpp, d)
+  b.jerk = (s3 + cross * s1 * s2 + (c1 + c2) * s1 * s1 * s1) / (h * h * h);
   // The sums and products above round too: a relative hair over them.
   b.omega *= 1.0 + 1e-14;
   b.alpha *= 1.0 + 1e-14;

@@ -16,13 +16,21 @@
 //     exp(s1 A) E exp(s2 A) (area 1/2); the last E exp(s2 A) delta has norm <= s |delta|^2 min(1, s2 s |r|)
 //     (as in (b)), the rest <= s |delta|, int_simplex s2 = 1/6, so
 //       |D2J[delta, delta] delta| <= int_0^1 2 s^2 min(1/2, s |r| / 6) ds |delta|^3 = min(1/3, |r| / 12) |delta|^3.
+// (d) Near r = 0: |exp(t A) - I| <= t |A| (a rotation by the angle t |A|), so
+//       |exp(sig A) X exp((1 - sig) A) - X| <= s |r| |X|, hence
+//       |DJ[delta] v + (delta x v) / 2| <= int_0^1 s^2 ds |r| |delta| |v| = |r| |delta| |v| / 3, and
+//       |J - I| <= int_0^1 s ds |r| = |r| / 2.
 // Hence, with c1 = min(1/2, R/6), c2 = min(1/3, R/12):
 //   h |omega| <= S1                                                        (a)
 //   h^2 |alpha| = |J r'' + DJ[r'] r'| <= S2 + c1 S1^2                      (a, b)
 //   h^3 |d alpha_body/dt| = |J r''' + 2 DJ[r'] r'' + DJ[r''] r' + D2J[r', r'] r'|
 //                         <= S3 + 1.5 S1 S2 + c2 S1^3                      (a, b, c)
 // and the world-frame jerk R (d alpha_body/dt + omega x alpha) (c2_spline.hpp) adds |omega| |alpha|:
-//   h^3 |jerk| <= S3 + 1.5 S1 S2 + c2 S1^3 + S1 (S2 + c1 S1^2).
+//   h^3 |jerk| <= S3 + 2.5 S1 S2 + (c1 + c2) S1^3.
+// The S1 S2 terms nearly cancel at small r: X = 2 DJ[r'] r'' + DJ[r''] r' + (J r') x (J r'') is,
+// by (d), -(r' x r'') + (r' x r'') / 2 + r' x r'' = (r' x r'') / 2 up to 2 R S1 S2 / 3 + R S1 S2 / 3
+// (the DJ terms) + R S1 S2 (the two J - I in the cross product), so the 2.5 becomes
+// min(2.5, 1/2 + 2 R); the rest of omega x alpha, (J r') x (DJ[r'] r'), is within c1 S1^3.
 // |omega| and |alpha| are the same in both frames (world = R body, and d(R omega)/dt = R alpha).
 // Every bound holds for any r (no small-angle assumption; near and beyond pi too).
 //
