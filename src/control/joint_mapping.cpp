@@ -33,7 +33,7 @@ constexpr double kSineOfMargin =
 Eigen::Vector3d rotating_rates(int ia, int ib, int ic, double s1, double c1, double s2, double c2,
                                const Eigen::Vector3d& omega) noexcept {
   // w = R_A(a1)^T omega; (p, q) follow A in cyclic order: R_A(a1)^T e_p = c1 e_p - s1 e_q.
-  const int p = (ia + 1) % 3, q = (ia + 2) % 3;
+  const int p = ia == 2 ? 0 : ia + 1, q = ia == 0 ? 2 : ia - 1;  // (ia + 1) mod 3, (ia + 2) mod 3
   Eigen::Vector3d w;
   w[ia] = omega[ia];
   w[p] = c1 * omega[p] + s1 * omega[q];

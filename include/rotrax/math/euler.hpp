@@ -21,7 +21,9 @@ enum class AxesFrame : std::uint8_t { Static, Rotating };
 // the mount's joint chain). parity: +1 if e_a x e_b = +e_c for the remaining axis c (a, b in the
 // cyclic order x -> y -> z -> x), else -1; so for distinct (a, b, c) the sign of the permutation.
 // a != b for both.
-[[nodiscard]] constexpr int parity(int a, int b) noexcept { return (b - a + 3) % 3 == 1 ? 1 : -1; }
+[[nodiscard]] constexpr int parity(int a, int b) noexcept {
+  return b - a == 1 || b - a == -2 ? 1 : -1;  // (b - a) mod 3 == 1, without a division
+}
 [[nodiscard]] constexpr int remaining_axis(int a, int b) noexcept { return 3 - a - b; }
 [[nodiscard]] constexpr Axis remaining_axis(Axis a, Axis b) noexcept {
   return static_cast<Axis>(remaining_axis(static_cast<int>(a), static_cast<int>(b)));

@@ -2,7 +2,9 @@
 // stretching: one call per segment instead of an interval branch and bound), from the
 // polynomial r(u) of c2_spline.hpp alone. Exact-polynomial, no sampling decides.
 //
-// Segment: q(u) = base exp(r(u)), u = (t - t_n) / h, r = sum_k c_k u^(k+1) (degree <= 5). Write
+// Segment: q(u) = base exp(r(u)), u = (t - t_n) / h, r = sum_k c_k u^(k+1) (degree <= 5); the
+// Segment keeps r in world axes (R(base) r, c2_spline.hpp), and every quantity below is a norm of
+// r, of its derivatives or of its coefficients, which that rotation leaves as they are. Write
 // r', r'', r''' for d/du and S_k >= sup_[0,1] |r^(k)|, R = sum_k |c_k| >= sup |r|. Body frame:
 //   h omega = J r',   J = J_r(r) = int_0^1 exp(-s [r]x) ds   (c2_spline.hpp: I - a K + b K^2).
 // (a) |J| <= 1: J is a mean of rotation matrices (each of norm 1).
