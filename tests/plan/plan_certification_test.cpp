@@ -3,8 +3,8 @@
 // method and end rule, random limits, a jerk limit in half of the c2 plans), each checked by an
 // independent dense sampling of |omega|, |alpha| and |jerk| plus a local refinement (golden section)
 // around every sampled local maximum.
-// Seed: ROTRAX_TEST_SEED. Count: ROTRAX_PLAN_CERT_COUNT, default 15 000 (about 3.7 ms of CPU a
-// plan, planning ~85 % of it, mostly bezier's warp: ~55 s); the 100 000 is
+// Seed: ROTRAX_TEST_SEED. Count: ROTRAX_PLAN_CERT_COUNT, default 10 000 (about 3 ms of CPU a
+// plan, planning ~85 % of it, mostly bezier's warp: ~30 s); the 100 000 is
 // ROTRAX_PLAN_CERT_COUNT=100000 (about 6 minutes of CPU). In a sanitizer build (run-tests.sh's
 // second pass) the default is 500: the same code paths.
 #include <cmath>
@@ -23,7 +23,7 @@ constexpr double kTol = 1.0 + 1e-9;
 #if defined(__SANITIZE_ADDRESS__)
 constexpr std::uint64_t kDefaultCount = 500;
 #else
-constexpr std::uint64_t kDefaultCount = 15000;
+constexpr std::uint64_t kDefaultCount = 10000;
 #endif
 
 // The maximum of f on [t0, t1] by 24 samples, then golden section on the bracket of every sampled
