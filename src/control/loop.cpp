@@ -157,7 +157,7 @@ void ControlLoop::change_speed(double target, bool requested) noexcept {
   if (!b.certified && now.ds == 0.0 && now.dds == 0.0 && now.s > 0.0 && now.s <= 1.0 && piece < source_.duration() &&
       (piece - now.tau) / now.s <= kMaxCoast) {
     const auto coast = static_cast<std::uint64_t>(std::ceil((piece - now.tau) / now.s * setup_.rate_hz));
-    const double tau = now.tau + now.s * static_cast<double>(coast) / setup_.rate_hz;
+    const double tau = scale_.at(due_tick_ + coast).tau;  // as the loop will sample it
     const ScaleBounds later =
         scale_bounds(source_, tau, now.s, 0.0, target, a, j, setup_.rate_hz, setup_.path_limits.max_velocity, true);
     if (later.certified) {
@@ -342,9 +342,12 @@ RunReport ControlLoop::run() {
     progress_.plan_time.store(due_.t, std::memory_order_relaxed);
     progress_.error.store(worst, std::memory_order_relaxed);
     if (next != Next::keep_going) break;
-    if (pending_.active && due_tick_ >= pending_.tick) {  // a coasted change starts
+    if (pending_.active && due_tick_ == pending_.tick) {  // a coasted change starts
       pending_.active = false;
       scale_.retarget(due_tick_, pending_.target, pending_.b.d_max, pending_.b.j_max);
+    } else if (pending_.active && due_tick_ > pending_.tick) {
+      // Overran past its tick: its bounds were for the stretch from there; planned again from here.
+      change_speed(pending_.target, false);
     }
     if (setup_.input != nullptr) {
       const TimeScale::Tick now = scale_.at(due_tick_);

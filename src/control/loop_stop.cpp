@@ -132,7 +132,7 @@ ControlLoop::StopPlan ControlLoop::plan_stop_on_path(const TimeScale::Tick& now,
     return now_plan;
   }
   const auto coast = static_cast<std::uint64_t>(std::ceil((piece - now.tau) / now.s * setup_.rate_hz));
-  const StopPlan later = plan_from(coast, now.tau + now.s * static_cast<double>(coast) / setup_.rate_hz);
+  const StopPlan later = plan_from(coast, scale_.at(due_tick_ + coast).tau);  // as the loop will sample it
   const bool better = later.b.certified && (!now_plan.b.certified || later.total < now_plan.total);
   return better ? later : now_plan;
 }

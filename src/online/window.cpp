@@ -34,7 +34,8 @@ Generator::Certificate Generator::bounds(double t0, double t1) const noexcept {
   const double chart_start = stop.duration, chart_end = chart_start + chart_duration_;
   // The stop buffer's fields other than duration and spin are stale when no stop was planned.
   if (stop.duration > 0.0 && t0 < stop.tau) add(in, settle_peaks(stop, t0, std::min(t1, stop.tau)));
-  if (stop.duration > 0.0 && t0 < stop.duration && t1 > stop.tau) {
+  // (t1 >= tau: an instant window at tau, or at 0 without a settle, is the brake's start.)
+  if (stop.duration > 0.0 && t0 < stop.duration && t1 >= stop.tau) {
     add(in, detail::profile_peaks(stop.brake, std::max(t0 - stop.tau, 0.0), std::min(t1, stop.duration) - stop.tau));
   }
   if (t1 >= chart_start && t0 <= std::min(chart_end, duration_)) {

@@ -27,20 +27,24 @@ bool stored(online::Result r) noexcept {
   return r != online::Result::invalid_input && r != online::Result::uncertified;
 }
 
+// Within the reserved limits themselves: `recovering` (a start outside them) may exceed them.
+bool within_reserve(online::Result r) noexcept {
+  return r == online::Result::ok || r == online::Result::target_clamped;
+}
+
 }  // namespace
 
 TargetFollower::TargetFollower(const OnlineConfig& config, const SamplerOptions& options,
                                const Eigen::Quaterniond& start, const PlanStore* plans)
     : config_(config),
       options_(options),
-      generator_(limits_of(config)),
-      reserved_(reserved_limits(limits_of(config))),
+      pieces_{online::Generator(limits_of(config)), online::Generator(reserved_limits(limits_of(config)))},
       tail_(limits_of(config)),
       plans_(plans) {
   if (options_.mount) joints_.emplace(*options_.mount);
   State rest;
   rest.q = start.normalized();
-  (void)generator_.update(rest, online::Target{rest.q, Eigen::Vector3d::Zero()});
+  (void)pieces_[0].update(rest, online::Target{rest.q, Eigen::Vector3d::Zero()});
 }
 
 TargetFollower::TargetFollower(const OnlineConfig& config, const SamplerOptions& options, Sampler initial,
@@ -62,7 +66,7 @@ TargetFollower::TargetFollower(const OnlineConfig& config, const SamplerOptions&
 double TargetFollower::duration() const noexcept { return bounds::kMaxDuration; }
 
 State TargetFollower::state(double t) const noexcept {
-  if (plan_ == nullptr || t < plan_start_) return generator_.at(t - origin_);
+  if (plan_ == nullptr || t < plan_start_) return generator().at(t - origin_);
   if (t < plan_end_) return plan_->sampler().trajectory().at(t - plan_start_);
   return tail_.at(t - plan_end_);
 }
@@ -84,7 +88,7 @@ RateBounds piece_bounds(const online::Generator& g, double t0, double t1) noexce
 
 bool TargetFollower::rate_bounds(double t0, double t1, RateBounds& out) const noexcept {
   if (plan_ == nullptr) {
-    out = piece_bounds(generator_, t0 - origin_, t1 - origin_);
+    out = piece_bounds(generator(), t0 - origin_, t1 - origin_);
     return true;
   }
   // The approach [origin_, plan_start_), the plan [plan_start_, plan_end_), the tail after it.
@@ -94,7 +98,7 @@ bool TargetFollower::rate_bounds(double t0, double t1, RateBounds& out) const no
     out.alpha = std::max(out.alpha, b.alpha);
     out.jerk = std::max(out.jerk, b.jerk);
   };
-  if (t0 < plan_start_) add(piece_bounds(generator_, t0 - origin_, std::min(t1, plan_start_) - origin_));
+  if (t0 < plan_start_) add(piece_bounds(generator(), t0 - origin_, std::min(t1, plan_start_) - origin_));
   if (t1 >= plan_start_ && t0 < plan_end_) {
     RateBounds p;
     if (!plan_->rate_bounds(std::max(t0, plan_start_) - plan_start_, std::min(t1, plan_end_) - plan_start_, p)) {
@@ -107,14 +111,14 @@ bool TargetFollower::rate_bounds(double t0, double t1, RateBounds& out) const no
 }
 
 bool TargetFollower::replan_envelope(RateBounds& out) const noexcept {
-  const online::Limits& l = reserved_.limits();
+  const online::Limits& l = pieces_[1].limits();
   out = {l.max_velocity, l.max_acceleration, l.max_jerk};
   return true;
 }
 
 double TargetFollower::next_piece(double t) const noexcept {
   constexpr double kNone = std::numeric_limits<double>::infinity();
-  if (plan_ == nullptr) return t < origin_ + generator_.duration() ? origin_ + generator_.duration() : kNone;
+  if (plan_ == nullptr) return t < origin_ + generator().duration() ? origin_ + generator().duration() : kNone;
   for (const double end : {plan_start_, plan_end_, plan_end_ + tail_.duration()}) {
     if (t < end) return end;
   }
@@ -122,7 +126,7 @@ double TargetFollower::next_piece(double t) const noexcept {
 }
 
 bool TargetFollower::finished(double tau) const noexcept {
-  if (plan_ == nullptr) return tau - origin_ >= generator_.duration();
+  if (plan_ == nullptr) return tau - origin_ >= generator().duration();
   return tau >= plan_end_ + tail_.duration();
 }
 
@@ -159,9 +163,18 @@ bool TargetFollower::follow(const TargetLine& line, const Setpoint& due) noexcep
   // The plan-time state in force: the current piece at the plan time of the command due.
   const State current = state(due.t);
   const auto t0 = std::chrono::steady_clock::now();
-  // While the rate changes, within the reserved limits (a copy of a few KB on success, no allocation).
-  const online::Result r = changing_ ? reserved_.update(current, goal) : generator_.update(current, goal);
-  if (changing_ && stored(r)) generator_ = reserved_;
+  // While the rate changes, within the reserved limits, planned on a copy (a few KB, no
+  // allocation) and kept only if within them; else in place with the online limits (an update that
+  // fails keeps the previous trajectory).
+  const int k = changing_ ? 1 : 0;
+  online::Result r = online::Result::invalid_input;
+  if (changing_) {
+    online::Generator trial = pieces_[1];
+    r = trial.update(current, goal);
+    if (within_reserve(r)) pieces_[1] = trial;
+  } else {
+    r = pieces_[0].update(current, goal);
+  }
   const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - t0).count();
   counts_.peak_replan_ns = std::max<std::int64_t>(counts_.peak_replan_ns, ns);
   if (r == online::Result::invalid_input) {
@@ -174,6 +187,11 @@ bool TargetFollower::follow(const TargetLine& line, const Setpoint& due) noexcep
     ++counts_.uncertified;
     return false;
   }
+  if (changing_ && !within_reserve(r)) {
+    ++counts_.refused_in_change;
+    return false;
+  }
+  active_ = k;
   origin_ = due.t;
   plan_ = nullptr;
   ++counts_.replans;
@@ -183,10 +201,12 @@ bool TargetFollower::follow(const TargetLine& line, const Setpoint& due) noexcep
 bool TargetFollower::splice(const SamplerSource& plan, double tau) noexcept {
   const Trajectory& tr = plan.sampler().trajectory();
   // The way to rest after the plan's end first: nothing is replaced unless both pieces are certified.
-  online::Generator tail = tail_;
+  // While the rate changes, both within the reserved limits, and the plan's own bounds too.
+  const int k = changing_ ? 1 : 0;
+  online::Generator tail(pieces_[k].limits());
   const State end = tr.at(tr.duration());
   const State first = tr.at(0.0);
-  online::Generator approach = generator_;
+  online::Generator approach = pieces_[k];
   const State current = state(tau);
   const auto t0 = std::chrono::steady_clock::now();
   const online::Result ra = approach.update(current, online::Target{first.q, first.omega});
@@ -197,11 +217,23 @@ bool TargetFollower::splice(const SamplerSource& plan, double tau) noexcept {
     ++counts_.plans_refused;
     return false;
   }
-  generator_ = approach;
+  if (changing_) {
+    RateBounds own, reserve;
+    (void)replan_envelope(reserve);
+    const bool within = within_reserve(ra) && within_reserve(rt) && plan.rate_bounds(0.0, tr.duration(), own) &&
+                        own.omega <= reserve.omega && own.alpha <= reserve.alpha && own.jerk <= reserve.jerk;
+    if (!within) {
+      ++counts_.plans_refused;
+      ++counts_.refused_in_change;
+      return false;
+    }
+  }
+  pieces_[k] = approach;
+  active_ = k;
   tail_ = tail;
   origin_ = tau;
   plan_ = &plan;
-  plan_start_ = tau + generator_.duration();
+  plan_start_ = tau + generator().duration();
   plan_end_ = plan_start_ + tr.duration();
   ++counts_.plans;
   ++counts_.replans;

@@ -3,7 +3,7 @@
 // windows every dense sample of the returned State lies within the window's bounds, the bounds
 // never exceed the whole plan's certificate, and they are exact where the motion is a rotation
 // about a fixed axis (a cruise has no alpha and no jerk, whatever the plan does before and after).
-// Count: ROTRAX_TEST_COUNT (default 3000 cases, 4 windows each), divided by
+// Count: ROTRAX_TEST_COUNT (default 3000 cases, 6 windows each), divided by
 // ROTRAX_ONLINE_COUNT_DIVISOR (the ASan build sets 20). Seed: ROTRAX_TEST_SEED.
 #include <algorithm>
 #include <cstdio>
@@ -44,11 +44,14 @@ TEST(OnlineWindow, every_sample_of_a_window_is_within_its_bounds_and_they_are_wi
     if (r == Result::uncertified || r == Result::invalid_input) continue;
     const double T = g.duration();
     const Generator::Certificate& cert = g.certificate();
-    for (int w = 0; w < 4; ++w) {
-      // Windows anywhere in [0, 1.2 T], from an instant to the whole plan.
+    for (int w = 0; w < 6; ++w) {
+      // Windows anywhere in [0, 1.2 T], from an instant to the whole plan; the instants 0 and T
+      // (piece boundaries: with alpha_0 = 0 the fallback's brake starts at 0).
       double t0 = rng.uniform(0.0, 1.2 * T), t1 = rng.uniform(0.0, 1.2 * T);
       if (w == 0) t0 = 0.0, t1 = T;
       if (w == 1) t1 = t0;
+      if (w == 2) t0 = t1 = 0.0;
+      if (w == 3) t0 = t1 = T;
       if (t1 < t0) std::swap(t0, t1);
       const Generator::Certificate b = g.bounds(t0, t1);
       const Peaks s = window_samples(g, t0, t1, t1 > t0 ? 200 : 0);
@@ -99,6 +102,26 @@ TEST(OnlineWindow, a_cruise_window_of_a_rotation_about_a_fixed_axis_has_no_alpha
   const Generator::Certificate after = g.bounds(T + 1.0, T + 2.0);
   EXPECT_EQ(after.omega, 0.0);
   EXPECT_EQ(after.alpha, 0.0);
+}
+
+// The fallback from a start moving across the line to the target with alpha_0 = 0: no settle, the
+// brake starts at 0. The instant window [0, 0] is the brake's start (it once matched no piece: 0).
+TEST(OnlineWindow, the_instant_where_the_fallback_brake_starts_is_bounded) {
+  const online::Limits l{1.0, 2.0, 10.0};
+  int fallbacks = 0;
+  for (int k = 0; k < 20; ++k) {
+    Generator g(l);
+    State start;
+    start.q = Eigen::Quaterniond::Identity();
+    start.omega = Eigen::Vector3d(0.0, 0.3 + 0.03 * k, 0.0);
+    ASSERT_NE(g.update(start, {from_rotvec(Eigen::Vector3d(3.0, 0.0, 0.0)), Eigen::Vector3d::Zero()}),
+              Result::uncertified);
+    if (!g.certificate().stopped) continue;
+    ++fallbacks;
+    EXPECT_GE(g.bounds(0.0, 0.0).omega, g.at(0.0).omega.norm() * (1 - 1e-12)) << k;
+    EXPECT_GE(g.bounds(0.0, 0.0).jerk, g.at(0.0).jerk.norm() * (1 - 1e-12)) << k;
+  }
+  EXPECT_GT(fallbacks, 0);  // the case this test is about was planned
 }
 
 // A moving target: past duration() the bounds are the target's own rate.

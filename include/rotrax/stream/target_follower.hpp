@@ -19,6 +19,7 @@
 // construction.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <optional>
 
@@ -35,14 +36,16 @@ namespace rotrax::stream {
 
 struct FollowCounts {
   std::uint64_t replans = 0;
-  std::uint64_t refused_limits = 0;  // outside the joint limits, refused
-  std::uint64_t clamped = 0;         // outside the joint limits, clamped into them
-  std::uint64_t failed = 0;          // the generator refused the input (invalid_input)
-  std::uint64_t uncertified = 0;     // targets the generator could not certify within the limits (refused:
-                                     // the previous trajectory goes on)
-  std::uint64_t plans = 0;           // plans spliced in (`plan,` lines)
-  std::uint64_t plans_refused = 0;   // `plan,` lines refused: not loaded, or no certified approach
-  std::int64_t peak_replan_ns = 0;   // [ns] the longest update() (steady clock)
+  std::uint64_t refused_limits = 0;     // outside the joint limits, refused
+  std::uint64_t clamped = 0;            // outside the joint limits, clamped into them
+  std::uint64_t failed = 0;             // the generator refused the input (invalid_input)
+  std::uint64_t uncertified = 0;        // targets the generator could not certify within the limits (refused:
+                                        // the previous trajectory goes on)
+  std::uint64_t plans = 0;              // plans spliced in (`plan,` lines)
+  std::uint64_t refused_in_change = 0;  // targets and plans refused while the rate changed: not within
+                                        // the reserved limits (TargetFollower::kChangeShare)
+  std::uint64_t plans_refused = 0;      // `plan,` lines refused: not loaded, or no certified approach
+  std::int64_t peak_replan_ns = 0;      // [ns] the longest update() (steady clock)
 };
 
 class TargetFollower final : public SetpointSource, public TargetSink {
@@ -71,7 +74,10 @@ class TargetFollower final : public SetpointSource, public TargetSink {
   [[nodiscard]] bool target(const TargetLine& line, double time, const Setpoint& due) noexcept override;
   // While the loop changes the rate of plan time, targets are followed within kChangeShare of the
   // acceleration and jerk limits: the rest is the change's (a time-optimal path toward each target
-  // would leave it none, and every target replans the change on the new path's bounds).
+  // would leave it none, and every target replans the change on the new path's bounds). A target
+  // or plan that cannot be followed within them then (`ok` or `target_clamped` only: a start
+  // outside them would be `recovering`) is refused and counted (refused_in_change); the motion in
+  // force goes on.
   void scale_changing(bool changing) noexcept override { changing_ = changing; }
   // The reserved limits: every target followed during a change stays within them (certified).
   [[nodiscard]] bool replan_envelope(RateBounds& out) const noexcept override;
@@ -88,7 +94,7 @@ class TargetFollower final : public SetpointSource, public TargetSink {
     if (plan_ == nullptr) return std::nullopt;
     return PlanWindow{plan_start_, plan_end_};
   }
-  [[nodiscard]] const online::Generator& generator() const noexcept { return generator_; }
+  [[nodiscard]] const online::Generator& generator() const noexcept { return pieces_[active_]; }
 
  private:
   // The target's orientation inside the joint limits: false when refused.
@@ -101,11 +107,13 @@ class TargetFollower final : public SetpointSource, public TargetSink {
   OnlineConfig config_;
   SamplerOptions options_;
   std::optional<JointMapping> joints_;
-  online::Generator generator_;           // the target piece, or a plan piece's approach
-  online::Generator reserved_;            // plans a target while the rate changes (kChangeShare of A and J)
+  // The target piece, or a plan piece's approach: planned within the online limits ([0]) or, while
+  // the rate changes, within the reserved ones ([1]); active_ holds the piece in force.
+  std::array<online::Generator, 2> pieces_;
+  int active_ = 0;
   bool changing_ = false;                 // the loop is changing the rate of plan time
   online::Generator tail_;                // a plan piece's way to rest after its end
-  double origin_ = 0.0;                   // [s] plan time of the last update of generator_
+  double origin_ = 0.0;                   // [s] plan time of the last update of the piece in force
   const SamplerSource* plan_ = nullptr;   // the plan piece's plan; nullptr: a target piece
   double plan_start_ = 0.0;               // [s] plan time its t = 0 runs at
   double plan_end_ = 0.0;                 // [s] plan time of its end, where tail_ starts
