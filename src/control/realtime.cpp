@@ -6,12 +6,23 @@
 #include <sys/prctl.h>
 
 #include <cerrno>
+#include <cstddef>
 #include <cstring>
 
 namespace rotrax {
 
 namespace {
 std::string reason(int err) { return std::string(std::strerror(err)) + "; running on without it"; }
+
+// Touches kStackPrefault bytes of this (the loop's) thread's stack once its memory is locked
+// (MCL_FUTURE), so those pages are resident before the first cycle: a cycle that first reaches
+// deeper stack (the online generator's settle keeps about 15 KB of arrays) takes no page fault.
+constexpr std::size_t kStackPrefault = 256 * 1024;
+[[gnu::noinline]] void prefault_stack() noexcept {
+  volatile unsigned char buffer[kStackPrefault];
+  for (std::size_t i = 0; i < kStackPrefault; i += 4096) buffer[i] = 0;
+  static_cast<void>(buffer[0]);  // a volatile read: the writes above are kept
+}
 }  // namespace
 
 RealtimeResult apply_realtime(const RealtimeOptions& options) {
@@ -24,6 +35,7 @@ RealtimeResult apply_realtime(const RealtimeOptions& options) {
   if (options.lock_memory) {
     if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0) {
       result.locked = true;
+      prefault_stack();
     } else {
       result.notices.push_back("mlockall not permitted: " + reason(errno));
     }
