@@ -69,7 +69,7 @@ nlohmann::json targets_json(const TargetFigures& t) {
     j["uncertified_replans"] = t.follow->uncertified;
     j["plans_spliced"] = t.follow->plans;
     j["plans_refused"] = t.follow->plans_refused;
-    j["refused_in_speed_change"] = t.follow->refused_in_change;
+    j["beyond_reserve_in_speed_change"] = t.follow->beyond_reserve;
   }
   if (t.plans != nullptr) {
     j["plans_loaded"] = t.plans->loaded;

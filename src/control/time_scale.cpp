@@ -243,8 +243,12 @@ ScaleBounds scale_bounds(const SetpointSource& source, double tau0, double s_fro
   // s above 1 (a change that overshoots) raises |omega| = |omega_p| s above the path's own.
   // A change that stays at or below the larger of its two speeds and 1 adds nothing to a path
   // planned within the limit (its own |omega_p| s is the plan's, or the run's --speed).
-  const bool in_velocity = s_hi <= std::max({1.0, s_from, s_to}) * (1.0 + 1e-12) || !(max_velocity > 0.0) ||
-                           p.omega * s_hi <= max_velocity * kCheckMargin;
+  // A path that may change (a followed stream) is not known to be within max_velocity (a target
+  // followed from a state outside the limits): its own bound is checked, to rounding.
+  const bool in_velocity =
+      !(max_velocity > 0.0) || (path_may_change ? p.omega * s_hi <= max_velocity * (1.0 + 1e-9)
+                                                : s_hi <= std::max({1.0, s_from, s_to}) * (1.0 + 1e-12) ||
+                                                      p.omega * s_hi <= max_velocity * kCheckMargin);
   b.certified = certified_source && covered && !b.saturated && in_alpha && in_jerk && in_velocity && trough >= -1e-12 &&
                 !(ds_from < 0.0 && s_from <= 0.0);
   return b;

@@ -27,7 +27,8 @@ bool stored(online::Result r) noexcept {
   return r != online::Result::invalid_input && r != online::Result::uncertified;
 }
 
-// Within the reserved limits themselves: `recovering` (a start outside them) may exceed them.
+// Within the reserved limits themselves: `recovering` (a start outside them) may exceed them, and
+// the change is then planned again on that piece's own bounds (the loop's replan on `replanned`).
 bool within_reserve(online::Result r) noexcept {
   return r == online::Result::ok || r == online::Result::target_clamped;
 }
@@ -163,18 +164,10 @@ bool TargetFollower::follow(const TargetLine& line, const Setpoint& due) noexcep
   // The plan-time state in force: the current piece at the plan time of the command due.
   const State current = state(due.t);
   const auto t0 = std::chrono::steady_clock::now();
-  // While the rate changes, within the reserved limits, planned on a copy (a few KB, no
-  // allocation) and kept only if within them; else in place with the online limits (an update that
-  // fails keeps the previous trajectory).
+  // While the rate changes, within the reserved limits (piece [1]), else the online ones ([0]); an
+  // update that fails keeps that piece's previous trajectory, and the piece in force stays.
   const int k = changing_ ? 1 : 0;
-  online::Result r = online::Result::invalid_input;
-  if (changing_) {
-    online::Generator trial = pieces_[1];
-    r = trial.update(current, goal);
-    if (within_reserve(r)) pieces_[1] = trial;
-  } else {
-    r = pieces_[0].update(current, goal);
-  }
+  const online::Result r = pieces_[k].update(current, goal);
   const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - t0).count();
   counts_.peak_replan_ns = std::max<std::int64_t>(counts_.peak_replan_ns, ns);
   if (r == online::Result::invalid_input) {
@@ -187,10 +180,7 @@ bool TargetFollower::follow(const TargetLine& line, const Setpoint& due) noexcep
     ++counts_.uncertified;
     return false;
   }
-  if (changing_ && !within_reserve(r)) {
-    ++counts_.refused_in_change;
-    return false;
-  }
+  if (changing_ && !within_reserve(r)) ++counts_.beyond_reserve;
   active_ = k;
   origin_ = due.t;
   plan_ = nullptr;
@@ -222,11 +212,7 @@ bool TargetFollower::splice(const SamplerSource& plan, double tau) noexcept {
     (void)replan_envelope(reserve);
     const bool within = within_reserve(ra) && within_reserve(rt) && plan.rate_bounds(0.0, tr.duration(), own) &&
                         own.omega <= reserve.omega && own.alpha <= reserve.alpha && own.jerk <= reserve.jerk;
-    if (!within) {
-      ++counts_.plans_refused;
-      ++counts_.refused_in_change;
-      return false;
-    }
+    if (!within) ++counts_.beyond_reserve;
   }
   pieces_[k] = approach;
   active_ = k;

@@ -185,27 +185,28 @@ TEST(Follow, speed_changes_and_a_stop_of_a_followed_stream_are_certified_and_kee
   EXPECT_LE(change_jerk, config.max_angular_jerk * (1 + 1e-9));
   std::printf(
       "followed stream: speed 1 -> 0.3 -> 1 peak |alpha| %.4f (limit %.1f), |jerk| %.2f (limit %.0f), "
-      "%llu of 2 changes and %llu of %llu replanned changes certified (%llu targets refused during them); the stop "
+      "%llu of 2 changes and %llu of %llu replanned changes certified (%llu targets beyond the reserve); the stop "
       "certified: %.3f s (minimal %.3f s), peak |alpha| %.4f, |jerk| %.2f\n",
       change_alpha, config.max_angular_acceleration, change_jerk, config.max_angular_jerk,
       static_cast<unsigned long long>(r.speed_changes_certified),
       static_cast<unsigned long long>(r.speed_replans - r.speed_replans_uncertified),
       static_cast<unsigned long long>(r.speed_replans),
-      static_cast<unsigned long long>(follower.counts().refused_in_change), r.stop_ramp_time, r.stop_minimal_time,
+      static_cast<unsigned long long>(follower.counts().beyond_reserve), r.stop_ramp_time, r.stop_minimal_time,
       stop_alpha, stop_jerk);
 }
 
-// While the rate changes, a target is only taken within the reserved limits: from a state on a
-// full-limit path (alpha above the reserved half) the generator would be `recovering`, beyond
-// them; such a target is refused and counted, and the motion in force goes on. After the change
-// the online limits apply again (the reserved ones are not carried over).
-TEST(Follow, during_a_speed_change_targets_stay_within_the_reserved_limits_and_full_limits_return_after_it) {
+// While the rate changes, targets are planned within the reserved limits: from a state on a
+// full-limit path (alpha above the reserved half) the generator says `recovering`, whose path may
+// exceed them; it is taken and counted (beyond_reserve), and the loop plans the change again on
+// that path's own bounds. Every other target's certificate is within the reserved limits. After
+// the change the online limits apply again (the reserved ones are not carried over).
+TEST(Follow, during_a_speed_change_targets_are_planned_within_the_reserved_limits_and_full_limits_return_after_it) {
   OnlineConfig config;
   config.max_angular_velocity = 3.0;
   config.max_angular_acceleration = 20.0;
   config.max_angular_jerk = 400.0;
   const double share = TargetFollower::kChangeShare;
-  int accepted = 0, refused = 0;
+  int within = 0, beyond = 0;
   for (int k = 1; k <= 40; ++k) {
     TargetFollower f(config, SamplerOptions{kRate, EulerConvention{}, std::nullopt}, subject(0.0));
     TargetLine far;
@@ -216,18 +217,15 @@ TEST(Follow, during_a_speed_change_targets_stay_within_the_reserved_limits_and_f
     f.scale_changing(true);
     TargetLine next = far;
     next.q = from_rotvec(Eigen::Vector3d(0.3, -0.2, 1.0).normalized() * 1.5);
-    const auto before = f.counts().refused_in_change;
-    if (f.target(next, t, f.at(t, nullptr))) {
-      ++accepted;
-      const online::Generator::Certificate& c = f.generator().certificate();
-      EXPECT_LE(c.omega, config.max_angular_velocity * (1 + 1e-9)) << k;
-      EXPECT_LE(c.alpha, config.max_angular_acceleration * share * (1 + 1e-9)) << k;
-      EXPECT_LE(c.jerk, config.max_angular_jerk * share * (1 + 1e-9)) << k;
-      EXPECT_EQ(f.generator().limits().max_jerk, config.max_angular_jerk * share);
-    } else {
-      ++refused;
-      EXPECT_EQ(f.counts().refused_in_change, before + 1) << k;
-    }
+    const auto before = f.counts().beyond_reserve;
+    ASSERT_TRUE(f.target(next, t, f.at(t, nullptr))) << k;
+    EXPECT_EQ(f.generator().limits().max_jerk, config.max_angular_jerk * share);
+    const online::Generator::Certificate& c = f.generator().certificate();
+    const bool in = c.alpha <= config.max_angular_acceleration * share * (1 + 1e-9) &&
+                    c.jerk <= config.max_angular_jerk * share * (1 + 1e-9) &&
+                    c.omega <= config.max_angular_velocity * (1 + 1e-9);
+    EXPECT_EQ(f.counts().beyond_reserve, before + (in ? 0 : 1)) << k;  // counted exactly when beyond
+    ++(in ? within : beyond);
     // The change is over: the next target is planned within the online limits.
     f.scale_changing(false);
     const double t2 = t + 0.5;
@@ -235,9 +233,9 @@ TEST(Follow, during_a_speed_change_targets_stay_within_the_reserved_limits_and_f
     EXPECT_EQ(f.generator().limits().max_jerk, config.max_angular_jerk) << k;
     EXPECT_EQ(f.generator().limits().max_acceleration, config.max_angular_acceleration) << k;
   }
-  std::printf("during a change: %d targets taken within the reserved limits, %d refused\n", accepted, refused);
-  EXPECT_GT(accepted, 0);
-  EXPECT_GT(refused, 0);  // the starts above the reserved alpha are there
+  std::printf("during a change: %d targets planned within the reserved limits, %d beyond them\n", within, beyond);
+  EXPECT_GT(within, 0);
+  EXPECT_GT(beyond, 0);  // the starts above the reserved alpha are there
 }
 
 }  // namespace

@@ -36,16 +36,16 @@ namespace rotrax::stream {
 
 struct FollowCounts {
   std::uint64_t replans = 0;
-  std::uint64_t refused_limits = 0;     // outside the joint limits, refused
-  std::uint64_t clamped = 0;            // outside the joint limits, clamped into them
-  std::uint64_t failed = 0;             // the generator refused the input (invalid_input)
-  std::uint64_t uncertified = 0;        // targets the generator could not certify within the limits (refused:
-                                        // the previous trajectory goes on)
-  std::uint64_t plans = 0;              // plans spliced in (`plan,` lines)
-  std::uint64_t refused_in_change = 0;  // targets and plans refused while the rate changed: not within
-                                        // the reserved limits (TargetFollower::kChangeShare)
-  std::uint64_t plans_refused = 0;      // `plan,` lines refused: not loaded, or no certified approach
-  std::int64_t peak_replan_ns = 0;      // [ns] the longest update() (steady clock)
+  std::uint64_t refused_limits = 0;  // outside the joint limits, refused
+  std::uint64_t clamped = 0;         // outside the joint limits, clamped into them
+  std::uint64_t failed = 0;          // the generator refused the input (invalid_input)
+  std::uint64_t uncertified = 0;     // targets the generator could not certify within the limits (refused:
+                                     // the previous trajectory goes on)
+  std::uint64_t plans = 0;           // plans spliced in (`plan,` lines)
+  std::uint64_t beyond_reserve = 0;  // targets and plans taken while the rate changed whose path is not
+                                     // within the reserved limits (TargetFollower::kChangeShare)
+  std::uint64_t plans_refused = 0;   // `plan,` lines refused: not loaded, or no certified approach
+  std::int64_t peak_replan_ns = 0;   // [ns] the longest update() (steady clock)
 };
 
 class TargetFollower final : public SetpointSource, public TargetSink {
@@ -75,11 +75,11 @@ class TargetFollower final : public SetpointSource, public TargetSink {
   // While the loop changes the rate of plan time, targets are followed within kChangeShare of the
   // acceleration and jerk limits: the rest is the change's (a time-optimal path toward each target
   // would leave it none, and every target replans the change on the new path's bounds). A target
-  // or plan that cannot be followed within them then (`ok` or `target_clamped` only: a start
-  // outside them would be `recovering`) is refused and counted (refused_in_change); the motion in
-  // force goes on.
+  // or plan whose path cannot stay within them (a start above them: `recovering`) is still taken
+  // and counted (beyond_reserve); the loop plans the change again on that path's own bounds, and
+  // says whether that replan is certified (RunReport::speed_replans_uncertified).
   void scale_changing(bool changing) noexcept override { changing_ = changing; }
-  // The reserved limits: every target followed during a change stays within them (certified).
+  // The reserved limits: the paths of targets followed during a change, except beyond_reserve.
   [[nodiscard]] bool replan_envelope(RateBounds& out) const noexcept override;
   static constexpr double kChangeShare = 0.5;
   // The last target is reached at plan time tau (the generator's trajectory has ended there).
