@@ -102,7 +102,8 @@ inline Eigen::Quaterniond times(const Quat& e, const Eigen::Quaterniond& q) noex
 // One Magnus step, Exp(theta) q. Not normalised: update() and at() normalise at the stored knots
 // and at the end, and at() redoes the steps update() took with the same arithmetic (update()
 // computes their exponents in a vectorised loop: the same operations on each element, and no
-// contraction into fused multiply-adds on the baseline x86-64 target, so the same values).
+// contraction into fused multiply-adds on the baseline x86-64 target, so the same values; a
+// target with FMA could contract the two loops differently: then they agree to rounding).
 Eigen::Quaterniond magnus(const Stop& s, const Basis& b, double t0, double dt, const Eigen::Quaterniond& q) noexcept {
   return times(step_exp(s, b, t0, dt), q);
 }
