@@ -20,6 +20,7 @@
 #include "joint_timing.hpp"
 #include "rotrax/math/rotation.hpp"
 #include "rotrax/plan/bounds.hpp"
+#include "rotrax/plan/c2_bounds.hpp"
 #include "rotrax/plan/peaks.hpp"
 #include "warp_detail.hpp"
 
@@ -108,28 +109,43 @@ Trajectory plan_p2p(const std::vector<Eigen::Quaterniond>& q, const std::vector<
   return Trajectory(Method::slerp, q, t, l.max_angular_acceleration);
 }
 
+// Which rates segment_peak finds (a bit mask).
+constexpr int kOmega = 1, kAlpha = 2, kJerk = 4, kAllRates = 7;
+
 // decide: stop refining once a peak is certified on one side of limit * kAccept (planning);
-// otherwise refine to 1e-9 relative (for messages).
-Peak segment_peak(const Trajectory& tr, std::size_t n, const Limits& l, bool decide) {
+// otherwise refine to 1e-7 relative (for messages, which print 6 significant digits; a flat
+// maximum to 1e-9 took the branch and bound ~80 ms), only the rates in `rates`.
+Peak segment_peak(const Trajectory& tr, std::size_t n, const Limits& l, bool decide, int rates = kAllRates) {
   const double t0 = tr.knot_times()[n], h = tr.knot_times()[n + 1] - t0;
   // One rate's certified peak against its limit (0: none), and where it is.
   const auto peak = [&](Rate rate, double limit, double& value, double& at) {
     PeakQuery q;
     q.abs_tol = 1e-12 * std::max(1.0, limit);
     if (decide && limit > 0.0) q.limit = limit * kAccept;
+    if (!decide) q.rel_tol = 1e-7;
     const PeakResult r = certified_peak(tr, n, rate, q);
     value = estimate(r, q.limit);
     at = t0 + h * r.u;
   };
   Peak p;
-  if (l.max_angular_velocity > 0.0 || !decide) peak(Rate::omega, l.max_angular_velocity, p.omega, p.t_omega);
-  if (limits_alpha(l, tr.method()) || (!decide && tr.method() != Method::slerp)) {
+  if ((l.max_angular_velocity > 0.0 || !decide) && (rates & kOmega)) {
+    peak(Rate::omega, l.max_angular_velocity, p.omega, p.t_omega);
+  }
+  if ((limits_alpha(l, tr.method()) || (!decide && tr.method() != Method::slerp)) && (rates & kAlpha)) {
     peak(Rate::alpha, l.max_angular_acceleration, p.alpha, p.t_alpha);
   }
-  if (l.max_angular_jerk > 0.0 || (!decide && tr.method() == Method::c2)) {
+  if ((l.max_angular_jerk > 0.0 || (!decide && tr.method() == Method::c2)) && (rates & kJerk)) {
     peak(Rate::jerk, l.max_angular_jerk, p.jerk, p.t_jerk);
   }
   return p;
+}
+
+// c2 while planning: the cheap certified bounds of c2_bounds.hpp (one call per segment, from the
+// segment's polynomial; a few percent above the peaks) instead of the branch and bound.
+Peak c2_bound_peak(const Trajectory& tr, std::size_t n) {
+  const c2::RateBounds b = c2::rate_bounds(tr.c2_segment(n));
+  const double t0 = tr.knot_times()[n];
+  return Peak{b.omega, t0, b.alpha, t0, b.jerk, t0};
 }
 
 // Ratio of the segment's certified peaks to the limits (> 1: too fast). slerp: velocity only, its
@@ -153,7 +169,7 @@ std::vector<double> times_from(double t0, const std::vector<double>& h) {
 // Stretches durations until every segment's certified peaks are within limit * (1 + 1e-9).
 // Per-segment rounds first; then uniform scaling by the worst ratio, which is exact (see the top),
 // repeated until the certificate holds (the ratios are certified upper bounds, so one pass
-// normally suffices).
+// normally suffices). c2 is certified by the cheap bounds of c2_bounds.hpp here.
 Trajectory stretch(const std::vector<Eigen::Quaterniond>& q, std::vector<double> h, Method m, Ends ends,
                    const Limits& l) {
   // A bezier segment's curve depends on its own and its neighbours' durations only (k_a, k_b at
@@ -172,7 +188,7 @@ Trajectory stretch(const std::vector<Eigen::Quaterniond>& q, std::vector<double>
     Trajectory tr(m, q, times_from(0.0, h), ends);
     double worst = 0.0;
     for (std::size_t n = 0; n < h.size(); ++n) {
-      if (dirty[n]) r[n] = ratio(segment_peak(tr, n, l, true), l, m);
+      if (dirty[n]) r[n] = ratio(m == Method::c2 ? c2_bound_peak(tr, n) : segment_peak(tr, n, l, true), l, m);
       dirty[n] = 0;
       worst = std::max(worst, r[n]);
     }
@@ -207,6 +223,8 @@ Trajectory within_bounds(Trajectory tr, const std::vector<Waypoint>& wp) {
   }
   // A warped plan's time map certifies |omega| <= the bound already (plan_warped caps it there).
   for (std::size_t n = 0; n < tr.segment_count() && !tr.warped(); ++n) {
+    // c2: the cheap bound (c2_bounds.hpp) first.
+    if (tr.method() == Method::c2 && c2_bound_peak(tr, n).omega <= bounds::kMaxAngularVelocity) continue;
     // Decide mode: stop refining once the peak is certified on one side of the bound; refuse on
     // an attained value (the lower bound) beyond it.
     PeakQuery q;
@@ -352,7 +370,10 @@ Trajectory plan(const PlanRequest& request) {
     if (auto warped = plan_warped(q, t, request.ends, l, 1.0, joints)) return within_bounds(std::move(*warped), wp);
   }
   for (std::size_t n = 0; n < segments; ++n) {
-    if (ratio(segment_peak(tr, n, l, true), l, request.method) <= kAccept) continue;
+    // c2: the cheap bound first; where it does not hold, the branch and bound decides.
+    if (request.method == Method::c2 && ratio(c2_bound_peak(tr, n), l, request.method) <= kAccept) continue;
+    const Peak decided = segment_peak(tr, n, l, true);
+    if (ratio(decided, l, request.method) <= kAccept) continue;
     if (l.enforce == Limits::Enforce::stretch) {
       if (request.method == Method::bezier) {
         if (auto warped = plan_warped(q, t, request.ends, l, 1.0, std::nullopt)) {
@@ -363,10 +384,13 @@ Trajectory plan(const PlanRequest& request) {
       for (std::size_t k = 0; k < segments; ++k) h[k] = t[k + 1] - t[k];
       return within_bounds(stretch(q, std::move(h), request.method, request.ends, l), wp);
     }
-    const Peak p = segment_peak(tr, n, l, false);  // refined to 1e-9 for the message
+    // The rate that broke its limit (decided above), refined to 1e-9 for the message (only that one:
+    // refining c2's jerk is the costly part).
+    const bool by_velocity = l.max_angular_velocity > 0.0 && decided.omega > l.max_angular_velocity * kAccept;
+    const bool by_acceleration =
+        !by_velocity && limits_alpha(l, request.method) && decided.alpha > l.max_angular_acceleration * kAccept;
+    const Peak p = segment_peak(tr, n, l, false, by_velocity ? kOmega : by_acceleration ? kAlpha : kJerk);
     const double t0 = tr.knot_times()[n], t1 = tr.knot_times()[n + 1];
-    const bool by_velocity = l.max_angular_velocity > 0.0 && p.omega > l.max_angular_velocity;
-    const bool by_acceleration = l.max_angular_acceleration > 0.0 && p.alpha > l.max_angular_acceleration;
     const std::string what =
         !by_velocity && !by_acceleration
             ? "certified peak angular jerk " + num(p.jerk) + " rad/s^3 at t = " + num(p.t_jerk) +
