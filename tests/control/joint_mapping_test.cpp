@@ -102,6 +102,22 @@ TEST(JointMappingSolve, shared_decomposition_gives_the_same_solution) {
   }
 }
 
+// One triple of nearest_equivalents is bit for bit nearest_equivalent's from the same previous
+// triple p (angles, sines and cosines, gimbal lock); returns the latter.
+EulerAngles expect_same_as_one_call(const Eigen::Quaterniond& q, const EulerAngles& principal, const EulerTrig& trig,
+                                    const EulerConvention& c, const Eigen::Vector3d& p, const NearestTriple& got,
+                                    int k) {
+  EulerTrig want_trig;
+  const EulerAngles want = nearest_equivalent(q, principal, trig, c, p, want_trig);
+  EXPECT_EQ(got.angles.gimbal_lock, want.gimbal_lock) << c.name() << " " << k;
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(got.angles.angles[i], want.angles[i]) << c.name() << " " << k << " " << i;
+    EXPECT_EQ(got.trig.s[i], want_trig.s[i]) << c.name() << " " << k << " " << i;
+    EXPECT_EQ(got.trig.c[i], want_trig.c[i]) << c.name() << " " << k << " " << i;
+  }
+  return want;
+}
+
 TEST(NearestEquivalent, two_previous_triples_at_once_equal_two_calls_bit_for_bit) {
   std::mt19937 rng(6);
   std::uniform_real_distribution<double> prev(-12.0, 12.0), coin(0.0, 1.0);
@@ -121,14 +137,7 @@ TEST(NearestEquivalent, two_previous_triples_at_once_equal_two_calls_bit_for_bit
       NearestTriple a, b;
       nearest_equivalents(q, principal, trig, c, pa, pb, a, b);
       for (const auto& [got, p] : {std::pair{a, pa}, std::pair{b, pb}}) {
-        EulerTrig want_trig;
-        const EulerAngles want = nearest_equivalent(q, principal, trig, c, p, want_trig);
-        EXPECT_EQ(got.angles.gimbal_lock, want.gimbal_lock) << c.name() << " " << k;
-        for (int i = 0; i < 3; ++i) {
-          EXPECT_EQ(got.angles.angles[i], want.angles[i]) << c.name() << " " << k << " " << i;
-          EXPECT_EQ(got.trig.s[i], want_trig.s[i]) << c.name() << " " << k << " " << i;
-          EXPECT_EQ(got.trig.c[i], want_trig.c[i]) << c.name() << " " << k << " " << i;
-        }
+        const EulerAngles want = expect_same_as_one_call(q, principal, trig, c, p, got, k);
         // `second`: the other triple of the same rotation, half a turn away in a1 (mod 2 pi).
         const double d = std::remainder(got.angles.angles[0] - principal.angles[0], 2.0 * kPi);
         if (!want.gimbal_lock) {
@@ -168,14 +177,7 @@ TEST(NearestEquivalent, two_previous_triples_at_once_equal_two_calls_near_the_bo
       NearestTriple ga, gb;
       nearest_equivalents(q, principal, trig, c, pa, pb, ga, gb);
       for (const auto& [got, p] : {std::pair{ga, pa}, std::pair{gb, pb}}) {
-        EulerTrig want_trig;
-        const EulerAngles want = nearest_equivalent(q, principal, trig, c, p, want_trig);
-        EXPECT_EQ(got.angles.gimbal_lock, want.gimbal_lock) << c.name() << " " << k;
-        for (int i = 0; i < 3; ++i) {
-          EXPECT_EQ(got.angles.angles[i], want.angles[i]) << c.name() << " " << k << " " << i;
-          EXPECT_EQ(got.trig.s[i], want_trig.s[i]) << c.name() << " " << k << " " << i;
-          EXPECT_EQ(got.trig.c[i], want_trig.c[i]) << c.name() << " " << k << " " << i;
-        }
+        (void)expect_same_as_one_call(q, principal, trig, c, p, got, k);
         second += got.second ? 1 : 0;
       }
     }
