@@ -153,10 +153,7 @@ void ControlLoop::change_speed(double target, bool requested) noexcept {
   pending_.active = false;
   // Not certified from here at a constant rate: coast to the source's next piece (within
   // kMaxCoast) when the change is certified from there.
-  const double piece = source_.next_piece(now.tau);
-  if (!b.certified && now.ds == 0.0 && now.dds == 0.0 && now.s > 0.0 && now.s <= 1.0 && piece < source_.duration() &&
-      (piece - now.tau) / now.s <= kMaxCoast) {
-    const auto coast = static_cast<std::uint64_t>(std::ceil((piece - now.tau) / now.s * setup_.rate_hz));
+  if (const std::uint64_t coast = b.certified ? 0 : coast_ticks(now); coast > 0) {
     const double tau = scale_.at(due_tick_ + coast).tau;  // as the loop will sample it
     const ScaleBounds later =
         scale_bounds(source_, tau, now.s, 0.0, target, a, j, setup_.rate_hz, setup_.path_limits.max_velocity, true);

@@ -117,21 +117,26 @@ bool ControlLoop::write_stop_command(const Setpoint& command) noexcept {
 // (SetpointSource::next_piece), when braking from there on certified bounds ends sooner than
 // braking now: a followed target's correction uses the whole jerk limit and leaves a brake no room,
 // its steady motion after it leaves all of it. At most one coast, of at most kMaxCoast.
-ControlLoop::StopPlan ControlLoop::plan_stop_on_path(const TimeScale::Tick& now, double a) const noexcept {
-  const double j = setup_.path_limits.max_jerk;
-  const auto plan_from = [&](std::uint64_t coast, double tau) {
-    const ScaleBounds b = scale_bounds(source_, tau, now.s, coast > 0 ? 0.0 : now.ds, 0.0, a, j, setup_.rate_hz,
-                                       setup_.path_limits.max_velocity);
-    const double brake = ScaleProfile(now.s, coast > 0 ? 0.0 : now.ds, 0.0, b.d_max, b.j_max).duration();
-    return StopPlan{b, coast, static_cast<double>(coast) / setup_.rate_hz + brake};
-  };
-  const StopPlan now_plan = plan_from(0, now.tau);
+std::uint64_t ControlLoop::coast_ticks(const TimeScale::Tick& now) const noexcept {
   const double piece = source_.next_piece(now.tau);
   if (!(now.ds == 0.0 && now.dds == 0.0 && now.s > 0.0 && now.s <= 1.0 && piece < source_.duration() &&
         (piece - now.tau) / now.s <= kMaxCoast)) {
-    return now_plan;
+    return 0;
   }
-  const auto coast = static_cast<std::uint64_t>(std::ceil((piece - now.tau) / now.s * setup_.rate_hz));
+  return static_cast<std::uint64_t>(std::ceil((piece - now.tau) / now.s * setup_.rate_hz));
+}
+
+ControlLoop::StopPlan ControlLoop::plan_stop_on_path(const TimeScale::Tick& now, double a) const noexcept {
+  const double j = setup_.path_limits.max_jerk;
+  const auto plan_from = [&](std::uint64_t coast, double tau) {
+    const ScaleBounds b =
+        scale_bounds(source_, tau, now.s, now.ds, 0.0, a, j, setup_.rate_hz, setup_.path_limits.max_velocity);
+    const double brake = ScaleProfile(now.s, now.ds, 0.0, b.d_max, b.j_max).duration();
+    return StopPlan{b, coast, static_cast<double>(coast) / setup_.rate_hz + brake};
+  };
+  const StopPlan now_plan = plan_from(0, now.tau);
+  const std::uint64_t coast = coast_ticks(now);
+  if (coast == 0) return now_plan;
   const StopPlan later = plan_from(coast, scale_.at(due_tick_ + coast).tau);  // as the loop will sample it
   const bool better = later.b.certified && (!now_plan.b.certified || later.total < now_plan.total);
   return better ? later : now_plan;

@@ -176,6 +176,9 @@ class ControlLoop {
   };
   PendingChange pending_;
   static constexpr double kMaxCoast = 1.0;  // [s] of loop time a stop or a change may coast first
+  // Ticks from the state due, at its constant rate s (s' = 0, 0 < s <= 1), to the source's next
+  // piece, if within kMaxCoast; 0: no coast.
+  [[nodiscard]] std::uint64_t coast_ticks(const TimeScale::Tick& now) const noexcept;
   // Clamps sp onto [stop_min, stop_max] within kAxisLimitSlack; beyond it the first axis out (or
   // NaN), else -1. within_axis_limits: the same, beyond it a fault (false).
   [[nodiscard]] int beyond_axis_limit(Setpoint& sp) const noexcept;
