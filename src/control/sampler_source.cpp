@@ -181,6 +181,41 @@ bool SamplerSource::rate_bounds(double t0, double t1, RateBounds& out) const noe
     if (a & 1U) r = max_of(r, tree_[a++]);
     if (b & 1U) r = max_of(r, tree_[--b]);
   }
+  // |omega| (and |alpha| where the segment's jerk is bounded: c2) on the window's share of its
+  // first and last segment, from the values at that share's ends: within a segment omega is
+  // continuous and |d omega / dt| = |alpha| <= A (the segment's bound; world frame, where alpha is
+  // the derivative of omega), so on [a, b]
+  //   |omega(t)| <= min(|omega(a)| + A (t - a), |omega(b)| + A (b - t)) <= (|omega(a)| + |omega(b)| + A (b - a)) / 2,
+  // and the same for alpha with the jerk bound (bezier's and slerp's alpha may jump inside a
+  // segment: their jerk bound is infinite, and their |alpha| keeps the segment's bound). A short
+  // window (a stop covers milliseconds of plan time) is then bounded by its own motion, not by the
+  // segment's peaks. The point values are floating-point evaluations: covered by a relative 1e-12
+  // of the segment's bounds (over the times' magnitude too). Interior segments keep the tree's.
+  const auto local = [&](std::size_t n) {
+    const RateBounds& seg = tree_[leaves_ + n];
+    const double k0 = knots[n], k1 = knots[n + 1], h = k1 - k0;
+    const double a = std::clamp(t0, k0, k1), b = std::clamp(t1, k0, k1);
+    RateBounds l = seg;
+    if (!(h > 0.0) || !std::isfinite(seg.alpha)) return l;
+    const State sa = tr.segment_state(n, (a - k0) / h), sb = tr.segment_state(n, (b - k0) / h);
+    const double span = std::abs(k1) + h;
+    l.omega = std::min(seg.omega, 0.5 * (sa.omega.norm() + sb.omega.norm() + seg.alpha * (b - a)) +
+                                      1e-12 * (seg.omega + seg.alpha * span));
+    if (std::isfinite(seg.jerk)) {
+      l.alpha = std::min(seg.alpha, 0.5 * (sa.alpha.norm() + sb.alpha.norm() + seg.jerk * (b - a)) +
+                                        1e-12 * (seg.alpha + seg.jerk * span));
+    }
+    return l;
+  };
+  RateBounds w = lo == hi ? local(lo) : max_of(local(lo), local(hi));
+  if (hi > lo + 1) {
+    for (std::size_t a = lo + 1 + leaves_, b = hi + leaves_; a < b; a /= 2, b /= 2) {
+      if (a & 1U) w = max_of(w, tree_[a++]);
+      if (b & 1U) w = max_of(w, tree_[--b]);
+    }
+  }
+  if (!std::isnan(w.omega)) r.omega = std::min(r.omega, w.omega);
+  if (!std::isnan(w.alpha)) r.alpha = std::min(r.alpha, w.alpha);
   out = r;
   return true;
 }

@@ -25,6 +25,8 @@ constexpr double kCheckMargin = 1.0 - 1e-13;
 // of finding that stretch (then as many again over the whole rest of the plan).
 constexpr int kSamples = 48;
 constexpr int kRounds = 8;
+// Without a jerk limit: how many times faster than one tick s' may reach D (budget()).
+constexpr double kStepPerTick = 1000.0;
 
 }  // namespace
 
@@ -157,41 +159,81 @@ bool stretch_peaks(const SetpointSource& source, double t0, double t1, RateBound
   return false;
 }
 
+// The change a budget is for: from (s_from, ds_from) to s_to.
+struct Change {
+  double s_from, ds_from, s_to;
+};
+
 // D and J from the peaks p at the highest speed s_hi, within a_lim and j_lim (module comment).
-ScaleBounds budget(const RateBounds& p, double s_hi, double a_lim, double j_lim, double max_jerk,
-                   double rate_hz) noexcept {
+// Any D works with its J (the bounds hold for every s' within D and s'' within J): without a jerk
+// limit D is the acceleration's room, the largest; with one, a larger D leaves less jerk room for
+// s'' (the cross term 3 alpha_p s s'), so D is the one whose change ends first: a grid of 16 over
+// [|s'_0|, D_max], then a golden-section search around the best (about 40 closed-form profiles,
+// no allocation). D_max: the acceleration's room, and where the cross term leaves 5 % of the jerk.
+ScaleBounds budget(const RateBounds& p, double s_hi, double a_lim, double j_lim, double max_jerk, double rate_hz,
+                   const Change& change) noexcept {
   ScaleBounds b;
   const double w = std::max(p.omega, 1e-12);
   const double ap = p.alpha;
   const double jp = std::isfinite(p.jerk) ? p.jerk : 0.0;  // unbounded: not the change's to keep
-  const double d_cap = s_hi * rate_hz;                     // no change of s faster than one tick
-  // s' bound: the acceleration budget left by the path's own alpha_p s^2, and at most half of
-  // the jerk budget for the cross term 3 alpha_p s s'.
+  const double d_cap = std::max(s_hi * rate_hz, 1e-9);     // no change of s faster than one tick
   // Where the path alone uses (nearly) all of a limit, D and J are floored at 5 % of it: the stop
   // must still end (flagged `saturated`; the limits can then be exceeded by the cross terms).
   const double d_floor = 0.05 * a_lim / w;
   const double room_a = a_lim - ap * s_hi * s_hi;
-  double d = room_a / w;
   b.saturated = room_a <= 0.05 * a_lim;
-  if (max_jerk > 0.0 && ap > 0.0) {
-    const double room = j_lim - jp * s_hi * s_hi * s_hi;
-    b.saturated = b.saturated || room <= 0.05 * j_lim;
-    d = std::min(d, std::max(0.0, room) / (6.0 * ap * s_hi));
+  const double d_a = std::clamp(std::max(room_a / w, d_floor), 1e-9, d_cap);
+  if (!(max_jerk > 0.0)) {
+    // Without a jerk limit s' may step: J reaches D within a thousandth of a tick, so the ticks
+    // see the step (a ramp over a whole tick made every stop about half a tick longer at each end).
+    b.d_max = d_a;
+    b.j_max = std::max(d_a * rate_hz * kStepPerTick, 1e-9);
+    return b;
   }
-  d = std::clamp(std::max(d, d_floor), 1e-9, std::max(d_cap, 1e-9));
-  double j = d * rate_hz;
-  if (max_jerk > 0.0) {
-    const double room_j = j_lim - jp * s_hi * s_hi * s_hi - 3.0 * ap * s_hi * d;
-    if (room_j <= 0.05 * j_lim) {
-      b.saturated = true;
-      j = 0.05 * j_lim / w;
-    } else {
-      j = room_j / w;
+  const double room = j_lim - jp * s_hi * s_hi * s_hi;
+  b.saturated = b.saturated || room <= 0.05 * j_lim;
+  bool floored = false;
+  const auto jerk_for = [&](double d) {
+    const double room_j = room - 3.0 * ap * s_hi * d;
+    floored = room_j <= 0.05 * j_lim;
+    const double j = floored ? 0.05 * j_lim / w : room_j / w;
+    return std::max(std::min(j, d * rate_hz), 1e-9);  // a jerk-limited s' takes at least a tick to reach D
+  };
+  double d = d_a;
+  if (!b.saturated && ap > 0.0) {
+    const double d_top = std::min(d_a, std::max(1e-9, (room - 0.05 * j_lim) / (3.0 * ap * s_hi)));
+    const auto duration = [&](double x) {
+      return ScaleProfile(change.s_from, change.ds_from, change.s_to, x, jerk_for(x)).duration();
+    };
+    // An s' already beyond a smaller D (a change planned again while it runs) keeps its size
+    // for a while: the cross term must have room for it (scale_bounds checks), so D >= |s'_0|.
+    const double d_low = std::min(std::abs(change.ds_from), d_top);
+    constexpr int kGridCount = 16;
+    const auto grid = [&](int k) { return d_low + (d_top - d_low) * k / kGridCount; };
+    double best = d_top, best_t = duration(d_top);
+    int best_k = kGridCount;
+    for (int k = d_low > 0.0 ? 0 : 1; k < kGridCount; ++k) {
+      const double x = grid(k), t = duration(x);
+      if (t < best_t) best = x, best_t = t, best_k = k;
     }
-    j = std::min(j, d * rate_hz);
+    double lo = grid(std::max(best_k - 1, 0)), hi = grid(std::min(best_k + 1, kGridCount));
+    constexpr double kGolden = 0.6180339887498949;
+    double x1 = hi - kGolden * (hi - lo), x2 = lo + kGolden * (hi - lo);
+    double t1 = duration(x1), t2 = duration(x2);
+    for (int it = 0; it < 24; ++it) {
+      if (t1 <= t2) {
+        hi = x2, x2 = x1, t2 = t1, x1 = hi - kGolden * (hi - lo), t1 = duration(x1);
+      } else {
+        lo = x1, x1 = x2, t1 = t2, x2 = lo + kGolden * (hi - lo), t2 = duration(x2);
+      }
+    }
+    if (t1 < best_t && x1 > 0.0) best = x1, best_t = t1;
+    if (t2 < best_t && x2 > 0.0) best = x2, best_t = t2;
+    d = std::max(best, 1e-9);
   }
+  b.j_max = jerk_for(d);
+  b.saturated = b.saturated || floored;
   b.d_max = d;
-  b.j_max = std::max(j, 1e-9);
   return b;
 }
 
@@ -222,7 +264,7 @@ ScaleBounds scale_bounds(const SetpointSource& source, double tau0, double s_fro
       p.jerk = std::max(p.jerk, envelope.jerk);
     }
     const double m = certified_source ? kCertifiedMargin : kMargin;
-    b = budget(p, s_hi, m * max_acceleration, m * max_jerk, max_jerk, rate_hz);
+    b = budget(p, s_hi, m * max_acceleration, m * max_jerk, max_jerk, rate_hz, Change{s_from, ds_from, s_to});
     b.j_max = std::max(b.j_max, j_keep);
     const ScaleProfile change(s_from, ds_from, s_to, b.d_max, b.j_max);
     trough = change.trough();

@@ -1,5 +1,5 @@
 // The bounds behind a speed change along the path (issue 14): a planned path's certified
-// |omega|, |alpha|, |jerk| per segment (SamplerSource::rate_bounds), and scale_bounds built on them,
+// |omega|, |alpha|, |jerk| per segment and per window (SamplerSource::rate_bounds), and scale_bounds built on them,
 // which must keep the limits at every instant of the change, also where a narrow peak of the path
 // falls between any samples.
 #include <gtest/gtest.h>
@@ -8,6 +8,7 @@
 #include <cmath>
 #include <vector>
 
+#include <cstdio>
 #include "../math/test_support.hpp"
 #include "rotrax/control/sampler_source.hpp"
 #include "rotrax/control/time_scale.hpp"
@@ -57,8 +58,7 @@ TEST(SamplerSource, rate_bounds_enclose_every_instant_and_are_tight_per_segment)
     // bound (and, unwarped, the bound is close to them: below).
     std::vector<RateBounds> seen(tr.segment_count());
     for (std::size_t n = 0; n < tr.segment_count(); ++n) {
-      RateBounds b;
-      ASSERT_TRUE(source.rate_bounds(0.5 * (knots[n] + knots[n + 1]), 0.5 * (knots[n] + knots[n + 1]), b));
+      const RateBounds b = source.segment_bound(n);
       constexpr int kDense = 256;
       for (int k = 0; k <= kDense; ++k) {
         const State s = tr.segment_state(n, static_cast<double>(k) / kDense);
@@ -86,8 +86,10 @@ TEST(SamplerSource, rate_bounds_enclose_every_instant_and_are_tight_per_segment)
         if (v > 1e-6 && tr.warped()) worst_warped = std::max(worst_warped, bound / v);
       }
     }
-    // A stretch's bound is the largest of the segments it meets (a knot belongs to both of its
-    // segments): random stretches, and stretches starting or ending exactly on a knot.
+    // A stretch's alpha and jerk bounds are the largest of the segments it meets (a knot belongs
+    // to both of its segments), its |omega| bound at most theirs (tightened on its share of its
+    // first and last segment) and never below a dense sampling of the stretch: random stretches,
+    // and stretches starting or ending exactly on a knot.
     for (int k = 0; k < 24; ++k) {
       double t0 = rng.uniform(0.0, tr.duration()), t1 = rng.uniform(0.0, tr.duration());
       if (k >= 20) {
@@ -101,14 +103,20 @@ TEST(SamplerSource, rate_bounds_enclose_every_instant_and_are_tight_per_segment)
       RateBounds expect;
       for (std::size_t n = 0; n < tr.segment_count(); ++n) {
         if (knots[n + 1] < t0 || knots[n] > t1) continue;
-        RateBounds one;
-        ASSERT_TRUE(source.rate_bounds(0.5 * (knots[n] + knots[n + 1]), 0.5 * (knots[n] + knots[n + 1]), one));
+        const RateBounds& one = source.segment_bound(n);
         expect = {std::max(expect.omega, one.omega), std::max(expect.alpha, one.alpha),
                   std::max(expect.jerk, one.jerk)};
       }
-      EXPECT_GE(b.omega, expect.omega);
-      EXPECT_GE(b.alpha, expect.alpha);
-      EXPECT_GE(b.jerk, expect.jerk);
+      double seen_omega = 0.0, seen_alpha = 0.0;
+      for (int j = 0; j <= 512; ++j) {
+        const State st = tr.at(t0 + (t1 - t0) * j / 512.0);
+        seen_omega = std::max(seen_omega, st.omega.norm());
+        seen_alpha = std::max(seen_alpha, st.alpha.norm());
+      }
+      EXPECT_LE(seen_omega, b.omega * (1.0 + 1e-12) + 1e-12) << "plan " << i << " stretch " << t0 << " .. " << t1;
+      EXPECT_LE(seen_alpha, b.alpha * (1.0 + 1e-12) + 1e-12) << "plan " << i << " stretch " << t0 << " .. " << t1;
+      if (tr.method() != Method::c2) EXPECT_EQ(b.alpha, expect.alpha);  // alpha may jump inside their segments
+      EXPECT_EQ(b.jerk, expect.jerk);
       EXPECT_LE(b.omega, expect.omega);  // and no segment it does not meet but its neighbours
       EXPECT_LE(b.alpha, expect.alpha);
     }
@@ -117,6 +125,115 @@ TEST(SamplerSource, rate_bounds_enclose_every_instant_and_are_tight_per_segment)
       "%zu plans: samples reach at most %.12f of the bound; the bound is at most %.4f x the largest sample "
       "(time-warped segments: %.4f x)\n",
       count, worst_excess, worst_slack, worst_warped);
+}
+
+// A short window (what a stop covers: milliseconds of plan time) is bounded by its own |omega|:
+// at most its largest sampled |omega| plus half the window times its segment's |alpha| bound
+// (sampler_source.cpp), and never below a dense sampling of it. Windows of 1e-6 .. 0.05 s, inside
+// one segment and across a knot.
+TEST(SamplerSource, a_short_window_is_bounded_by_its_own_speed) {
+  test::Random rng;
+  const std::size_t count = test::Random::count(48);
+  double worst_gain = 0.0;
+  std::size_t tightened = 0, windows = 0;
+  for (std::size_t i = 0; i < count; ++i) {
+    const Trajectory tr = random_plan(rng, static_cast<int>(i));
+    const SamplerSource source(Sampler(tr, SamplerOptions{1000.0, EulerConvention{}, std::nullopt}));
+    for (int k = 0; k < 32; ++k) {
+      const double len = std::pow(10.0, rng.uniform(-6.0, std::log10(0.05)));
+      const double t0 = rng.uniform(0.0, std::max(0.0, tr.duration() - len)), t1 = std::min(tr.duration(), t0 + len);
+      RateBounds b;
+      ASSERT_TRUE(source.rate_bounds(t0, t1, b));
+      double seen = 0.0;
+      for (int j = 0; j <= 256; ++j) seen = std::max(seen, tr.at(t0 + (t1 - t0) * j / 256.0).omega.norm());
+      ASSERT_LE(seen, b.omega * (1.0 + 1e-12) + 1e-12) << "plan " << i << " window " << t0 << " .. " << t1;
+      const std::size_t lo = tr.segment_at(t0), hi = tr.segment_at(t1);
+      double a_max = 0.0, w_max = 0.0;
+      for (std::size_t n = lo > 0 ? lo - 1 : 0; n <= std::min(hi + 1, tr.segment_count() - 1); ++n) {
+        a_max = std::max(a_max, source.segment_bound(n).alpha);
+        w_max = std::max(w_max, source.segment_bound(n).omega);
+      }
+      if (hi > lo + 1 || !std::isfinite(a_max)) continue;  // interior segments keep their own bounds
+      ++windows;
+      // A jump of omega at a knot (slerp without an acceleration limit) is not in the samples of
+      // one side: the bound may then keep the other side's speed.
+      const double jump = tr.method() == Method::slerp && !tr.point_to_point() && hi != lo ? w_max : 0.0;
+      EXPECT_LE(b.omega, std::max(jump, seen + 0.5 * a_max * (t1 - t0)) * (1.0 + 1e-9) + 1e-9)
+          << "plan " << i << " window " << t0 << " .. " << t1;
+      if (b.omega < w_max * (1.0 - 1e-6)) ++tightened;
+      if (tr.method() == Method::c2) {
+        double seen_alpha = 0.0, j_max = 0.0;
+        for (int jj = 0; jj <= 256; ++jj)
+          seen_alpha = std::max(seen_alpha, tr.at(t0 + (t1 - t0) * jj / 256.0).alpha.norm());
+        for (std::size_t n = lo > 0 ? lo - 1 : 0; n <= std::min(hi + 1, tr.segment_count() - 1); ++n) {
+          j_max = std::max(j_max, source.segment_bound(n).jerk);
+        }
+        ASSERT_LE(seen_alpha, b.alpha * (1.0 + 1e-12) + 1e-12) << "plan " << i << " window " << t0 << " .. " << t1;
+        EXPECT_LE(b.alpha, (seen_alpha + 0.5 * j_max * (t1 - t0)) * (1.0 + 1e-9) + 1e-9)
+            << "plan " << i << " window " << t0 << " .. " << t1;
+      }
+      if (jump == 0.0) worst_gain = std::max(worst_gain, b.omega / (seen + 0.5 * a_max * (t1 - t0) + 1e-300));
+    }
+  }
+  std::printf(
+      "%zu windows: %zu tightened below their segments' peak; bound at most %.9f x (largest sample + A L / 2)\n",
+      windows, tightened, worst_gain);
+  EXPECT_GT(tightened, windows / 4);
+}
+
+// A stop along a curved planned path, from a reduced speed s, on certified bounds: how long it
+// takes against the minimal 1-D stop of the commanded |omega| for the limits (time_scale.hpp).
+// The README's demo (its waypoints, bezier stretched within w = 2, a = 12, no jerk limit), and
+// the same waypoints as c2 with a jerk limit, stopped at every 10 ms of plan time.
+TEST(ScaleBounds, a_stop_along_a_curved_planned_path_from_a_reduced_speed_is_near_minimal) {
+  const double deg = M_PI / 180.0;
+  const double angles[6][2] = {{0, 0}, {45, -15}, {45, 25}, {-45, 25}, {-45, -15}, {0, 0}};
+  const double times[6] = {0.0, 1.0, 2.0, 3.2, 4.2, 5.2};
+  for (const Method method : {Method::bezier, Method::c2}) {
+    PlanRequest r;
+    r.method = method;
+    r.ends = Ends::rest;
+    for (int k = 0; k < 6; ++k) {
+      Waypoint w;
+      w.t = times[k];
+      w.q = Eigen::AngleAxisd(angles[k][0] * deg, Eigen::Vector3d::UnitZ()) *
+            Eigen::AngleAxisd(angles[k][1] * deg, Eigen::Vector3d::UnitY());
+      r.waypoints.push_back(w);
+    }
+    r.limits.max_angular_velocity = 2.0;
+    r.limits.max_angular_acceleration = 12.0;
+    r.limits.max_angular_jerk = method == Method::c2 ? 200.0 : 0.0;
+    r.limits.enforce = Limits::Enforce::stretch;
+    const Trajectory tr = plan(r);
+    const SamplerSource source(Sampler(tr, SamplerOptions{1000.0, EulerConvention{}, std::nullopt}));
+    const double a = r.limits.max_angular_acceleration, j = r.limits.max_angular_jerk;
+    for (const double s : {0.3, 0.5, 1.0}) {
+      std::vector<double> ratio;
+      int uncertified = 0;
+      for (double tau = 0.01; tau < tr.duration() - 0.01; tau += 0.01) {
+        const double v = tr.at(tau).omega.norm() * s;
+        if (v < 1e-3) continue;
+        const ScaleBounds b = scale_bounds(source, tau, s, 0.0, 0.0, a, j, 1000.0, 2.0);
+        const double t = ScaleProfile(s, 0.0, 0.0, b.d_max, b.j_max).duration();
+        if (!b.certified) ++uncertified;
+        ratio.push_back(t / minimal_stop_time(v, a, j));
+        // No stop within the limits is faster than the 1-D one: |d|omega|/dt| <= |alpha| <= a.
+        EXPECT_GE(ratio.back(), 1.0 - 1e-9) << "tau " << tau << " s " << s;
+      }
+      std::sort(ratio.begin(), ratio.end());
+      std::printf("%s s = %.1f: %zu stops, %d not certified, ratio median %.4f p90 %.4f worst %.4f\n",
+                  method == Method::c2 ? "c2" : "bezier", s, ratio.size(), uncertified, ratio[ratio.size() / 2],
+                  ratio[ratio.size() * 9 / 10], ratio.back());
+      // Below full speed the path leaves room: every stop certified. At full speed this plan
+      // uses (nearly) all of a limit in places (stretched to its limits): no claim there.
+      if (s < 1.0) EXPECT_EQ(uncertified, 0) << "s " << s;
+      // The README's demo stops from 0.3 within 1.1 x everywhere along its path (measured: worst
+      // 1.062); c2 with a jerk limit in its median (1.054), its worst near the ends at rest,
+      // where the stops take milliseconds and the cross term 3 alpha_p s s' of the jerk weighs most.
+      if (s == 0.3 && method == Method::bezier) EXPECT_LE(ratio.back(), 1.1);
+      if (s == 0.3) EXPECT_LE(ratio[ratio.size() / 2], 1.1);
+    }
+  }
 }
 
 // A path with a narrow bump of alpha (a Gaussian of width sigma, consistent: omega is its integral)

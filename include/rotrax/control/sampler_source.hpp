@@ -12,7 +12,9 @@ namespace rotrax {
 // Holds its own Sampler (a copy shares the trajectory), so it is safe to hold.
 // rate_bounds: certified upper bounds of |omega|, |alpha| and |jerk| per segment, found once at
 // construction and kept in a segment tree of maxima, so a query over any stretch of plan time costs
-// O(log N) and allocates nothing. Per segment (sampler_source.cpp): the values at 33 grid points
+// O(log N) and allocates nothing; |omega| on the window's share of its first and last segment is
+// bounded from its values at that share's ends and the segment's |alpha| bound (two evaluations
+// each), so a short window is bounded by its own speed. Per segment (sampler_source.cpp): the values at 33 grid points
 // (unwarped) or at the time map's grid points (time-warped, taken as the warped vectors) plus a
 // Lipschitz remainder from one interval enclosure per eighth of the segment (peaks.hpp); where that
 // is more than 10 % above the grid values, the eighth's branch-and-bound certificate to 5 % caps it;
@@ -29,6 +31,8 @@ class SamplerSource final : public SetpointSource {
   }
   [[nodiscard]] bool rate_bounds(double t0, double t1, RateBounds& out) const noexcept override;
   [[nodiscard]] const Sampler& sampler() const noexcept { return sampler_; }
+  // Segment n's own bounds (n < the trajectory's segment count), over the whole segment.
+  [[nodiscard]] const RateBounds& segment_bound(std::size_t n) const noexcept { return tree_[leaves_ + n]; }
 
  private:
   Sampler sampler_;
