@@ -152,7 +152,9 @@ bool ControlLoop::stop_on_path() noexcept {
   if (plan.coast == 0) scale_.retarget(due_tick_, 0.0, b.d_max, b.j_max);
   report_.stop_ramp_time = plan.total;
   report_.stop_coast_time = static_cast<double>(plan.coast) / setup_.rate_hz;
-  report_.stop_minimal_time = minimal_stop_time(due_.omega.norm(), a, setup_.path_limits.max_jerk);
+  const double speed = due_.omega.norm();
+  const double along = speed > 0.0 ? due_.omega.dot(due_.alpha) / speed : 0.0;  // d|omega|/dt
+  report_.stop_minimal_time = minimal_stop_time(speed, along, a, setup_.path_limits.max_jerk);
   report_.stop_saturated = b.saturated;
   report_.stop_certified = b.certified;
   const double ramp = std::ceil((plan.total + 1.0) * setup_.rate_hz);

@@ -306,11 +306,14 @@ void scale_setpoint(Setpoint& sp, const TimeScale::Tick& k) noexcept {
   for (std::size_t i = 0; i < sp.joint_count && i < kMaxAxes; ++i) sp.joint_vel[i] *= k.s;
 }
 
-double minimal_stop_time(double v, double a_max, double j_max) noexcept {
+double minimal_stop_time(double v, double a0, double a_max, double j_max) noexcept {
   if (!(v > 0.0)) return 0.0;
   if (!(j_max > 0.0)) return v / a_max;
-  if (v >= a_max * a_max / j_max) return v / a_max + a_max / j_max;
-  return 2.0 * std::sqrt(v / j_max);
+  const double a = std::clamp(std::isfinite(a0) ? a0 : 0.0, -a_max, a_max), j = j_max;
+  if (a < 0.0 && a * a / (2.0 * j) > v) return -a / j;
+  const double am = -std::sqrt(0.5 * a * a + j * v);
+  if (am >= -a_max) return (a - 2.0 * am) / j;
+  return (a + a_max) / j + (v + (a * a - 2.0 * a_max * a_max) / (2.0 * j)) / a_max + a_max / j;
 }
 
 }  // namespace rotrax

@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <vector>
 
+#include "../math/test_support.hpp"
 #include "backend/sim_backend.hpp"
 #include "rotrax/control/loop.hpp"
 #include "rotrax/control/sampler_source.hpp"
@@ -141,6 +142,38 @@ TEST(ScaleProfile, reaches_its_target_at_rest_within_the_bounds_in_the_optimal_t
   const ScaleProfile back(0.5, 3.0, 0.6, 2.0, 10.0);
   EXPECT_NEAR(back.at(back.duration()).s, 0.6, 1e-12);
   EXPECT_NEAR(back.at(back.duration() - 1e-9).ds, 0.0, 1e-6);
+}
+
+// The minimal stop from a speed v and a rate of change a0 (time_scale.hpp) is a stop that can be
+// driven: its bang-bang jerk profile (down to a_m, a hold at -A if needed, up to 0), integrated in
+// closed form, comes to v = 0 with acceleration 0 at exactly that time, never beyond |a| <= A;
+// and from a0 = 0 it is the textbook v / A + A / J or 2 sqrt(v / J).
+TEST(MinimalStop, its_profile_ends_at_rest_in_that_time_within_the_limits) {
+  test::Random rng;
+  for (std::size_t i = 0; i < test::Random::count(2000); ++i) {
+    const double A = std::pow(10.0, rng.uniform(-1.0, 2.0)), J = std::pow(10.0, rng.uniform(0.0, 3.0));
+    const double v = std::pow(10.0, rng.uniform(-4.0, 1.0)), a0 = rng.uniform(-A, A);
+    const double T = minimal_stop_time(v, a0, A, J);
+    if (a0 < 0.0 && a0 * a0 / (2.0 * J) > v) {  // passes rest before alpha can reach 0
+      EXPECT_NEAR(T, -a0 / J, 1e-12 * (1.0 - a0 / J));
+      continue;
+    }
+    // The phases: jerk -J for t1, hold for t2, jerk +J for t3.
+    const double am = std::max(-A, -std::sqrt(0.5 * a0 * a0 + J * v));
+    const double t1 = (a0 - am) / J, t3 = -am / J, t2 = T - t1 - t3;
+    ASSERT_GE(t2, -1e-9 * T) << "v " << v << " a0 " << a0;
+    const double v1 = v + a0 * t1 - 0.5 * J * t1 * t1;
+    const double v2 = v1 + am * std::max(t2, 0.0);
+    const double v3 = v2 + am * t3 + 0.5 * J * t3 * t3;
+    EXPECT_NEAR(v3, 0.0, 1e-9 * (v + A * T)) << "v " << v << " a0 " << a0 << " A " << A << " J " << J;
+    EXPECT_GE(am, -A * (1.0 + 1e-15));
+    EXPECT_LE(t2 > 1e-12 * T ? std::abs(am + A) : 0.0, 1e-9 * A);  // a hold only at -A
+  }
+  EXPECT_NEAR(minimal_stop_time(1.0, 0.0, 2.0, 10.0), 0.7, 1e-15);
+  EXPECT_NEAR(minimal_stop_time(0.1, 0.0, 2.0, 10.0), 2.0 * std::sqrt(0.01), 1e-15);
+  EXPECT_GT(minimal_stop_time(1.0, 1.0, 2.0, 10.0), 0.7);   // accelerating first: longer
+  EXPECT_LT(minimal_stop_time(1.0, -1.0, 2.0, 10.0), 0.7);  // already braking: shorter
+  EXPECT_EQ(minimal_stop_time(1.0, 5.0, 2.0, 0.0), 0.5);    // no jerk limit: v / A
 }
 
 // A path that uses its whole acceleration and jerk budget (a time-optimal plan): no room is left

@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdio>
@@ -145,6 +146,66 @@ class SpeedStream final : public LoopInput {
   SubjectStream subject_;
   int step_ = 0;
 };
+
+// A stop at every tick of one target period (the correction after a target, then the steady
+// motion): each certified along the followed path, within the limits at every tick, and against
+// the minimal time for the limits from the commanded |omega| and its rate of change
+// (minimal_stop_time, a lower bound for any stop).
+TEST(Follow, a_stop_at_any_tick_of_a_target_period_is_certified_and_near_minimal) {
+  OnlineConfig config;
+  config.max_angular_velocity = 3.0;
+  config.max_angular_acceleration = 20.0;
+  config.max_angular_jerk = 400.0;
+  const auto period = static_cast<std::size_t>(kTargetPeriod * kRate);
+  std::vector<double> ratio;
+  for (std::size_t k = 0; k < period; ++k) {
+    TargetFollower follower(config, SamplerOptions{kRate, EulerConvention{}, std::nullopt}, subject(0.0));
+    sim::SimBackend sim;
+    test::WatchBackend watch(sim);
+    ManualClock clock;
+    std::atomic<int> requests{0};
+    const std::size_t stop_write = 4000 + k;
+    double stop_alpha = 0.0, stop_jerk = 0.0;
+    watch.on_write = [&](std::size_t n, const Setpoint& sp) {
+      if (n > stop_write) {
+        stop_alpha = std::max(stop_alpha, sp.alpha.norm());
+        stop_jerk = std::max(stop_jerk, sp.jerk.norm());
+      }
+      if (n == stop_write) requests = 1;
+    };
+    SubjectStream stream(follower);
+    LoopSetup setup;
+    setup.stream = hal::CommandKind::euler;
+    setup.axis_names = {"e1", "e2", "e3"};
+    setup.rate_hz = kRate;
+    setup.controller.path_tolerance = per_axis(0.0);
+    setup.stop_requests = &requests;
+    setup.input = &stream;
+    setup.stop_along_path = true;
+    setup.path_limits =
+        PathLimits{config.max_angular_velocity, config.max_angular_acceleration, config.max_angular_jerk};
+    ControlLoop loop(follower, watch, clock, setup);
+    const RunReport r = loop.run();
+    EXPECT_EQ(r.reason, StopReason::signal) << r.message;
+    EXPECT_TRUE(r.stop_certified) << "stop at write " << stop_write;
+    EXPECT_LE(stop_alpha, config.max_angular_acceleration * (1 + 1e-9));
+    EXPECT_LE(stop_jerk, config.max_angular_jerk * (1 + 1e-9));
+    EXPECT_GE(r.stop_ramp_time, r.stop_minimal_time * (1.0 - 1e-9));  // a lower bound
+    ratio.push_back(r.stop_ramp_time / r.stop_minimal_time);
+  }
+  std::vector<double> sorted = ratio;
+  std::sort(sorted.begin(), sorted.end());
+  const auto within = std::count_if(ratio.begin(), ratio.end(), [](double x) { return x <= 1.1; });
+  std::printf("stops at the %zu ticks of a target period: ratio median %.3f, worst %.3f, %ld within 1.1 x; per tick:",
+              ratio.size(), sorted[sorted.size() / 2], sorted.back(), static_cast<long>(within));
+  for (const double x : ratio) std::printf(" %.3f", x);
+  std::printf("\n");
+  // A target's correction uses the whole jerk limit: a stop during it coasts to its end, then
+  // brakes in the minimal time (measured 4 s in: 1.14 x at the period's first tick, 1.08 in the
+  // median, 18 of 20 ticks within 1.1 x; 2 s in, while the follower still closes in, the
+  // corrections fill the period: median 1.10, worst 1.24). Stops after the correction are minimal.
+  EXPECT_LE(sorted.front(), 1.01);
+}
 
 TEST(Follow, speed_changes_and_a_stop_of_a_followed_stream_are_certified_and_keep_the_limits) {
   OnlineConfig config;

@@ -72,7 +72,8 @@ struct RunReport {
       -1;  // a controlled stop braked this axis harder than stop_deceleration to stay within its limits
   // A stop along the path (LoopSetup::stop_along_path): the loop time it took to bring the rate s
   // to 0 [s] (a coast at the constant rate first included), the minimal time for the limits from
-  // the commanded |omega| at its start [s] (minimal_stop_time), and whether the plan alone left
+  // the commanded |omega| and its rate of change at its start [s] (minimal_stop_time, a lower
+  // bound for any stop within the limits), and whether the plan alone left
   // (nearly) no room in a limit there.
   double stop_ramp_time = 0.0;
   double stop_coast_time = 0.0;  // [s] of stop_ramp_time at the constant rate before braking

@@ -138,8 +138,21 @@ struct ScaleBounds {
 // omega, alpha, jerk, and the Euler and joint feed-forward scaled by s.
 void scale_setpoint(Setpoint& sp, const TimeScale::Tick& tick) noexcept;
 
-// The time-optimal jerk-limited stop of a 1-D speed v >= 0 [rad/s] starting at acceleration 0,
-// |a| <= a_max, |jerk| <= j_max (j_max 0: none): v / a + a / j if v >= a^2 / j, else 2 sqrt(v / j).
-[[nodiscard]] double minimal_stop_time(double v, double a_max, double j_max) noexcept;
+// The time-optimal jerk-limited stop of a 1-D speed v >= 0 [rad/s] starting at acceleration a0
+// [rad/s^2] (clamped to [-a_max, a_max]), to v = 0 and acceleration 0, |a| <= a_max,
+// |jerk| <= j_max (j_max 0: none, v / a_max). From a0 = 0: v / a + a / j if v >= a^2 / j, else
+// 2 sqrt(v / j). In general jerk -j down to a_m, a hold at a_m = -a_max if needed, jerk +j up to 0:
+// without the hold a_m = -sqrt(a0^2 / 2 + j v), T = (a0 - 2 a_m) / j; with it
+// T = (a0 + a_max) / j + (v + (a0^2 - 2 a_max^2) / (2 j)) / a_max + a_max / j. An a0 < 0 that
+// would pass rest on its way back to 0 (a0^2 / (2 j) > v) gives |a0| / j, the time alpha needs to
+// reach 0 (a stop at rest cannot be faster).
+// It bounds any rotation's stop from below, with v = |omega| and a0 = the along-track acceleration
+// omega/|omega| . alpha: d|omega|/dt = that, d2|omega|/dt2 = omega/|omega| . jerk +
+// |alpha across omega|^2 / |omega| >= -j_max, |d|omega|/dt| <= |alpha| <= a_max, and alpha must
+// fall to 0 at rest at a rate <= j_max.
+[[nodiscard]] double minimal_stop_time(double v, double a0, double a_max, double j_max) noexcept;
+[[nodiscard]] inline double minimal_stop_time(double v, double a_max, double j_max) noexcept {
+  return minimal_stop_time(v, 0.0, a_max, j_max);
+}
 
 }  // namespace rotrax
