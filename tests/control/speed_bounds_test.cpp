@@ -220,6 +220,41 @@ TEST(ScaleBounds, a_stop_along_a_curved_planned_path_from_a_reduced_speed_is_nea
         // No stop within the limits is faster than the 1-D one: |d|omega|/dt| <= |alpha| <= a.
         EXPECT_GE(ratio.back(), 1.0 - 1e-9) << "tau " << tau << " s " << s;
       }
+      // Without a jerk limit the time-optimal stop along the path itself is greedy: at each instant
+      // the most negative s' with |alpha_p s^2 + omega_p s'| <= a (braking only loosens the
+      // constraint as s falls), integrated here in steps of 1e-5 s every 50 ms of plan time at
+      // full speed. It is never faster than the 1-D lower bound, and the certified stop never faster
+      // than it.
+      if (method == Method::bezier && s == 1.0) {
+        std::vector<double> ours_to_optimum, optimum_to_1d;
+        for (double tau0 = 0.05; tau0 < tr.duration() - 0.05; tau0 += 0.05) {
+          double tau = tau0, sc = s, t = 0.0;
+          constexpr double kDt = 1e-5;
+          while (sc > 0.0 && t < 5.0) {
+            const State st = tr.at(tau);
+            const double w2 = st.omega.squaredNorm(), wa = sc * sc * st.alpha.dot(st.omega);
+            const double c = st.alpha.squaredNorm() * sc * sc * sc * sc - a * a;
+            const double x = (-wa - std::sqrt(std::max(0.0, wa * wa - w2 * c))) / w2;
+            tau += sc * kDt + 0.5 * x * kDt * kDt;
+            sc += x * kDt;
+            t += kDt;
+          }
+          const double one_d = minimal_stop_time(tr.at(tau0).omega.norm() * s, a, j);
+          const ScaleBounds b = scale_bounds(source, tau0, s, 0.0, 0.0, a, j, 1000.0, 2.0);
+          const double ours = ScaleProfile(s, 0.0, 0.0, b.d_max, b.j_max).duration();
+          EXPECT_GE(t, one_d - 2.0 * kDt) << "tau0 " << tau0;
+          EXPECT_GE(ours, t - 2.0 * kDt) << "tau0 " << tau0;
+          ours_to_optimum.push_back(ours / t);
+          optimum_to_1d.push_back(t / one_d);
+        }
+        std::sort(ours_to_optimum.begin(), ours_to_optimum.end());
+        std::sort(optimum_to_1d.begin(), optimum_to_1d.end());
+        std::printf(
+            "bezier s = 1.0: the optimal stop along the path is %.4f x the 1-D bound at worst (median %.4f); "
+            "the certified stop %.3f x that optimum in the median, %.3f at worst\n",
+            optimum_to_1d.back(), optimum_to_1d[optimum_to_1d.size() / 2], ours_to_optimum[ours_to_optimum.size() / 2],
+            ours_to_optimum.back());
+      }
       std::sort(ratio.begin(), ratio.end());
       std::printf("%s s = %.1f: %zu stops, %d not certified, ratio median %.4f p90 %.4f worst %.4f\n",
                   method == Method::c2 ? "c2" : "bezier", s, ratio.size(), uncertified, ratio[ratio.size() / 2],
