@@ -274,12 +274,28 @@ ScaleBounds scale_bounds(const SetpointSource& source, double tau0, double s_fro
     if (round < kRounds) length = std::min(rest, std::max(need_length, 1.5 * length));
     s_hi = need_hi;
   }
+  // A stop from rest in s' without a jerk limit may brake harder where the path's own alpha points
+  // along its omega (braking cancels it): the source's brake_rate, certified on the stretch that
+  // stop covers, with the direction of alpha_p (SetpointSource::brake_rate).
+  bool braked = false;
+  if (!(max_jerk > 0.0) && s_to == 0.0 && ds_from == 0.0 && s_from > 0.0 && !path_may_change && certified_source) {
+    double d = b.d_max;
+    const double ramp = 1.0 / (rate_hz * kStepPerTick);  // D / J of budget()'s step
+    if (source.brake_rate(tau0, s_from, max_acceleration * kCertifiedMargin, b.d_max, std::max(s_from * rate_hz, 1e-9),
+                          ramp, d) &&
+        d >= b.d_max) {
+      b.d_max = d;
+      b.j_max = std::max(d * rate_hz * kStepPerTick, 1e-9);
+      b.saturated = false;
+      braked = true;
+    }
+  }
   // An s' already beyond D when the change starts (a previous change planned with a larger D) is
   // still within the bounds only if they have room for it.
   const double w = std::max(p.omega, 1e-12);
   const double jp = std::isfinite(p.jerk) ? p.jerk : 0.0;
   const double ds = std::max(b.d_max, std::abs(ds_from));
-  const bool in_alpha = p.alpha * s_hi * s_hi + w * ds <= max_acceleration * kCheckMargin;
+  const bool in_alpha = braked || p.alpha * s_hi * s_hi + w * ds <= max_acceleration * kCheckMargin;
   const bool in_jerk =
       !(max_jerk > 0.0) || jp * s_hi * s_hi * s_hi + 3.0 * p.alpha * s_hi * ds + w * b.j_max <= max_jerk * kCheckMargin;
   // s above 1 (a change that overshoots) raises |omega| = |omega_p| s above the path's own.
@@ -291,8 +307,8 @@ ScaleBounds scale_bounds(const SetpointSource& source, double tau0, double s_fro
       !(max_velocity > 0.0) || (path_may_change ? p.omega * s_hi <= max_velocity * (1.0 + 1e-9)
                                                 : s_hi <= std::max({1.0, s_from, s_to}) * (1.0 + 1e-12) ||
                                                       p.omega * s_hi <= max_velocity * kCheckMargin);
-  b.certified = certified_source && covered && !b.saturated && in_alpha && in_jerk && in_velocity && trough >= -1e-12 &&
-                !(ds_from < 0.0 && s_from <= 0.0);
+  b.certified = certified_source && (covered || braked) && !b.saturated && in_alpha && in_jerk && in_velocity &&
+                trough >= -1e-12 && !(ds_from < 0.0 && s_from <= 0.0);
   return b;
 }
 

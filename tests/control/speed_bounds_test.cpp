@@ -262,13 +262,60 @@ TEST(ScaleBounds, a_stop_along_a_curved_planned_path_from_a_reduced_speed_is_nea
       // Below full speed the path leaves room: every stop certified. At full speed this plan
       // uses (nearly) all of a limit in places (stretched to its limits): no claim there.
       if (s < 1.0) EXPECT_EQ(uncertified, 0) << "s " << s;
-      // The README's demo stops from 0.3 within 1.1 x everywhere along its path (measured: worst
-      // 1.062); c2 with a jerk limit in its median (1.054), its worst near the ends at rest,
+      // The README's demo (no jerk limit: the brake uses the direction of the path's alpha,
+      // SamplerSource::brake_rate) stops from 0.3 within 1.1 x everywhere along its path (measured:
+      // worst 1.035), at full speed 1.08 x in the median (its worst, 1.56, where the plan itself
+      // brakes at the limit toward its end: a constant s' cannot start braking there); c2 with a jerk
+      // limit (norm bounds only) in its median from 0.3 (1.054), its worst near the ends at rest,
       // where the stops take milliseconds and the cross term 3 alpha_p s s' of the jerk weighs most.
       if (s == 0.3 && method == Method::bezier) EXPECT_LE(ratio.back(), 1.1);
-      if (s == 0.3) EXPECT_LE(ratio[ratio.size() / 2], 1.1);
+      if (s == 0.3 || method == Method::bezier) EXPECT_LE(ratio[ratio.size() / 2], 1.1);
     }
   }
+}
+
+// A stop braked by SamplerSource::brake_rate (no jerk limit, from rest in s') keeps |alpha| within
+// the limit at every instant: random plans (bezier time-warped by derived times, bezier and c2 on
+// given times), random instants and speeds, the stop's profile sampled at 4001 instants of loop
+// time (and its plan time), alpha = alpha_p s^2 + omega_p s' checked there against the limit.
+TEST(ScaleBounds, a_stop_braked_with_the_paths_direction_stays_within_the_limit_at_every_instant) {
+  test::Random rng;
+  const std::size_t count = test::Random::count(60);
+  std::size_t braked = 0, stops = 0;
+  double worst = 0.0;
+  for (std::size_t i = 0; i < count; ++i) {
+    const Trajectory tr = random_plan(rng, static_cast<int>(i));
+    if (tr.method() == Method::slerp) continue;
+    const SamplerSource source(Sampler(tr, SamplerOptions{1000.0, EulerConvention{}, std::nullopt}));
+    RateBounds whole;
+    ASSERT_TRUE(source.rate_bounds(0.0, tr.duration(), whole));
+    for (int k = 0; k < 6; ++k) {
+      const double tau0 = rng.uniform(0.0, tr.duration()), s0 = rng.uniform(0.05, 1.0);
+      // A limit above the path's own alpha at that speed (else no stop is certified).
+      const double a = std::max(whole.alpha * s0 * s0, 1e-3) * rng.uniform(1.05, 3.0);
+      const ScaleBounds b = scale_bounds(source, tau0, s0, 0.0, 0.0, a, 0.0, 1000.0);
+      if (!b.certified) continue;
+      ++stops;
+      // Braked harder than the norm bounds allow: the direction was used.
+      RateBounds p;
+      const ScaleProfile profile(s0, 0.0, 0.0, b.d_max, b.j_max);
+      ASSERT_TRUE(source.rate_bounds(tau0, std::min(tr.duration(), tau0 + profile.covered()), p));
+      if (p.alpha * s0 * s0 + p.omega * b.d_max > a * (1.0 + 1e-9)) ++braked;
+      constexpr int kDense = 4000;
+      for (int q = 0; q <= kDense; ++q) {
+        const double t = profile.duration() * q / kDense;
+        const ScaleProfile::Point pt = profile.at(t);
+        const double tau = std::min(tr.duration(), tau0 + pt.integral);
+        const State st = tr.at(tau);
+        const double alpha = (st.alpha * (pt.s * pt.s) + st.omega * pt.ds).norm();
+        ASSERT_LE(alpha, a * (1.0 + 1e-9)) << "plan " << i << " tau0 " << tau0 << " s0 " << s0 << " t " << t;
+        worst = std::max(worst, alpha / a);
+      }
+    }
+  }
+  std::printf("%zu certified stops, %zu braked beyond the norm bounds; |alpha| reaches %.9f of the limit\n", stops,
+              braked, worst);
+  EXPECT_GT(braked, stops / 4);
 }
 
 // A path with a narrow bump of alpha (a Gaussian of width sigma, consistent: omega is its integral)
