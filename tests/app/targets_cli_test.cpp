@@ -150,6 +150,25 @@ TEST_F(TargetsCli, speed_one_to_point_three_to_one_over_stdin_stays_on_the_path)
   EXPECT_NEAR(rows.back().t, 3.0, 1e-12);  // the whole path, at the end
 }
 
+// The README's demo (config/gimbal_pan_tilt.yaml: a curved bezier path stretched within its
+// limits, no jerk limit) stopped at full speed at several instants, and after a slow-down to 0.3:
+// certified, within 1.1 x the minimal time each (measured 1.03-1.04 x; sampler_brake.cpp).
+TEST_F(TargetsCli, the_demo_stops_along_its_curved_path_in_near_minimal_time) {
+  const std::string demo = std::string(ROTRAX_SOURCE_DIR) + "/config/gimbal_pan_tilt.yaml";
+  for (const char* lines : {"@0.5,stop\n", "@2.5,stop\n", "@4.6,stop\n", "@1,speed,0.3\n@2.5,stop\n"}) {
+    const std::string stream = write("targets.txt", lines);
+    const auto r = rotrax::test::run_rotrax(args("'" + demo + "'", "-"), dir_, stream);
+    ASSERT_EQ(r.status, 1) << r.out << r.err;
+    const auto j = report();
+    EXPECT_EQ(j["stop_action"], "decelerated") << lines;
+    EXPECT_EQ(j["stop_certified"], true) << lines;
+    const double minimal = j["stop_minimal_s"].get<double>(), ramp = j["stop_ramp_s"].get<double>();
+    EXPECT_GT(minimal, 0.0) << lines;
+    EXPECT_LE(ramp, 1.1 * minimal) << lines;
+    EXPECT_GE(ramp, minimal * (1.0 - 1e-9)) << lines;
+  }
+}
+
 TEST_F(TargetsCli, a_stop_line_stops_along_the_path_in_near_minimal_time) {
   const std::string cfg = write("job.yaml", job());
   const std::string stream = write("targets.txt", "@1.0,stop\n");
