@@ -24,7 +24,10 @@
 // The stretch is taken for the smallest D searched (the longest stop): a larger D covers less of
 // it, so the bound holds for every D above; two rounds (the second on the first's shorter stretch).
 // Evaluations are floating point: each piece's terms carry a relative 1e-12 of their bounds.
-// At most kMaxPieces pieces (else false); no allocation.
+// At most kMaxSegments segments (one enclosure each) and kMaxPieces pieces per round, else false
+// (the caller keeps the norm bounds), 60 bisection steps; no allocation. Measured on the demo's path: at
+// most 0.19 ms per stop (wall time at load 4.5, tests/control/speed_bounds_test.cpp's stops), in
+// the cycle the stop starts.
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -39,6 +42,7 @@ namespace rotrax {
 namespace {
 
 constexpr std::size_t kMaxPieces = 96;
+constexpr std::size_t kMaxSegments = 4;
 constexpr double kPart = 1e-3;  // [s] of plan time
 constexpr double kSplit = 8.0;
 
@@ -74,6 +78,7 @@ bool SamplerSource::brake_rate(double tau0, double s0, double a_max, double d_lo
     std::size_t count = 0;
     bool ok = true;
     const std::size_t first = tr.segment_at(tau0), last = tr.segment_at(t_end);
+    if (last - first >= kMaxSegments) return false;
     for (std::size_t n = first; n <= last && ok; ++n) {
       const double k0 = knots[n], k1 = knots[n + 1], h = k1 - k0;
       const double a = std::clamp(tau0, k0, k1), b = std::clamp(t_end, k0, k1);
