@@ -52,6 +52,21 @@ class SubjectStream final : public LoopInput {
   double next_ = 0.0;
 };
 
+// The loop of these runs: Euler stream at 1 kHz, the stop along the path within the online limits,
+// `input` polled every cycle, stop requests from `requests` (nullptr: none).
+LoopSetup follow_setup(const OnlineConfig& config, LoopInput& input, std::atomic<int>* requests) {
+  LoopSetup setup;
+  setup.stream = hal::CommandKind::euler;
+  setup.axis_names = {"e1", "e2", "e3"};
+  setup.rate_hz = kRate;
+  setup.controller.path_tolerance = per_axis(0.0);
+  setup.stop_requests = requests;
+  setup.input = &input;
+  setup.stop_along_path = true;
+  setup.path_limits = PathLimits{config.max_angular_velocity, config.max_angular_acceleration, config.max_angular_jerk};
+  return setup;
+}
+
 TEST(Follow, a_50_hz_stream_at_1_rad_s_is_followed_without_stop_and_go_lagging_at_most_two_periods) {
   OnlineConfig config;
   config.max_angular_velocity = 3.0;
@@ -79,15 +94,7 @@ TEST(Follow, a_50_hz_stream_at_1_rad_s_is_followed_without_stop_and_go_lagging_a
     if (n == 5000) requests = 1;
   };
   SubjectStream stream(follower);
-  LoopSetup setup;
-  setup.stream = hal::CommandKind::euler;
-  setup.axis_names = {"e1", "e2", "e3"};
-  setup.rate_hz = kRate;
-  setup.controller.path_tolerance = per_axis(0.0);
-  setup.stop_requests = &requests;
-  setup.input = &stream;
-  setup.stop_along_path = true;
-  setup.path_limits = PathLimits{config.max_angular_velocity, config.max_angular_acceleration, config.max_angular_jerk};
+  const LoopSetup setup = follow_setup(config, stream, &requests);
   ControlLoop loop(follower, watch, clock, setup);
   const RunReport r = loop.run();
   EXPECT_EQ(r.reason, StopReason::signal) << r.message;
@@ -174,16 +181,7 @@ TEST(Follow, a_stop_at_any_tick_of_a_target_period_is_certified_and_near_minimal
       if (n == stop_write) requests = 1;
     };
     SubjectStream stream(follower);
-    LoopSetup setup;
-    setup.stream = hal::CommandKind::euler;
-    setup.axis_names = {"e1", "e2", "e3"};
-    setup.rate_hz = kRate;
-    setup.controller.path_tolerance = per_axis(0.0);
-    setup.stop_requests = &requests;
-    setup.input = &stream;
-    setup.stop_along_path = true;
-    setup.path_limits =
-        PathLimits{config.max_angular_velocity, config.max_angular_acceleration, config.max_angular_jerk};
+    const LoopSetup setup = follow_setup(config, stream, &requests);
     ControlLoop loop(follower, watch, clock, setup);
     const RunReport r = loop.run();
     EXPECT_EQ(r.reason, StopReason::signal) << r.message;
@@ -223,14 +221,7 @@ TEST(Follow, speed_changes_and_a_stop_of_a_followed_stream_are_certified_and_kee
     (stopping ? stop_jerk : change_jerk) = std::max(stopping ? stop_jerk : change_jerk, sp.jerk.norm());
   };
   SpeedStream stream(follower);
-  LoopSetup setup;
-  setup.stream = hal::CommandKind::euler;
-  setup.axis_names = {"e1", "e2", "e3"};
-  setup.rate_hz = kRate;
-  setup.controller.path_tolerance = per_axis(0.0);
-  setup.input = &stream;
-  setup.stop_along_path = true;
-  setup.path_limits = PathLimits{config.max_angular_velocity, config.max_angular_acceleration, config.max_angular_jerk};
+  const LoopSetup setup = follow_setup(config, stream, nullptr);
   ControlLoop loop(follower, watch, clock, setup);
   const RunReport r = loop.run();
   EXPECT_EQ(r.reason, StopReason::stop_command) << r.message;
