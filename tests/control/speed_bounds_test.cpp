@@ -264,8 +264,9 @@ TEST(ScaleBounds, a_stop_along_a_curved_planned_path_from_a_reduced_speed_is_nea
       if (s < 1.0) EXPECT_EQ(uncertified, 0) << "s " << s;
       // The README's demo (no jerk limit: the brake uses the direction of the path's alpha,
       // SamplerSource::brake_rate) stops from 0.3 within 1.1 x everywhere along its path (measured:
-      // worst 1.035), at full speed 1.08 x in the median (its worst, 1.56, where the plan itself
-      // brakes at the limit toward its end: a constant s' cannot start braking there); c2 with a jerk
+      // worst 1.035), at full speed 1.08 x in the median (its worst, 1.56, toward the plan's end,
+      // where the path decelerates: one constant s' leaves room for the path's own alpha s^2 at
+      // the start, though that shrinks as s falls); c2 with a jerk
       // limit (norm bounds only) in its median from 0.3 (1.054), its worst near the ends at rest,
       // where the stops take milliseconds and the cross term 3 alpha_p s s' of the jerk weighs most.
       if (s == 0.3 && method == Method::bezier) EXPECT_LE(ratio.back(), 1.1);
