@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cmath>
+#include <cstddef>
 #include <numbers>
 
 #include "rotrax/math/pair.hpp"
@@ -102,7 +103,8 @@ struct Coefficients {
 //   J'' v = -a'' (r x v) + a (v x v') + b'' (s r - x v) + 2 b' ((v.v) r - s v)
 //           + b ((v'.v) r - 2 (r.v') v + s v')
 // Returns omega = J v, alpha = J v' + J' v and d alpha/dt = J v'' + 2 J' v' + J'' v. With k's
-// a, A1, A2 as they are, J = J_r (body frame); negated, J = J_l (world frame, WorldSegment).
+// a, A1, A2 as they are, J = J_r (body frame, rotvec_motion); negated, J = J_l (the world frame; sampling
+// uses the equivalent quaternion form below, evaluate_world).
 [[gnu::always_inline]] inline Motion derivatives(const Eigen::Vector3d& r, const Eigen::Vector3d& v,
                                                  const Eigen::Vector3d& vd, const Eigen::Vector3d& vdd,
                                                  const Coefficients& k) noexcept {
@@ -149,18 +151,117 @@ struct Rotvec {
   return {r, ih * r1, (ih * ih) * r2, (ih * ih * ih) * r3};
 }
 
-// Segment s at u in the world frame (c2_spline.hpp, Segment): q = exp(r_w) base.
-[[gnu::always_inline]] inline Motion evaluate_world(const Segment& s, double u) noexcept {
-  const Rotvec rv = rotvec(s.c, s.h, u);
-  const Coefficients k = coefficients(rv.r.squaredNorm());
-  Coefficients left = k;  // J_l = J_r(-r): a and its derivatives change sign, b's do not
-  left.a = -k.a;
-  left.A1 = -k.A1;
-  left.A2 = -k.A2;
-  Motion m = derivatives(rv.r, rv.v, rv.vd, rv.vdd, left);
-  // exp(r_w) = (cos(theta/2), sin(theta/2)/theta r_w), times base by components.
-  const double ew = k.half_cos, ex = k.sinc_half * rv.r.x(), ey = k.sinc_half * rv.r.y(), ez = k.sinc_half * rv.r.z();
-  const double bw = s.base.w(), bx = s.base.x(), by = s.base.y(), bz = s.base.z();
+// The world-frame kinematics of q = e base, e = exp(r) = (C, S r) with C = cos(theta/2),
+// S = sin(theta/2) / theta, theta = |r|: the same quantities as the left-Jacobian formulas above
+// (derivatives() with a, A1, A2 negated), derived from the quaternion instead, with fewer
+// operations (no a, b and their derivatives). base is constant, so q' q^* = e' e^*:
+//   omega = 2 vec(e' e^*),  alpha = 2 vec(e'' e^*)  (e' e'^* = |e'|^2 is real),
+//   jerk = 2 vec(e''' e^* + e'' e'^*),  with vec(p q^*) = q_w p_v - p_w q_v - p_v x q_v.
+// C and S are functions of x = r.r with dC/dx = -S/4; S1, S2, S3 are S's x-derivatives. With
+// x' = y1 = 2 r.v, x'' = y2 = 2 (v.v + r.v'), x''' = y3 = 2 (3 v.v' + r.v'') the chain rule gives
+// the time derivatives T1 = S' = S1 y1, T2 = S'' = S2 y1^2 + S1 y2, T3 = S''' = S3 y1^3 + 3 S2 y1 y2
+// + S1 y3 and C' = -S y1 / 4, C'' = -(S1 y1^2 + S y2) / 4, C''' = -(S2 y1^3 + 3 S1 y1 y2 + S y3) / 4:
+//   e' = (C', T1 r + S v),  e'' = (C'', T2 r + 2 T1 v + S v'),  e''' = (C''', T3 r + 3 T2 v + 3 T1 v' + S v''),
+// and expanding the products (e^*'s vector part is -S r):
+//   omega / 2 = (C T1 - C' S) r + C S v - S^2 (v x r)
+//   alpha / 2 = (C T2 - C'' S) r + 2 C T1 v + C S v' - 2 S T1 (v x r) - S^2 (v' x r)
+//   jerk / 2  = (C T3 - C''' S + C' T2 - C'' T1) r + (3 C T2 + 2 C' T1 - C'' S) v + (3 C T1 + C' S) v'
+//               + C S v'' - 2 (S T2 + T1^2) (v x r) - 4 S T1 (v' x r) - S^2 (v'' x r + v' x v).
+// At r = 0 (C = 1, S = 1/2, T1 = C' = 0): omega = v, alpha = v', jerk = v'' + v x v' / 2.
+//
+// C, S, S1, S2, S3 for theta <= pi (x <= pi^2) by their Taylor series in x,
+//   C = sum_k (-1)^k x^k / (4^k (2k)!),  S = sum_k (-1)^k x^k / (2 4^k (2k+1)!),
+// S1, S2, S3 term by term. Each alternates in sign and, for x <= pi^2, its terms decrease in
+// magnitude (C's from the second term on: the ratio of successive terms is x / (4 (2k+1)(2k+2))
+// for C, and (k+n+1) / (k+1) x / (4 (2k+2n+2)(2k+2n+3)) for S's n-th derivative, < 1 for every
+// k >= 0 but C's first), so the error is below the first omitted term; at x = pi^2:
+//   C to x^11: 8.3e-20 (absolute; 0 <= C <= 1)   S to x^11: 1.7e-21 (S >= 1/pi: 5e-21 relative)
+//   S1 to x^10: 2.0e-21 (|S1| >= 0.016: 1.3e-19)  S2 to x^10: 9.3e-24 (S2 >= 4.3e-4: 2.2e-20)
+//   S3 to x^9: 1.1e-23 (|S3| >= 8.0e-6: 1.3e-18 relative),
+// far below an ulp; the rounding of the Estrin sums adds a few ulp. No 0/0 at r = 0.
+// Above pi (a segment's rotation vector passes pi only beyond the shortest arc: rare) the closed
+// forms, from 4 x S1 = C - 2 S differentiated: 4 x S2 = -S/4 - 6 S1, 4 x S3 = -S1/4 - 10 S2
+// (x >= pi^2: no small divisor; the cancellation costs some 100 ulp in S3 near pi).
+namespace half {
+// The Taylor coefficients in x of C, S and S's n-th x-derivative.
+constexpr double c_coefficient(std::size_t k) {
+  double f = 1.0;  // 4^k (2k)!
+  for (std::size_t i = 1; i <= k; ++i) f *= 4.0 * static_cast<double>(2 * i - 1) * static_cast<double>(2 * i);
+  return (k % 2 == 0 ? 1.0 : -1.0) / f;
+}
+constexpr double s_coefficient(std::size_t k) {
+  double f = 2.0;  // 2 4^k (2k+1)!
+  for (std::size_t i = 1; i <= k; ++i) f *= 4.0 * static_cast<double>(2 * i) * static_cast<double>(2 * i + 1);
+  return (k % 2 == 0 ? 1.0 : -1.0) / f;
+}
+constexpr double s_derivative(std::size_t n, std::size_t k) {
+  double f = 1.0;  // (k+n)! / k!
+  for (std::size_t i = k + 1; i <= k + n; ++i) f *= static_cast<double>(i);
+  return f * s_coefficient(k + n);
+}
+inline constexpr auto kCS = [] {  // {C, S}, to x^11
+  std::array<simd::Pair, 12> t{};
+  for (std::size_t k = 0; k < t.size(); ++k) t[k] = simd::pair(c_coefficient(k), s_coefficient(k));
+  return t;
+}();
+inline constexpr auto kS12 = [] {  // {S1, S2}, to x^10
+  std::array<simd::Pair, 11> t{};
+  for (std::size_t k = 0; k < t.size(); ++k) t[k] = simd::pair(s_derivative(1, k), s_derivative(2, k));
+  return t;
+}();
+inline constexpr auto kS3 = [] {  // S3, to x^9
+  std::array<double, 10> t{};
+  for (std::size_t k = 0; k < t.size(); ++k) t[k] = s_derivative(3, k);
+  return t;
+}();
+}  // namespace half
+
+struct HalfAngle {
+  double c, s, s1, s2, s3;  // C, S, S1, S2, S3 above
+};
+
+[[gnu::noinline, gnu::cold]] inline HalfAngle half_angle_closed(double x) noexcept {
+  const double theta = std::sqrt(x), ix = 1.0 / x;
+  HalfAngle h;
+  h.c = std::cos(0.5 * theta);
+  h.s = std::sin(0.5 * theta) / theta;
+  h.s1 = 0.25 * (h.c - 2.0 * h.s) * ix;
+  h.s2 = 0.25 * (-0.25 * h.s - 6.0 * h.s1) * ix;
+  h.s3 = 0.25 * (-0.25 * h.s1 - 10.0 * h.s2) * ix;
+  return h;
+}
+
+// C, S, S1, S2, S3 at x = theta^2 (NaN and infinity go to the closed forms).
+[[gnu::always_inline]] inline HalfAngle half_angle(double x) noexcept {
+  if (!(x <= std::numbers::pi * std::numbers::pi)) return half_angle_closed(x);
+  const simd::Pair xx = simd::broadcast(x);
+  const simd::Pair cs = kernel::estrin(half::kCS, xx), s12 = kernel::estrin(half::kS12, xx);
+  return {cs[0], cs[1], s12[0], s12[1], kernel::estrin(half::kS3, x)};
+}
+
+// Segment s at u in the world frame (c2_spline.hpp, Segment): q = exp(r_w) base, omega, alpha and
+// jerk by the formulas above.
+[[gnu::always_inline]] inline Motion evaluate_world(const Segment& seg, double u) noexcept {
+  const Rotvec rv = rotvec(seg.c, seg.h, u);
+  const Eigen::Vector3d &r = rv.r, &v = rv.v, &vd = rv.vd, &vdd = rv.vdd;
+  const HalfAngle h = half_angle(r.squaredNorm());
+  const double y1 = 2.0 * r.dot(v), y2 = 2.0 * (v.squaredNorm() + r.dot(vd));
+  const double y3 = 2.0 * (3.0 * v.dot(vd) + r.dot(vdd));
+  const double C = h.c, S = h.s, y11 = y1 * y1, y111 = y11 * y1, y12 = y1 * y2;
+  const double t1 = h.s1 * y1, t2 = h.s2 * y11 + h.s1 * y2, t3 = h.s3 * y111 + 3.0 * h.s2 * y12 + h.s1 * y3;
+  const double c1 = -0.25 * (S * y1), c2 = -0.25 * (h.s1 * y11 + S * y2);
+  const double c3 = -0.25 * (h.s2 * y111 + 3.0 * h.s1 * y12 + S * y3);
+  const double cs = C * S, ss = S * S;
+  const Eigen::Vector3d vr = v.cross(r), vdr = vd.cross(r), vddr = vdd.cross(r), vdv = vd.cross(v);
+  Motion m;
+  m.omega = 2.0 * ((C * t1 - c1 * S) * r + cs * v - ss * vr);
+  m.alpha = 2.0 * ((C * t2 - c2 * S) * r + (2.0 * C * t1) * v + cs * vd - (2.0 * S * t1) * vr - ss * vdr);
+  m.jerk = 2.0 * ((C * t3 - c3 * S + c1 * t2 - c2 * t1) * r + (3.0 * C * t2 + 2.0 * c1 * t1 - c2 * S) * v +
+                  (3.0 * C * t1 + c1 * S) * vd + cs * vdd - (2.0 * (S * t2 + t1 * t1)) * vr - (4.0 * S * t1) * vdr -
+                  ss * (vddr + vdv));
+  // q = e base by components, e = (C, S r).
+  const double ew = C, ex = S * r.x(), ey = S * r.y(), ez = S * r.z();
+  const double bw = seg.base.w(), bx = seg.base.x(), by = seg.base.y(), bz = seg.base.z();
   m.q = Eigen::Quaterniond(ew * bw - ex * bx - ey * by - ez * bz, ew * bx + ex * bw + ey * bz - ez * by,
                            ew * by - ex * bz + ey * bw + ez * bx, ew * bz + ex * by - ey * bx + ez * bw);
   return m;

@@ -2,7 +2,9 @@
 // omega / alpha / jerk against finite differences (both frames), end rules, signs, holds, tiny
 // segments, and the rotation-vector kinematics at their singular points (r = 0, the series /
 // closed-form switch at |r| = 1, |r| near pi). Seeded: ROTRAX_TEST_SEED, ROTRAX_TEST_COUNT.
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <numbers>
 #include <random>
@@ -283,6 +285,46 @@ TEST(C2Spline, rotation_vector_kinematics_at_singular_points) {
     EXPECT_LE((c2::right_jacobian(r0) * c2::right_jacobian_inverse(r0) - Eigen::Matrix3d::Identity()).norm(), 1e-12)
         << "|r| " << n;
   }
+}
+
+// The sampling kernel (c2::evaluate: the quaternion form exp(r) = (C, S r) in world axes, series
+// below |r| = pi, closed forms above) against rotvec_motion (the rotation-vector kinematics, checked
+// against finite differences above) on a segment with r(1) = r0 and random rates, at the singular
+// and switching points |r| = 0, 1e-9, near 1, near pi (both sides of the switch), far beyond pi, and
+// at random |r| in [0, 4).
+TEST(C2Spline, sampling_kernel_matches_the_rotation_vector_kinematics_at_singular_points) {
+  std::mt19937_64 rng(seed());
+  std::normal_distribution<double> g;
+  // r(u) = sum c_k u^(k+1) with c_4 = 0, and r and its first three derivatives given at u = 1 (h = 1 s).
+  Eigen::Matrix4d a;
+  a << 1, 1, 1, 1, 1, 2, 3, 4, 0, 2, 6, 12, 0, 0, 6, 24;
+  const Eigen::Matrix4d inv = a.inverse();
+  double worst = 0.0;
+  const auto check = [&](double norm) {
+    const Eigen::Vector3d axis = Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized();
+    const Eigen::Vector3d r = norm * axis, v(g(rng), g(rng), g(rng)), vd(g(rng), g(rng), g(rng)),
+                          vdd(g(rng), g(rng), g(rng));
+    c2::Segment s;
+    s.base = Eigen::Quaterniond(g(rng), g(rng), g(rng), g(rng)).normalized();
+    for (int k = 0; k < 4; ++k) s.c[k] = inv(k, 0) * r + inv(k, 1) * v + inv(k, 2) * vd + inv(k, 3) * vdd;
+    const c2::Motion m = c2::evaluate(s, 1.0);
+    const Eigen::Matrix3d rt = s.base.toRotationMatrix().transpose();
+    const c2::Motion ref = c2::rotvec_motion(rt * r, rt * v, rt * vd, rt * vdd);
+    const Eigen::Quaterniond q = from_rotvec(r) * s.base;
+    EXPECT_LE(std::min((m.q.coeffs() - q.coeffs()).norm(), (m.q.coeffs() + q.coeffs()).norm()), 1e-14) << norm;
+    const double e = std::max({(m.omega - ref.omega).norm() / (1.0 + ref.omega.norm()),
+                               (m.alpha - ref.alpha).norm() / (1.0 + ref.alpha.norm()),
+                               (m.jerk - ref.jerk).norm() / (1.0 + ref.jerk.norm())});
+    EXPECT_LE(e, 1e-12) << "|r| " << norm << " seed " << seed();
+    worst = std::max(worst, e);
+  };
+  const double above = std::nextafter(kPi, 4.0);  // the switch is at x = pi^2
+  for (double n : {0.0, 1e-9, 1e-5, 0.999, 1.0, 1.001, kPi - 1e-6, kPi, above, kPi + 1e-6, kPi + 0.3, 4.0, 10.0}) {
+    for (int i = 0; i < 20; ++i) check(n);
+  }
+  std::uniform_real_distribution<double> norm(0.0, 4.0);
+  for (std::size_t i = 0, n = count(200); i < n; ++i) check(norm(rng));
+  std::printf("sampling kernel vs rotvec_motion: worst relative difference %.3g\n", worst);
 }
 
 TEST(C2Spline, bezier_refuses_c2_only_end_rules) {
