@@ -33,14 +33,26 @@ inline double nearest(double x, double p) noexcept {
   return x + 2.0 * pi * (std::abs(y) < 0x1p52 ? round_half_away(y) : std::round(y));
 }
 
+// The pair constants below in both lanes, read through simd::opaque (pair.hpp: loaded as they are).
+namespace pairs {
+inline constexpr std::size_t kHalf = 0, kOne = 1, kTurn = 2, kPerTurn = 3, kLimit31 = 4, kLimit20 = 5, kFirst = 6;
+inline constexpr std::array<simd::Pair, 7> kTable = {
+    simd::broadcast(0.5),
+    simd::broadcast(1.0),
+    simd::broadcast(2.0 * std::numbers::pi),
+    simd::broadcast(0.5 / std::numbers::pi),
+    simd::broadcast(0x1p31),
+    simd::broadcast(0x1p20),
+    simd::broadcast(2.0 * std::numbers::pi * std::numbers::pi - 1e-3)};  // kFirst: nearest_first's bound
+[[gnu::always_inline]] inline const simd::Pair* table() noexcept { return simd::opaque(kTable.data()); }
+}  // namespace pairs
+
 // The same for two angles at once, lane by lane, given y = (p - x) / (2 pi) with |y| < 2^31
-// (where the truncation is exact): the same bits as nearest() per lane.
-inline simd::Pair nearest_small(simd::Pair x, simd::Pair y) noexcept {
-  using std::numbers::pi;
+// (where the truncation is exact): the same bits as nearest() per lane. k: pairs::table().
+inline simd::Pair nearest_small(simd::Pair x, simd::Pair y, const simd::Pair* k) noexcept {
   const simd::Pair t = simd::trunc_small(y), f = y - t;
-  const simd::Pair half_or_more =
-      simd::select(simd::less_equal(simd::broadcast(0.5), simd::abs(f)), simd::broadcast(1.0), simd::broadcast(0.0));
-  return x + (2.0 * pi) * (t + simd::copysign(half_or_more, f));
+  const simd::Pair half_or_more = simd::and_mask(simd::less_equal(k[pairs::kHalf], simd::abs(f)), k[pairs::kOne]);
+  return x + k[pairs::kTurn] * (t + simd::copysign(half_or_more, f));
 }
 
 // Both triples of principal angles a, each angle nearest to p: lane 0 of k[n] is angle n of the
@@ -65,19 +77,19 @@ inline double second_angle(const Eigen::Vector3d& a, EulerConvention c, int n) n
 }
 
 inline Candidates candidates(const Eigen::Vector3d& a, EulerConvention c, const Eigen::Vector3d& p) noexcept {
-  using std::numbers::pi;
+  const simd::Pair* t = pairs::table();
   std::array<simd::Pair, 3> x, y;
   for (int n = 0; n < 3; ++n) {
     x[n] = simd::pair(a[n], second_angle(a, c, n));
-    y[n] = (simd::broadcast(p[n]) - x[n]) * (0.5 / pi);
+    y[n] = (simd::broadcast(p[n]) - x[n]) * t[pairs::kPerTurn];
   }
-  const simd::Pair limit = simd::broadcast(0x1p31);
-  if (!simd::all(simd::less(simd::abs(y[0]), limit)) || !simd::all(simd::less(simd::abs(y[1]), limit)) ||
-      !simd::all(simd::less(simd::abs(y[2]), limit))) {
+  const simd::Pair limit = t[pairs::kLimit31];
+  if (!simd::all(simd::less(simd::abs(y[0]), limit) & simd::less(simd::abs(y[1]), limit) &
+                 simd::less(simd::abs(y[2]), limit))) {
     return candidates_far(x, p);
   }
   Candidates k;
-  for (int n = 0; n < 3; ++n) k.k[n] = nearest_small(x[n], y[n]);
+  for (int n = 0; n < 3; ++n) k.k[n] = nearest_small(x[n], y[n], t);
   return k;
 }
 
@@ -105,22 +117,21 @@ inline EulerAngles choose(const Candidates& k, const Eigen::Vector3d& p, bool& s
 // False (nothing decided) otherwise, e.g. a dropped third joint angle near pi: choose() decides.
 inline bool nearest_first(const Eigen::Vector3d& a, const Eigen::Vector3d& pa, const Eigen::Vector3d& pb,
                           Eigen::Vector3d& ea, Eigen::Vector3d& eb) noexcept {
-  using std::numbers::pi;
-  constexpr double kMargin = 1e-3;
+  const simd::Pair* t = pairs::table();  // t[kFirst] = 2 pi^2 - kMargin, kMargin = 1e-3
   std::array<simd::Pair, 3> p, y;
   for (int n = 0; n < 3; ++n) {
     p[n] = simd::pair(pa[n], pb[n]);
-    y[n] = (p[n] - simd::broadcast(a[n])) * (0.5 / pi);
+    y[n] = (p[n] - simd::broadcast(a[n])) * t[pairs::kPerTurn];
   }
-  const simd::Pair limit = simd::broadcast(0x1p20);
-  if (!simd::all(simd::less(simd::abs(y[0]), limit)) || !simd::all(simd::less(simd::abs(y[1]), limit)) ||
-      !simd::all(simd::less(simd::abs(y[2]), limit))) {
+  const simd::Pair limit = t[pairs::kLimit20];
+  if (!simd::all(simd::less(simd::abs(y[0]), limit) & simd::less(simd::abs(y[1]), limit) &
+                 simd::less(simd::abs(y[2]), limit))) {
     return false;
   }
   std::array<simd::Pair, 3> k;
-  for (int n = 0; n < 3; ++n) k[n] = nearest_small(simd::broadcast(a[n]), y[n]);
+  for (int n = 0; n < 3; ++n) k[n] = nearest_small(simd::broadcast(a[n]), y[n], t);
   const simd::Pair u = simd::abs(k[0] - p[0]), m = simd::abs(k[1] - p[1]), w = simd::abs(k[2] - p[2]);
-  if (!simd::all(simd::less_equal(m * m + (2.0 * pi) * (u + w), simd::broadcast(2.0 * pi * pi - kMargin)))) {
+  if (!simd::all(simd::less_equal(m * m + t[pairs::kTurn] * (u + w), t[pairs::kFirst]))) {
     return false;
   }
   for (int n = 0; n < 3; ++n) {

@@ -56,16 +56,36 @@ inline constexpr auto kAsinTail = asin_taylor_tail();
 // sum_{k >= 1} c[k] y^(k-1) by Estrin's scheme (independent partial sums instead of one Horner
 // chain). The callers add the leading term c[0] last, so the rounding of the tail, a small
 // correction, moves the result by well under an ulp.
-// T is double or simd::Pair (lane by lane, the same arithmetic: the same bits per lane).
-template <class T, std::size_t N>
-[[gnu::always_inline]] inline T estrin_tail(const std::array<double, N>& c, T y) noexcept {
+// T is double or simd::Pair (lane by lane, the same arithmetic: the same bits per lane); the
+// coefficients C are doubles, or for a pair T their broadcasts (broadcast_all: constants the
+// compiler loads as they are, instead of broadcasting each double at run time).
+template <class C>
+[[gnu::always_inline]] inline const C* constants(const C* c) noexcept {
+  if constexpr (std::is_same_v<C, simd::Pair>) {
+    return simd::opaque(c);  // pair tables from memory (pair.hpp, opaque)
+  } else {
+    return c;
+  }
+}
+
+template <class T, class C, std::size_t N>
+[[gnu::always_inline]] inline T estrin_tail(const std::array<C, N>& table, T y) noexcept {
   static_assert(N >= 10 && N <= 12);
+  const C* c = constants(table.data());
   const T y2 = y * y, y4 = y2 * y2, y8 = y4 * y4;
   const T q0 = c[1] + c[2] * y, q1 = c[3] + c[4] * y, q2 = c[5] + c[6] * y, q3 = c[7] + c[8] * y;
   T q4 = T{} + c[9];  // c[9] in every lane
   if constexpr (N >= 11) q4 = q4 + c[10] * y;
   if constexpr (N >= 12) q4 = q4 + c[N - 1] * y2;
   return (q0 + q1 * y2) + (q2 + q3 * y2) * y4 + q4 * y8;
+}
+
+// Every coefficient in both lanes.
+template <std::size_t N>
+constexpr std::array<simd::Pair, N> broadcast_all(const std::array<double, N>& c) {
+  std::array<simd::Pair, N> t{};
+  for (std::size_t k = 0; k < N; ++k) t[k] = simd::broadcast(c[k]);
+  return t;
 }
 
 // c as a T: a double as is, or both lanes of a pair.
@@ -82,17 +102,24 @@ template <class T, class C>
 // sum_k c[k] y^k by Estrin's scheme for any length: pairs c[2i] + c[2i+1] y, then the same on
 // those in y^2, and so on (depth log2 N instead of a chain of N). T is double or simd::Pair (two
 // polynomials at once); the coefficients C are doubles or pairs (one polynomial per lane).
+namespace detail {
 template <class T, class C, std::size_t N>
-[[gnu::always_inline]] inline T estrin(const std::array<C, N>& c, T y) noexcept {
+[[gnu::always_inline]] inline T estrin_from(const C* c, T y) noexcept {
   if constexpr (N == 1) {
-    return detail::lift<T>(c[0]);
+    return lift<T>(c[0]);
   } else {
     std::array<T, (N + 1) / 2> p{};
 #pragma GCC unroll 16
     for (std::size_t i = 0; i < N / 2; ++i) p[i] = c[2 * i] + c[2 * i + 1] * y;
-    if constexpr (N % 2 == 1) p[N / 2] = detail::lift<T>(c[N - 1]);
-    return estrin(p, y * y);
+    if constexpr (N % 2 == 1) p[N / 2] = lift<T>(c[N - 1]);
+    return estrin_from<T, T, (N + 1) / 2>(p.data(), y * y);
   }
+}
+}  // namespace detail
+
+template <class T, class C, std::size_t N>
+[[gnu::always_inline]] inline T estrin(const std::array<C, N>& c, T y) noexcept {
+  return detail::estrin_from<T, C, N>(detail::constants(c.data()), y);
 }
 
 namespace detail {
@@ -124,6 +151,9 @@ constexpr std::array<double, 11> lane_tail(int lane) {
 }
 inline constexpr auto kSincTail = lane_tail(0);
 inline constexpr auto kCosTail = lane_tail(1);
+inline constexpr auto kSincTailPair = broadcast_all(kSincTail);
+inline constexpr auto kCosTailPair = broadcast_all(kCosTail);
+inline constexpr auto kAsinTailPair = broadcast_all(kAsinTail);
 
 }  // namespace detail
 
@@ -148,8 +178,8 @@ inline constexpr auto kCosTail = lane_tail(1);
 // The same for two arguments, lane by lane: sinc = {sin x0 / x0, sin x1 / x1}, cos likewise.
 [[gnu::always_inline]] inline void sinc_cos(simd::Pair x, simd::Pair& sinc, simd::Pair& cos) noexcept {
   const simd::Pair x2 = x * x;
-  sinc = 1.0 + x2 * estrin(detail::kSincTail, x2);
-  cos = 1.0 + x2 * estrin(detail::kCosTail, x2);
+  sinc = 1.0 + x2 * estrin(detail::kSincTailPair, x2);
+  cos = 1.0 + x2 * estrin(detail::kCosTailPair, x2);
 }
 
 // asin(sqrt z) / sqrt z for 0 <= z <= 1/4 (the angle over its sine, for sines up to 1/2), by its
@@ -162,7 +192,11 @@ inline constexpr auto kCosTail = lane_tail(1);
 // T is double or simd::Pair (lane by lane).
 template <class T>
 [[gnu::always_inline]] inline T asin_ratio(T z) noexcept {
-  return 1.0 + z * estrin(detail::kAsinTail, z);
+  if constexpr (std::is_same_v<T, simd::Pair>) {
+    return 1.0 + z * estrin(detail::kAsinTailPair, z);
+  } else {
+    return 1.0 + z * estrin(detail::kAsinTail, z);
+  }
 }
 
 // atan(y / x) [rad] in [0, pi/4] for 0 <= y <= x, x > 0, with one division: the ratio is reduced
@@ -172,36 +206,56 @@ template <class T>
 // first omitted term z^21/21 < 1.2e-19 |z|. j = 0 is no reduction (small results keep their
 // relative accuracy); for j > 0 the result is >= pi/24 and the rounding of c_j (1e-17) is far below
 // an ulp of it.
-[[gnu::always_inline]] inline double atan_ratio(double y, double x) noexcept {
-  using std::numbers::pi;
-  // j from the edges tan(pi/24), tan(3 pi/24), tan(5 pi/24) between the tan(j pi/12), without
-  // branches (the j of consecutive calls is unpredictable); c_0 = 0 leaves y and x exact.
-  static constexpr double kEdge[3] = {0.13165249758739583, 0.41421356237309515, 0.76732698797896040};
-  static constexpr double kTan[4] = {0.0, 0.26794919243112270, 0.57735026918962576, 1.0};  // 0, 2 - sqrt 3, 1/sqrt 3, 1
-  static constexpr double kBase[4] = {0.0, pi / 12.0, pi / 6.0, pi / 4.0};
-  const int j =
-      static_cast<int>(y > kEdge[0] * x) + static_cast<int>(y > kEdge[1] * x) + static_cast<int>(y > kEdge[2] * x);
-  const double z = (y - kTan[j] * x) / (x + kTan[j] * y);
+namespace detail {
+// The edges tan(pi/24), tan(3 pi/24), tan(5 pi/24) between the tan(j pi/12), and per j the
+// reduction {c_j, j pi/12} (c_0 = 0 leaves y and x exact).
+inline constexpr double kAtanEdge[3] = {0.13165249758739583, 0.41421356237309515, 0.76732698797896040};
+inline constexpr double kAtanTan[4] = {0.0, 0.26794919243112270, 0.57735026918962576,
+                                       1.0};  // 0, 2 - sqrt 3, 1/sqrt 3, 1
+inline constexpr double kAtanBase[4] = {0.0, std::numbers::pi / 12.0, std::numbers::pi / 6.0, std::numbers::pi / 4.0};
+inline constexpr std::array<simd::Pair, 4> kAtanReduction = {
+    simd::pair(kAtanTan[0], kAtanBase[0]), simd::pair(kAtanTan[1], kAtanBase[1]), simd::pair(kAtanTan[2], kAtanBase[2]),
+    simd::pair(kAtanTan[3], kAtanBase[3])};
+inline constexpr auto kAtanPair = broadcast_all(kAtan);
+// The pair kernels' other constants: the three edges, kTiny (below), pi/2 and pi in both lanes.
+inline constexpr std::array<simd::Pair, 6> kAtanPairConstants = {
+    simd::broadcast(kAtanEdge[0]),           simd::broadcast(kAtanEdge[1]),
+    simd::broadcast(kAtanEdge[2]),           simd::broadcast(4.9406564584124654e-324),
+    simd::broadcast(std::numbers::pi / 2.0), simd::broadcast(std::numbers::pi)};
+// The smallest positive double: the denominator x + c_j y is at least x, so for x > 0 max() leaves
+// it as it is; for x = y = 0 (j = 0, numerator +0) it makes z = +0 instead of 0/0.
+inline constexpr double kTiny = 4.9406564584124654e-324;
+
+// atan_ratio for 0 <= y <= x, also x = y = 0 (then +0).
+[[gnu::always_inline]] inline double atan_ratio_nonnegative(double y, double x) noexcept {
+  // j without branches (the j of consecutive calls is unpredictable).
+  const int j = static_cast<int>(y > kAtanEdge[0] * x) + static_cast<int>(y > kAtanEdge[1] * x) +
+                static_cast<int>(y > kAtanEdge[2] * x);
+  const double den = x + kAtanTan[j] * y;
+  const double z = (y - kAtanTan[j] * x) / (den > kTiny ? den : kTiny);
   const double z2 = z * z;
-  return kBase[j] + (z + (z * z2) * detail::estrin_tail(detail::kAtan, z2));
+  return kAtanBase[j] + (z + (z * z2) * estrin_tail(kAtan, z2));
+}
+}  // namespace detail
+
+[[gnu::always_inline]] inline double atan_ratio(double y, double x) noexcept {
+  return detail::atan_ratio_nonnegative(y, x);
 }
 
-// atan_ratio for two (y, x) in the two lanes: the same arithmetic lane by lane (the same bits as
-// atan_ratio per lane), the reduction's j by selects.
+// atan_ratio for two (y, x) in the two lanes, also x = y = 0 (then +0): the same arithmetic lane
+// by lane (the same bits as atan_ratio per lane), the reduction's j as an integer per lane (from
+// the same edges) and {c_j, j pi/12} from one table row per lane.
 [[gnu::always_inline]] inline simd::Pair atan_ratio(simd::Pair y, simd::Pair x) noexcept {
-  using simd::broadcast, simd::less, simd::select;
-  using std::numbers::pi;
-  const simd::Pair zero = broadcast(0.0);
-  // j >= 1, >= 2, = 3 by the same edges as the scalar form (y > edge x).
-  const simd::Mask j1 = less(0.13165249758739583 * x, y), j2 = less(0.41421356237309515 * x, y),
-                   j3 = less(0.76732698797896040 * x, y);
-  const simd::Pair tan = select(
-      j3, broadcast(1.0), select(j2, broadcast(0.57735026918962576), select(j1, broadcast(0.26794919243112270), zero)));
-  const simd::Pair base =
-      select(j3, broadcast(pi / 4.0), select(j2, broadcast(pi / 6.0), select(j1, broadcast(pi / 12.0), zero)));
-  const simd::Pair z = (y - tan * x) / (x + tan * y);
+  using simd::less;
+  using namespace detail;
+  int j0, j1;
+  const simd::Pair* k = constants(kAtanPairConstants.data());
+  simd::count_true(less(k[0] * x, y), less(k[1] * x, y), less(k[2] * x, y), j0, j1);
+  const simd::Pair r0 = kAtanReduction[static_cast<std::size_t>(j0)], r1 = kAtanReduction[static_cast<std::size_t>(j1)];
+  const simd::Pair tan = simd::pair(r0[0], r1[0]), base = simd::pair(r0[1], r1[1]);
+  const simd::Pair z = (y - tan * x) / simd::max(x + tan * y, k[3]);  // k[3] = kTiny
   const simd::Pair z2 = z * z;
-  return base + (z + (z * z2) * detail::estrin_tail(detail::kAtan, z2));
+  return base + (z + (z * z2) * estrin_tail(kAtanPair, z2));
 }
 
 // atan t [rad] for 0 <= t <= 1.
@@ -216,7 +270,7 @@ template <class T>
   const double ax = std::abs(x), ay = std::abs(y);
   const bool above = ay > ax;
   const double lo = above ? ax : ay, hi = above ? ay : ax;
-  const double a = atan_ratio(lo, hi > 0.0 ? hi : 1.0);  // 0 / 1 = 0 for y = x = 0
+  const double a = detail::atan_ratio_nonnegative(lo, hi);  // +0 for y = x = 0
   double r = above ? pi / 2.0 - a : a;
   r = std::signbit(x) ? pi - r : r;
   return std::copysign(r, y);
@@ -227,21 +281,22 @@ template <class T>
   using std::numbers::pi;
   const bool above = y > x;
   const double lo = above ? x : y, hi = above ? y : x;
-  const double a = atan_ratio(lo, hi > 0.0 ? hi : 1.0);
+  const double a = detail::atan_ratio_nonnegative(lo, hi);
   return above ? pi / 2.0 - a : a;
 }
 
 // atan2 for two (y, x) in the two lanes: the same arithmetic lane by lane, so the same bits as
-// atan2(y[i], x[i]) (signed zeros included); one division for both.
+// atan2(y[i], x[i]) (signed zeros included); one division for both. lo and hi by min and max (the
+// same choice as above ? ax : ay), and c ? k - a : a as (c ? k : +0) + (c ? -a : a): the same
+// value, a being >= +0 (never -0) at both steps.
 [[gnu::always_inline]] inline simd::Pair atan2(simd::Pair y, simd::Pair x) noexcept {
-  using simd::broadcast, simd::select;
-  using std::numbers::pi;
+  using simd::and_mask, simd::negate_where;
   const simd::Pair ax = simd::abs(x), ay = simd::abs(y);
-  const simd::Mask above = simd::less(ax, ay);
-  const simd::Pair lo = select(above, ax, ay), hi = select(above, ay, ax);
-  const simd::Pair a = atan_ratio(lo, select(simd::less(broadcast(0.0), hi), hi, broadcast(1.0)));
-  simd::Pair r = select(above, pi / 2.0 - a, a);
-  r = select(simd::signbit(x), pi - r, r);
+  const simd::Mask above = simd::less(ax, ay), negative = simd::signbit(x);
+  const simd::Pair a = atan_ratio(simd::min(ax, ay), simd::max(ay, ax));
+  const simd::Pair* k = detail::constants(detail::kAtanPairConstants.data());  // k[4] = pi/2, k[5] = pi
+  simd::Pair r = and_mask(above, k[4]) + negate_where(above, a);
+  r = and_mask(negative, k[5]) + negate_where(negative, r);
   return simd::copysign(r, y);
 }
 
