@@ -30,23 +30,25 @@ constexpr double kSineOfMargin =
 
 // Closed-form rates for rotating axes (ia, ib, ic), first and middle angle by their sines and
 // cosines (see the header comment); the singularity sine must be nonzero.
-Eigen::Vector3d rotating_rates(int ia, int ib, int ic, double s1, double c1, double s2, double c2,
-                               const Eigen::Vector3d& omega) noexcept {
+// Without index-addressed temporaries: ib is one of p, q = (ia + 1) mod 3, (ia + 2) mod 3, and the
+// axis needed besides ia and ib (C for Tait-Bryan, L for proper) is the other one.
+[[gnu::always_inline]] inline Eigen::Vector3d rotating_rates(int ia, int ib, int ic, double s1, double c1, double s2,
+                                                             double c2, const Eigen::Vector3d& omega) noexcept {
   // w = R_A(a1)^T omega; (p, q) follow A in cyclic order: R_A(a1)^T e_p = c1 e_p - s1 e_q.
   const int p = ia == 2 ? 0 : ia + 1, q = ia == 0 ? 2 : ia - 1;  // (ia + 1) mod 3, (ia + 2) mod 3
-  Eigen::Vector3d w;
-  w[ia] = omega[ia];
-  w[p] = c1 * omega[p] + s1 * omega[q];
-  w[q] = c1 * omega[q] - s1 * omega[p];
+  const double oa = omega[ia], op = omega[p], oq = omega[q];
+  const double wp = c1 * op + s1 * oq, wq = c1 * oq - s1 * op;
+  const bool forward = ib == p;                                 // parity(ia, ib) = +1
+  const double wb = forward ? wp : wq, wo = forward ? wq : wp;  // w[ib], and w at the other axis
+  const double parity = forward ? 1.0 : -1.0;
   Eigen::Vector3d r;
-  r[1] = w[ib];
+  r[1] = wb;
   if (ia != ic) {
-    r[2] = w[ic] / c2;
-    r[0] = w[ia] - parity(ia, ib) * s2 * r[2];
+    r[2] = wo / c2;
+    r[0] = oa - parity * s2 * r[2];
   } else {
-    const int l = remaining_axis(ia, ib);
-    r[2] = -parity(ia, ib) * w[l] / s2;
-    r[0] = w[ia] - c2 * r[2];
+    r[2] = -parity * wo / s2;
+    r[0] = oa - c2 * r[2];
   }
   return r;
 }
