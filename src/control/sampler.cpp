@@ -64,22 +64,26 @@ Setpoint to_setpoint(double t, const State& s, EulerConvention euler, const Join
   // One decomposition serves the setpoint's Euler angles and, when the mount's chain is the same
   // convention (the usual pan-tilt: ZYX), the joints; it also gives the angles' sines and cosines,
   // so the rates below need no trigonometric call.
-  EulerTrig principal_trig;
-  const EulerAngles principal = to_euler(sp.q, euler, principal_trig);
   const bool shared = joints != nullptr && joints->chain() == euler;
   const std::size_t n = joints != nullptr ? joints->size() : 0;
   const double* prev =
       previous != nullptr && joints != nullptr && previous->joint_count == n ? previous->joint_pos.data() : nullptr;
-  // Shared, with both previous values: both nearest equivalents at once (angles whose previous
-  // values agree are computed once), and the joints' rates from the Euler rates: away from the
-  // damped zone they are the same closed form on sines and cosines that differ only by exact sign
-  // changes, so equal bit for bit (the middle rate negated between the two triples).
-  NearestTriple ne{principal, principal_trig, false}, nj = ne;
+  // Shared, with both previous values: the decomposition and both nearest equivalents in one call
+  // (angles whose previous values agree are computed once), and the joints' rates from the Euler
+  // rates: away from the damped zone they are the same closed form on sines and cosines that differ
+  // only by exact sign changes, so equal bit for bit (the middle rate negated between the two triples).
   const bool both = shared && previous != nullptr && prev != nullptr;
+  NearestTriple ne, nj;
+  EulerTrig principal_trig;
+  EulerAngles principal;
   if (both) {
-    nearest_equivalents(sp.q, principal, principal_trig, euler, previous->euler, joints->chain_previous(prev), ne, nj);
-  } else if (previous != nullptr) {
-    ne.angles = nearest_equivalent(sp.q, principal, principal_trig, euler, previous->euler, ne.trig);
+    nearest_equivalents(sp.q, euler, previous->euler, joints->chain_previous(prev), ne, nj);
+  } else {
+    principal = to_euler(sp.q, euler, principal_trig);
+    ne = NearestTriple{principal, principal_trig, false};
+    if (previous != nullptr) {
+      ne.angles = nearest_equivalent(sp.q, principal, principal_trig, euler, previous->euler, ne.trig);
+    }
   }
   const EulerAngles& e = ne.angles;
   sp.euler = e.angles;

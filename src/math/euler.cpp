@@ -332,9 +332,12 @@ EulerAngles nearest_equivalent(const Eigen::Quaterniond& q, const EulerAngles& p
   return e;
 }
 
-void nearest_equivalents(const Eigen::Quaterniond& q, const EulerAngles& principal, const EulerTrig& principal_trig,
-                         EulerConvention c, const Eigen::Vector3d& previous_a, const Eigen::Vector3d& previous_b,
-                         NearestTriple& a, NearestTriple& b) noexcept {
+namespace {
+
+[[gnu::always_inline]] inline void nearest_two(const Eigen::Quaterniond& q, const EulerAngles& principal,
+                                               const EulerTrig& principal_trig, EulerConvention c,
+                                               const Eigen::Vector3d& previous_a, const Eigen::Vector3d& previous_b,
+                                               NearestTriple& a, NearestTriple& b) noexcept {
   if (principal.gimbal_lock) {
     a.angles = nearest_equivalent(q, principal, principal_trig, c, previous_a, a.trig);
     b.angles = nearest_equivalent(q, principal, principal_trig, c, previous_b, b.trig);
@@ -351,6 +354,20 @@ void nearest_equivalents(const Eigen::Quaterniond& q, const EulerAngles& princip
   b.angles = euler_detail::choose(euler_detail::candidates(principal.angles, c, previous_b), previous_b, b.second);
   a.trig = euler_detail::chosen_trig(principal_trig, c, a.second);
   b.trig = euler_detail::chosen_trig(principal_trig, c, b.second);
+}
+
+}  // namespace
+
+void nearest_equivalents(const Eigen::Quaterniond& q, const EulerAngles& principal, const EulerTrig& principal_trig,
+                         EulerConvention c, const Eigen::Vector3d& previous_a, const Eigen::Vector3d& previous_b,
+                         NearestTriple& a, NearestTriple& b) noexcept {
+  nearest_two(q, principal, principal_trig, c, previous_a, previous_b, a, b);
+}
+
+void nearest_equivalents(const Eigen::Quaterniond& q, EulerConvention c, const Eigen::Vector3d& previous_a,
+                         const Eigen::Vector3d& previous_b, NearestTriple& a, NearestTriple& b) noexcept {
+  const Decomposition d = decompose(q, c);
+  nearest_two(q, EulerAngles{d.angles, d.lock != Lock::None}, d.trig, c, previous_a, previous_b, a, b);
 }
 
 EulerAngles to_euler(const Eigen::Quaterniond& q, EulerConvention c, const Eigen::Vector3d& previous) noexcept {

@@ -129,6 +129,10 @@ struct NearestTriple {
 void nearest_equivalents(const Eigen::Quaterniond& q, const EulerAngles& principal, const EulerTrig& principal_trig,
                          EulerConvention c, const Eigen::Vector3d& previous_a, const Eigen::Vector3d& previous_b,
                          NearestTriple& a, NearestTriple& b) noexcept;
+// The same with the decomposition to_euler(q, c, trig) done inside (one call, its results kept in
+// registers: the setpoint's hot path): the same results bit for bit.
+void nearest_equivalents(const Eigen::Quaterniond& q, EulerConvention c, const Eigen::Vector3d& previous_a,
+                         const Eigen::Vector3d& previous_b, NearestTriple& a, NearestTriple& b) noexcept;
 
 // World-frame angular velocity from Euler rates: omega = J(angles) * d(angles)/dt.
 // det J = 0 exactly at gimbal lock.
