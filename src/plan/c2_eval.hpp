@@ -137,20 +137,6 @@ struct Coefficients {
   return m;
 }
 
-// r and its first three time derivatives at u from the coefficients c (r = sum c_k u^(k+1)) of a
-// segment of duration h [s], by Horner.
-struct Rotvec {
-  Eigen::Vector3d r, v, vd, vdd;
-};
-[[gnu::always_inline]] inline Rotvec rotvec(const std::array<Eigen::Vector3d, 5>& c, double h, double u) noexcept {
-  const Eigen::Vector3d r = u * (c[0] + u * (c[1] + u * (c[2] + u * (c[3] + u * c[4]))));
-  const Eigen::Vector3d r1 = c[0] + u * (2.0 * c[1] + u * (3.0 * c[2] + u * (4.0 * c[3] + u * 5.0 * c[4])));
-  const Eigen::Vector3d r2 = 2.0 * c[1] + u * (6.0 * c[2] + u * (12.0 * c[3] + u * 20.0 * c[4]));
-  const Eigen::Vector3d r3 = 6.0 * c[2] + u * (24.0 * c[3] + u * 60.0 * c[4]);
-  const double ih = 1.0 / h;
-  return {r, ih * r1, (ih * ih) * r2, (ih * ih * ih) * r3};
-}
-
 // The world-frame kinematics of q = e base, e = exp(r) = (C, S r) with C = cos(theta/2),
 // S = sin(theta/2) / theta, theta = |r|: the same quantities as the left-Jacobian formulas above
 // (derivatives() with a, A1, A2 negated), derived from the quaternion instead, with fewer
@@ -239,28 +225,79 @@ struct HalfAngle {
   return {cs[0], cs[1], s12[0], s12[1], kernel::estrin(half::kS3, x)};
 }
 
+// Three-vectors as {x, y} in a pair and z apart (two instructions per vector operation instead of
+// three on SSE2), for the sampling kernel below. The same arithmetic per component as Eigen's.
+namespace v3 {
+struct V {
+  simd::Pair xy;
+  double z;
+};
+[[gnu::always_inline]] inline V load(const Eigen::Vector3d& a) noexcept { return {simd::pair(a.x(), a.y()), a.z()}; }
+[[gnu::always_inline]] inline Eigen::Vector3d store(const V& a) noexcept {
+  return Eigen::Vector3d(a.xy[0], a.xy[1], a.z);
+}
+[[gnu::always_inline]] inline V operator+(const V& a, const V& b) noexcept { return {a.xy + b.xy, a.z + b.z}; }
+[[gnu::always_inline]] inline V operator-(const V& a, const V& b) noexcept { return {a.xy - b.xy, a.z - b.z}; }
+// k a, with k given in both lanes of a pair (its lane 0 scales z).
+[[gnu::always_inline]] inline V operator*(simd::Pair k, const V& a) noexcept { return {k * a.xy, k[0] * a.z}; }
+[[gnu::always_inline]] inline double dot(const V& a, const V& b) noexcept {
+  const simd::Pair p = a.xy * b.xy;
+  return (p[0] + p[1]) + a.z * b.z;
+}
+// a x b = (a_y b_z - a_z b_y, a_z b_x - a_x b_z, a_x b_y - a_y b_x): with the swapped pairs
+// (a_y, a_x), (b_y, b_x) the first two are (a_y b_z - a_z b_y, a_x b_z - a_z b_x) with the second
+// negated (exact), the third the difference of the lanes of (a_x b_y, a_y b_x). `flip` = {1, -1}.
+[[gnu::always_inline]] inline V cross(const V& a, const V& b, simd::Pair flip) noexcept {
+  const simd::Pair sa = simd::pair(a.xy[1], a.xy[0]), sb = simd::pair(b.xy[1], b.xy[0]);
+  const simd::Pair xy = (sa * simd::broadcast(b.z) - sb * simd::broadcast(a.z)) * flip;
+  const simd::Pair p = a.xy * sb;
+  return {xy, p[0] - p[1]};
+}
+// The constants the kernel scales by, in both lanes (read through simd::opaque, pair.hpp).
+inline constexpr std::array<simd::Pair, 11> kConstants = {
+    simd::broadcast(2.0),  simd::broadcast(3.0),  simd::broadcast(4.0),  simd::broadcast(5.0),
+    simd::broadcast(6.0),  simd::broadcast(12.0), simd::broadcast(20.0), simd::broadcast(24.0),
+    simd::broadcast(60.0), simd::pair(1.0, -1.0), simd::broadcast(-0.25)};
+}  // namespace v3
+
 // Segment s at u in the world frame (c2_spline.hpp, Segment): q = exp(r_w) base, omega, alpha and
-// jerk by the formulas above.
+// jerk by the formulas above, on v3 vectors; r and its first three time derivatives from the
+// coefficients c (r = sum c_k u^(k+1)) by Horner.
 [[gnu::always_inline]] inline Motion evaluate_world(const Segment& seg, double u) noexcept {
-  const Rotvec rv = rotvec(seg.c, seg.h, u);
-  const Eigen::Vector3d &r = rv.r, &v = rv.v, &vd = rv.vd, &vdd = rv.vdd;
-  const HalfAngle h = half_angle(r.squaredNorm());
-  const double y1 = 2.0 * r.dot(v), y2 = 2.0 * (v.squaredNorm() + r.dot(vd));
-  const double y3 = 2.0 * (3.0 * v.dot(vd) + r.dot(vdd));
+  using simd::broadcast;
+  using v3::V;
+  const simd::Pair* k = simd::opaque(v3::kConstants.data());  // 2, 3, 4, 5, 6, 12, 20, 24, 60, {1, -1}, -1/4
+  const V c0 = v3::load(seg.c[0]), c1 = v3::load(seg.c[1]), c2 = v3::load(seg.c[2]), c3 = v3::load(seg.c[3]),
+          c4 = v3::load(seg.c[4]);
+  const simd::Pair uu = broadcast(u);
+  const V r = uu * (c0 + uu * (c1 + uu * (c2 + uu * (c3 + uu * c4))));
+  const V r1 = c0 + uu * (k[0] * c1 + uu * (k[1] * c2 + uu * (k[2] * c3 + uu * (k[3] * c4))));
+  const V r2 = k[0] * c1 + uu * (k[4] * c2 + uu * (k[5] * c3 + uu * (k[6] * c4)));
+  const V r3 = k[4] * c2 + uu * (k[7] * c3 + uu * (k[8] * c4));
+  const double ih = 1.0 / seg.h, ih2 = ih * ih;
+  const V v = broadcast(ih) * r1, vd = broadcast(ih2) * r2, vdd = broadcast(ih2 * ih) * r3;
+  const HalfAngle h = half_angle(v3::dot(r, r));
+  const double y1 = 2.0 * v3::dot(r, v), y2 = 2.0 * (v3::dot(v, v) + v3::dot(r, vd));
+  const double y3 = 2.0 * (3.0 * v3::dot(v, vd) + v3::dot(r, vdd));
   const double C = h.c, S = h.s, y11 = y1 * y1, y111 = y11 * y1, y12 = y1 * y2;
   const double t1 = h.s1 * y1, t2 = h.s2 * y11 + h.s1 * y2, t3 = h.s3 * y111 + 3.0 * h.s2 * y12 + h.s1 * y3;
-  const double c1 = -0.25 * (S * y1), c2 = -0.25 * (h.s1 * y11 + S * y2);
-  const double c3 = -0.25 * (h.s2 * y111 + 3.0 * h.s1 * y12 + S * y3);
-  const double cs = C * S, ss = S * S;
-  const Eigen::Vector3d vr = v.cross(r), vdr = vd.cross(r), vddr = vdd.cross(r), vdv = vd.cross(v);
+  const double c1s = -0.25 * (S * y1), c2s = -0.25 * (h.s1 * y11 + S * y2);
+  const double c3s = -0.25 * (h.s2 * y111 + 3.0 * h.s1 * y12 + S * y3);
+  // The coefficients times 2 (omega = 2 vec(e' e^*), ...; exact).
+  const double cs = 2.0 * (C * S), ss = 2.0 * (S * S);
+  const simd::Pair flip = k[9];
+  const V vr = v3::cross(v, r, flip), vdr = v3::cross(vd, r, flip);
   Motion m;
-  m.omega = 2.0 * ((C * t1 - c1 * S) * r + cs * v - ss * vr);
-  m.alpha = 2.0 * ((C * t2 - c2 * S) * r + (2.0 * C * t1) * v + cs * vd - (2.0 * S * t1) * vr - ss * vdr);
-  m.jerk = 2.0 * ((C * t3 - c3 * S + c1 * t2 - c2 * t1) * r + (3.0 * C * t2 + 2.0 * c1 * t1 - c2 * S) * v +
-                  (3.0 * C * t1 + c1 * S) * vd + cs * vdd - (2.0 * (S * t2 + t1 * t1)) * vr - (4.0 * S * t1) * vdr -
-                  ss * (vddr + vdv));
+  m.omega = v3::store(broadcast(2.0 * (C * t1 - c1s * S)) * r + broadcast(cs) * v - broadcast(ss) * vr);
+  m.alpha = v3::store(broadcast(2.0 * (C * t2 - c2s * S)) * r + broadcast(4.0 * C * t1) * v + broadcast(cs) * vd -
+                      broadcast(4.0 * S * t1) * vr - broadcast(ss) * vdr);
+  const V tail = v3::cross(vdd, r, flip) + v3::cross(vd, v, flip);
+  m.jerk = v3::store(broadcast(2.0 * (C * t3 - c3s * S + c1s * t2 - c2s * t1)) * r +
+                     broadcast(2.0 * (3.0 * C * t2 + 2.0 * c1s * t1 - c2s * S)) * v +
+                     broadcast(2.0 * (3.0 * C * t1 + c1s * S)) * vd + broadcast(cs) * vdd -
+                     broadcast(4.0 * (S * t2 + t1 * t1)) * vr - broadcast(8.0 * S * t1) * vdr - broadcast(ss) * tail);
   // q = e base by components, e = (C, S r).
-  const double ew = C, ex = S * r.x(), ey = S * r.y(), ez = S * r.z();
+  const double ew = C, ex = S * r.xy[0], ey = S * r.xy[1], ez = S * r.z;
   const double bw = seg.base.w(), bx = seg.base.x(), by = seg.base.y(), bz = seg.base.z();
   m.q = Eigen::Quaterniond(ew * bw - ex * bx - ey * by - ez * bz, ew * bx + ex * bw + ey * bz - ez * by,
                            ew * by - ex * bz + ey * bw + ez * bx, ew * bz + ex * by - ey * bx + ez * bw);
