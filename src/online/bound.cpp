@@ -128,10 +128,8 @@ Peaks bound_of(const Iv3& r, const Iv3& v, const Iv3& w, const Iv3& z) noexcept 
   const double bd = k.B1 * theta * V;  // |b'|
   const double app = k.A2 * theta * theta * V * V + k.A1 * (V * V + theta * W);
   const double bpp = k.B2 * theta * theta * V * V + k.B1 * (V * V + theta * W);
-  const double jp_w = rho_w * V * k1 + mu * eps;
-  const double jpp_v = app * rho + k.a * mu + bpp * theta * rho + 2.0 * bd * V * rho + k.b * (W * rho + theta * mu);
-  const double cross_term = mu + eps * (rho * W + V * rho_w) + eps * eps * rho * rho_w + V * V * rho * k1;
-  b.jerk = Z + 2.0 * jp_w + jpp_v + cross_term;
+  // The world-frame jerk J_l z + 2 J_l' w + J_l'' v, its v x w terms collected (bound.hpp).
+  b.jerk = Z + eps * mu + 2.0 * rho_w * V * k1 + (app + bpp * theta + 2.0 * bd * V + k.b * W) * rho;
   return b;
 }
 

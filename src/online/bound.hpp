@@ -17,9 +17,22 @@
 //   |omega|^2 = |J v|^2 = V^2 - (1 - sigma^2) |v_perp|^2 <= V^2 - (1 - sigma(theta_lo)^2) (rho_lo / theta)^2
 //              (sigma = 2 sin(theta/2) / theta, the singular value of J across r; |v_perp| = rho / theta)
 //   |alpha| <= W + rho V k1                                      (|J' v| <= rho V k1)
-//   |jerk| <= Z + 2 (rho_w V k1 + mu (1/2 + theta/6))              (2 |J' w|)
-//            + |a''| rho + mu/2 + |b''| theta rho + theta V^2 rho / 30 + (W rho + theta mu) / 6   (|J'' v|)
-//            + mu + (1/2 + theta/6)(rho W + V rho_w) + (1/2 + theta/6)^2 rho rho_w + V^2 rho k1  (|omega x alpha|)
+// The jerk is bounded in the world frame, where it has no omega x alpha term. The chart motion
+// q_T Exp(r) is Exp(R_T r) q_T with R_T fixed, so with the left Jacobian J_l(r) = I + a K + b K^2
+// (K = [r]x, the same a and b; Barfoot sec. 7.1.5) world omega = J_l v, world alpha = J_l w + J_l' v
+// and world jerk = J_l z + 2 J_l' w + J_l'' v (the norms and cross products are those of r, v, w, z:
+// R_T M is orthonormal). Written out, with K' = [v]x, K'' = [w]x (and K' K' v = K K' v = 0):
+//   2 J_l' w = 2a' r x w + 2a v x w + 2b' K^2 w + 2b (r x (v x w) + v x (r x w))
+//   J_l'' v  = a'' r x v + a w x v + b'' K^2 v + 2b' v x (r x v) + b (r x (w x v) + w x (r x v))
+// The v x w terms are collected before norms are taken (2a v x w + a w x v = a v x w, and
+// 2b r x (v x w) + b r x (w x v) = b r x (v x w)); the others are bounded one by one:
+//   |jerk| <= Z + mu (a + b theta) + 2 rho_w V k1 + (|a''| + |b''| theta + 2 |b'| V + b W) rho.
+// At r = 0 this is Z + mu / 2, and the jerk there is z + (v x w) / 2 (generator.hpp's
+// "(omega x alpha) / 2"): the bound is attained when z is along v x w. The body-frame form
+// R^T jerk = J z + 2 J' w + J'' v + omega x alpha, bounded term by term as before session 7, gave
+// Z + 5 mu / 2 there (3.4 times this bound at some states, measured). tests/online/bound_test.cpp
+// checks the bound against the exact jerk of c2::rotvec_motion on random states and its
+// exactness at r = 0.
 // Every curvature term carries rho, rho_w or mu: on a line through the target all vanish and the
 // bounds are the chart's |x'|, |x''|, |x'''| exactly. Where theta exceeds pi the coefficients are
 // bounded by their closed forms with |sin|, |cos| <= 1 (a <= 2/theta^2, b <= (theta+1)/theta^3,

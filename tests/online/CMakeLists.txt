@@ -15,3 +15,6 @@ rotrax_add_test(rotrax_online_generator_allocation_test SOURCES generator_alloca
 if(TARGET rotrax_bench)
   target_sources(rotrax_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/bench/bench_online.cpp)
 endif()
+# White box: the certificate's bound at single chart states (src/online/bound.hpp).
+rotrax_add_test(rotrax_online_bound_test SOURCES bound_test.cpp)
+target_include_directories(rotrax_online_bound_test PRIVATE ${PROJECT_SOURCE_DIR}/src/online)
