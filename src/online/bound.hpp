@@ -30,7 +30,8 @@
 // At r = 0 this is Z + mu / 2, and the jerk there is z + (v x w) / 2 (generator.hpp's
 // "(omega x alpha) / 2"): the bound is attained when z is along v x w. The body-frame form
 // R^T jerk = J z + 2 J' w + J'' v + omega x alpha, bounded term by term as before session 7, gave
-// Z + 5 mu / 2 there (3.4 times this bound at some states, measured). tests/online/bound_test.cpp
+// Z + 5 mu / 2 there; on 2e5 random states it was 2.6 times this bound at the median, up to 5
+// times (scratch harness, session 7). tests/online/bound_test.cpp
 // checks the bound against the exact jerk of c2::rotvec_motion on random states and its
 // exactness at r = 0.
 // Every curvature term carries rho, rho_w or mu: on a line through the target all vanish and the
