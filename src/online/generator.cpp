@@ -259,12 +259,7 @@ Result Generator::update(const State& current, const Target& target) noexcept {
     detail::Stop& stop = stops_[1 - stop_index_];
     detail::StopPeaks sp;
     if (!detail::plan_stop(q0, current.omega, current.alpha, A, J, stop, sp)) return Result::uncertified;
-    if (!(sp.omega <= limit.omega && sp.alpha <= limit.alpha && sp.jerk <= limit.jerk)) return Result::uncertified;
-    Eigen::Quaterniond qb = stop.qs;
-    if (stop.brake.n > 0) qb = from_rotvec(stop.brake.p[stop.brake.n] * stop.n) * stop.qs;
-    if (qT.dot(qb) < 0.0) qT.coeffs() = -qT.coeffs();
     const detail::Peaks rest_limit{V * (1.0 + kTol), A * (1.0 + kTol), J * (1.0 + kTol)};
-    Eigen::Quaterniond q_chart = qT;
     Eigen::Vector3d w_chart = omega_T;
     stop.spin.n = 0;
     const double wT = omega_T.norm();
@@ -274,10 +269,16 @@ Result Generator::update(const State& current, const Target& target) noexcept {
       stop.spin_axis = omega_T / wT;
       detail::plan_velocity_change(0.0, 0.0, wT, A, J, stop.spin);
       stop.q_pre = from_rotvec(-stop.spin.p[stop.spin.n] * stop.spin_axis) * qT;
-      if (stop.q_pre.dot(qb) < 0.0) stop.q_pre.coeffs() = -stop.q_pre.coeffs();
-      q_chart = stop.q_pre;
       w_chart = Eigen::Vector3d::Zero();
     }
+    // The brake may cruise on to the point of its circle nearest the chart's goal (stop.hpp).
+    (void)detail::aim_brake(stop, wT > 0.0 ? stop.q_pre : qT, V, A, J, sp);
+    if (!(sp.omega <= limit.omega && sp.alpha <= limit.alpha && sp.jerk <= limit.jerk)) return Result::uncertified;
+    Eigen::Quaterniond qb = stop.qs;
+    if (stop.brake.n > 0) qb = from_rotvec(stop.brake.p[stop.brake.n] * stop.n) * stop.qs;
+    if (qT.dot(qb) < 0.0) qT.coeffs() = -qT.coeffs();
+    if (wT > 0.0 && stop.q_pre.dot(qb) < 0.0) stop.q_pre.coeffs() = -stop.q_pre.coeffs();
+    const Eigen::Quaterniond q_chart = wT > 0.0 ? stop.q_pre : qT;
     if (!plan_chart(qb, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), q_chart, w_chart, limits_, rest_limit,
                     kAttempts, plan)) {
       return Result::uncertified;

@@ -168,6 +168,25 @@ bool plan_profile(const Request& r, Profile& out) noexcept {
   return std::isfinite(out.t[out.n]) && std::isfinite(out.p[out.n]);
 }
 
+bool plan_cruise_profile(const Request& r, double vc, Profile& out) noexcept {
+  const Candidate c = evaluate(r, vc);
+  const double cruise = (r.pT - r.p0 - c.distance) / vc;
+  if (!(cruise >= 0.0) || !std::isfinite(cruise)) return false;
+  build(r, c, vc, cruise, out);
+  return std::isfinite(out.t[out.n]) && std::isfinite(out.p[out.n]);
+}
+
+double rest_to_rest_time(double d, double V, double A, double J) noexcept {
+  // Acceleration to vp and back to rest takes T_a(vp) = vp / A + A / J (vp >= A^2 / J) or
+  // 2 sqrt(vp / J), over vp T_a(vp); the cruise at V covers the rest (profile.hpp).
+  const auto accel = [&](double vp) { return vp >= A * A / J ? vp / A + A / J : 2.0 * std::sqrt(vp / J); };
+  if (d <= 0.0) return 0.0;
+  if (d >= V * accel(V)) return d / V + accel(V);
+  const double vp = d >= 2.0 * A * A * A / (J * J) ? 0.5 * A * (std::sqrt(A * A / (J * J) + 4.0 * d / A) - A / J)
+                                                   : std::cbrt(0.25 * d * d * J);
+  return 2.0 * accel(vp);
+}
+
 void plan_velocity_change(double v0, double a0, double v1, double A, double J, Profile& out) noexcept {
   const Change c = velocity_change(v0, a0, v1, A, J);
   out = Profile{};

@@ -46,6 +46,16 @@ bool plan_profile(const Request& r, Profile& out) noexcept;
 // position profile, see above), as a profile from p = 0 that ends at v1 and then moves at v1.
 void plan_velocity_change(double v0, double a0, double v1, double A, double J, Profile& out) noexcept;
 
+// The position profile of `r` through the cruise velocity vc (r.vlo <= vc <= r.vhi, vc != 0): the
+// velocity change to vc, a cruise that covers the rest of the distance, the change to r.vT. False
+// (out untouched) when the two changes alone overshoot the distance (the cruise would run
+// backwards) or a value is not finite. Closed form, no root search.
+bool plan_cruise_profile(const Request& r, double vc, Profile& out) noexcept;
+
+// The duration of the time-optimal rest-to-rest profile over the distance d >= 0 (the double S;
+// the closed form of plan_profile's rest-to-rest case).
+[[nodiscard]] double rest_to_rest_time(double d, double V, double A, double J) noexcept;
+
 // State and jerk of a profile at t (>= 0); past its end it moves at its final velocity.
 struct Sample {
   double p, v, a, j;

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <numbers>
 
 #include "profile.hpp"
 #include "rotrax/math/rotation.hpp"
@@ -199,6 +200,45 @@ bool plan_stop(const Eigen::Quaterniond& q0, const Eigen::Vector3d& omega0, cons
   }
   out.duration = out.tau + out.brake.duration();
   return std::isfinite(out.duration) && out.qs.coeffs().allFinite() && std::isfinite(out.brake.p[out.brake.n]);
+}
+
+bool aim_brake(Stop& s, const Eigen::Quaterniond& goal, double V, double A, double J, StopPeaks& peaks) noexcept {
+  if (s.brake.n == 0) return false;
+  const double w = s.brake.v[0], brake_angle = s.brake.p[s.brake.n];
+  if (!(w > 0.0 && w <= V * (1.0 + 1e-10))) return false;  // (a start outside the limits brakes at once)
+  const Eigen::Quaterniond g = goal.normalized() * s.qs.conjugate();
+  const double c = g.w(), sn = s.n.dot(g.vec());
+  const auto angle_at = [&](double phi) {
+    return 2.0 * std::acos(std::min(1.0, std::abs(std::cos(0.5 * phi) * c + std::sin(0.5 * phi) * sn)));
+  };
+  constexpr double kTwoPi = 2.0 * std::numbers::pi;
+  const double nearest = 2.0 * std::atan2(sn, c);
+  const double phi = nearest + kTwoPi * std::ceil((brake_angle - nearest) / kTwoPi);
+  double best = s.brake.duration() + rest_to_rest_time(angle_at(brake_angle), V, A, J);
+  const double rest = rest_to_rest_time(angle_at(phi), V, A, J);
+  Request r;
+  r.v0 = w;
+  r.pT = phi;
+  r.vlo = -V;
+  r.vhi = V;
+  r.A = A;
+  r.J = J;
+  Profile candidate, chosen;
+  double vc_chosen = 0.0;
+  for (const double vc : {w, V}) {
+    if (plan_cruise_profile(r, vc, candidate) && candidate.duration() + rest < best) {
+      best = candidate.duration() + rest;
+      chosen = candidate;
+      vc_chosen = vc;
+    }
+  }
+  if (vc_chosen == 0.0) return false;
+  s.brake = chosen;
+  s.duration = s.tau + s.brake.duration();
+  peaks.omega = std::max(peaks.omega, vc_chosen);
+  for (int k = 0; k <= s.brake.n; ++k) peaks.alpha = std::max(peaks.alpha, std::abs(s.brake.a[k]));
+  peaks.jerk = std::max(peaks.jerk, J);
+  return true;
 }
 
 State sample_stop(const Stop& s, double t) noexcept {

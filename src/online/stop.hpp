@@ -33,6 +33,20 @@
 // q = Exp(phi(t) n) q_s, phi the time-optimal 1-D velocity change |omega_s| -> 0 (profile.hpp):
 // omega = phi' n, alpha = phi'' n, jerk = phi''' n exactly, |omega| decreasing, |alpha| <= A,
 // |jerk| <= J. It ends at rest, from where the chart plan is on the line through the target.
+//
+// Aimed brake (aim_brake, session 7): the brake may instead cruise on, about the same axis n, to
+// the point of its great circle nearest the chart plan's goal g (the target, or q_pre) and brake
+// there. Exp(phi n) q_s is nearest g where |cos(phi/2) c + sin(phi/2) s| is largest (c, s the scalar
+// part of g q_s^-1 and its vector part along n): phi/2 = atan2(s, c) mod pi, so phi is periodic in
+// 2 pi; the first such phi at or past the brake's own angle is taken. The profile there is a
+// cruise at |omega_s| then the brake, or the velocity change up to V, a cruise at V and the
+// brake (profile.hpp, plan_cruise_profile: closed forms); it is kept only when it and the
+// rest-to-rest that follows (the double S over the remaining angle: the chart plan from rest on
+// a line is exactly that) are faster than the brake alone and its rest-to-rest. Its peaks are
+// exact as the brake's: |omega| <= max(|omega_s|, V) = V (it is not used when |omega_s| > V,
+// a start outside the limits), |alpha| <= A, |jerk| <= J, all about the fixed axis n, and it
+// ends at rest. Nothing else changes: q = Exp(phi(t) n) q_s, sampled and bounded (window.cpp,
+// profile_peaks) as the brake.
 #pragma once
 
 #include "rotrax/online/generator.hpp"
@@ -51,6 +65,10 @@ struct StopPeaks {
 // integration would exceed kIntegrationTol or a value is not finite.
 [[nodiscard]] bool plan_stop(const Eigen::Quaterniond& q0, const Eigen::Vector3d& omega0, const Eigen::Vector3d& alpha0,
                              double A, double J, Stop& out, StopPeaks& peaks) noexcept;
+
+// Replaces the brake of `s` by the aimed brake above when that is faster (goal: the chart plan's
+// goal, either sign; V, A, J the limits); updates s.duration and `peaks`. True when it did.
+bool aim_brake(Stop& s, const Eigen::Quaterniond& goal, double V, double A, double J, StopPeaks& peaks) noexcept;
 
 // The state at t in [0, out.duration] (clamped); the end orientation (rest) at t >= duration.
 [[nodiscard]] State sample_stop(const Stop& s, double t) noexcept;

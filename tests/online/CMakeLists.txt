@@ -18,3 +18,6 @@ endif()
 # White box: the certificate's bound at single chart states (src/online/bound.hpp).
 rotrax_add_test(rotrax_online_bound_test SOURCES bound_test.cpp)
 target_include_directories(rotrax_online_bound_test PRIVATE ${PROJECT_SOURCE_DIR}/src/online)
+# White box: the fallback's aimed brake (src/online/stop.hpp, aim_brake).
+rotrax_add_test(rotrax_online_aim_test SOURCES aim_test.cpp)
+target_include_directories(rotrax_online_aim_test PRIVATE ${PROJECT_SOURCE_DIR}/src/online)

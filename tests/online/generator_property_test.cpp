@@ -31,8 +31,15 @@ TEST(OnlineGeneratorProperty, every_case_is_certified_within_the_limits_or_names
   std::map<online::Result, std::size_t> seen;
   std::size_t rest_cases = 0, inside_cases = 0, stopped = 0;
   std::vector<double> ratios, ratios_from_rest, ratios_both;
-  std::size_t change_larger = 0;
-  std::array<std::vector<double>, 4> by_class;
+  std::size_t change_larger = 0, return_larger = 0;
+  std::array<std::vector<double>, 4> by_class, by_class_proven;
+  struct Worst {
+    double ratio;
+    std::size_t n;
+    int cls;
+    double side, angle, reference, change, back, duration;
+  };
+  std::vector<Worst> worst;
   double worst_omega = 0.0, worst_alpha = 0.0, worst_jerk = 0.0;
   for (std::size_t n = 0; n < count; ++n) {
     const Case c = random_case(rng);
@@ -79,6 +86,17 @@ TEST(OnlineGeneratorProperty, every_case_is_certified_within_the_limits_or_names
         const double change = velocity_change_bound(c.start, omega_T, c.limits);
         ratios_both.push_back(g.duration() / std::max(reference, change));
         if (change > reference) ++change_larger;
+        // The two proven bounds hold for this plan too (both are proofs; 1e-6 for the limits'
+        // certified slack of 1e-10 and the rounding of the bounds).
+        const double back = return_bound(c.start, c.target.q, c.target.omega, c.limits);
+        ASSERT_GE(g.duration(), change * (1 - 1e-6));
+        ASSERT_GE(g.duration(), back * (1 - 1e-6));
+        if (back > std::max(reference, change)) ++return_larger;
+        const int cls = g.certificate().stopped ? (side < 0.1 ? 1 : (side < 0.5 ? 2 : 3)) : 0;
+        const double proven = g.duration() / std::max({reference, change, back});
+        by_class_proven[cls].push_back(proven);
+        worst.push_back(
+            {proven, n, cls, side, angular_distance(c.start.q, c.target.q), reference, change, back, g.duration()});
       }
     }
     const Peaks p = sampled_peaks(g, samples);
@@ -125,6 +143,22 @@ TEST(OnlineGeneratorProperty, every_case_is_certified_within_the_limits_or_names
   print("  fallback, sideways share >= 0.5", by_class[3]);
   print("ok plans, duration / max(reference, velocity-change bound)", ratios_both);
   std::printf("  (the velocity-change bound is the larger in %zu)\n", change_larger);
+  std::vector<double> proven_all;
+  for (const auto& v : by_class_proven) proven_all.insert(proven_all.end(), v.begin(), v.end());
+  print("ok plans, duration / max(reference, velocity-change bound, return bound)", proven_all);
+  std::printf("  (the return bound is the largest in %zu)\n", return_larger);
+  print("  chart plan alone", by_class_proven[0]);
+  print("  fallback, sideways share of omega_0 < 0.1", by_class_proven[1]);
+  print("  fallback, sideways share 0.1 .. 0.5", by_class_proven[2]);
+  print("  fallback, sideways share >= 0.5", by_class_proven[3]);
+  std::sort(worst.begin(), worst.end(), [](const Worst& a, const Worst& b) { return a.ratio > b.ratio; });
+  for (std::size_t i = 0; i < std::min<std::size_t>(5, worst.size()); ++i) {
+    const Worst& w = worst[i];
+    std::printf(
+        "  worst %zu: case %zu, %.3f x, class %d, sideways %.2f, angle %.3g rad, duration %.4g s, reference %.4g, "
+        "velocity change %.4g, return %.4g\n",
+        i + 1, w.n, w.ratio, w.cls, w.side, w.angle, w.duration, w.reference, w.change, w.back);
+  }
   print("ok plans, duration / 1-D optimum over the angle from rest (the session-4 figure)", ratios_from_rest);
   EXPECT_GT(rest_cases, 0U);
 }

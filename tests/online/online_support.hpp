@@ -271,4 +271,86 @@ inline double velocity_change_bound(const State& start, const Eigen::Vector3d& o
       .time;
 }
 
+// The time-optimal 1-D motion from (x0, v0) to (0, v1) with |x''| <= A and |x'| <= V (|v0|,
+// |v1| <= V), no jerk limit (so a lower bound of every jerk-limited one): bang-bang, a at +A then
+// -A (s = +1) or the mirror (s = -1). With D = -s x0, w0 = s v0, w1 = s v1 the peak is
+// vp = sqrt(A D + (w0^2 + w1^2) / 2), feasible when vp >= max(w0, w1); then T = (2 vp - w0 - w1) / A,
+// or with vp capped at V a cruise over the rest of D. The optimum is the faster feasible one (one
+// of the two always is).
+inline double double_integrator_time(double x0, double v0, double v1, double A, double V) {
+  double best = INFINITY;
+  for (const double s : {1.0, -1.0}) {
+    const double D = -s * x0, w0 = s * v0, w1 = s * v1;
+    const double vp2 = A * D + 0.5 * (w0 * w0 + w1 * w1);
+    if (vp2 < 0.0) continue;
+    const double vp = std::sqrt(vp2);
+    if (vp < std::max(w0, w1) * (1.0 - 1e-12) - 1e-300) continue;
+    const double T = vp <= V ? (2.0 * vp - w0 - w1) / A
+                             : (2.0 * V - w0 - w1) / A + (D - (2.0 * V * V - w0 * w0 - w1 * w1) / (2.0 * A)) / V;
+    best = std::min(best, T);
+  }
+  return best;
+}
+
+// A third lower bound, a proof on SO(3): the return from a sideways start. Let
+// g(t) = q(t) q_T^-1 (unit quaternion, sign with g_w(0) >= 0). With world omega and alpha,
+// g' = (0, omega) g / 2 and, since (0, omega)(0, omega) = (-|omega|^2, 0),
+// g'' = (0, alpha) g / 2 - |omega|^2 g / 4. For a fixed unit p let y = 2 p.vec(g) (2 sin(d/2) for
+// p along the axis to the target, d the angle). Then y' = p.vec((0, omega) g), so |y'| <= |omega| <= V,
+// and y'' = p.vec((0, alpha) g) - (|omega|^2 / 4) y, so |y''| <= A + V^2 |y| / 4 (|vec(x g)| <= |x|).
+// At the end g = +-1 and omega = omega_T: y = 0, y' = +-p.omega_T (the sign unknown: the faster of
+// the two is taken). While |y| <= Y, |y''| <= A + V^2 Y / 4, so the motion takes at least
+// double_integrator_time(y0, y0', y'(T), A + V^2 Y / 4, V); if |y| passes Y it takes at least
+// (2 Y - |y0|) / V (out to Y and back at |y'| <= V). So T >= the smaller of the two, for every
+// Y >= |y0|; |y| <= 2 always, so at Y = 2 only the first counts. The larger of those over Y
+// (bisection for the crossing: the first decreases in Y, the second increases) and over the
+// directions p (to the target, omega_0, omega_0 across it, and 7 fixed ones) is the bound. It
+// holds the cost of a sideways start that the reference ignores: at the target moving sideways
+// at w towards a target at rest, the reference is 0 and the velocity-change bound about w / A;
+// this one is about (1 + sqrt 2) w / A (brake, then come back over the drift w^2 / (2 A)).
+inline double return_bound(const State& start, const Eigen::Quaterniond& qT, const Eigen::Vector3d& omega_T,
+                           const online::Limits& l) {
+  Eigen::Quaterniond g = start.q.normalized() * qT.normalized().conjugate();
+  if (g.w() < 0.0) g.coeffs() = -g.coeffs();
+  const double V = l.max_velocity, A = std::max(l.max_acceleration, start.alpha.norm());
+  const Eigen::Vector3d& w = start.omega;
+  const Eigen::Quaterniond wg = Eigen::Quaterniond(0.0, w.x(), w.y(), w.z()) * g;  // (0, omega) g
+  const Eigen::Vector3d across = g.vec().norm() > 0.0
+                                     ? Eigen::Vector3d(w - w.dot(g.vec().normalized()) * g.vec().normalized())
+                                     : Eigen::Vector3d::Zero();
+  const std::array<Eigen::Vector3d, 10> dirs{g.vec(),
+                                             w,
+                                             across,
+                                             Eigen::Vector3d::UnitX(),
+                                             Eigen::Vector3d::UnitY(),
+                                             Eigen::Vector3d::UnitZ(),
+                                             Eigen::Vector3d(1, 1, 1),
+                                             Eigen::Vector3d(1, -1, 1),
+                                             Eigen::Vector3d(1, 1, -1),
+                                             Eigen::Vector3d(-1, 1, 1)};
+  double best = 0.0;
+  for (Eigen::Vector3d p : dirs) {
+    if (!(p.norm() > 0.0)) continue;
+    p.normalize();
+    const double y0 = 2.0 * p.dot(g.vec()), v0 = std::clamp(p.dot(wg.vec()), -V, V);
+    const double v1 = std::min(std::abs(p.dot(omega_T)), V);
+    const auto inside = [&](double Y) {
+      const double a = A + V * V * Y / 4.0;
+      return std::min(double_integrator_time(y0, v0, v1, a, V), double_integrator_time(y0, v0, -v1, a, V));
+    };
+    const auto escape = [&](double Y) { return (2.0 * Y - std::abs(y0)) / V; };
+    double b = inside(2.0);
+    double lo = std::abs(y0), hi = 2.0;
+    if (lo < hi && inside(lo) >= escape(lo)) {
+      for (int it = 0; it < 60; ++it) {
+        const double m = 0.5 * (lo + hi);
+        (inside(m) >= escape(m) ? lo : hi) = m;
+      }
+      b = std::max(b, std::min(inside(lo), escape(lo)));
+    }
+    best = std::max(best, b);
+  }
+  return best;
+}
+
 }  // namespace rotrax::test

@@ -37,7 +37,9 @@
 // target, or |omega x alpha| large against J: at the chart origin the SO(3) jerk is
 // e''' + (omega x alpha)/2, so every chart plan with |e'''| <= J truly exceeds J there): stop in
 // the world frame (alpha to 0 at constant world jerk, q integrated by a sixth-order Magnus method
-// to 1e-9 rad per rad swept; then a brake about a fixed axis), whose peaks are exact; then the chart plan from
+// to 1e-9 rad per rad swept; then a brake about a fixed axis, which may first cruise on about that
+// axis to the point of its great circle nearest the goal when that is faster overall: stop.hpp,
+// aim_brake), whose peaks are exact; then the chart plan from
 // rest, which is on the line through the target (exact); for a moving target that plan goes to
 // q_pre behind the target on its great circle and a 1-D spin-up about the target's axis ends at
 // (q_T, omega_T). Every start within the limits gets a certified plan this way.
