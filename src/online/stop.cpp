@@ -216,6 +216,8 @@ bool aim_brake(Stop& s, const Eigen::Quaterniond& goal, double V, double A, doub
   const double phi = nearest + kTwoPi * std::ceil((brake_angle - nearest) / kTwoPi);
   double best = s.brake.duration() + rest_to_rest_time(angle_at(brake_angle), V, A, J);
   const double rest = rest_to_rest_time(angle_at(phi), V, A, J);
+  // Any motion from (0, w) to (phi, 0) takes at least the brake alone and phi / V.
+  if (!(std::max(s.brake.duration(), phi / V) + rest < best)) return false;
   Request r;
   r.v0 = w;
   r.pT = phi;
