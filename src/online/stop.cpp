@@ -215,7 +215,8 @@ bool aim_brake(Stop& s, const Eigen::Quaterniond& goal, double V, double A, doub
   const double nearest = 2.0 * std::atan2(sn, c);
   const double phi = nearest + kTwoPi * std::ceil((brake_angle - nearest) / kTwoPi);
   double best = s.brake.duration() + rest_to_rest_time(angle_at(brake_angle), V, A, J);
-  const double rest = rest_to_rest_time(angle_at(phi), V, A, J);
+  // At phi the scalar part is largest, sqrt(c^2 + s^2) (phi / 2 = atan2(s, c) mod pi).
+  const double rest = rest_to_rest_time(2.0 * std::acos(std::min(1.0, std::sqrt(c * c + sn * sn))), V, A, J);
   // Any motion from (0, w) to (phi, 0) takes at least the brake alone and phi / V.
   if (!(std::max(s.brake.duration(), phi / V) + rest < best)) return false;
   Request r;
