@@ -1,5 +1,5 @@
-// Joint rate limits in the time warp (joint_timing.hpp): collocation lines, the sampled check and
-// the tightening rounds.
+// Joint rate limits in the timing (joint_timing.hpp): collocation lines, the certified check and
+// the tightening rounds of the warp, and the scale of a whole segment.
 #include "joint_timing.hpp"
 
 #include <algorithm>
@@ -17,14 +17,16 @@ namespace rotrax {
 namespace {
 
 constexpr std::size_t kCollocation = 4;  // collocation intervals per grid interval (5 points)
-constexpr std::size_t kSamples = 8;      // check samples per grid interval, between them (else 2 M)
 constexpr double kPerScale = 8.0;        // collocation intervals per singularity-sine of turning
 constexpr std::size_t kMaxCollocation = 512;
 constexpr int kRounds = 16;  // tightening rounds before giving up
-// A grid interval whose samples come within kSlack / 2 of a limit (or exceed it) by the ratio rho
-// is tightened by rho (1 + kSlack): the slack covers what lies between its samples.
+// The collocation lines start kSlack below the limits (room for what lies between the points);
+// a grid interval whose certified ratio rho exceeds 1 is tightened by rho (1 + kSlack).
 constexpr double kSlack = 2e-3;
-constexpr double kTighten = 1.0 / (1.0 + 0.5 * kSlack);
+// The certificates: decided against the limit (ratio 1), or refined until the bound is within
+// kTol of the attained value (then it is what a segment is scaled or an interval tightened by).
+constexpr double kTol = 1e-3;
+constexpr double kSineOfMargin = 0.9999998 * kGimbalLockMargin;  // sin(1e-3) = 1e-3 (1 - 1.7e-7)
 
 std::string num(double v) {
   char buf[32];
@@ -52,57 +54,35 @@ struct Colloc {
   std::array<double, 3> v{}, a{};
 };
 
-// Ratio of the joints' rates at a state to their limits: max over joints of |v| / V and
-// sqrt(|acc| / A) (what a uniform slow-down would have to divide the rate by).
-double joint_ratio(const JointRateLimits& j, const ChainRates& r) {
-  double rho = 0.0;
-  for (std::size_t i = 0; i < j.joints; ++i) {
-    const auto k = static_cast<Eigen::Index>(i);
-    if (j.velocity[i] > 0.0) rho = std::max(rho, std::abs(r.rate[k]) / j.velocity[i]);
-    if (j.acceleration[i] > 0.0) rho = std::max(rho, std::sqrt(std::abs(r.accel[k]) / j.acceleration[i]));
-  }
-  return rho;
+joint_bounds::RatioQuery query() {
+  joint_bounds::RatioQuery q;
+  q.limit = 1.0;
+  q.rel_tol = kTol;
+  q.singular_below = kSineOfMargin;
+  return q;
 }
 
-// The largest joint_ratio at `count` samples strictly inside plan times [t0, t1] of trajectory tr,
-// grid interval i of K (for messages).
-double sampled_ratio(const Trajectory& tr, const JointRateLimits& j, double t0, double t1, std::size_t count,
-                     std::size_t i, std::size_t k) {
-  double rho = 0.0;
-  for (std::size_t c = 0; c < count; ++c) {
-    const double v = (static_cast<double>(c) + 0.5) / static_cast<double>(count);
-    const State st = tr.at(t0 + v * (t1 - t0));
-    ChainRates r;
-    if (!chain_rates(j.chain, st.q, st.omega, st.alpha, r)) {
-      singular(j, i / k, (static_cast<double>(i % k) + v) / static_cast<double>(k), r.sine);
-    }
-    rho = std::max(rho, joint_ratio(j, r));
+// A certified ratio, or the refusal: singular (u in segment n, or in grid interval i of K) or not certified.
+double checked(const joint_bounds::RatioResult& r, const JointRateLimits& j, std::size_t n, double u) {
+  if (r.singular) singular(j, n, u, r.sine);
+  if (!std::isfinite(r.upper)) {
+    throw PlanError(where(n, u) + ": the joint rates could not be bounded there (the path comes within " +
+                    num(std::asin(std::min(1.0, r.sine))) +
+                    " rad of the mount's singularity); move a waypoint away from it");
   }
-  return rho;
+  return r.upper;
 }
 
 }  // namespace
 
-bool joints_within(const Trajectory& tr, const JointRateLimits& joints, std::size_t k) {
-  const auto& kt = tr.knot_times();
-  for (std::size_t n = 0; n + 1 < kt.size(); ++n) {
-    const double h = (kt[n + 1] - kt[n]) / static_cast<double>(k);
-    for (std::size_t j = 0; j < k; ++j) {
-      const double t0 = kt[n] + static_cast<double>(j) * h;
-      // As the collocation: more samples where the path turns much for its distance from the singularity.
-      double sine = 1.0, turn = 0.0;
-      for (int e = 0; e < 2; ++e) {
-        const State st = tr.at(t0 + e * h);
-        ChainRates r;
-        (void)chain_rates(joints.chain, st.q, st.omega, st.alpha, r);
-        sine = std::min(sine, r.sine);
-        turn = std::max(turn, st.omega.norm() * h);
-      }
-      const double want = std::ceil(2.0 * kPerScale * turn / std::max(sine, kGimbalLockMargin));
-      const auto count =
-          static_cast<std::size_t>(std::clamp(want, static_cast<double>(kSamples), 2.0 * kMaxCollocation));
-      if (sampled_ratio(tr, joints, t0, t0 + h, count, n * k + j, k) > kTighten) return false;
-    }
+double joint_scale(const Trajectory& tr, std::size_t n, const JointRateLimits& joints) {
+  const joint_bounds::RatioResult r = segment_joint_ratio(tr, n, joints, query());
+  return checked(r, joints, n, r.u);
+}
+
+bool joints_within(const Trajectory& tr, const JointRateLimits& joints) {
+  for (std::size_t n = 0; n < tr.segment_count(); ++n) {
+    if (joint_scale(tr, n, joints) > 1.0) return false;
   }
   return true;
 }
@@ -158,7 +138,6 @@ std::optional<TimeMap> plan_joint_time_map(const Trajectory& g, double w, double
     sine = std::min(sine, r.sine);
     return std::pair<Colloc, double>(p, st.omega.norm());
   };
-  std::vector<std::size_t> samples(m, kSamples);
   for (std::size_t i = 0; i < m; ++i) {
     const std::size_t n = i / k, j = i % k;
     const double h = g.nominal_duration(n);
@@ -178,11 +157,10 @@ std::optional<TimeMap> plan_joint_time_map(const Trajectory& g, double w, double
         const double s = static_cast<double>(c) / static_cast<double>(mm);
         col.push_back(point(n, std::min(1.0, (static_cast<double>(j) + s) * d), s, sine).first);
       }
-      samples[i] = 2 * mm;
     }
   }
   col_first[m] = col.size();
-  std::vector<double> scale(m, 1.0);
+  std::vector<double> scale(m, 1.0 / (1.0 + kSlack));
   ExtraLines extra;
   for (int round = 0; round < kRounds; ++round) {
     extra.lines.clear();
@@ -209,29 +187,29 @@ std::optional<TimeMap> plan_joint_time_map(const Trajectory& g, double w, double
     extra.first[m] = extra.lines.size();
     std::optional<TimeMap> map = plan_time_map(g, w, a, max_rate, k, &extra);
     if (!map) return std::nullopt;
-    // The check: samples between the collocation points of every grid interval, on the warped
-    // trajectory as the sampler evaluates it.
-    const Trajectory tr(g, *map);
+    // The certificate of every grid interval, on the map as the trajectory evaluates it.
     bool ok = true;
     double worst = 0.0;
     std::size_t worst_i = 0;
     for (std::size_t i = 0; i < m; ++i) {
-      const double rho = sampled_ratio(tr, joints, map->t[i], map->t[i + 1], samples[i], i, k);
+      const joint_bounds::RatioResult r = warped_joint_ratio(g, *map, i, joints, query());
+      const double rho = checked(r, joints, i / k, (static_cast<double>(i % k) + r.u) * d);
       if (rho > worst) {
         worst = rho;
         worst_i = i;
       }
-      if (rho > kTighten) {
+      if (rho > 1.0) {
         ok = false;
         scale[i] /= rho * (1.0 + kSlack);
       }
     }
     if (ok) return map;
     if (round + 1 == kRounds) {
-      throw PlanError(where(worst_i / k, (static_cast<double>(worst_i % k) + 0.5) * d) +
-                      ": the timing could not keep the joints within max_velocity / max_acceleration (sampled " +
-                      num(worst) + " x a limit after " + std::to_string(kRounds) +
-                      " rounds); move the waypoints away from the mount's singularity");
+      throw PlanError(
+          where(worst_i / k, (static_cast<double>(worst_i % k) + 0.5) * d) +
+          ": the timing could not keep the joints within max_velocity / max_acceleration (certified bound " +
+          num(worst) + " x a limit after " + std::to_string(kRounds) +
+          " rounds); move the waypoints away from the mount's singularity");
     }
   }
   return std::nullopt;

@@ -1,4 +1,4 @@
-// Joint rate limits in the time warp (issue 12 item 4). Private to src/plan.
+// Joint rate limits in the timing (issue 12 item 4). Private to src/plan.
 //
 // A mount's joints are the angles of its axis chain (JointMapping::chain(), rotating axes A, B, C;
 // a 2-joint mount completes it with the remaining axis and drops the third angle). With the
@@ -8,14 +8,19 @@
 //   de  = J^-1 omega,
 //   dde = J^-1 (alpha - de1 de2 (c0 x c1) - de3 (de1 c0 + de2 c1) x c2),
 // for any parameter (plan seconds, or the geometry's nominal seconds). Joint i moves at sign_i de_i.
-// On the warp (time_warp.hpp, x = (dtau/dt)^2 linear in tau on a grid interval, k = d2tau/dt2):
-//   joint velocity     v_g sqrt(x)          (v_g: de per nominal second)
-//   joint acceleration a_g x + v_g k        (a_g: dde per nominal second^2)
-// so |v| <= V is v_g^2 x <= V^2 and |acc| <= A is two lines in x, both linear in (x_i, x_i+1).
-// They are imposed at collocation points of every grid interval. This is not a certificate: what
-// is certified is the angular limits (time_warp.cpp); the joint limits are then checked by
-// sampling the warped trajectory at points between the collocation points, and a grid interval
-// where a sample exceeds a limit is tightened by the excess and the map replanned.
+// Certified bounds of both over a piece of path: joint_bounds.hpp (the same map in interval
+// arithmetic, from enclosures of c2, omega and alpha) and joint_certify.cpp (the pieces).
+// Their use in the timing, per method:
+//   - bezier (time warp, time_warp.hpp; x = (dtau/dt)^2 linear in tau on a grid interval,
+//     k = d2tau/dt2): joint velocity v_g sqrt(x), acceleration a_g x + v_g k (v_g, a_g: de, dde per
+//     nominal second), so |v| <= V is v_g^2 x <= V^2 and |acc| <= A two lines in x, imposed at
+//     collocation points of every grid interval slightly below the limits; then every grid
+//     interval is certified (warped_joint_ratio), and one that is not gets its lines tightened by
+//     the certified bound and the map is planned again;
+//   - slerp, c2 (whole segments, or the whole plan): scaling time by s divides its joint rates by s and
+//     their accelerations by s^2 (both terms of dde are quadratic in the rates), so the certified
+//     ratio max(|v| / V, sqrt(|acc| / A)) is what a segment's time, or c2's whole plan, is
+//     multiplied by (plan.cpp, plan_p2p.cpp).
 #pragma once
 
 #include <array>
@@ -25,6 +30,7 @@
 
 #include <Eigen/Geometry>
 
+#include "joint_bounds.hpp"
 #include "rotrax/control/mount.hpp"
 #include "rotrax/math/euler.hpp"
 #include "rotrax/plan/time_warp.hpp"
@@ -52,16 +58,32 @@ struct ChainRates {
 [[nodiscard]] bool chain_rates(EulerConvention chain, const Eigen::Quaterniond& q, const Eigen::Vector3d& omega,
                                const Eigen::Vector3d& alpha, ChainRates& out) noexcept;
 
-// Whether trajectory tr (not warped) keeps the joints' rate limits at samples of K equal parts of
-// every segment (more near the singularity), to within the check's slack. Throws PlanError as
-// below when a sample is within kGimbalLockMargin of the singularity.
-[[nodiscard]] bool joints_within(const Trajectory& tr, const JointRateLimits& joints, std::size_t k);
+// The certified ratio max over joints of |rate| / V and sqrt(|acceleration| / A) on segment n of an
+// unwarped trajectory (any method), and on grid interval i of time map m over geometry g (an
+// unwarped bezier, or a warped trajectory: its geometry), joint_bounds::certify_ratio's contract
+// (u: the segment's or grid interval's own parameter).
+[[nodiscard]] joint_bounds::RatioResult segment_joint_ratio(const Trajectory& tr, std::size_t n,
+                                                            const JointRateLimits& joints,
+                                                            const joint_bounds::RatioQuery& query);
+[[nodiscard]] joint_bounds::RatioResult warped_joint_ratio(const Trajectory& g, const TimeMap& m, std::size_t i,
+                                                           const JointRateLimits& joints,
+                                                           const joint_bounds::RatioQuery& query);
+
+// What the timing scales segment n of tr by for its joints: the certified ratio (<= 1: within
+// the limits, to 1e-3 where it binds). Throws PlanError naming the segment when the path comes
+// within kGimbalLockMargin of the chain's singularity (no timing bounds the joint rates there),
+// or when the bound cannot be certified.
+[[nodiscard]] double joint_scale(const Trajectory& tr, std::size_t n, const JointRateLimits& joints);
+
+// Whether trajectory tr (not warped) keeps the joints' rate limits on every segment (certified).
+// Throws as joint_scale.
+[[nodiscard]] bool joints_within(const Trajectory& tr, const JointRateLimits& joints);
 
 // The time map of bezier geometry g under the angular limits (plan_time_map's w, a, max_rate, k)
-// and the joints' rate limits, checked at every grid interval's samples to limit * (1 + 1e-9).
-// nullopt when plan_time_map has none. Throws PlanError naming the segment when the path comes
-// within kGimbalLockMargin of the chain's singularity (no timing bounds the joint rates there) or
-// the check does not pass after the tightening rounds.
+// and the joints' rate limits, certified on every grid interval to the limits. nullopt when
+// plan_time_map has none. Throws PlanError naming the segment when the path comes within
+// kGimbalLockMargin of the chain's singularity or the certificate does not pass after the
+// tightening rounds.
 [[nodiscard]] std::optional<TimeMap> plan_joint_time_map(const Trajectory& g, double w, double a, double max_rate,
                                                          std::size_t k, const JointRateLimits& joints);
 

@@ -18,6 +18,7 @@
 #include <optional>
 
 #include "joint_timing.hpp"
+#include "plan_p2p.hpp"
 #include "rotrax/math/rotation.hpp"
 #include "rotrax/plan/bounds.hpp"
 #include "rotrax/plan/c2_bounds.hpp"
@@ -58,56 +59,6 @@ double estimate(const PeakResult& r, double limit) {
 }
 
 bool limits_alpha(const Limits& l, Method m) { return l.max_angular_acceleration > 0.0 && m != Method::slerp; }
-
-// Point-to-point slerp (slerp with an acceleration limit): the least rest-to-rest time of an arc
-// theta [rad] under w and a, the trapezoid theta/w + w/a, or the triangle 2 sqrt(theta/a) when it
-// never reaches w (theta < w^2/a) or there is no velocity limit.
-double p2p_time(double theta, const Limits& l) {
-  const double w = l.max_angular_velocity, a = l.max_angular_acceleration;
-  if (w > 0.0 && theta >= w * w / a) return theta / w + w / a;
-  return 2.0 * std::sqrt(theta / a);
-}
-
-// Point-to-point slerp timing: derived durations are the least ones; given ones are kept when the
-// arc fits (or stretched to the least under enforce: stretch), else an error naming the segment.
-// The peaks are exact (trajectory.hpp): the cruise speed and the acceleration.
-Trajectory plan_p2p(const std::vector<Eigen::Quaterniond>& q, const std::vector<double>* given,
-                    const std::vector<Waypoint>& wp, const Limits& l) {
-  const std::size_t segments = q.size() - 1;
-  // From 0 (the trajectory starts at 0 whatever the first given time): an offset would round the
-  // sum again when the trajectory shifts it back, and undo the nudge below.
-  std::vector<double> t(q.size(), 0.0);
-  for (std::size_t n = 0; n < segments; ++n) {
-    const double theta = angular_distance(q[n], q[n + 1]);
-    const double least = p2p_time(theta, l) * (1.0 + 1e-12);
-    double h = given ? (*given)[n + 1] - (*given)[n] : least;
-    if (given && h < least) {
-      if (l.enforce == Limits::Enforce::stretch) {
-        h = least;
-      } else {
-        // The peak this duration needs: the triangle's acceleration 4 theta / h^2 beyond a, or with
-        // a the cruise speed beyond w.
-        const double a_need = 4.0 * theta / (h * h);
-        const double a = l.max_angular_acceleration;
-        const std::string what =
-            a_need > a ? "point-to-point slerp needs a certified peak angular acceleration " + num(a_need) +
-                             " rad/s^2 at t = " + num((*given)[n]) +
-                             " s, beyond limits.max_angular_acceleration = " + num(a) + " rad/s^2"
-                       : "point-to-point slerp needs a certified peak angular velocity " +
-                             num(2.0 * theta / (h + std::sqrt(std::max(0.0, h * h - 4.0 * theta / a)))) +
-                             " rad/s at t = " + num((*given)[n] + 0.5 * h) +
-                             " s, beyond limits.max_angular_velocity = " + num(l.max_angular_velocity) + " rad/s";
-        throw PlanError(prefix(wp[n]) + "segment " + std::to_string(n) + " (waypoints " + std::to_string(n) + " -> " +
-                        std::to_string(n + 1) + ", t = " + num((*given)[n]) + " .. " + num((*given)[n + 1]) +
-                        " s): " + what + "; give it at least " + num(least) + " s or set limits.enforce: stretch");
-      }
-    }
-    // The sum rounds (ulp(t) / h grows along a long plan): nudge up until the segment keeps h.
-    t[n + 1] = t[n] + h;
-    while (t[n + 1] - t[n] < h) t[n + 1] = std::nextafter(t[n + 1], std::numeric_limits<double>::infinity());
-  }
-  return Trajectory(Method::slerp, q, t, l.max_angular_acceleration);
-}
 
 // Which rates segment_peak finds (a bit mask).
 constexpr int kOmega = 1, kAlpha = 2, kJerk = 4, kAllRates = 7;
@@ -170,8 +121,19 @@ std::vector<double> times_from(double t0, const std::vector<double>& h) {
 // Per-segment rounds first; then uniform scaling by the worst ratio, which is exact (see the top),
 // repeated until the certificate holds (the ratios are certified upper bounds, so one pass
 // normally suffices). c2 is certified by the cheap bounds of c2_bounds.hpp here.
+// Joint rate limits (joint_timing.hpp): scaling time by k divides joint rates by k and their
+// accelerations by k^2, so the certified joint ratio scales like the angular ones. slerp: it joins
+// each segment's ratio (a slerp segment's path does not depend on the durations). bezier and c2:
+// the path does (c2 is a global spline, a bezier segment's control points follow its neighbours'
+// durations), and stretching single segments for the joints moves the path itself; near the
+// singularity, onto it (measured on the zenith pass of tests/plan/joint_timing_test.cpp with c2:
+// the two segments by the zenith needed 2.6 x, and after stretching them 8.2 x, then 49 x). So
+// once the angular limits hold, the whole plan is scaled uniformly by the worst certified joint
+// ratio (Trajectory::scale_times: the same spline in u with every time times k; 1e-12 over it for
+// the times' rounding): every joint ratio falls by that factor to at most 1, and the angular
+// peaks only fall.
 Trajectory stretch(const std::vector<Eigen::Quaterniond>& q, std::vector<double> h, Method m, Ends ends,
-                   const Limits& l) {
+                   const Limits& l, const std::optional<JointRateLimits>& joints) {
   // A bezier segment's curve depends on its own and its neighbours' durations only (k_a, k_b at
   // both of its ends; slerp: its own), so a round re-certifies only the segments next to a change
   // (c2 is global: all of them).
@@ -188,11 +150,21 @@ Trajectory stretch(const std::vector<Eigen::Quaterniond>& q, std::vector<double>
     Trajectory tr(m, q, times_from(0.0, h), ends);
     double worst = 0.0;
     for (std::size_t n = 0; n < h.size(); ++n) {
-      if (dirty[n]) r[n] = ratio(m == Method::c2 ? c2_bound_peak(tr, n) : segment_peak(tr, n, l, true), l, m);
+      if (dirty[n]) {
+        r[n] = ratio(m == Method::c2 ? c2_bound_peak(tr, n) : segment_peak(tr, n, l, true), l, m);
+        if (joints && m == Method::slerp) r[n] = std::max(r[n], joint_scale(tr, n, *joints));
+      }
       dirty[n] = 0;
       worst = std::max(worst, r[n]);
     }
-    if (worst <= kAccept) return tr;
+    if (worst <= kAccept) {
+      if (!joints || m == Method::slerp) return tr;
+      double worst_joint = 0.0;
+      for (std::size_t n = 0; n < h.size(); ++n) worst_joint = std::max(worst_joint, joint_scale(tr, n, *joints));
+      if (worst_joint <= 1.0) return tr;
+      tr.scale_times(worst_joint * (1.0 + 1e-12));
+      return tr;
+    }
     if (round >= 4 * kStretchRounds) {
       throw PlanError(
           "the timing could not certify the limits on this path (the peak bounds did not "
@@ -299,9 +271,9 @@ Trajectory plan(const PlanRequest& request) {
                     std::to_string(wp.size()) + " have one)");
   }
   const bool limited = l.max_angular_velocity > 0.0 || l.max_angular_acceleration > 0.0 || l.max_angular_jerk > 0.0;
-  // Joint rate limits (the mount's, when it has any): only bezier's warp keeps them (plan.hpp).
-  const std::optional<JointRateLimits> joints =
-      request.mount && request.method == Method::bezier ? joint_rate_limits(*request.mount) : std::nullopt;
+  // Joint rate limits (the mount's, when it has any): bezier's warp keeps them, slerp and c2 scale
+  // or stretch their segments (derived times, or given ones with enforce: stretch; plan.hpp).
+  const std::optional<JointRateLimits> joints = request.mount ? joint_rate_limits(*request.mount) : std::nullopt;
   const std::size_t segments = wp.size() - 1;
 
   if (timed == 0) {
@@ -325,7 +297,7 @@ Trajectory plan(const PlanRequest& request) {
       if (l.max_angular_jerk > 0.0) d = std::max(d, 2.0 * std::cbrt(2.0 * theta / l.max_angular_jerk));
       h[n] = d;  // derived from the limits (bounded): no shortest-segment rule here
     }
-    if (p2p) return within_bounds(plan_p2p(q, nullptr, wp, l), wp);
+    if (p2p) return within_bounds(plan_p2p(q, nullptr, wp, l, joints), wp);
     if (request.method == Method::bezier) {
       std::vector<double> nominal(wp.size(), 0.0);
       for (std::size_t n = 0; n < segments; ++n) nominal[n + 1] = nominal[n] + angular_distance(q[n], q[n + 1]);
@@ -334,7 +306,7 @@ Trajectory plan(const PlanRequest& request) {
         return within_bounds(std::move(*tr), wp);
       }
     }
-    return within_bounds(stretch(q, std::move(h), request.method, request.ends, l), wp);
+    return within_bounds(stretch(q, std::move(h), request.method, request.ends, l, joints), wp);
   }
 
   std::vector<double> t(wp.size());
@@ -356,18 +328,28 @@ Trajectory plan(const PlanRequest& request) {
     }
   }
   if (request.method == Method::slerp && l.max_angular_acceleration > 0.0)
-    return within_bounds(plan_p2p(q, &t, wp, l), wp);
+    return within_bounds(plan_p2p(q, &t, wp, l, joints), wp);
   Trajectory tr(request.method, q, t, request.ends);
-  if (!limited) return within_bounds(std::move(tr), wp);
-  // With joint rate limits and stretch, bezier given times that break a joint limit (sampled) or an
-  // angular one are warped for both (never faster than given).
-  if (joints && request.method == Method::bezier && l.enforce == Limits::Enforce::stretch) {
+  const bool joint_stretch = joints && l.enforce == Limits::Enforce::stretch;
+  if (!limited && !joint_stretch) return within_bounds(std::move(tr), wp);
+  const auto durations = [&] {
+    std::vector<double> h(segments);
+    for (std::size_t k = 0; k < segments; ++k) h[k] = t[k + 1] - t[k];
+    return h;
+  };
+  // With joint rate limits and stretch, given times that break a joint limit (certified) or an
+  // angular one are warped (bezier) or stretched (slerp, c2) for both (never faster than given).
+  if (joint_stretch) {
     bool angular = true;
-    for (std::size_t n = 0; n < segments && angular; ++n) {
-      angular = ratio(segment_peak(tr, n, l, true), l, request.method) <= kAccept;
+    for (std::size_t n = 0; n < segments && angular && limited; ++n) {
+      angular = (request.method == Method::c2 && ratio(c2_bound_peak(tr, n), l, request.method) <= kAccept) ||
+                ratio(segment_peak(tr, n, l, true), l, request.method) <= kAccept;
     }
-    if (angular && joints_within(tr, *joints, kGrid)) return within_bounds(std::move(tr), wp);
-    if (auto warped = plan_warped(q, t, request.ends, l, 1.0, joints)) return within_bounds(std::move(*warped), wp);
+    if (angular && joints_within(tr, *joints)) return within_bounds(std::move(tr), wp);
+    if (request.method == Method::bezier) {
+      if (auto warped = plan_warped(q, t, request.ends, l, 1.0, joints)) return within_bounds(std::move(*warped), wp);
+    }
+    return within_bounds(stretch(q, durations(), request.method, request.ends, l, joints), wp);
   }
   for (std::size_t n = 0; n < segments; ++n) {
     // c2: the cheap bound first; where it does not hold, the branch and bound decides.
@@ -380,9 +362,7 @@ Trajectory plan(const PlanRequest& request) {
           return within_bounds(std::move(*warped), wp);
         }
       }
-      std::vector<double> h(segments);
-      for (std::size_t k = 0; k < segments; ++k) h[k] = t[k + 1] - t[k];
-      return within_bounds(stretch(q, std::move(h), request.method, request.ends, l), wp);
+      return within_bounds(stretch(q, durations(), request.method, request.ends, l, std::nullopt), wp);
     }
     // The rate that broke its limit (decided above), refined to 1e-9 for the message (only that one:
     // refining c2's jerk is the costly part).

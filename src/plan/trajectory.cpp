@@ -148,12 +148,25 @@ void Trajectory::build_bezier() {
 Trajectory::Trajectory(Method method, std::vector<Eigen::Quaterniond> waypoints, std::vector<double> times,
                        double max_acceleration)
     : Trajectory(method, std::move(waypoints), std::move(times), Ends::rest) {
-  if (method_ != Method::slerp || !(max_acceleration > 0.0) || !std::isfinite(max_acceleration)) {
-    throw std::invalid_argument("point-to-point timing is for slerp with a finite acceleration > 0");
+  build_p2p(std::vector<double>(seg_.size(), max_acceleration));
+}
+
+Trajectory::Trajectory(Method method, std::vector<Eigen::Quaterniond> waypoints, std::vector<double> times,
+                       const std::vector<double>& accelerations)
+    : Trajectory(method, std::move(waypoints), std::move(times), Ends::rest) {
+  if (accelerations.size() != seg_.size()) {
+    throw std::invalid_argument("point-to-point timing needs one acceleration per segment");
   }
-  const double a = max_acceleration;
+  build_p2p(accelerations);
+}
+
+void Trajectory::build_p2p(const std::vector<double>& accelerations) {
   warp_.resize(seg_.size());
   for (std::size_t n = 0; n < seg_.size(); ++n) {
+    const double a = accelerations[n];
+    if (method_ != Method::slerp || !(a > 0.0) || !std::isfinite(a)) {
+      throw std::invalid_argument("point-to-point timing is for slerp with a finite acceleration > 0");
+    }
     Warp& w = warp_[n];
     const double h = times_[n + 1] - times_[n];
     w.theta = 2.0 * seg_[n].angle[0];
@@ -189,6 +202,19 @@ void Trajectory::warp_at(std::size_t n, double tau, double& x, double& dx, doubl
   x = std::clamp(s / w.theta, 0.0, 1.0);
   dx = ds / w.theta;
   ddx = dds / w.theta;
+}
+
+void Trajectory::scale_times(double k) {
+  if (warped() || !(k > 0.0) || !std::isfinite(k)) {
+    throw std::invalid_argument("scale_times: an unwarped trajectory and a finite k > 0");
+  }
+  for (double& t : times_) t *= k;
+  for (std::size_t n = 0; n < c2_.size(); ++n) c2_[n].h = times_[n + 1] - times_[n];
+  for (Warp& w : warp_) {
+    w.ta *= k;
+    w.v /= k;
+    w.a /= k * k;
+  }
 }
 
 std::size_t Trajectory::segment_at(double t) const noexcept {

@@ -19,6 +19,7 @@ rotrax_add_test(rotrax_plan_peaks_test SOURCES peaks_test.cpp)
 rotrax_add_test(rotrax_plan_certification_test SOURCES plan_certification_test.cpp)
 rotrax_add_test(rotrax_plan_time_warp_test SOURCES time_warp_test.cpp)
 rotrax_add_test(rotrax_plan_joint_timing_test SOURCES joint_timing_test.cpp)
+rotrax_add_test(rotrax_plan_joint_bounds_test SOURCES joint_bounds_test.cpp)
 rotrax_add_test(rotrax_plan_saturation_test SOURCES saturation_test.cpp LIBS rotrax::config)
 
 # method c2 (ends: scipy) against a live independent peer (Debian python3-scipy's RotationSpline).

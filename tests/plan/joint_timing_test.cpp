@@ -1,7 +1,8 @@
 // Joint rate limits in the timing (issue 12 item 4): a pan-tilt path passing within 0.5 degrees of
 // the zenith is slowed there, so every joint's rate and acceleration stay within the mount's
-// limits at every tick, with no tick clamped for gimbal lock; a path through the singularity is
-// refused with the reason; position limits stay a refusal.
+// limits at every tick, with no tick clamped for gimbal lock, for every method (bezier: the time
+// warp; point-to-point slerp: each segment's trapezoid scaled; c2: its segments stretched); a path
+// through the singularity is refused with the reason; position limits stay a refusal.
 // Independent of the planner's joint formulas: rates are the sampler's (JointMapping), the
 // accelerations central differences of them.
 #include <gmock/gmock.h>
@@ -31,9 +32,9 @@ Mount pan_tilt(double max_velocity, double max_acceleration) {
 
 // The line of sight (body x) on the great circle cos(s) e_y + sin(s) (sin d, 0, cos d), which passes
 // d [rad] from the zenith at s = 90 degrees; the head's orientation Rz(pan) Ry(tilt), no roll.
-PlanRequest zenith_pass(double d) {
+PlanRequest zenith_pass(double d, Method method = Method::bezier) {
   PlanRequest r;
-  r.method = Method::bezier;
+  r.method = method;
   r.ends = Ends::rest;
   r.limits.max_angular_velocity = 2.0;
   r.limits.max_angular_acceleration = 8.0;
@@ -48,6 +49,9 @@ PlanRequest zenith_pass(double d) {
   }
   return r;
 }
+
+constexpr Method kMethods[] = {Method::bezier, Method::slerp, Method::c2};
+const char* name(Method m) { return m == Method::bezier ? "bezier" : m == Method::slerp ? "slerp" : "c2"; }
 
 struct JointPeaks {
   double vel = 0.0, acc = 0.0;  // max over joints and ticks of |v| / V and |acc| / A
@@ -80,33 +84,55 @@ JointPeaks every_tick(const Sampler& s) {
 }
 
 TEST(JointTiming, a_zenith_pass_keeps_every_joint_within_its_rate_limits_at_every_tick) {
-  PlanRequest r = zenith_pass(0.3 * kDeg);
-  r.mount = pan_tilt(kV, kA);
-  const Trajectory tr = plan(r);
-  const Sampler s(tr, SamplerOptions{.rate_hz = 1000.0, .euler = EulerConvention::ZYX, .mount = r.mount});
-  const SampleSurvey sv = survey(s);
-  EXPECT_LT(sv.joint_singularity, 0.5 * kDeg);  // the path does pass within 0.5 degrees
-  EXPECT_GT(sv.joint_singularity, 0.0);
-  EXPECT_EQ(sv.gimbal_lock_ticks, 0u);
-  EXPECT_NO_THROW(validate_joints(sv));
-  const JointPeaks p = every_tick(s);
-  EXPECT_LE(p.vel, 1.0 + 1e-9) << "joint velocity " << p.vel * kV << " rad/s at t = " << p.t_vel;
-  EXPECT_LE(p.acc, 1.0 + 1e-6) << "joint acceleration " << p.acc * kA << " rad/s^2 at t = " << p.t_acc;
-  // The limits are used: a joint comes close to one (the slow-down is not a blanket crawl).
-  EXPECT_GT(std::max(p.vel, p.acc), 0.95);
-  // The angular limits still hold (certified by the warp; sampled here).
-  EXPECT_LE(sv.peak_omega, 2.0 * (1.0 + 1e-9));
-  EXPECT_LE(sv.peak_alpha, 8.0 * (1.0 + 1e-9));
-  std::printf("zenith pass at %.3f deg: %.3f s, peak joint velocity %.4f x, acceleration %.4f x the limit\n",
-              sv.joint_singularity / kDeg, tr.duration(), p.vel, p.acc);
+  for (const Method m : kMethods) {
+    SCOPED_TRACE(name(m));
+    PlanRequest r = zenith_pass(0.3 * kDeg, m);
+    r.mount = pan_tilt(kV, kA);
+    const Trajectory tr = plan(r);
+    const Sampler s(tr, SamplerOptions{.rate_hz = 1000.0, .euler = EulerConvention::ZYX, .mount = r.mount});
+    const SampleSurvey sv = survey(s);
+    EXPECT_LT(sv.joint_singularity, 0.5 * kDeg);  // the path does pass within 0.5 degrees
+    EXPECT_GT(sv.joint_singularity, 0.0);
+    EXPECT_EQ(sv.gimbal_lock_ticks, 0u);
+    EXPECT_NO_THROW(validate_joints(sv));
+    const JointPeaks p = every_tick(s);
+    EXPECT_LE(p.vel, 1.0 + 1e-9) << "joint velocity " << p.vel * kV << " rad/s at t = " << p.t_vel;
+    EXPECT_LE(p.acc, 1.0 + 1e-6) << "joint acceleration " << p.acc * kA << " rad/s^2 at t = " << p.t_acc;
+    // The limits are used: a joint comes close to one (the slow-down is not a blanket crawl).
+    EXPECT_GT(std::max(p.vel, p.acc), 0.95);
+    // The angular limits still hold (certified by the timing; sampled here).
+    EXPECT_LE(sv.peak_omega, 2.0 * (1.0 + 1e-9));
+    EXPECT_LE(sv.peak_alpha, 8.0 * (1.0 + 1e-9));
+    std::printf("%s: zenith pass at %.3f deg: %.3f s, peak joint velocity %.4f x, acceleration %.4f x the limit\n",
+                name(m), sv.joint_singularity / kDeg, tr.duration(), p.vel, p.acc);
 
-  // Without the mount the same path breaks the joint limits near the zenith (so the test can fail).
-  PlanRequest bare = zenith_pass(0.3 * kDeg);
-  const Sampler fast(plan(bare), SamplerOptions{.rate_hz = 1000.0, .euler = EulerConvention::ZYX, .mount = r.mount});
-  const JointPeaks q = every_tick(fast);
-  EXPECT_GT(q.vel, 3.0);
-  EXPECT_THROW(validate_joints(fast), PlanError);
-  EXPECT_LT(fast.trajectory().duration(), tr.duration());
+    // Without the mount the same path breaks the joint limits near the zenith (so the test can fail;
+    // point-to-point slerp rests at the waypoint by the zenith, c2 passes it a little farther out,
+    // so they break them less).
+    PlanRequest bare = zenith_pass(0.3 * kDeg, m);
+    const Sampler fast(plan(bare), SamplerOptions{.rate_hz = 1000.0, .euler = EulerConvention::ZYX, .mount = r.mount});
+    const JointPeaks q = every_tick(fast);
+    EXPECT_GT(std::max(q.vel, q.acc), m == Method::bezier ? 3.0 : 1.5);
+    EXPECT_THROW(validate_joints(fast), PlanError);
+    EXPECT_LT(fast.trajectory().duration(), tr.duration());
+  }
+}
+
+// slerp without an angular acceleration limit keeps constant speed per segment: its segments are
+// stretched for the joints' velocity (their acceleration is unbounded at the waypoints, as alpha).
+TEST(JointTiming, constant_speed_slerp_keeps_the_joint_velocity_at_every_tick) {
+  PlanRequest r = zenith_pass(0.2 * kDeg, Method::slerp);
+  r.limits.max_angular_acceleration = 0.0;
+  r.mount = pan_tilt(kV, 0.0);
+  const Trajectory tr = plan(r);
+  EXPECT_FALSE(tr.point_to_point());
+  const Sampler s(tr, SamplerOptions{.rate_hz = 1000.0, .euler = EulerConvention::ZYX, .mount = r.mount});
+  EXPECT_EQ(survey(s).gimbal_lock_ticks, 0u);
+  const JointPeaks p = every_tick(s);
+  EXPECT_LE(p.vel, 1.0 + 1e-9) << "t = " << p.t_vel;
+  EXPECT_GT(p.vel, 0.95);
+  r.mount = std::nullopt;
+  EXPECT_LT(plan(r).duration(), tr.duration());
 }
 
 // Closer passes, other limits: each joint's velocity or acceleration limit decides somewhere.
@@ -114,78 +140,113 @@ TEST(JointTiming, closer_passes_and_other_limits_hold_at_every_tick) {
   struct Case {
     double d_deg, v, a;
   };
-  for (const Case c : {Case{0.1, 3.0, 20.0}, Case{0.45, 1.0, 0.0}, Case{0.2, 0.0, 5.0}, Case{0.06, 5.0, 50.0}}) {
-    PlanRequest r = zenith_pass(c.d_deg * kDeg);
-    r.mount = pan_tilt(c.v, c.a);
-    const Trajectory tr = plan(r);
-    const Sampler s(tr, SamplerOptions{.rate_hz = 1000.0, .euler = EulerConvention::ZYX, .mount = r.mount});
-    EXPECT_EQ(survey(s).gimbal_lock_ticks, 0u) << c.d_deg;
-    SampleCursor cur(s);
-    double vel = 0.0, acc = 0.0;
-    constexpr double h = 1e-5;
-    while (!cur.done()) {
-      const Setpoint before = cur.previous() != nullptr ? *cur.previous() : s.tick(0, nullptr);
-      const Setpoint sp = cur.next();
-      const Setpoint lo = s.at(sp.t - h, &before), hi = s.at(sp.t + h, &before);
-      const double dt = std::min(sp.t + h, tr.duration()) - std::max(sp.t - h, 0.0);
-      for (std::size_t i = 0; i < sp.joint_count; ++i) {
-        vel = std::max(vel, std::abs(sp.joint_vel[i]));
-        acc = std::max(acc, std::abs(hi.joint_vel[i] - lo.joint_vel[i]) / dt);
+  for (const Method m : kMethods) {
+    for (const Case c : {Case{0.1, 3.0, 20.0}, Case{0.45, 1.0, 0.0}, Case{0.2, 0.0, 5.0}, Case{0.06, 5.0, 50.0}}) {
+      SCOPED_TRACE(name(m));
+      PlanRequest r = zenith_pass(c.d_deg * kDeg, m);
+      r.mount = pan_tilt(c.v, c.a);
+      if (m == Method::c2 && c.d_deg < 0.08) {
+        // c2's path leaves the waypoints' great circle between them (a global spline): at 0.06
+        // degrees it comes within 1e-3 rad of the zenith, which is refused.
+        EXPECT_THROW(
+            {
+              try {
+                (void)plan(r);
+              } catch (const PlanError& e) {
+                EXPECT_THAT(e.what(), ::testing::HasSubstr("singularity"));
+                throw;
+              }
+            },
+            PlanError);
+        continue;
       }
+      const Trajectory tr = plan(r);
+      const Sampler s(tr, SamplerOptions{.rate_hz = 1000.0, .euler = EulerConvention::ZYX, .mount = r.mount});
+      EXPECT_EQ(survey(s).gimbal_lock_ticks, 0u) << c.d_deg;
+      SampleCursor cur(s);
+      double vel = 0.0, acc = 0.0;
+      constexpr double h = 1e-5;
+      while (!cur.done()) {
+        const Setpoint before = cur.previous() != nullptr ? *cur.previous() : s.tick(0, nullptr);
+        const Setpoint sp = cur.next();
+        const Setpoint lo = s.at(sp.t - h, &before), hi = s.at(sp.t + h, &before);
+        const double dt = std::min(sp.t + h, tr.duration()) - std::max(sp.t - h, 0.0);
+        for (std::size_t i = 0; i < sp.joint_count; ++i) {
+          vel = std::max(vel, std::abs(sp.joint_vel[i]));
+          acc = std::max(acc, std::abs(hi.joint_vel[i] - lo.joint_vel[i]) / dt);
+        }
+      }
+      if (c.v > 0.0) {
+        EXPECT_LE(vel, c.v * (1.0 + 1e-9)) << c.d_deg;
+      }
+      if (c.a > 0.0) {
+        EXPECT_LE(acc, c.a * (1.0 + 1e-6)) << c.d_deg;
+      }
+      std::printf("%s: pass at %.2f deg, limits %.3g rad/s %.3g rad/s^2: %.3f s, peaks %.4f rad/s %.4f rad/s^2\n",
+                  name(m), c.d_deg, c.v, c.a, tr.duration(), vel, acc);
     }
-    if (c.v > 0.0) {
-      EXPECT_LE(vel, c.v * (1.0 + 1e-9)) << c.d_deg;
-    }
-    if (c.a > 0.0) {
-      EXPECT_LE(acc, c.a * (1.0 + 1e-6)) << c.d_deg;
-    }
-    std::printf("pass at %.2f deg, limits %.3g rad/s %.3g rad/s^2: %.3f s, peaks %.4f rad/s %.4f rad/s^2\n", c.d_deg,
-                c.v, c.a, tr.duration(), vel, acc);
   }
 }
 
 TEST(JointTiming, given_times_are_stretched_for_the_joints_only_with_enforce_stretch) {
-  PlanRequest r = zenith_pass(0.3 * kDeg);
-  for (std::size_t i = 0; i < r.waypoints.size(); ++i) r.waypoints[i].t = 0.5 * static_cast<double>(i);
-  r.mount = pan_tilt(kV, kA);
-  r.limits.enforce = Limits::Enforce::stretch;
-  const Trajectory tr = plan(r);
-  const Sampler s(tr, SamplerOptions{.rate_hz = 1000.0, .euler = EulerConvention::ZYX, .mount = r.mount});
-  EXPECT_EQ(survey(s).gimbal_lock_ticks, 0u);
-  const JointPeaks p = every_tick(s);
-  EXPECT_LE(p.vel, 1.0 + 1e-9) << "t = " << p.t_vel;
-  EXPECT_LE(p.acc, 1.0 + 1e-6) << "t = " << p.t_acc;
-  EXPECT_GE(tr.duration(), 6.0);  // never faster than given
-  // enforce: error keeps the given times, and the joint check refuses them.
-  r.limits.enforce = Limits::Enforce::error;
-  r.limits.max_angular_velocity = r.limits.max_angular_acceleration = 0.0;
-  const Sampler given(plan(r), SamplerOptions{.rate_hz = 1000.0, .euler = EulerConvention::ZYX, .mount = r.mount});
-  EXPECT_DOUBLE_EQ(given.trajectory().duration(), 6.0);
-  EXPECT_THROW(validate_joints(given), PlanError);
+  for (const Method m : kMethods) {
+    SCOPED_TRACE(name(m));
+    PlanRequest r = zenith_pass(0.3 * kDeg, m);
+    for (std::size_t i = 0; i < r.waypoints.size(); ++i) r.waypoints[i].t = 0.5 * static_cast<double>(i);
+    r.mount = pan_tilt(kV, kA);
+    r.limits.enforce = Limits::Enforce::stretch;
+    const Trajectory tr = plan(r);
+    const Sampler s(tr, SamplerOptions{.rate_hz = 1000.0, .euler = EulerConvention::ZYX, .mount = r.mount});
+    EXPECT_EQ(survey(s).gimbal_lock_ticks, 0u);
+    const JointPeaks p = every_tick(s);
+    EXPECT_LE(p.vel, 1.0 + 1e-9) << "t = " << p.t_vel;
+    EXPECT_LE(p.acc, 1.0 + 1e-6) << "t = " << p.t_acc;
+    EXPECT_GE(tr.duration(), 6.0);  // never faster than given
+    // Without angular limits the joints alone stretch the given times.
+    r.limits.max_angular_velocity = r.limits.max_angular_acceleration = 0.0;
+    const Trajectory joints_only = plan(r);
+    EXPECT_GT(joints_only.duration(), 6.0);
+    const JointPeaks pj = every_tick(
+        Sampler(joints_only, SamplerOptions{.rate_hz = 1000.0, .euler = EulerConvention::ZYX, .mount = r.mount}));
+    EXPECT_LE(pj.vel, 1.0 + 1e-9) << "t = " << pj.t_vel;
+    // (slerp without an angular acceleration limit keeps constant speed: its joint acceleration,
+    // as alpha, is unbounded at the waypoints.)
+    if (m != Method::slerp) {
+      EXPECT_LE(pj.acc, 1.0 + 1e-6) << "t = " << pj.t_acc;
+    }
+    // enforce: error keeps the given times, and the joint check refuses them.
+    r.limits.enforce = Limits::Enforce::error;
+    const Sampler given(plan(r), SamplerOptions{.rate_hz = 1000.0, .euler = EulerConvention::ZYX, .mount = r.mount});
+    EXPECT_DOUBLE_EQ(given.trajectory().duration(), 6.0);
+    EXPECT_THROW(validate_joints(given), PlanError);
+  }
 }
 
 TEST(JointTiming, a_path_through_the_singularity_is_refused_with_the_reason) {
-  // The line of sight over the zenith in the x-z plane: tilt through -90 degrees.
-  PlanRequest r = zenith_pass(0.3 * kDeg);
-  r.waypoints.clear();
-  for (int deg = -30; deg >= -150; deg -= 30) {
-    Waypoint w;
-    w.q = Eigen::AngleAxisd(deg * kDeg, Eigen::Vector3d::UnitY());
-    r.waypoints.push_back(w);
+  for (const Method m : kMethods) {
+    SCOPED_TRACE(name(m));
+    // The line of sight over the zenith in the x-z plane: tilt through -90 degrees.
+    PlanRequest r = zenith_pass(0.3 * kDeg, m);
+    r.waypoints.clear();
+    for (int deg = -30; deg >= -150; deg -= 30) {
+      Waypoint w;
+      w.q = Eigen::AngleAxisd(deg * kDeg, Eigen::Vector3d::UnitY());
+      r.waypoints.push_back(w);
+    }
+    r.mount = pan_tilt(kV, 0.0);
+    try {
+      (void)plan(r);
+      ADD_FAILURE() << "a path through the zenith was planned";
+    } catch (const PlanError& e) {
+      EXPECT_THAT(e.what(), ::testing::HasSubstr("singularity"));
+      EXPECT_THAT(e.what(), ::testing::HasSubstr("joint 'tilt'"));
+      EXPECT_THAT(e.what(), ::testing::HasSubstr("segment "));
+      std::printf("%s: %s\n", name(m), e.what());
+    }
+    // Without joint rate limits nothing changes: planned, rates damped and flagged near the zenith.
+    r.mount = pan_tilt(0.0, 0.0);
+    EXPECT_NO_THROW((void)plan(r));
   }
-  r.mount = pan_tilt(kV, 0.0);
-  try {
-    (void)plan(r);
-    FAIL() << "a path through the zenith was planned";
-  } catch (const PlanError& e) {
-    EXPECT_THAT(e.what(), ::testing::HasSubstr("singularity"));
-    EXPECT_THAT(e.what(), ::testing::HasSubstr("joint 'tilt'"));
-    EXPECT_THAT(e.what(), ::testing::HasSubstr("segment "));
-    std::printf("%s\n", e.what());
-  }
-  // Without joint rate limits nothing changes: planned, rates damped and flagged near the zenith.
-  r.mount = pan_tilt(0.0, 0.0);
-  EXPECT_NO_THROW((void)plan(r));
 }
 
 TEST(JointTiming, position_limits_stay_a_refusal) {

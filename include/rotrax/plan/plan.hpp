@@ -31,8 +31,8 @@ struct PlanRequest {
   Method method = Method::bezier;
   Ends ends = Ends::lecture;  // bezier end control points or c2 end rates (trajectory.hpp); rest: at rest at both ends
   Limits limits;
-  // The mount whose joints' max_velocity / max_acceleration the timing keeps (bezier with derived
-  // times or enforce: stretch: slowed where a joint needs it; see plan()). Absent: angular limits only.
+  // The mount whose joints' max_velocity / max_acceleration the timing keeps (derived times or
+  // enforce: stretch, every method: slowed where a joint needs it; see plan()). Absent: angular limits only.
   std::optional<Mount> mount;
 };
 
@@ -44,9 +44,10 @@ class PlanError : public std::runtime_error {
 
 // Validates once, times the segments (from the limits when times are absent; bezier by time
 // warping inside segments, slerp and c2 by stretching segments until their certified peaks comply),
-// builds the spline. With a mount whose joints have rate limits, bezier's warp also keeps every
-// joint's |velocity| and |acceleration| within them (checked by sampling, joint_timing.hpp) and
-// refuses a path within kGimbalLockMargin of the chain's singularity. Throws PlanError.
+// builds the spline. With a mount whose joints have rate limits, the timing also keeps every
+// joint's |velocity| and |acceleration| within them (certified, joint_timing.hpp: bezier's warp,
+// point-to-point slerp's scaled segments, c2's uniform scaling) and refuses a path within
+// kGimbalLockMargin of the chain's singularity. Throws PlanError.
 [[nodiscard]] Trajectory plan(const PlanRequest& request);
 
 }  // namespace rotrax

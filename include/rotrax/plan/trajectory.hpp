@@ -62,6 +62,11 @@ class Trajectory {
   // std::invalid_argument unless method is slerp, a > 0 and a h^2 >= 4 theta for every segment.
   Trajectory(Method method, std::vector<Eigen::Quaterniond> waypoints, std::vector<double> times,
              double max_acceleration);
+  // The same with one acceleration per segment (as many as segments): the timing's scaled segments
+  // (a segment's time scaled by s is duration h s and acceleration a / s^2: the same path at 1/s
+  // the speed, v / s, ramps s ta).
+  Trajectory(Method method, std::vector<Eigen::Quaterniond> waypoints, std::vector<double> times,
+             const std::vector<double>& accelerations);
 
   // Time-warped bezier (issue 12 item 2, rotrax/plan/time_warp.hpp): the curve of `geometry` (a
   // bezier trajectory, not itself warped), run through the time map: knot_times() become the map's
@@ -71,6 +76,11 @@ class Trajectory {
   Trajectory(const Trajectory& geometry, TimeMap map);
 
   [[nodiscard]] double duration() const noexcept { return times_.back(); }  // [s]
+  // Makes this the same path with every time multiplied by k > 0 (not warped): omega / k, alpha / k^2,
+  // jerk / k^3 at the same points. For c2 this is the spline the given times times k would build
+  // (its rate equations scale uniformly: every term of a row by the same power of 1/k, and the end
+  // rules with them), without solving it again; point-to-point slerp's profiles scale with it.
+  void scale_times(double k);
   // True for a time-warped trajectory; its map, and the geometry's nominal duration of segment n [s]
   // (for an unwarped trajectory the map is empty and the nominal duration is the segment's).
   [[nodiscard]] bool warped() const noexcept { return tmap_.per_segment > 0; }
@@ -129,7 +139,8 @@ class Trajectory {
   // Arc fraction x, dx/dt, d2x/dt2 at local time tau [s] of segment n (point-to-point only).
   void warp_at(std::size_t n, double tau, double& x, double& dx, double& ddx) const noexcept;
   [[nodiscard]] State eval(std::size_t n, double u, Frame frame) const noexcept;
-  void build_bezier();  // bezier's polygons into seg_ (trajectory.cpp)
+  void build_bezier();                                       // bezier's polygons into seg_ (trajectory.cpp)
+  void build_p2p(const std::vector<double>& accelerations);  // the point-to-point profiles into warp_
   // Warped: grid interval holding plan time t within segment n, and the state there.
   [[nodiscard]] std::size_t grid_at(std::size_t n, double t) const noexcept;
   [[nodiscard]] double geometry_u(std::size_t i, double t) const noexcept;
