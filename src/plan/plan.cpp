@@ -29,6 +29,12 @@ namespace rotrax {
 namespace {
 
 constexpr int kStretchRounds = 8;
+// c2: per-segment stretching rounds before the uniform scaling (stretch()). Measured on the
+// 100 000-waypoint bench walk (w = 2, a = 8, rest ends): the worst ratio after 0, 1, 2 rounds is
+// 1.369, 1.024, 1.006 with derived times and 12.0, 1.16, 1.003 with given times 0.05 s apart, so
+// after 2 rounds the uniform scaling costs under 1 % of duration, and 4 to 7 rounds were needed to
+// converge without it.
+constexpr int kC2Rounds = 2;
 constexpr double kAntipodal = 1e-12;    // |q_n . q_{n+1}| below this: 180 degrees apart
 constexpr double kAccept = 1.0 + 1e-9;  // the contract: every limit holds to limit * (1 + 1e-9)
 constexpr double kMargin = 1.0 + 1e-5;  // the final uniform scaling aims this far below the limits
@@ -132,8 +138,10 @@ std::vector<double> times_from(double t0, const std::vector<double>& h) {
 // ratio (Trajectory::scale_times: the same spline in u with every time times k; 1e-12 over it for
 // the times' rounding): every joint ratio falls by that factor to at most 1, and the angular
 // peaks only fall.
+// first: the trajectory at durations h when the caller has built it already (round 0 uses it).
 Trajectory stretch(const std::vector<Eigen::Quaterniond>& q, std::vector<double> h, Method m, Ends ends,
-                   const Limits& l, const std::optional<JointRateLimits>& joints) {
+                   const Limits& l, const std::optional<JointRateLimits>& joints,
+                   std::optional<Trajectory> first = std::nullopt) {
   // A bezier segment's curve depends on its own and its neighbours' durations only (k_a, k_b at
   // both of its ends; slerp: its own), so a round re-certifies only the segments next to a change
   // (c2 is global: all of them).
@@ -147,7 +155,7 @@ Trajectory stretch(const std::vector<Eigen::Quaterniond>& q, std::vector<double>
     for (std::size_t k = n == 0 ? 0 : n - 1; k <= std::min(n + 1, h.size() - 1); ++k) dirty[k] = 1;
   };
   for (int round = 0;; ++round) {
-    Trajectory tr(m, q, times_from(0.0, h), ends);
+    Trajectory tr = round == 0 && first ? std::move(*first) : Trajectory(m, q, times_from(0.0, h), ends);
     double worst = 0.0;
     for (std::size_t n = 0; n < h.size(); ++n) {
       if (dirty[n]) {
@@ -156,6 +164,14 @@ Trajectory stretch(const std::vector<Eigen::Quaterniond>& q, std::vector<double>
       }
       dirty[n] = 0;
       worst = std::max(worst, r[n]);
+    }
+    // c2 after kC2Rounds per-segment rounds (each one rebuilds the global spline, the cost at 100 000
+    // waypoints): the rest by the exact uniform scaling, without building again. c2's bounds
+    // (c2_bounds.hpp) are S_k / h^k with S_k independent of h, so scaling every h by k divides each
+    // segment's ratio by k exactly: at most 1 after k = the worst ratio (1e-12 over it for rounding).
+    if (m == Method::c2 && worst > kAccept && round >= kC2Rounds) {
+      tr.scale_times(worst * (1.0 + 1e-12));
+      worst = 1.0;
     }
     if (worst <= kAccept) {
       if (!joints || m == Method::slerp) return tr;
@@ -187,14 +203,18 @@ Trajectory stretch(const std::vector<Eigen::Quaterniond>& q, std::vector<double>
 // The documented bounds (bounds.hpp) on what the timing produced: the duration, and the peak
 // angular velocity of every segment (certified as the limit check does). Given times are
 // checked for the shortest segment before the spline is built.
-Trajectory within_bounds(Trajectory tr, const std::vector<Waypoint>& wp) {
+// certified_omega: a certified bound of every segment's |omega| the caller already has (stretch():
+// the velocity limit, to 1e-9); at or below the bound the per-segment check is skipped.
+Trajectory within_bounds(Trajectory tr, const std::vector<Waypoint>& wp,
+                         double certified_omega = std::numeric_limits<double>::infinity()) {
   const double duration = tr.duration();
   if (!(duration <= bounds::kMaxDuration)) {
     throw PlanError("trajectory: the plan lasts " + num(duration) + " s, above the bound " + num(bounds::kMaxDuration) +
                     " s (README \"Bounds\"); split the job or give fewer, closer waypoint times");
   }
   // A warped plan's time map certifies |omega| <= the bound already (plan_warped caps it there).
-  for (std::size_t n = 0; n < tr.segment_count() && !tr.warped(); ++n) {
+  for (std::size_t n = 0; n < tr.segment_count() && !tr.warped() && !(certified_omega <= bounds::kMaxAngularVelocity);
+       ++n) {
     // c2: the cheap bound (c2_bounds.hpp) first.
     if (tr.method() == Method::c2 && c2_bound_peak(tr, n).omega <= bounds::kMaxAngularVelocity) continue;
     // Decide mode: stop refining once the peak is certified on one side of the bound; refuse on
@@ -275,6 +295,9 @@ Trajectory plan(const PlanRequest& request) {
   // or stretch their segments (derived times, or given ones with enforce: stretch; plan.hpp).
   const std::optional<JointRateLimits> joints = request.mount ? joint_rate_limits(*request.mount) : std::nullopt;
   const std::size_t segments = wp.size() - 1;
+  // What stretch() certifies |omega| to (its velocity limit; none without one).
+  const double stretched_omega =
+      l.max_angular_velocity > 0.0 ? l.max_angular_velocity * kAccept : std::numeric_limits<double>::infinity();
 
   if (timed == 0) {
     if (!limited) {
@@ -306,7 +329,7 @@ Trajectory plan(const PlanRequest& request) {
         return within_bounds(std::move(*tr), wp);
       }
     }
-    return within_bounds(stretch(q, std::move(h), request.method, request.ends, l, joints), wp);
+    return within_bounds(stretch(q, std::move(h), request.method, request.ends, l, joints), wp, stretched_omega);
   }
 
   std::vector<double> t(wp.size());
@@ -349,7 +372,7 @@ Trajectory plan(const PlanRequest& request) {
     if (request.method == Method::bezier) {
       if (auto warped = plan_warped(q, t, request.ends, l, 1.0, joints)) return within_bounds(std::move(*warped), wp);
     }
-    return within_bounds(stretch(q, durations(), request.method, request.ends, l, joints), wp);
+    return within_bounds(stretch(q, durations(), request.method, request.ends, l, joints), wp, stretched_omega);
   }
   for (std::size_t n = 0; n < segments; ++n) {
     // c2: the cheap bound first; where it does not hold, the branch and bound decides.
@@ -362,7 +385,8 @@ Trajectory plan(const PlanRequest& request) {
           return within_bounds(std::move(*warped), wp);
         }
       }
-      return within_bounds(stretch(q, durations(), request.method, request.ends, l, std::nullopt), wp);
+      return within_bounds(stretch(q, durations(), request.method, request.ends, l, std::nullopt, std::move(tr)), wp,
+                           stretched_omega);
     }
     // The rate that broke its limit (decided above), refined to 1e-9 for the message (only that one:
     // refining c2's jerk is the costly part).

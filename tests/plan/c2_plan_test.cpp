@@ -4,7 +4,10 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <random>
+
 #include "reference_data.hpp"
+#include "rotrax/math/rotation.hpp"
 #include "rotrax/plan/plan.hpp"
 
 namespace rotrax {
@@ -59,6 +62,38 @@ TEST(C2Plan, derived_durations_respect_velocity_acceleration_and_jerk_limits) {
       // Not needlessly slow (per-segment stretching, no time warping for c2 yet: one case is at 0.49).
       EXPECT_GT(std::max({p.w / 2.0, p.a / 8.0, p.j / 30.0}), 0.3) << seq;
     }
+  }
+}
+
+// A long walk needs more stretching rounds than c2 does (each rebuilds the global spline): after
+// two, the rest is the exact uniform scaling (plan.cpp, stretch()). The limits still hold at every
+// dense sample, the binding one comes within a few percent somewhere, and given times are never
+// made faster.
+TEST(C2Plan, long_walks_finish_with_the_uniform_scaling_and_keep_the_limits) {
+  std::mt19937 rng(12);
+  std::normal_distribution<double> d(0.0, 0.15);
+  std::vector<Eigen::Quaterniond> q{Eigen::Quaterniond::Identity()};
+  while (q.size() < 1000) q.push_back(q.back() * from_rotvec(Eigen::Vector3d(d(rng), d(rng), d(rng))));
+  for (const bool timed : {false, true}) {
+    auto r = request(q, timed);
+    if (timed) {
+      for (std::size_t i = 0; i < q.size(); ++i) r.waypoints[i].t = 0.05 * static_cast<double>(i);
+    }
+    r.limits.max_angular_velocity = 2.0;
+    r.limits.max_angular_acceleration = 8.0;
+    r.limits.enforce = Limits::Enforce::stretch;
+    const Trajectory tr = plan(r);
+    const Peaks p = dense(tr);
+    EXPECT_LT(p.w, 2.0 * (1.0 + 1e-9)) << timed;
+    EXPECT_LT(p.a, 8.0 * (1.0 + 1e-9)) << timed;
+    EXPECT_GT(std::max(p.w / 2.0, p.a / 8.0), 0.95) << timed;
+    if (timed) {
+      for (std::size_t n = 0; n < tr.segment_count(); ++n) {
+        EXPECT_GE(tr.knot_times()[n + 1] - tr.knot_times()[n], 0.05 * (1.0 - 1e-12)) << n;
+      }
+    }
+    std::printf("c2 walk of 1000, %s: %.1f s, peaks %.4f rad/s %.4f rad/s^2\n", timed ? "given times" : "derived",
+                tr.duration(), p.w, p.a);
   }
 }
 
