@@ -18,7 +18,8 @@ struct JointSpec {
   double sign = 1.0;          // +1 or -1: joint = sign * angle + offset
   double offset = 0.0;        // [rad]
   // [rad/s^2]; 0 = no limit. Last, so positional initializers of the fields above stay valid.
-  // bezier's timing slows for it and max_velocity (plan.hpp).
+  // The timing of every method slows for it and max_velocity (plan.hpp; constant-speed slerp's
+  // joint acceleration is unbounded at its waypoints, like its alpha).
   double max_acceleration = 0.0;
 };
 
