@@ -25,9 +25,9 @@
 // it, so the bound holds for every D above; two rounds (the second on the first's shorter stretch).
 // Evaluations are floating point: each piece's terms carry a relative 1e-12 of their bounds.
 // At most kMaxSegments segments (one enclosure each) and kMaxPieces pieces per round, else false
-// (the caller keeps the norm bounds), 60 bisection steps; no allocation. Measured on the demo's path: at
-// most 0.19 ms per stop (wall time at load 4.5, tests/control/speed_bounds_test.cpp's stops), in
-// the cycle the stop starts.
+// (the caller keeps the norm bounds), 60 bisection steps; no allocation. Measured by hand (a
+// scratch timer around scale_bounds over the demo path's stops, not in the tree): at most
+// 0.19 ms per stop, wall time at load 4.5, in the cycle the stop starts.
 #include <algorithm>
 #include <array>
 #include <cmath>

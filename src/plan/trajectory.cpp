@@ -18,6 +18,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "c2_eval.hpp"
@@ -208,7 +209,17 @@ void Trajectory::scale_times(double k) {
   if (warped() || !(k > 0.0) || !std::isfinite(k)) {
     throw std::invalid_argument("scale_times: an unwarped trajectory and a finite k > 0");
   }
-  for (double& t : times_) t *= k;
+  // Each segment at least k times as long as before, to rounding upward: k t_n rounded twice can
+  // make a short segment late in a long plan shorter than k h_n by about 2^-52 t / h relative
+  // (and its rates higher by 1/h^3 of that), so every end is nudged up by ulps until it is not.
+  const std::vector<double> before = times_;
+  times_[0] = before[0] * k;
+  for (std::size_t n = 0; n + 1 < before.size(); ++n) {
+    const double h = k * (before[n + 1] - before[n]) * (1.0 + 4.0 * std::numeric_limits<double>::epsilon());
+    double t = std::max(before[n + 1] * k, times_[n]);
+    while (t - times_[n] < h) t = std::nextafter(t, std::numeric_limits<double>::infinity());
+    times_[n + 1] = t;
+  }
   for (std::size_t n = 0; n < c2_.size(); ++n) c2_[n].h = times_[n + 1] - times_[n];
   for (Warp& w : warp_) {
     w.ta *= k;

@@ -211,12 +211,15 @@ TEST(ScaleBounds, a_stop_along_a_curved_planned_path_from_a_reduced_speed_is_nea
       std::vector<double> ratio;
       int uncertified = 0;
       for (double tau = 0.01; tau < tr.duration() - 0.01; tau += 0.01) {
-        const double v = tr.at(tau).omega.norm() * s;
+        const State here = tr.at(tau);
+        const double v = here.omega.norm() * s;
         if (v < 1e-3) continue;
+        // The minimal from the commanded |omega| and its rate of change (as the loop reports it).
+        const double a0 = here.omega.dot(here.alpha) * s * s / here.omega.norm();
         const ScaleBounds b = scale_bounds(source, tau, s, 0.0, 0.0, a, j, 1000.0, 2.0);
         const double t = ScaleProfile(s, 0.0, 0.0, b.d_max, b.j_max).duration();
         if (!b.certified) ++uncertified;
-        ratio.push_back(t / minimal_stop_time(v, a, j));
+        ratio.push_back(t / minimal_stop_time(v, a0, a, j));
         // No stop within the limits is faster than the 1-D one: |d|omega|/dt| <= |alpha| <= a.
         EXPECT_GE(ratio.back(), 1.0 - 1e-9) << "tau " << tau << " s " << s;
       }
@@ -244,6 +247,7 @@ TEST(ScaleBounds, a_stop_along_a_curved_planned_path_from_a_reduced_speed_is_nea
           const double ours = ScaleProfile(s, 0.0, 0.0, b.d_max, b.j_max).duration();
           EXPECT_GE(t, one_d - 2.0 * kDt) << "tau0 " << tau0;
           EXPECT_GE(ours, t - 2.0 * kDt) << "tau0 " << tau0;
+          EXPECT_LE(t, one_d * 1.02) << "tau0 " << tau0;  // measured: within 1.0086 x
           ours_to_optimum.push_back(ours / t);
           optimum_to_1d.push_back(t / one_d);
         }
@@ -271,6 +275,13 @@ TEST(ScaleBounds, a_stop_along_a_curved_planned_path_from_a_reduced_speed_is_nea
       // where the stops take milliseconds and the cross term 3 alpha_p s s' of the jerk weighs most.
       if (s == 0.3 && method == Method::bezier) EXPECT_LE(ratio.back(), 1.1);
       if (s == 0.3 || method == Method::bezier) EXPECT_LE(ratio[ratio.size() / 2], 1.1);
+      // The figures the README quotes, as regression bounds (measured: bezier at 0.5 worst 1.0998,
+      // at 1 p90 1.245 and worst 1.561; c2 at 0.3 worst 1.336, at 1 median 1.414).
+      if (method == Method::bezier && s == 0.5) EXPECT_LE(ratio.back(), 1.11);
+      if (method == Method::bezier && s == 1.0) EXPECT_LE(ratio[ratio.size() * 9 / 10], 1.3);
+      if (method == Method::bezier && s == 1.0) EXPECT_LE(ratio.back(), 1.6);
+      if (method == Method::c2 && s == 0.3) EXPECT_LE(ratio.back(), 1.4);
+      if (method == Method::c2 && s == 1.0) EXPECT_LE(ratio[ratio.size() / 2], 1.5);
     }
   }
 }

@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <iterator>
 #include <numbers>
 #include <string>
 
@@ -140,8 +141,16 @@ TEST(JointTiming, closer_passes_and_other_limits_hold_at_every_tick) {
   struct Case {
     double d_deg, v, a;
   };
+  const Case cases[] = {Case{0.1, 3.0, 20.0}, Case{0.45, 1.0, 0.0}, Case{0.2, 0.0, 5.0}, Case{0.06, 5.0, 50.0}};
+  // Under ASan (about 10 x slower) the first and the last case only: the CI's time is bounded.
+#if defined(__SANITIZE_ADDRESS__)
+  const std::size_t step = 3;
+#else
+  const std::size_t step = 1;
+#endif
   for (const Method m : kMethods) {
-    for (const Case c : {Case{0.1, 3.0, 20.0}, Case{0.45, 1.0, 0.0}, Case{0.2, 0.0, 5.0}, Case{0.06, 5.0, 50.0}}) {
+    for (std::size_t k = 0; k < std::size(cases); k += step) {
+      const Case c = cases[k];
       SCOPED_TRACE(name(m));
       PlanRequest r = zenith_pass(c.d_deg * kDeg, m);
       r.mount = pan_tilt(c.v, c.a);

@@ -1,6 +1,7 @@
 // Trajectory: analytic omega/alpha against finite differences, continuity at waypoints, signs,
 // holds, tiny segments, unequal durations, end rules.
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -306,6 +307,42 @@ TEST(TrajectoryTime, inconsistent_inputs_are_refused) {
   EXPECT_THROW(Trajectory(Method::bezier, {a, b}, {0.0}), std::invalid_argument);
   EXPECT_THROW(Trajectory(Method::bezier, {a, b}, {1.0, 1.0}), std::invalid_argument);
   EXPECT_THROW(Trajectory(Method::slerp, {a, b}, {0.0, std::nan("")}), std::invalid_argument);
+}
+
+// scale_times keeps every segment at least k times as long, whatever the rounding of k t: short
+// segments late in a long plan (t / h up to 1e12), c2 and bezier, k from just above 1.
+TEST(TrajectoryScale, every_segment_is_at_least_k_times_as_long_after_scaling) {
+  std::mt19937_64 gen(20261217);  // a fixed seed: 40 plans
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  const auto uniform = [&](double lo, double hi) { return lo + (hi - lo) * u01(gen); };
+  for (const Method method : {Method::c2, Method::bezier}) {
+    for (int trial = 0; trial < 20; ++trial) {
+      std::vector<Eigen::Quaterniond> q;
+      std::vector<double> t;
+      double time = uniform(1e3, 1e5);
+      Eigen::Quaterniond at = Eigen::Quaterniond::Identity();
+      for (int n = 0; n < 12; ++n) {
+        q.push_back(at);
+        t.push_back(time);
+        const double h = std::pow(10.0, uniform(-7.0, 0.0));
+        at = at * Eigen::Quaterniond(Eigen::AngleAxisd(
+                      0.01 * h, Eigen::Vector3d(uniform(-1.0, 1.0), uniform(-1.0, 1.0), 1.0).normalized()));
+        time += h;
+      }
+      Trajectory tr(method, q, t);
+      const std::vector<double> before = tr.knot_times();
+      const double k = 1.0 + std::pow(10.0, uniform(-12.0, -1.0));
+      tr.scale_times(k);
+      const std::vector<double>& after = tr.knot_times();
+      for (std::size_t n = 0; n + 1 < after.size(); ++n) {
+        ASSERT_GE(after[n + 1] - after[n], k * (before[n + 1] - before[n])) << "segment " << n << " k " << k;
+        // and no longer than that by more than a few ulps of the times (their spacing there)
+        ASSERT_LE(after[n + 1] - after[n], k * (before[n + 1] - before[n]) * (1.0 + 1e-9) +
+                                               8.0 * std::numeric_limits<double>::epsilon() * after[n + 1])
+            << "segment " << n;
+      }
+    }
+  }
 }
 
 }  // namespace

@@ -203,6 +203,8 @@ TEST(Follow, a_stop_at_any_tick_of_a_target_period_is_certified_and_near_minimal
   // median, 18 of 20 ticks within 1.1 x; 2 s in, while the follower still closes in, the
   // corrections fill the period: median 1.10, worst 1.24). Stops after the correction are minimal.
   EXPECT_LE(sorted.front(), 1.01);
+  EXPECT_LE(sorted[sorted.size() / 2], 1.1);
+  EXPECT_LE(sorted.back(), 1.2);
 }
 
 TEST(Follow, speed_changes_and_a_stop_of_a_followed_stream_are_certified_and_keep_the_limits) {

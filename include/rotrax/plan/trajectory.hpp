@@ -80,6 +80,8 @@ class Trajectory {
   // jerk / k^3 at the same points. For c2 this is the spline the given times times k would build
   // (its rate equations scale uniformly: every term of a row by the same power of 1/k, and the end
   // rules with them), without solving it again; point-to-point slerp's profiles scale with it.
+  // Every segment ends at least k (1 + 4 eps) times as long as it was (its end nudged up by ulps),
+  // so its rates fall by at least k whatever the rounding of k t.
   void scale_times(double k);
   // True for a time-warped trajectory; its map, and the geometry's nominal duration of segment n [s]
   // (for an unwarped trajectory the map is empty and the nominal duration is the segment's).
