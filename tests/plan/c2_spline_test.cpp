@@ -307,6 +307,8 @@ TEST(C2Spline, sampling_kernel_matches_the_rotation_vector_kinematics_at_singula
     c2::Segment s;
     s.base = Eigen::Quaterniond(g(rng), g(rng), g(rng), g(rng)).normalized();
     for (int k = 0; k < 4; ++k) s.c[k] = inv(k, 0) * r + inv(k, 1) * v + inv(k, 2) * vd + inv(k, 3) * vdd;
+    s.c[4].setZero();  // Eigen's vectors are not zeroed by value-initialization
+    s.h = 1.0;
     const c2::Motion m = c2::evaluate(s, 1.0);
     const Eigen::Matrix3d rt = s.base.toRotationMatrix().transpose();
     const c2::Motion ref = c2::rotvec_motion(rt * r, rt * v, rt * vd, rt * vdd);
