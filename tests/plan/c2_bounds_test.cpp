@@ -74,6 +74,7 @@ TEST(C2Bounds, hold_random_polynomial_segments_including_rotations_near_and_beyo
   const std::size_t n = test::Random::count(600);
   for (std::size_t k = 0; k < n; ++k) {
     c2::Segment s;
+    for (auto& c : s.c) c.setZero();  // Eigen's vectors are not zeroed by value-initialization
     s.base = rnd.rotation();
     s.h = std::pow(10.0, -3.0 + 4.0 * u(rng));
     const int degree = 1 + static_cast<int>(k % 5);  // r of degree 1 .. 5
@@ -135,6 +136,7 @@ TEST(C2Bounds, hold_on_built_splines_with_large_steps_and_every_end_rule) {
 // alpha term c1 |v|^2 / h^2 with c1 = min(1/2, |v| / 6).
 TEST(C2Bounds, constant_rate_rotation_is_bounded_exactly_in_omega) {
   c2::Segment s;
+  for (auto& c : s.c) c.setZero();  // Eigen's vectors are not zeroed by value-initialization
   s.h = 0.5;
   s.c[0] = Eigen::Vector3d(0.3, -0.4, 1.2);  // |v| = 1.3
   const c2::RateBounds b = c2::rate_bounds(s);
