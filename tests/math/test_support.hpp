@@ -69,6 +69,18 @@ class CsvTable {
 
 inline std::string data_path(const std::string& name) { return std::string(ROTRAX_TEST_DATA_DIR) + "/" + name; }
 
+// A property test's default count: `release`, or `asan` in the AddressSanitizer build (about 10 x
+// slower there; the CI's time is bounded).
+constexpr std::uint64_t sanitized(std::uint64_t release, std::uint64_t asan) {
+#if defined(__SANITIZE_ADDRESS__)
+  (void)release;
+  return asan;
+#else
+  (void)asan;
+  return release;
+#endif
+}
+
 inline std::uint64_t env_or(const char* name, std::uint64_t fallback) {
   const char* v = std::getenv(name);
   return v != nullptr && *v != '\0' ? std::strtoull(v, nullptr, 10) : fallback;

@@ -26,11 +26,7 @@
 namespace rotrax {
 namespace {
 
-#if defined(__SANITIZE_ADDRESS__)
-constexpr std::size_t kDefaultCount = 12;
-#else
-constexpr std::size_t kDefaultCount = 120;
-#endif
+constexpr std::size_t kDefaultCount = test::sanitized(120, 12);
 constexpr double kMargin = 1e-3;  // kGimbalLockMargin
 
 const EulerConvention kChains[] = {EulerConvention::ZYX, EulerConvention::XYZ, EulerConvention::YZX,

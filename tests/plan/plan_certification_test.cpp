@@ -20,11 +20,7 @@ namespace rotrax {
 namespace {
 
 constexpr double kTol = 1.0 + 1e-9;
-#if defined(__SANITIZE_ADDRESS__)
-constexpr std::uint64_t kDefaultCount = 500;
-#else
-constexpr std::uint64_t kDefaultCount = 10000;
-#endif
+constexpr std::uint64_t kDefaultCount = test::sanitized(10000, 500);
 
 // The maximum of f on [t0, t1] by 24 samples, then golden section on the bracket of every sampled
 // local maximum (and the ends).

@@ -18,11 +18,7 @@
 namespace rotrax {
 namespace {
 
-#if defined(__SANITIZE_ADDRESS__)
-constexpr std::size_t kPlans = 100;
-#else
-constexpr std::size_t kPlans = 1000;
-#endif
+constexpr std::size_t kPlans = test::sanitized(1000, 100);
 
 PlanRequest request(const std::vector<Eigen::Quaterniond>& q, Method m, double w, double a) {
   PlanRequest r;
