@@ -87,6 +87,42 @@ bool joints_within(const Trajectory& tr, const JointRateLimits& joints) {
   return true;
 }
 
+std::optional<JointBreach> joint_breach(const Trajectory& tr, const JointRateLimits& joints) {
+  // Decided against sqrt(1 + 1e-9) (the acceleration's share of the ratio is a square root), refined
+  // to 1e-9 where it binds: a segment passes only on a certified bound within the limits.
+  joint_bounds::RatioQuery q = query();
+  q.limit = std::sqrt(1.0 + 1e-9);
+  q.rel_tol = 1e-9;
+  for (std::size_t n = 0; n < tr.segment_count(); ++n) {
+    const joint_bounds::RatioResult r = segment_joint_ratio(tr, n, joints, q);
+    if (checked(r, joints, n, r.u) <= q.limit) continue;
+    // Beyond, or not certified within: name the joint and the rate that is largest where the
+    // attained value is (the state the trajectory itself evaluates there).
+    const double t0 = tr.knot_times()[n], h = tr.knot_times()[n + 1] - t0;
+    const State st = tr.segment_state(n, r.u);
+    ChainRates c;
+    JointBreach b;
+    b.segment = n;
+    b.t = t0 + h * r.u;
+    b.bound = r.upper;
+    if (!chain_rates(joints.chain, st.q, st.omega, st.alpha, c)) singular(joints, n, r.u, c.sine);
+    double worst = -1.0;
+    for (std::size_t i = 0; i < joints.joints; ++i) {
+      const auto e = static_cast<Eigen::Index>(i);
+      if (const double v = joints.velocity[i]; v > 0.0 && std::abs(c.rate[e]) / v > worst) {
+        worst = std::abs(c.rate[e]) / v;
+        b = {n, i, false, b.t, std::abs(c.rate[e]), v, r.upper};
+      }
+      if (const double a = joints.acceleration[i]; a > 0.0 && std::sqrt(std::abs(c.accel[e]) / a) > worst) {
+        worst = std::sqrt(std::abs(c.accel[e]) / a);
+        b = {n, i, true, b.t, std::abs(c.accel[e]), a, r.upper};
+      }
+    }
+    return b;
+  }
+  return std::nullopt;
+}
+
 std::optional<JointRateLimits> joint_rate_limits(const Mount& mount) {
   const JointMapping map(mount);
   JointRateLimits j;

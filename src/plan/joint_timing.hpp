@@ -79,6 +79,18 @@ struct ChainRates {
 // Throws as joint_scale.
 [[nodiscard]] bool joints_within(const Trajectory& tr, const JointRateLimits& joints);
 
+// Given times with enforce: error: the first segment of tr (not warped) whose joints are not
+// certified within their max_velocity / max_acceleration (to 1e-9), with the joint and the rate
+// that is largest where the certified search attained its peak (value: |rate| or |acceleration|
+// there, limit: that joint's) and the ratio's certified bound max(|v| / V, sqrt(|acc| / A));
+// nullopt when every segment is within. Throws as joint_scale near the singularity.
+struct JointBreach {
+  std::size_t segment = 0, joint = 0;
+  bool acceleration = false;
+  double t = 0.0, value = 0.0, limit = 0.0, bound = 0.0;
+};
+[[nodiscard]] std::optional<JointBreach> joint_breach(const Trajectory& tr, const JointRateLimits& joints);
+
 // The time map of bezier geometry g under the angular limits (plan_time_map's w, a, max_rate, k)
 // and the joints' rate limits, certified on every grid interval to the limits. nullopt when
 // plan_time_map has none. Throws PlanError naming the segment when the path comes within

@@ -233,6 +233,29 @@ Trajectory within_bounds(Trajectory tr, const std::vector<Waypoint>& wp,
   return tr;
 }
 
+// Given times under enforce: error keep the joints' max_velocity / max_acceleration or are refused
+// naming the segment, the joint, the time and the certified peak (joint_breach); tr unchanged.
+Trajectory joints_checked(Trajectory tr, const std::optional<JointRateLimits>& joints, const Limits& l,
+                          const std::vector<Waypoint>& wp) {
+  if (!joints || l.enforce != Limits::Enforce::error) return tr;
+  const std::optional<JointBreach> b = joint_breach(tr, *joints);
+  if (!b) return tr;
+  const std::size_t n = b->segment;
+  const std::string unit = b->acceleration ? " rad/s^2" : " rad/s";
+  const std::string kind = b->acceleration ? "acceleration" : "velocity";
+  const std::string key = b->acceleration ? "max_acceleration" : "max_velocity";
+  const std::string what =
+      b->value > b->limit * (1.0 + 1e-9)
+          ? "joint '" + joints->name[b->joint] + "' reaches a certified peak " + kind + " " + num(b->value) + unit +
+                " at t = " + num(b->t) + " s, beyond its " + key + " = " + num(b->limit) + unit
+          : "the joints' rates could not be certified within their limits (certified bound " + num(b->bound) +
+                " x a limit, nearest at joint '" + joints->name[b->joint] + "' " + kind + " " + num(b->value) + unit +
+                " at t = " + num(b->t) + " s, " + key + " = " + num(b->limit) + unit + ")";
+  throw PlanError(prefix(wp[n]) + "segment " + std::to_string(n) + " (waypoints " + std::to_string(n) + " -> " +
+                  std::to_string(n + 1) + ", t = " + num(tr.knot_times()[n]) + " .. " + num(tr.knot_times()[n + 1]) +
+                  " s): " + what + "; give it more time or set limits.enforce: stretch");
+}
+
 // Bezier under limits, by time warping (time_warp.hpp): the geometry is the spline through q at
 // the nominal times t (derived: the cumulative angles, so the nominal speed is about 1 rad/s;
 // given: the given times), and the time map follows the limits inside every segment, never faster
@@ -351,10 +374,10 @@ Trajectory plan(const PlanRequest& request) {
     }
   }
   if (request.method == Method::slerp && l.max_angular_acceleration > 0.0)
-    return within_bounds(plan_p2p(q, &t, wp, l, joints), wp);
+    return within_bounds(joints_checked(plan_p2p(q, &t, wp, l, joints), joints, l, wp), wp);
   Trajectory tr(request.method, q, t, request.ends);
   const bool joint_stretch = joints && l.enforce == Limits::Enforce::stretch;
-  if (!limited && !joint_stretch) return within_bounds(std::move(tr), wp);
+  if (!limited && !joint_stretch) return within_bounds(joints_checked(std::move(tr), joints, l, wp), wp);
   const auto durations = [&] {
     std::vector<double> h(segments);
     for (std::size_t k = 0; k < segments; ++k) h[k] = t[k + 1] - t[k];
@@ -408,7 +431,7 @@ Trajectory plan(const PlanRequest& request) {
                     std::to_string(n + 1) + ", t = " + num(t0) + " .. " + num(t1) + " s): " + what +
                     "; give it more time or set limits.enforce: stretch");
   }
-  return within_bounds(std::move(tr), wp);
+  return within_bounds(joints_checked(std::move(tr), joints, l, wp), wp);
 }
 
 }  // namespace rotrax

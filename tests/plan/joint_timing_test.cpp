@@ -13,6 +13,7 @@
 #include <numbers>
 #include <string>
 
+#include "../math/test_support.hpp"
 #include "rotrax/control/sampler.hpp"
 #include "rotrax/plan/plan.hpp"
 
@@ -223,12 +224,83 @@ TEST(JointTiming, given_times_are_stretched_for_the_joints_only_with_enforce_str
     if (m != Method::slerp) {
       EXPECT_LE(pj.acc, 1.0 + 1e-6) << "t = " << pj.t_acc;
     }
-    // enforce: error keeps the given times, and the joint check refuses them.
+    // enforce: error keeps the given times, and plan() refuses them, naming the segment, the joint,
+    // the time and the certified peak.
     r.limits.enforce = Limits::Enforce::error;
-    const Sampler given(plan(r), SamplerOptions{.rate_hz = 1000.0, .euler = EulerConvention::ZYX, .mount = r.mount});
-    EXPECT_DOUBLE_EQ(given.trajectory().duration(), 6.0);
-    EXPECT_THROW(validate_joints(given), PlanError);
+    try {
+      (void)plan(r);
+      ADD_FAILURE() << "given times beyond the joint limits were accepted with enforce: error";
+    } catch (const PlanError& e) {
+      EXPECT_THAT(e.what(), ::testing::HasSubstr("segment "));
+      EXPECT_THAT(e.what(), ::testing::HasSubstr("reaches a certified peak"));
+      EXPECT_THAT(e.what(), ::testing::ContainsRegex("joint '(pan|tilt)'"));
+      EXPECT_THAT(e.what(), ::testing::HasSubstr("limits.enforce: stretch"));
+      std::printf("%s: %s\n", name(m), e.what());
+    }
   }
+}
+
+// enforce: error with given times: the joint limits are certified between the ticks and include
+// max_acceleration. A pass whose joint velocity stays within max_velocity but whose acceleration
+// does not is refused naming the acceleration; the same times with room for it are accepted.
+// Then seeded random given-time passes (bezier, c2 and constant-speed slerp, no angular limits:
+// the given times are the trajectory): every accepted plan keeps both limits at every tick
+// (independent: the sampler's joint rates and their central differences), and every refused one
+// breaks a limit at a tick or comes within 0.1 % of one (the certified peak may lie between ticks).
+TEST(JointTiming, given_times_with_enforce_error_are_certified_for_joint_velocity_and_acceleration) {
+  PlanRequest r = zenith_pass(0.3 * kDeg, Method::bezier);
+  r.limits.max_angular_velocity = r.limits.max_angular_acceleration = 0.0;
+  for (std::size_t i = 0; i < r.waypoints.size(); ++i) r.waypoints[i].t = 2.0 * static_cast<double>(i);
+  const Sampler bare(plan(r),
+                     SamplerOptions{.rate_hz = 1000.0, .euler = EulerConvention::ZYX, .mount = pan_tilt(0.0, 0.0)});
+  const JointPeaks p0 = every_tick(bare);
+  // A velocity limit with room, an acceleration limit below the pass's peak.
+  r.mount = pan_tilt(1.5 * p0.vel * kV, 0.5 * p0.acc * kA);
+  try {
+    (void)plan(r);
+    ADD_FAILURE() << "accepted: peak joint acceleration " << p0.acc * kA << " above " << 0.5 * p0.acc * kA;
+  } catch (const PlanError& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("certified peak acceleration"));
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("max_acceleration"));
+    std::printf("%s\n", e.what());
+  }
+  r.mount = pan_tilt(1.5 * p0.vel * kV, 1.5 * p0.acc * kA);
+  EXPECT_NO_THROW((void)plan(r));
+
+  Random rnd;
+  const auto count = static_cast<std::size_t>(env_or("ROTRAX_TEST_COUNT", sanitized(60, 8)));
+  std::size_t accepted = 0, refused = 0;
+  for (std::size_t c = 0; c < count; ++c) {
+    const Method m = kMethods[c % 3];
+    PlanRequest q = zenith_pass(rnd.uniform(0.2, 10.0) * kDeg, m);
+    q.limits = Limits{};
+    const double step = std::exp(rnd.uniform(std::log(0.1), std::log(4.0)));
+    for (std::size_t i = 0; i < q.waypoints.size(); ++i) q.waypoints[i].t = step * static_cast<double>(i);
+    q.mount = pan_tilt(kV, m == Method::slerp ? 0.0 : kA);  // slerp: its joint acceleration steps at waypoints
+    const bool check_acc = m != Method::slerp;
+    try {
+      const Trajectory tr = plan(q);
+      ++accepted;
+      const JointPeaks p =
+          every_tick(Sampler(tr, SamplerOptions{.rate_hz = 1000.0, .euler = EulerConvention::ZYX, .mount = q.mount}));
+      EXPECT_LE(p.vel, 1.0 + 1e-9) << "case " << c << " seed " << rnd.seed() << " t = " << p.t_vel;
+      if (check_acc) {
+        EXPECT_LE(p.acc, 1.0 + 1e-6) << "case " << c << " seed " << rnd.seed() << " t = " << p.t_acc;
+      }
+    } catch (const PlanError& e) {
+      ++refused;
+      EXPECT_THAT(e.what(), ::testing::HasSubstr("certified peak")) << e.what();
+      PlanRequest unchecked = q;
+      unchecked.mount = std::nullopt;
+      const JointPeaks p = every_tick(
+          Sampler(plan(unchecked), SamplerOptions{.rate_hz = 1000.0, .euler = EulerConvention::ZYX, .mount = q.mount}));
+      EXPECT_GT(std::max(p.vel, check_acc ? p.acc : 0.0), 0.999)
+          << "case " << c << " seed " << rnd.seed() << ": refused, but every tick is within the limits: " << e.what();
+    }
+  }
+  std::printf("%zu given-time passes: %zu accepted, %zu refused\n", count, accepted, refused);
+  EXPECT_GT(accepted, count / 10);
+  EXPECT_GT(refused, count / 10);
 }
 
 TEST(JointTiming, a_path_through_the_singularity_is_refused_with_the_reason) {
