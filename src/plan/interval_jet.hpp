@@ -33,37 +33,39 @@ constexpr double kLibm = 3.0 * 2.3e-16;  // libm results (glibc: < 1 ulp) widene
 struct I {
   double m = 0.0, r = 0.0;
 };
-inline double rnd(double r, double m) noexcept { return r * (1.0 + 4.0 * kU) + kU * std::abs(m) + kTiny; }
-inline I pt(double x) noexcept { return {x, 0.0}; }
-inline I from_lohi(double lo, double hi) noexcept {
+[[gnu::always_inline]] inline double rnd(double r, double m) noexcept {
+  return r * (1.0 + 4.0 * kU) + kU * std::abs(m) + kTiny;
+}
+[[gnu::always_inline]] inline I pt(double x) noexcept { return {x, 0.0}; }
+[[gnu::always_inline]] inline I from_lohi(double lo, double hi) noexcept {
   const double m = 0.5 * (lo + hi);
   return {m, rnd(std::max(hi - m, m - lo), m)};
 }
-inline double lo(I a) noexcept { return interval_detail::down(a.m - a.r); }
-inline double hi(I a) noexcept { return interval_detail::up(a.m + a.r); }
-inline double mag(I a) noexcept { return interval_detail::up(std::abs(a.m) + a.r); }
-inline bool contains_zero(I a) noexcept { return std::abs(a.m) <= a.r; }
-inline I operator+(I a, I b) noexcept {
+[[gnu::always_inline]] inline double lo(I a) noexcept { return interval_detail::down(a.m - a.r); }
+[[gnu::always_inline]] inline double hi(I a) noexcept { return interval_detail::up(a.m + a.r); }
+[[gnu::always_inline]] inline double mag(I a) noexcept { return interval_detail::up(std::abs(a.m) + a.r); }
+[[gnu::always_inline]] inline bool contains_zero(I a) noexcept { return std::abs(a.m) <= a.r; }
+[[gnu::always_inline]] inline I operator+(I a, I b) noexcept {
   const double m = a.m + b.m;
   return {m, rnd(a.r + b.r, m)};
 }
-inline I operator-(I a, I b) noexcept {
+[[gnu::always_inline]] inline I operator-(I a, I b) noexcept {
   const double m = a.m - b.m;
   return {m, rnd(a.r + b.r, m)};
 }
-inline I operator-(I a) noexcept { return {-a.m, a.r}; }
-inline I operator*(I a, I b) noexcept {
+[[gnu::always_inline]] inline I operator-(I a) noexcept { return {-a.m, a.r}; }
+[[gnu::always_inline]] inline I operator*(I a, I b) noexcept {
   const double m = a.m * b.m;
   return {m, rnd(std::abs(a.m) * b.r + a.r * std::abs(b.m) + a.r * b.r, m)};
 }
-inline I operator*(double k, I a) noexcept {
+[[gnu::always_inline]] inline I operator*(double k, I a) noexcept {
   const double m = k * a.m;
   return {m, rnd(std::abs(k) * a.r, m)};
 }
-inline I operator+(double k, I a) noexcept { return pt(k) + a; }
-inline Interval to_interval(I a) noexcept { return {lo(a), hi(a)}; }
+[[gnu::always_inline]] inline I operator+(double k, I a) noexcept { return pt(k) + a; }
+[[gnu::always_inline]] inline Interval to_interval(I a) noexcept { return {lo(a), hi(a)}; }
 
-inline I widen(double l, double h) noexcept {
+[[gnu::always_inline]] inline I widen(double l, double h) noexcept {
   return from_lohi(l - std::abs(l) * kLibm - kTiny, h + std::abs(h) * kLibm + kTiny);
 }
 inline I isqrt(I a, bool& ok) noexcept {
@@ -84,7 +86,7 @@ inline I iasin(I a, bool& ok) noexcept {
   }
   return widen(std::asin(lo(a)), std::asin(hi(a)));
 }
-inline I sq(I a) noexcept {
+[[gnu::always_inline]] inline I sq(I a) noexcept {
   const double l = contains_zero(a) ? 0.0 : std::min(lo(a) * lo(a), hi(a) * hi(a));
   const double h = std::max(lo(a) * lo(a), hi(a) * hi(a));
   return from_lohi(interval_detail::down(l), interval_detail::up(h));
@@ -92,7 +94,7 @@ inline I sq(I a) noexcept {
 
 // Leibniz to order N (N <= 4) for any T with T * T, T + T and double * T (intervals, quaternions).
 template <int N, class T>
-inline void leibniz(const T* a, const T* b, T* out) noexcept {
+[[gnu::always_inline]] inline void leibniz(const T* a, const T* b, T* out) noexcept {
   static_assert(N >= 0 && N <= 4);
   out[0] = a[0] * b[0];
   if constexpr (N >= 1) out[1] = a[1] * b[0] + a[0] * b[1];
@@ -109,32 +111,32 @@ struct Jet {
   I c[N + 1];
 };
 template <int N>
-inline Jet<N> operator+(const Jet<N>& a, const Jet<N>& b) noexcept {
+[[gnu::always_inline]] inline Jet<N> operator+(const Jet<N>& a, const Jet<N>& b) noexcept {
   Jet<N> r;
   for (int k = 0; k <= N; ++k) r.c[k] = a.c[k] + b.c[k];
   return r;
 }
 template <int N>
-inline Jet<N> operator*(double s, const Jet<N>& a) noexcept {
+[[gnu::always_inline]] inline Jet<N> operator*(double s, const Jet<N>& a) noexcept {
   Jet<N> r;
   for (int k = 0; k <= N; ++k) r.c[k] = s * a.c[k];
   return r;
 }
 template <int N>
-inline Jet<N> operator*(const Jet<N>& a, const Jet<N>& b) noexcept {
+[[gnu::always_inline]] inline Jet<N> operator*(const Jet<N>& a, const Jet<N>& b) noexcept {
   Jet<N> r;
   leibniz<N>(a.c, b.c, r.c);
   return r;
 }
 template <int N>
-inline Jet<N> constant(double k) noexcept {
+[[gnu::always_inline]] inline Jet<N> constant(double k) noexcept {
   Jet<N> r;
   r.c[0] = pt(k);
   return r;
 }
 // The variable u itself over [u0, u1].
 template <int N>
-inline Jet<N> variable(double u0, double u1) noexcept {
+[[gnu::always_inline]] inline Jet<N> variable(double u0, double u1) noexcept {
   Jet<N> r;
   r.c[0] = from_lohi(u0, u1);
   if constexpr (N >= 1) r.c[1] = pt(1.0);
@@ -142,7 +144,7 @@ inline Jet<N> variable(double u0, double u1) noexcept {
 }
 // Adds [-b, b] per component, b the magnitudes of jet bound (bounds of omitted series terms).
 template <int N>
-inline Jet<N> pad(const Jet<N>& a, const Jet<N>& bound) noexcept {
+[[gnu::always_inline]] inline Jet<N> pad(const Jet<N>& a, const Jet<N>& bound) noexcept {
   Jet<N> r;
   for (int k = 0; k <= N; ++k) r.c[k] = I{a.c[k].m, rnd(a.c[k].r + mag(bound.c[k]), a.c[k].m)};
   return r;
@@ -151,14 +153,20 @@ inline Jet<N> pad(const Jet<N>& a, const Jet<N>& bound) noexcept {
 struct IQ {
   I w, x, y, z;
 };
-inline IQ operator*(const IQ& a, const IQ& b) noexcept {
+[[gnu::always_inline]] inline IQ operator*(const IQ& a, const IQ& b) noexcept {
   return {a.w * b.w - a.x * b.x - a.y * b.y - a.z * b.z, a.w * b.x + a.x * b.w + a.y * b.z - a.z * b.y,
           a.w * b.y - a.x * b.z + a.y * b.w + a.z * b.x, a.w * b.z + a.x * b.y - a.y * b.x + a.z * b.w};
 }
-inline IQ operator+(const IQ& a, const IQ& b) noexcept { return {a.w + b.w, a.x + b.x, a.y + b.y, a.z + b.z}; }
-inline IQ operator*(double k, const IQ& a) noexcept { return {k * a.w, k * a.x, k * a.y, k * a.z}; }
-inline IQ iq(const Eigen::Quaterniond& q) noexcept { return {pt(q.w()), pt(q.x()), pt(q.y()), pt(q.z())}; }
-inline IQ conj(const IQ& a) noexcept { return {a.w, -a.x, -a.y, -a.z}; }
+[[gnu::always_inline]] inline IQ operator+(const IQ& a, const IQ& b) noexcept {
+  return {a.w + b.w, a.x + b.x, a.y + b.y, a.z + b.z};
+}
+[[gnu::always_inline]] inline IQ operator*(double k, const IQ& a) noexcept {
+  return {k * a.w, k * a.x, k * a.y, k * a.z};
+}
+[[gnu::always_inline]] inline IQ iq(const Eigen::Quaterniond& q) noexcept {
+  return {pt(q.w()), pt(q.x()), pt(q.y()), pt(q.z())};
+}
+[[gnu::always_inline]] inline IQ conj(const IQ& a) noexcept { return {a.w, -a.x, -a.y, -a.z}; }
 
 // A quaternion function of u with N derivatives.
 template <int N>
@@ -166,39 +174,40 @@ struct QJet {
   IQ c[N + 1];
 };
 template <int N>
-inline QJet<N> negate(const QJet<N>& a) noexcept {
+[[gnu::always_inline]] inline QJet<N> negate(const QJet<N>& a) noexcept {
   QJet<N> r;
   for (int k = 0; k <= N; ++k) r.c[k] = -1.0 * a.c[k];
   return r;
 }
 template <int N>
-inline QJet<N> conj(const QJet<N>& a) noexcept {
+[[gnu::always_inline]] inline QJet<N> conj(const QJet<N>& a) noexcept {
   QJet<N> r;
   for (int k = 0; k <= N; ++k) r.c[k] = conj(a.c[k]);
   return r;
 }
 // A constant quaternion (derivatives zero).
 template <int N>
-inline QJet<N> constant_q(const Eigen::Quaterniond& q) noexcept {
+[[gnu::always_inline]] inline QJet<N> constant_q(const Eigen::Quaterniond& q) noexcept {
   QJet<N> r{};
   r.c[0] = iq(q);
   return r;
 }
 template <int N>
-inline QJet<N> mul(const QJet<N>& a, const QJet<N>& b) noexcept {
+[[gnu::always_inline]] inline QJet<N> mul(const QJet<N>& a, const QJet<N>& b) noexcept {
   QJet<N> r;
   leibniz<N>(a.c, b.c, r.c);
   return r;
 }
 // The scalar jet of component i (0 = w).
 template <int N>
-inline Jet<N> comp(const QJet<N>& q, int i) noexcept {
+[[gnu::always_inline]] inline Jet<N> comp(const QJet<N>& q, int i) noexcept {
   Jet<N> r;
   for (int k = 0; k <= N; ++k) r.c[k] = i == 0 ? q.c[k].w : i == 1 ? q.c[k].x : i == 2 ? q.c[k].y : q.c[k].z;
   return r;
 }
 template <int N>
-inline QJet<N> from_comps(const Jet<N>& w, const Jet<N>& x, const Jet<N>& y, const Jet<N>& z) noexcept {
+[[gnu::always_inline]] inline QJet<N> from_comps(const Jet<N>& w, const Jet<N>& x, const Jet<N>& y,
+                                                 const Jet<N>& z) noexcept {
   QJet<N> r;
   for (int k = 0; k <= N; ++k) r.c[k] = {w.c[k], x.c[k], y.c[k], z.c[k]};
   return r;
@@ -238,7 +247,10 @@ Jet<N> series(const Series& f, const Jet<N>& s, bool& ok) noexcept {
   }
   const std::size_t K = l->terms;
   Jet<N> r = constant<N>(f.c[K - 1]);
-  for (std::size_t k = K - 1; k-- > 0;) r = r * s + constant<N>(f.c[k]);
+  for (std::size_t k = K - 1; k-- > 0;) {
+    r = r * s;
+    r.c[0] = r.c[0] + pt(f.c[k]);  // adding a constant: the derivatives are unchanged (exactly)
+  }
   const double* t = l->tail;
   const double d1 = mag(s.c[1]), d2 = mag(s.c[2]), d3 = mag(s.c[3]);
   Jet<N> bound;
@@ -264,11 +276,15 @@ const Series& asin_sqrt();
 
 // exp of a pure quaternion jet (vector jets x, y, z): (cos |v|, sin|v|/|v| v), by the series in
 // z = |v|^2, so there is no branch and no cancellation at small angles. Needs |v|^2 <= 25.
+// n2: an enclosure of x^2 + y^2 + z^2 (the caller may have a tighter or cheaper one).
 template <int N>
-QJet<N> exp_pure(const Jet<N>& x, const Jet<N>& y, const Jet<N>& z, bool& ok) noexcept {
-  const Jet<N> n2 = x * x + y * y + z * z;
+QJet<N> exp_pure(const Jet<N>& x, const Jet<N>& y, const Jet<N>& z, const Jet<N>& n2, bool& ok) noexcept {
   const Jet<N> c = series(cos_sqrt(), n2, ok), k = series(sinc_sqrt(), n2, ok);
   return from_comps(c, k * x, k * y, k * z);
+}
+template <int N>
+QJet<N> exp_pure(const Jet<N>& x, const Jet<N>& y, const Jet<N>& z, bool& ok) noexcept {
+  return exp_pure(x, y, z, x * x + y * y + z * z, ok);
 }
 
 }  // namespace rotrax::ia

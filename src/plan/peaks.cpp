@@ -67,10 +67,43 @@ Jet<N> jasin(const Jet<N>& y, bool& ok) noexcept {
   return chain<N>(iasin(v, ok), f1, v * (r2 * r), (1.0 + 2.0 * sq(v)) * f3r, f4, y);
 }
 
-// Level 1: r(u) = p exp(u v) with v constant [rad/2].
+// Level 1: r(u) = p exp(u v) with v constant [rad/2], uu = u or 1 - s (c[1] = +-1, higher terms 0).
+// Its derivatives are exact products, r^(k) = r (c1 v)^k (v commutes with exp(u v)), so only the
+// value needs an enclosure: exp(u v) = (cos(u theta), sin(u theta) / theta v), theta = |v| <= pi/2
+// (a shortest-arc log), by libm's cos and sin at the ends of the range of u theta (both monotone
+// on [0, pi/2]; cos's maximum 1 where the range meets 0), widened by kLibm. Outside that range
+// (not reached by the stored chords): the series of exp_pure.
 template <int N>
 QJet<N> chord(const Eigen::Quaterniond& p, const Eigen::Vector3d& v, const Jet<N>& uu, bool& ok) noexcept {
-  return mul(constant_q<N>(p), exp_pure(v.x() * uu, v.y() * uu, v.z() * uu, ok));
+  const double theta = v.norm();
+  const I ti{theta, 4.0 * kU * theta};  // |v| (theta is rounded to a few ulps)
+  const I t = ti * uu.c[0];
+  if (!(theta > 1e-150) || !(lo(t) >= -1.5) || !(hi(t) <= 1.5707)) {
+    return mul(constant_q<N>(p), exp_pure(v.x() * uu, v.y() * uu, v.z() * uu, ok));
+  }
+  const double tl = lo(t), th = hi(t);
+  const I c = tl <= 0.0 && th >= 0.0
+                  ? widen(std::min(std::cos(tl), std::cos(th)), 1.0)
+                  : widen(std::min(std::cos(tl), std::cos(th)), std::max(std::cos(tl), std::cos(th)));
+  const I sn = widen(std::sin(tl), std::sin(th));
+  // 1 / theta: theta rounded (a few ulps, relative) and the division rounded: a point with radius.
+  const double inv = 1.0 / theta;
+  const I k = sn * I{inv, 8.0 * kU * inv};
+  const IQ e{c, k * pt(v.x()), k * pt(v.y()), k * pt(v.z())};
+  // exp(u v) v = (-theta^2 k, c v) (v x v = 0), and v^2 = -theta^2 (real): the even steps scale by
+  // it (tighter than quaternion products, whose interval cross terms do not cancel).
+  const double sg = uu.c[1].m;  // +-1, exact
+  const I m2 = -(ti * ti);
+  QJet<N> d;  // exp(u v) (sg v)^k
+  d.c[0] = e;
+  d.c[1] = {sg * (m2 * k), c * pt(sg * v.x()), c * pt(sg * v.y()), c * pt(sg * v.z())};
+  for (int i = 2; i <= N; ++i) {
+    const IQ& b = d.c[i - 2];
+    d.c[i] = {m2 * b.w, m2 * b.x, m2 * b.y, m2 * b.z};
+  }
+  const IQ pq = iq(p);
+  for (int i = 0; i <= N; ++i) d.c[i] = pq * d.c[i];
+  return d;
 }
 
 // Shortest-path slerp of two jets at u: a exp(u log(a^* b)) (the same curve as trajectory.cpp's
@@ -98,6 +131,7 @@ QJet<N> slerp_j(const QJet<N>& a, QJet<N> b, const Jet<N>& uu, bool& ok) noexcep
     return a;
   }
   const Jet<N> hu = h * uu;
+  // |hu c_v|^2 = hu^2 s (one product instead of three).
   return mul(a, exp_pure(hu * cx, hu * cy, hu * cz, ok));
 }
 
