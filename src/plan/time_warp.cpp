@@ -63,6 +63,7 @@ struct Warp {
   std::size_t k = 0, segments = 0;
   double d = 1.0;
   std::vector<V3> om, al;                 // geometry at the grid points, K + 1 per segment (alpha jumps at knots)
+  std::vector<double> omn;                // |omega_g| there
   std::vector<double> h;                  // nominal segment durations
   std::vector<std::size_t> first, count;  // each segment's boxes: boxes[first .. first + count)
   std::vector<GeometryBounds> boxes;
@@ -100,7 +101,7 @@ void velocity_bounds(Warp& w, std::size_t n) {
   for (std::size_t j = 0; j < w.k; ++j) {
     const std::size_t i = n * w.k + j, b = w.node(i);
     const GeometryBounds& e = w.box(i);
-    const double l = w.om[b].norm(), r = w.om[b + 1].norm(), mw = kPoint * e.omega + 1e-300;
+    const double l = w.omn[b], r = w.omn[b + 1], mw = kPoint * e.omega + 1e-300;
     const double interp = std::max(l, r) + 2.0 * mw + d * d / 8.0 * h * e.dalpha;
     const double lip = 0.5 * (l + r) + 0.5 * d * h * e.alpha + mw;
     w.vel[i] = std::min(e.omega, std::min(interp, lip)) * (1.0 + 1e-15);
@@ -219,62 +220,85 @@ bool backward_max(const std::array<double, 6>& q, double c, double u, double& ou
   return std::isfinite(out) && out >= 0.0;
 }
 
-// TOPP-RA's passes into x (m + 1 grid points) under the caps and the cones' c.
+// TOPP-RA's backward step on interval i: the largest x_l <= cap_i with a feasible x_r <= next.
+double back_step(const Warp& w, double cap_i, const std::vector<double>& c, const ExtraLines* extra, std::size_t i,
+                 double next) noexcept {
+  double top = cap_i;
+  auto feasible = [&](double p) {
+    double lo, hi;
+    y_range(w, c, extra, i, p, lo, hi);
+    return lo <= std::min(hi, next);
+  };
+  // An upper bound of the largest x_l: each cone's own largest x_l over all x_r (the tangent,
+  // (C - B^2/A) x_l^2 <= c^2); a feasible one: the largest x_l with x_r = next (both cones).
+  if (c[i] < kInf) {
+    const auto& q = w.q[i];
+    top = std::min({top, cone_top(q[0], q[1], q[2], c[i]), cone_top(q[3], q[4], q[5], c[i])});
+  }
+  if (std::isfinite(top) && feasible(top)) return top;
+  double best = 0.0;
+  if (c[i] < kInf && (extra == nullptr || extra->first[i] == extra->first[i + 1]) && std::isfinite(next) &&
+      backward_max(w.q[i], c[i], next, best)) {
+    // The closed form is exact up to rounding: accept it (or a hair below) once it checks.
+    for (const double shrink : {1.0, 1.0 - 1e-12, 1.0 - 1e-9, 1.0 - 1e-7}) {
+      if (best * shrink <= top && feasible(best * shrink)) return best * shrink;
+    }
+  }
+  double lo = 0.0, hi = std::isfinite(top) ? top : 1.0;
+  if (c[i] < kInf && std::isfinite(next)) {
+    const auto& q = w.q[i];
+    double pl = 0.0, ph = hi;
+    cone_range(q[2], q[1], q[0], next, c[i], pl, ph);
+    cone_range(q[5], q[4], q[3], next, c[i], pl, ph);
+    if (pl <= ph && feasible(ph)) lo = ph;
+  }
+  while (std::isinf(top) && feasible(hi) && hi < 1e300) hi *= 4.0;
+  // The feasible x_l form an interval containing 0 (x = 0 on the interval is feasible): bisection
+  // to 1e-6 of the bound (a slower plan by at most that, never an unsafe one: the certificate decides).
+  for (int it = 0; it < 60 && hi - lo > 1e-6 * hi; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (feasible(mid) ? lo : hi) = mid;
+  }
+  return lo;
+}
+
+// Which values moved since the previous passes (per grid point; the caller's flags).
+struct Moved {
+  std::vector<char> up, x;
+};
+
+// TOPP-RA's passes into x (m + 1 grid points) under the caps and the cones' c. Incremental when
+// dirty is given (per interval: its c or a cap at its ends changed since the last call on the same
+// up and x): a step whose inputs did not move gives the same value (each step is a function of its
+// interval's data and its neighbour's value only), so it is skipped; mv says what moved.
 bool passes(const Warp& w, const std::vector<double>& cap, const std::vector<double>& c, const ExtraLines* extra,
-            std::vector<double>& up, std::vector<double>& x) {
+            const std::vector<char>* dirty, std::vector<double>& up, std::vector<double>& x, Moved& mv) {
   const std::size_t m = cap.size() - 1;
+  const bool all = dirty == nullptr;
+  mv.up[m] = all || up[m] != cap[m];
   up[m] = cap[m];
   for (std::size_t i = m; i-- > 0;) {
-    up[i] = cap[i];
-    auto feasible = [&](double p) {
-      double lo, hi;
-      y_range(w, c, extra, i, p, lo, hi);
-      return lo <= std::min(hi, up[i + 1]);
-    };
-    // An upper bound of the largest x_l: each cone's own largest x_l over all x_r (the tangent,
-    // (C - B^2/A) x_l^2 <= c^2); a feasible one: the largest x_l with x_r = up[i+1] (both cones).
-    if (c[i] < kInf) {
-      const auto& q = w.q[i];
-      up[i] = std::min({up[i], cone_top(q[0], q[1], q[2], c[i]), cone_top(q[3], q[4], q[5], c[i])});
+    if (!all && !mv.up[i + 1] && !(*dirty)[i]) {
+      mv.up[i] = 0;
+      continue;
     }
-    if (std::isfinite(up[i]) && feasible(up[i])) continue;
-    double best = 0.0;
-    if (c[i] < kInf && (extra == nullptr || extra->first[i] == extra->first[i + 1]) && std::isfinite(up[i + 1]) &&
-        backward_max(w.q[i], c[i], up[i + 1], best)) {
-      // The closed form is exact up to rounding: accept it (or a hair below) once it checks.
-      bool done = false;
-      for (const double shrink : {1.0, 1.0 - 1e-12, 1.0 - 1e-9, 1.0 - 1e-7}) {
-        if (best * shrink <= up[i] && feasible(best * shrink)) {
-          up[i] = best * shrink;
-          done = true;
-          break;
-        }
-      }
-      if (done) continue;
-    }
-    double lo = 0.0, hi = std::isfinite(up[i]) ? up[i] : 1.0;
-    if (c[i] < kInf && std::isfinite(up[i + 1])) {
-      const auto& q = w.q[i];
-      double pl = 0.0, ph = hi;
-      cone_range(q[2], q[1], q[0], up[i + 1], c[i], pl, ph);
-      cone_range(q[5], q[4], q[3], up[i + 1], c[i], pl, ph);
-      if (pl <= ph && feasible(ph)) lo = ph;
-    }
-    while (std::isinf(up[i]) && feasible(hi) && hi < 1e300) hi *= 4.0;
-    // The feasible x_l form an interval containing 0 (x = 0 on the interval is feasible): bisection
-    // to 1e-6 of the bound (a slower plan by at most that, never an unsafe one: the certificate decides).
-    for (int it = 0; it < 60 && hi - lo > 1e-6 * hi; ++it) {
-      const double mid = 0.5 * (lo + hi);
-      (feasible(mid) ? lo : hi) = mid;
-    }
-    up[i] = lo;
+    const double v = back_step(w, cap[i], c, extra, i, up[i + 1]);
+    mv.up[i] = all || v != up[i];
+    up[i] = v;
   }
+  mv.x[0] = all || x[0] != up[0];
   x[0] = up[0];
   for (std::size_t i = 0; i < m; ++i) {
+    if (!all && !mv.x[i] && !mv.up[i + 1] && !(*dirty)[i]) {
+      mv.x[i + 1] = 0;
+      continue;
+    }
     double lo, hi;
     y_range(w, c, extra, i, x[i], lo, hi);
-    x[i + 1] = std::max(lo, std::min(up[i + 1], hi));
-    if (!std::isfinite(x[i + 1])) return false;
+    const double v = std::max(lo, std::min(up[i + 1], hi));
+    if (!std::isfinite(v)) return false;
+    mv.x[i + 1] = all || v != x[i + 1];
+    x[i + 1] = v;
   }
   return std::isfinite(x[0]);
 }
@@ -290,6 +314,7 @@ std::optional<TimeMap> plan_time_map(const Trajectory& g, double w, double a, do
   const std::size_t m = wp.segments * k;
   wp.om.resize(wp.segments * (k + 1));
   wp.al.resize(wp.om.size());
+  wp.omn.resize(wp.om.size());
   wp.h.resize(wp.segments);
   wp.first.resize(wp.segments);
   wp.count.resize(wp.segments);
@@ -302,16 +327,23 @@ std::optional<TimeMap> plan_time_map(const Trajectory& g, double w, double a, do
       const State s = g.geometry_state(n, j == k ? 1.0 : static_cast<double>(j) * wp.d);
       wp.om[n * (k + 1) + j] = s.omega;
       wp.al[n * (k + 1) + j] = s.alpha;
+      wp.omn[n * (k + 1) + j] = s.omega.norm();
     }
     if (!enclose(g, n, std::min(k, kGroups0), wp)) return std::nullopt;
     velocity_bounds(wp, n);
     for (std::size_t j = 0; j < k; ++j) cones(wp, n * k + j);
   }
   const double wl = w * kAim;
-  std::vector<double> c(m, a > 0.0 ? a * kAim * kStart : kInf), cap(m + 1), up(m + 1), x(m + 1);
+  std::vector<double> c(m, a > 0.0 ? a * kAim * kStart : kInf), cap(m + 1), cap_prev(m + 1), up(m + 1), x(m + 1);
   std::vector<double> xcap(m, kInf);  // caps from the certificate (below)
+  std::vector<double> dt(m, -1.0);    // each interval's duration at its last certificate
   std::vector<char> vtight(m, 0);     // intervals capped by W_i
-  std::vector<char> refine(wp.segments, 0);
+  std::vector<char> refine(wp.segments, 0), dirty(m, 0), passed(m, 0);
+  Moved mv{std::vector<char>(m + 1, 1), std::vector<char>(m + 1, 1)};
+  TimeMap map;
+  map.per_segment = k;
+  map.t.assign(m + 1, 0.0);
+  map.rate.assign(m + 1, 0.0);
   for (int round = 0; round < kRounds; ++round) {
     // Point caps: the rate cap, the velocity limit at the grid point (|omega_g| x <= w^2 there), and
     // on intervals whose certificate failed, W_i's (certified) or the certificate's cap.
@@ -319,32 +351,44 @@ std::optional<TimeMap> plan_time_map(const Trajectory& g, double w, double a, do
     for (std::size_t i = 0; i < m; ++i) {
       if (w > 0.0) {
         const std::size_t b = wp.node(i);
-        const double nl = vtight[i] ? wp.vel[i] : wp.om[b].norm(), nr = vtight[i] ? wp.vel[i] : wp.om[b + 1].norm();
+        const double nl = vtight[i] ? wp.vel[i] : wp.omn[b], nr = vtight[i] ? wp.vel[i] : wp.omn[b + 1];
         if (nl > 0.0) cap[i] = std::min(cap[i], (wl / nl) * (wl / nl));
         if (nr > 0.0) cap[i + 1] = std::min(cap[i + 1], (wl / nr) * (wl / nr));
       }
       cap[i] = std::min(cap[i], xcap[i]);
       cap[i + 1] = std::min(cap[i + 1], xcap[i]);
     }
-    if (!passes(wp, cap, c, extra, up, x)) return std::nullopt;
-    TimeMap map;
-    map.per_segment = k;
-    map.t.assign(m + 1, 0.0);
-    map.rate.resize(m + 1);
-    for (std::size_t i = 0; i <= m; ++i) map.rate[i] = std::sqrt(std::max(0.0, x[i]));
-    for (std::size_t i = 0; i < m; ++i) {
+    if (round > 0) {
+      for (std::size_t i = 0; i < m; ++i) dirty[i] |= cap[i] != cap_prev[i] || cap[i + 1] != cap_prev[i + 1];
+    }
+    cap_prev.swap(cap);  // cap_prev: this round's caps
+    if (!passes(wp, cap_prev, c, extra, round == 0 ? nullptr : &dirty, up, x, mv)) return std::nullopt;
+    std::fill(dirty.begin(), dirty.end(), 0);
+    // The map: rates where x moved, times from the first moved point on.
+    std::size_t from = m;
+    for (std::size_t i = 0; i <= m; ++i) {
+      if (!mv.x[i]) continue;
+      map.rate[i] = std::sqrt(std::max(0.0, x[i]));
+      from = std::min(from, i);
+    }
+    for (std::size_t i = from == 0 ? 0 : from - 1; i < m; ++i) {
       const double sum = map.rate[i] + map.rate[i + 1];
       if (!(sum > 0.0) || !std::isfinite(sum)) return std::nullopt;
       map.t[i + 1] = map.t[i] + 2.0 * wp.h[i / k] * wp.d / sum;
       if (!std::isfinite(map.t[i + 1])) return std::nullopt;
     }
-    // The certificate of every interval (the top), with the rates as warp_at uses them.
+    // The certificate of every interval (the top), with the rates as warp_at uses them; an interval
+    // that passed with the same rates, duration and enclosure passes again (skipped).
     bool ok = true;
     for (std::size_t i = 0; i < m; ++i) {
-      const double rl = map.rate[i], rr = map.rate[i + 1], kk = (rr - rl) / (map.t[i + 1] - map.t[i]);
+      const double span = map.t[i + 1] - map.t[i];
+      if (passed[i] && !mv.x[i] && !mv.x[i + 1] && span == dt[i]) continue;
+      dt[i] = span;
+      passed[i] = 1;
+      const double rl = map.rate[i], rr = map.rate[i + 1], kk = (rr - rl) / span;
       if (w > 0.0 && !(wp.vel[i] * std::max(rl, rr) <= w * (1.0 + kSlack))) {
         const std::size_t b = wp.node(i), n = i / k;
-        const bool loose = wp.vel[i] > 1.02 * std::max(wp.om[b].norm(), wp.om[b + 1].norm());
+        const bool loose = wp.vel[i] > 1.02 * std::max(wp.omn[b], wp.omn[b + 1]);
         bool holds = false;
         if (loose && wp.count[n] == k) {  // the branch and bound decides (as for alpha below)
           PeakQuery pq;
@@ -354,6 +398,7 @@ std::optional<TimeMap> plan_time_map(const Trajectory& g, double w, double a, do
         }
         if (!holds) {
           ok = false;
+          passed[i] = 0;
           if (vtight[i] && !(loose && wp.count[n] < k)) return std::nullopt;  // W_i's cap failed: rounding
           if (loose && wp.count[n] < k) {
             refine[n] = 1;
@@ -387,10 +432,12 @@ std::optional<TimeMap> plan_time_map(const Trajectory& g, double w, double a, do
         peak = p.lower > pq.limit ? p.lower : std::min(bound, p.upper);
       }
       ok = false;
+      passed[i] = 0;
       if ((rem > kRefine * a || round >= kRounds / 3) && wp.count[n] < k) {
         refine[n] = 1;
       } else {
         const double lower = std::min(c[i], ends) - 1.25 * (peak - a * kAim) - 1e-9 * a;
+        dirty[i] = 1;
         if (lower > 0.5 * std::min(c[i], ends)) {
           c[i] = lower;
         } else {
@@ -406,6 +453,8 @@ std::optional<TimeMap> plan_time_map(const Trajectory& g, double w, double a, do
       refine[n] = 0;
       if (!enclose(g, n, std::min(k, 4 * wp.count[n]), wp)) return std::nullopt;
       velocity_bounds(wp, n);
+      std::fill(passed.begin() + static_cast<std::ptrdiff_t>(n * k),
+                passed.begin() + static_cast<std::ptrdiff_t>((n + 1) * k), 0);
     }
   }
   return std::nullopt;
