@@ -11,6 +11,7 @@ target_sources(rotrax_core PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/plan_p2p.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/peaks.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/time_warp.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/warp_passes.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/warp_peak.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/trajectory.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/trajectory_warp.cpp)
