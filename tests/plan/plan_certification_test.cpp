@@ -3,10 +3,12 @@
 // method and end rule, random limits, a jerk limit in half of the c2 plans), each checked by an
 // independent dense sampling of |omega|, |alpha| and |jerk| plus a local refinement (golden section)
 // around every sampled local maximum.
-// Seed: ROTRAX_TEST_SEED. Count: ROTRAX_PLAN_CERT_COUNT, default 10 000 (about 3 ms of CPU a
-// plan, planning ~85 % of it, mostly bezier's warp: ~30 s); the 100 000 is
-// ROTRAX_PLAN_CERT_COUNT=100000 (about 6 minutes of CPU). In a sanitizer build (run-tests.sh's
-// second pass) the default is 500: the same code paths.
+// Seed: ROTRAX_TEST_SEED. Count: ROTRAX_PLAN_CERT_COUNT (all shards together), default 10 000
+// (about 2.2 ms of CPU a plan, planning ~80 % of it: ~22 s); the 100 000 is
+// ROTRAX_PLAN_CERT_COUNT=100000. The plans are split over kShards gtest cases (plan c in shard
+// c mod kShards; ctest runs them in parallel), each drawing every plan so that plan c is the same
+// for any shard count. In a sanitizer build (run-tests.sh's second pass) the default is 500: the
+// same code paths.
 #include <cmath>
 #include <cstdio>
 
@@ -21,6 +23,7 @@ namespace {
 
 constexpr double kTol = 1.0 + 1e-9;
 constexpr std::uint64_t kDefaultCount = test::sanitized(10000, 500);
+constexpr std::size_t kShards = 8;
 
 // The maximum of f on [t0, t1] by 24 samples, then golden section on the bracket of every sampled
 // local maximum (and the ends).
@@ -49,39 +52,61 @@ double dense_max(F&& f, double t0, double t1) {
   return best;
 }
 
-TEST(PlanCertification, every_limit_holds_at_every_instant_on_random_plans) {
+// One random plan of the property (all of its draws, whether or not it is planned, so that plan c
+// is the same for every shard and count).
+struct RandomPlan {
+  PlanRequest r;
+  bool timed = false;
+  double step = 0.0;
+};
+RandomPlan random_plan(test::Random& rnd) {
+  RandomPlan p;
+  PlanRequest& r = p.r;
+  // 2..50 waypoints, log-uniform (short plans are as likely as long ones per octave).
+  const auto n = static_cast<std::size_t>(std::floor(std::exp(rnd.uniform(std::log(2.0), std::log(51.0)))));
+  p.step = rnd.uniform(0.01, 2.0);  // [rad]
+  p.timed = rnd.uniform(0, 1) < 0.5;
+  Eigen::Quaterniond q = rnd.rotation();
+  double t = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    Waypoint w;
+    if (i > 0) {
+      const Eigen::Vector3d axis =
+          Eigen::Vector3d(rnd.uniform(-1, 1), rnd.uniform(-1, 1), rnd.uniform(-1, 1)).normalized();
+      q = q * from_rotvec(axis * rnd.uniform(0.05, 1.0) * p.step);
+      t += rnd.uniform(0.05, 2.0);
+    }
+    w.q = q;
+    if (p.timed) w.t = t;
+    r.waypoints.push_back(w);
+  }
+  const double pick = rnd.uniform(0, 1);
+  r.method = pick < 1.0 / 3 ? Method::slerp : pick < 2.0 / 3 ? Method::bezier : Method::c2;
+  r.ends = rnd.uniform(0, 1) < 0.5 ? Ends::rest : Ends::lecture;
+  const double kind = rnd.uniform(0, 1);  // both limits, velocity only, acceleration only
+  r.limits.max_angular_velocity = kind < 0.8 ? rnd.uniform(0.2, 5.0) : 0.0;
+  r.limits.max_angular_acceleration = kind < 0.6 || kind >= 0.8 ? rnd.uniform(0.5, 20.0) : 0.0;
+  r.limits.enforce = rnd.uniform(0, 1) < 0.7 ? Limits::Enforce::stretch : Limits::Enforce::error;
+  // c2: a jerk limit in half of the plans (alone when nothing else is limited).
+  if (r.method == Method::c2 && rnd.uniform(0, 1) < 0.5) r.limits.max_angular_jerk = rnd.uniform(2.0, 200.0);
+  return p;
+}
+
+// Shard s of kShards plans and checks plans c = s, s + kShards, ... of the count (ctest runs the
+// shards in parallel); together they are the count's plans 0 .. count - 1 of the seed.
+class PlanCertification : public ::testing::TestWithParam<std::size_t> {};
+
+TEST_P(PlanCertification, every_limit_holds_at_every_instant_on_random_plans) {
+  const std::size_t shard = GetParam();
   test::Random rnd;
   const std::size_t count = static_cast<std::size_t>(test::env_or("ROTRAX_PLAN_CERT_COUNT", kDefaultCount));
-  std::size_t refused = 0, checked = 0, uncertified = 0;
+  std::size_t mine = 0, refused = 0, checked = 0, uncertified = 0;
   for (std::size_t c = 0; c < count; ++c) {
-    PlanRequest r;
-    // 2..50 waypoints, log-uniform (short plans are as likely as long ones per octave).
-    const auto n = static_cast<std::size_t>(std::floor(std::exp(rnd.uniform(std::log(2.0), std::log(51.0)))));
-    const double step = rnd.uniform(0.01, 2.0);  // [rad]
-    const bool timed = rnd.uniform(0, 1) < 0.5;
-    Eigen::Quaterniond q = rnd.rotation();
-    double t = 0.0;
-    for (std::size_t i = 0; i < n; ++i) {
-      Waypoint w;
-      if (i > 0) {
-        const Eigen::Vector3d axis =
-            Eigen::Vector3d(rnd.uniform(-1, 1), rnd.uniform(-1, 1), rnd.uniform(-1, 1)).normalized();
-        q = q * from_rotvec(axis * rnd.uniform(0.05, 1.0) * step);
-        t += rnd.uniform(0.05, 2.0);
-      }
-      w.q = q;
-      if (timed) w.t = t;
-      r.waypoints.push_back(w);
-    }
-    const double pick = rnd.uniform(0, 1);
-    r.method = pick < 1.0 / 3 ? Method::slerp : pick < 2.0 / 3 ? Method::bezier : Method::c2;
-    r.ends = rnd.uniform(0, 1) < 0.5 ? Ends::rest : Ends::lecture;
-    const double kind = rnd.uniform(0, 1);  // both limits, velocity only, acceleration only
-    r.limits.max_angular_velocity = kind < 0.8 ? rnd.uniform(0.2, 5.0) : 0.0;
-    r.limits.max_angular_acceleration = kind < 0.6 || kind >= 0.8 ? rnd.uniform(0.5, 20.0) : 0.0;
-    r.limits.enforce = rnd.uniform(0, 1) < 0.7 ? Limits::Enforce::stretch : Limits::Enforce::error;
-    // c2: a jerk limit in half of the plans (alone when nothing else is limited).
-    if (r.method == Method::c2 && rnd.uniform(0, 1) < 0.5) r.limits.max_angular_jerk = rnd.uniform(2.0, 200.0);
+    const RandomPlan p = random_plan(rnd);
+    if (c % kShards != shard) continue;
+    ++mine;
+    const PlanRequest& r = p.r;
+    const bool timed = p.timed;
     const bool a_limited = r.limits.max_angular_acceleration > 0.0;  // slerp too: point-to-point
     const bool j_limited = r.limits.max_angular_jerk > 0.0;
     if (r.limits.max_angular_velocity == 0.0 && !a_limited && !j_limited) continue;  // nothing to certify
@@ -93,7 +118,7 @@ TEST(PlanCertification, every_limit_holds_at_every_instant_on_random_plans) {
           // Refused rather than emitted uncertified (a De Casteljau step near 180 degrees); counted.
           ++uncertified;
           std::printf("uncertified: plan %zu method %d ends %d timed %d step %.3g\n", c, static_cast<int>(r.method),
-                      static_cast<int>(r.ends), timed ? 1 : 0, step);
+                      static_cast<int>(r.ends), timed ? 1 : 0, p.step);
           return Trajectory(Method::slerp, {Eigen::Quaterniond::Identity(), Eigen::Quaterniond::Identity()},
                             {0.0, 1.0});
         }
@@ -128,12 +153,14 @@ TEST(PlanCertification, every_limit_holds_at_every_instant_on_random_plans) {
       }
     }
   }
-  std::printf("seed %llu: %zu plans certified and checked, %zu refused (given times beyond a limit)\n",
-              static_cast<unsigned long long>(rnd.seed()), checked, refused);
+  std::printf("seed %llu shard %zu of %zu: %zu plans certified and checked, %zu refused (given times beyond a limit)\n",
+              static_cast<unsigned long long>(rnd.seed()), shard, kShards, checked, refused);
   std::printf("%zu refused as not certifiable\n", uncertified);
-  EXPECT_LE(uncertified, count / 100);  // rare: large turns only
-  EXPECT_GT(checked, count / 2);
+  EXPECT_LE(uncertified, mine / 100);  // rare: large turns only
+  EXPECT_GT(checked, mine / 2);
 }
+
+INSTANTIATE_TEST_SUITE_P(Shards, PlanCertification, ::testing::Range<std::size_t>(0, kShards));
 
 }  // namespace
 }  // namespace rotrax
