@@ -47,7 +47,7 @@ const Series& sinc_sqrt() {
   return s;
 }
 const Series& asin_sqrt() {
-  static const Series s = make_series({1e-3, 1e-2, 0.05, 0.3}, [](double c, int k) {
+  static const Series s = make_series({1e-3, 1e-2, 0.05, 0.3, 0.45, 0.6}, [](double c, int k) {
     return c * (2.0 * k - 1) * (2.0 * k - 1) / ((2.0 * k) * (2.0 * k + 1));
   });
   return s;

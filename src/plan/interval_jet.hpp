@@ -271,7 +271,8 @@ Jet<N> series(const Series& f, const Jet<N>& s, bool& ok) noexcept {
 // bezier chords and slerps, and to 25 for c2, whose |r(u)| may pass pi inside a segment).
 const Series& cos_sqrt();
 const Series& sinc_sqrt();
-// asin(sqrt s) / sqrt s = sum c_k s^k, c_k = c_{k-1} (2k - 1)^2 / (2k (2k + 1)), for s <= 0.3.
+// asin(sqrt s) / sqrt s = sum c_k s^k, c_k = c_{k-1} (2k - 1)^2 / (2k (2k + 1)), for s <= 0.6
+// (the levels above 0.3 need about 60 and 95 terms: only where s straddles 0.3).
 const Series& asin_sqrt();
 
 // exp of a pure quaternion jet (vector jets x, y, z): (cos |v|, sin|v|/|v| v), by the series in

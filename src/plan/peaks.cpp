@@ -108,7 +108,9 @@ QJet<N> chord(const Eigen::Quaterniond& p, const Eigen::Vector3d& v, const Jet<N
 
 // Shortest-path slerp of two jets at u: a exp(u log(a^* b)) (the same curve as trajectory.cpp's
 // weights form). log of the unit c = a^* b with c_w > 0: asin(|c_v|) / |c_v| c_v, with
-// asin(sqrt s) / sqrt s by its series for s = |c_v|^2 <= 0.3 and in closed form above 0.25.
+// asin(sqrt s) / sqrt s by its series for s = |c_v|^2 <= 0.3, in closed form above 0.25, and where
+// s straddles both (the closed form's asin(r) / r on a wide r wraps badly) by the series' longer
+// levels up to 0.6; a box whose s reaches below 0.25 and above 0.6 has no enclosure (split).
 template <int N>
 QJet<N> slerp_j(const QJet<N>& a, QJet<N> b, const Jet<N>& uu, bool& ok) noexcept {
   QJet<N> c = mul(conj(a), b);
@@ -126,6 +128,8 @@ QJet<N> slerp_j(const QJet<N>& a, QJet<N> b, const Jet<N>& uu, bool& ok) noexcep
   } else if (lo(s.c[0]) >= 0.25) {
     const Jet<N> r = jsqrt(s, ok);
     h = jasin(r, ok) * jrecip(r, ok);
+  } else if (hi(s.c[0]) <= 0.6) {
+    h = series(asin_sqrt(), s, ok);  // s straddles [0.25, 0.3]: the series' longer levels
   } else {
     ok = false;
     return a;
