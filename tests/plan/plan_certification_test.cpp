@@ -3,12 +3,11 @@
 // method and end rule, random limits, a jerk limit in half of the c2 plans), each checked by an
 // independent dense sampling of |omega|, |alpha| and |jerk| plus a local refinement (golden section)
 // around every sampled local maximum.
-// Seed: ROTRAX_TEST_SEED. Count: ROTRAX_PLAN_CERT_COUNT (all shards together), default 10 000
-// (about 2.2 ms of CPU a plan, planning ~80 % of it: ~22 s); the 100 000 is
-// ROTRAX_PLAN_CERT_COUNT=100000. The plans are split over kShards gtest cases (plan c in shard
-// c mod kShards; ctest runs them in parallel), each drawing every plan so that plan c is the same
-// for any shard count. In a sanitizer build (run-tests.sh's second pass) the default is 500: the
-// same code paths.
+// Seed: ROTRAX_TEST_SEED. Count: ROTRAX_PLAN_CERT_COUNT (all shards together), default the issue's
+// 100 000 (about 2.1 ms of CPU a plan at load 7, planning ~75 % of it: ~210 s of CPU, ~105 s on 2
+// cores). The plans are split over kShards gtest cases (plan c in shard c mod kShards; ctest runs
+// them in parallel), each drawing every plan so that plan c is the same for any shard count. In a
+// sanitizer build (run-tests.sh's second pass) the default is 500: the same code paths.
 #include <cmath>
 #include <cstdio>
 
@@ -22,7 +21,7 @@ namespace rotrax {
 namespace {
 
 constexpr double kTol = 1.0 + 1e-9;
-constexpr std::uint64_t kDefaultCount = test::sanitized(10000, 500);
+constexpr std::uint64_t kDefaultCount = test::sanitized(100000, 500);
 constexpr std::size_t kShards = 8;
 
 // The maximum of f on [t0, t1] by 24 samples, then golden section on the bracket of every sampled
