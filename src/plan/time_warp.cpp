@@ -119,21 +119,48 @@ void cones(Warp& w, std::size_t i) {
   w.q[i] = {yl.squaredNorm(), pl.dot(yl), pl.squaredNorm(), yr.squaredNorm(), pr.dot(yr), pr.squaredNorm()};
 }
 
+// The working memory of plan_time_map, kept per thread between calls (fresh pages for ~160 bytes
+// per grid interval cost about a third of a plan's time in page faults); released after a call
+// that needed more than kKeep bytes of it.
+struct Scratch {
+  Warp wp;
+  std::vector<double> c, cap, cap_prev, up, x, xcap, dt;
+  std::vector<char> vtight, refine, dirty, passed;
+  warp::Moved mv;
+};
+constexpr std::size_t kKeep = std::size_t{16} << 20;
+
+struct ScratchLease {
+  Scratch& s;
+  std::size_t intervals;
+  ~ScratchLease() {
+    if (intervals * 200 > kKeep) s = Scratch{};
+  }
+};
+
+Scratch& scratch() {
+  thread_local Scratch s;
+  return s;
+}
+
 }  // namespace
 
 std::optional<TimeMap> plan_time_map(const Trajectory& g, double w, double a, double max_rate, std::size_t k,
                                      const ExtraLines* extra) {
-  Warp wp;
+  const std::size_t m = g.segment_count() * k;
+  const ScratchLease lease{scratch(), m};
+  Scratch& sc = lease.s;
+  Warp& wp = sc.wp;
   wp.k = k;
   wp.segments = g.segment_count();
   wp.d = 1.0 / static_cast<double>(k);
-  const std::size_t m = wp.segments * k;
   wp.om.resize(wp.segments * (k + 1));
   wp.al.resize(wp.om.size());
   wp.omn.resize(wp.om.size());
   wp.h.resize(wp.segments);
   wp.first.resize(wp.segments);
   wp.count.resize(wp.segments);
+  wp.boxes.clear();
   wp.boxes.reserve(wp.segments * kGroups0);
   wp.vel.resize(m);
   wp.q.resize(m);
@@ -150,12 +177,25 @@ std::optional<TimeMap> plan_time_map(const Trajectory& g, double w, double a, do
     for (std::size_t j = 0; j < k; ++j) cones(wp, n * k + j);
   }
   const double wl = w * kAim;
-  std::vector<double> c(m, a > 0.0 ? a * kAim * kStart : kInf), cap(m + 1), cap_prev(m + 1), up(m + 1), x(m + 1);
-  std::vector<double> xcap(m, kInf);  // caps from the certificate (below)
-  std::vector<double> dt(m, -1.0);    // each interval's duration at its last certificate
-  std::vector<char> vtight(m, 0);     // intervals capped by W_i
-  std::vector<char> refine(wp.segments, 0), dirty(m, 0), passed(m, 0);
-  warp::Moved mv{std::vector<char>(m + 1, 1), std::vector<char>(m + 1, 1)};
+  std::vector<double>&c = sc.c, &cap = sc.cap, &cap_prev = sc.cap_prev, &up = sc.up, &x = sc.x;
+  c.assign(m, a > 0.0 ? a * kAim * kStart : kInf);
+  cap.resize(m + 1);
+  cap_prev.resize(m + 1);
+  up.resize(m + 1);
+  x.resize(m + 1);
+  std::vector<double>& xcap = sc.xcap;  // caps from the certificate (below)
+  xcap.assign(m, kInf);
+  std::vector<double>& dt = sc.dt;  // each interval's duration at its last certificate
+  dt.assign(m, -1.0);
+  std::vector<char>& vtight = sc.vtight;  // intervals capped by W_i
+  vtight.assign(m, 0);
+  std::vector<char>&refine = sc.refine, &dirty = sc.dirty, &passed = sc.passed;
+  refine.assign(wp.segments, 0);
+  dirty.assign(m, 0);
+  passed.assign(m, 0);
+  warp::Moved& mv = sc.mv;
+  mv.up.assign(m + 1, 1);
+  mv.x.assign(m + 1, 1);
   TimeMap map;
   map.per_segment = k;
   map.t.assign(m + 1, 0.0);
