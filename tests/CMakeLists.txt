@@ -3,6 +3,21 @@ include(GoogleTest)
 
 set(ROTRAX_TEST_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR}/data)
 
+# One precompiled header for every test (GoogleTest, gmock, Eigen and the standard headers they
+# use), built once per build tree and reused by each test target with the same flags: about 30 %
+# less compile time per test source (measured on 8 of them, user CPU: 44.4 s -> 31.4 s), which the
+# CI pays twice (Release and ASan). Tests still include what they use; a target with its own
+# DEFINES compiles without it (a PCH is valid only under the same macros).
+add_library(rotrax_test_pch OBJECT ${CMAKE_CURRENT_SOURCE_DIR}/support/pch.cpp)
+target_link_libraries(rotrax_test_pch PRIVATE rotrax::core GTest::gtest GTest::gmock rotrax_warnings)
+target_compile_definitions(rotrax_test_pch PRIVATE
+  ROTRAX_TEST_DATA_DIR="${ROTRAX_TEST_DATA_DIR}"
+  ROTRAX_BINARY_DIR="${PROJECT_BINARY_DIR}"
+  ROTRAX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_precompile_headers(rotrax_test_pch PRIVATE
+  <gtest/gtest.h> <gmock/gmock.h> <Eigen/Core> <Eigen/Geometry>
+  <algorithm> <array> <cmath> <cstdio> <functional> <map> <memory> <optional> <sstream> <string> <vector>)
+
 # rotrax_add_test(NAME SOURCES a.cpp b.cpp LIBS rotrax::x [DEFINES X=1] [PREFIX p.])
 # (PREFIX goes before every discovered test name: for a second build of the same test source.)
 function(rotrax_add_test name)
@@ -14,6 +29,9 @@ function(rotrax_add_test name)
     ROTRAX_BINARY_DIR="${PROJECT_BINARY_DIR}"
     ROTRAX_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     ${T_DEFINES})
+  if(NOT T_DEFINES)
+    target_precompile_headers(${name} REUSE_FROM rotrax_test_pch)
+  endif()
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
   gtest_discover_tests(${name} TEST_PREFIX "${T_PREFIX}" DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
 endfunction()
