@@ -131,7 +131,7 @@ ControlLoop::StopPlan ControlLoop::plan_stop_on_path(const TimeScale::Tick& now,
   const auto plan_from = [&](std::uint64_t coast, double tau) {
     const ScaleBounds b =
         scale_bounds(source_, tau, now.s, now.ds, 0.0, a, j, setup_.rate_hz, setup_.path_limits.max_velocity);
-    const double brake = ScaleProfile(now.s, now.ds, 0.0, b.d_max, b.j_max).duration();
+    const double brake = profile_of(b, now.s, now.ds, 0.0).duration();
     return StopPlan{b, coast, static_cast<double>(coast) / setup_.rate_hz + brake};
   };
   const StopPlan now_plan = plan_from(0, now.tau);
@@ -149,7 +149,9 @@ bool ControlLoop::stop_on_path() noexcept {
   const StopPlan plan = plan_stop_on_path(now, a);
   const ScaleBounds& b = plan.b;
   const std::uint64_t brake_tick = due_tick_ + plan.coast;
-  if (plan.coast == 0) scale_.retarget(due_tick_, 0.0, b.d_max, b.j_max);
+  // The brake starts from (now.s, now.ds): at once, or after a coast at now.s (s' = 0).
+  const ScaleProfile brake = profile_of(b, now.s, now.ds, 0.0);
+  if (plan.coast == 0) scale_.retarget(due_tick_, brake);
   report_.stop_ramp_time = plan.total;
   report_.stop_coast_time = static_cast<double>(plan.coast) / setup_.rate_hz;
   const double speed = due_.omega.norm();
@@ -165,7 +167,7 @@ bool ControlLoop::stop_on_path() noexcept {
   std::uint64_t held = 0;
   while (held < hold_cycles_ && cycle_ < last_cycle) {
     if (!next_stop_cycle(requests_at_start)) return true;
-    if (++tick == brake_tick && plan.coast > 0) scale_.retarget(tick, 0.0, b.d_max, b.j_max);
+    if (++tick == brake_tick && plan.coast > 0) scale_.retarget(tick, brake);
     const TimeScale::Tick k = scale_.at(tick);
     Setpoint command = source_.at(k.tau, &due_);
     scale_setpoint(command, k);

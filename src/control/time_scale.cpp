@@ -71,11 +71,36 @@ ScaleProfile::ScaleProfile(double s0, double ds0, double s1, double d_max, doubl
   }
 }
 
+ScaleProfile::ScaleProfile(const BrakeSchedule& brake) noexcept : s1_(0.0) {
+  const int n = brake.phases;
+  bool ok =
+      n >= 1 && n <= BrakeSchedule::kMaxPhases && std::isfinite(brake.s[0]) && brake.s[0] > 0.0 && brake.s[n] == 0.0;
+  for (int i = 0; ok && i < n; ++i) {
+    ok = std::isfinite(brake.rate[i]) && brake.rate[i] > 0.0 && brake.s[i + 1] <= brake.s[i] && brake.s[i + 1] >= 0.0;
+  }
+  if (!ok) {
+    for (Start& p : phase_) p = {0.0, 0.0, 0.0};
+    return;
+  }
+  count_ = n;
+  double t = 0.0, integral = 0.0;
+  for (int i = 0; i < n; ++i) {
+    const double s0 = brake.s[i], b = brake.rate[i], h = (s0 - brake.s[i + 1]) / b;
+    phase_[i] = {s0, -b, integral};
+    dds_[i] = 0.0;
+    integral += s0 * h - 0.5 * b * h * h;
+    t += h;
+    end_[i] = t;
+  }
+  phase_[n] = {0.0, 0.0, integral};
+}
+
 ScaleProfile::Point ScaleProfile::at(double t) const noexcept {
   if (!(t > 0.0)) return {phase_[0].s, phase_[0].ds, dds_[0], 0.0};
-  if (t >= end_[2]) return {s1_, 0.0, 0.0, phase_[3].integral + s1_ * (t - end_[2])};
+  const double end = end_[count_ - 1];
+  if (t >= end) return {s1_, 0.0, 0.0, phase_[count_].integral + s1_ * (t - end)};
   int i = 0;
-  while (i < 2 && t >= end_[i]) ++i;
+  while (i < count_ - 1 && t >= end_[i]) ++i;
   const double h = t - (i == 0 ? 0.0 : end_[i - 1]);
   const Start& p = phase_[i];
   const double a = dds_[i];
@@ -86,8 +111,8 @@ ScaleProfile::Point ScaleProfile::at(double t) const noexcept {
 // The smallest (sign -1) or largest (+1) s of the profile: s is quadratic in each phase, so its
 // extremes lie at the phase ends or where s' = p.ds + a h is zero inside a phase.
 double ScaleProfile::extreme(double sign) const noexcept {
-  double e = std::max(sign * phase_[0].s, sign * phase_[3].s);
-  for (int i = 0; i < 3; ++i) {
+  double e = std::max(sign * phase_[0].s, sign * phase_[count_].s);
+  for (int i = 0; i < count_; ++i) {
     const Start& p = phase_[i];
     e = std::max(e, sign * phase_[i + 1].s);
     const double a = dds_[i];
@@ -122,6 +147,14 @@ void TimeScale::retarget(std::uint64_t tick, double target, double d_max, double
   ref_tick_ = tick;
   ref_tau_ = now.tau;
   profile_ = now.end ? ScaleProfile(0.0) : ScaleProfile(now.s, now.ds, std::max(0.0, target), d_max, j_max);
+  changed_ = true;
+}
+
+void TimeScale::retarget(std::uint64_t tick, const ScaleProfile& change) noexcept {
+  const Tick now = at(tick);
+  ref_tick_ = tick;
+  ref_tau_ = now.tau;
+  profile_ = now.end ? ScaleProfile(0.0) : change;
   changed_ = true;
 }
 
@@ -275,19 +308,24 @@ ScaleBounds scale_bounds(const SetpointSource& source, double tau0, double s_fro
     s_hi = need_hi;
   }
   // A stop from rest in s' without a jerk limit may brake harder where the path's own alpha points
-  // along its omega (braking cancels it): the source's brake_rate, certified on the stretch that
-  // stop covers, with the direction of alpha_p (SetpointSource::brake_rate).
+  // along its omega (braking cancels it), and harder as s falls (the path's own alpha s^2 shrinks):
+  // the source's brake_schedule, certified phase by phase on the stretch each covers, with the
+  // direction of alpha_p (SetpointSource::brake_schedule). Every phase brakes at least at the norm
+  // bounds' D, so the schedule never takes longer than braking at D.
   bool braked = false;
   if (!(max_jerk > 0.0) && s_to == 0.0 && ds_from == 0.0 && s_from > 0.0 && !path_may_change && certified_source) {
-    double d = b.d_max;
-    const double ramp = 1.0 / (rate_hz * kStepPerTick);  // D / J of budget()'s step
-    if (source.brake_rate(tau0, s_from, max_acceleration * kCertifiedMargin, b.d_max, std::max(s_from * rate_hz, 1e-9),
-                          ramp, d) &&
-        d >= b.d_max) {
-      b.d_max = d;
-      b.j_max = std::max(d * rate_hz * kStepPerTick, 1e-9);
+    BrakeSchedule brake;
+    if (source.brake_schedule(tau0, s_from, max_acceleration * kCertifiedMargin, b.d_max,
+                              std::max(s_from * rate_hz, 1e-9), brake) &&
+        brake.phases > 0) {
+      double top = 0.0;
+      for (int k = 0; k < brake.phases; ++k) top = std::max(top, brake.rate[k]);
+      b.brake = brake;
+      b.d_max = top;
+      b.j_max = std::max(top * rate_hz * kStepPerTick, 1e-9);
       b.saturated = false;
       braked = true;
+      trough = 0.0;
     }
   }
   // An s' already beyond D when the change starts (a previous change planned with a larger D) is
@@ -310,6 +348,11 @@ ScaleBounds scale_bounds(const SetpointSource& source, double tau0, double s_fro
   b.certified = certified_source && (covered || braked) && !b.saturated && in_alpha && in_jerk && in_velocity &&
                 trough >= -1e-12 && !(ds_from < 0.0 && s_from <= 0.0);
   return b;
+}
+
+ScaleProfile profile_of(const ScaleBounds& b, double s_from, double ds_from, double s_to) noexcept {
+  if (b.brake.phases > 0) return ScaleProfile(b.brake);
+  return {s_from, ds_from, s_to, b.d_max, b.j_max};
 }
 
 void scale_setpoint(Setpoint& sp, const TimeScale::Tick& k) noexcept {

@@ -181,6 +181,42 @@ TEST(SamplerSource, a_short_window_is_bounded_by_its_own_speed) {
   EXPECT_GT(tightened, windows / 4);
 }
 
+// The largest |alpha| and |jerk| of the commanded motion over a stop (profile `stop` from plan time
+// tau0) at n + 1 instants of loop time and at both sides of every step of s' (`brake`'s phase ends), by the chain rule
+// (time_scale.hpp); on_path: plan time never runs back, s never below 0, and the stop ends at rest.
+struct StopPeaks {
+  double alpha = 0.0, jerk = 0.0;
+  bool on_path = true;
+};
+StopPeaks sample_stop(const Trajectory& tr, double tau0, const ScaleProfile& stop, int n, const BrakeSchedule& brake) {
+  StopPeaks out;
+  double last_tau = tau0;
+  // In order of loop time (ordered: plan time must not fall); past the plan's end the loop holds
+  // its end (TimeScale), so only instants before it are commanded along the path.
+  const auto look = [&](double t, bool ordered) {
+    const ScaleProfile::Point pt = stop.at(t);
+    const double tau = tau0 + pt.integral;
+    if (tau >= tr.duration()) return;
+    const State st = tr.at(tau);
+    out.alpha = std::max(out.alpha, (st.alpha * (pt.s * pt.s) + st.omega * pt.ds).norm());
+    out.jerk = std::max(out.jerk,
+                        (st.jerk * (pt.s * pt.s * pt.s) + st.alpha * (3.0 * pt.s * pt.ds) + st.omega * pt.dds).norm());
+    out.on_path = out.on_path && pt.s >= -1e-12 && (!ordered || tau >= last_tau);
+    if (ordered) last_tau = tau;
+  };
+  for (int q = 0; q <= n; ++q) look(stop.duration() * q / n, true);
+  // Just before and at each instant where s' steps (the end of a braking's phase).
+  double t = 0.0;
+  for (int k = 0; k < brake.phases; ++k) {
+    t += (brake.s[k] - brake.s[k + 1]) / brake.rate[k];
+    look(std::nextafter(t, 0.0), false);
+    look(t, false);
+  }
+  const ScaleProfile::Point end = stop.at(stop.duration());
+  out.on_path = out.on_path && end.s == 0.0 && end.ds == 0.0;
+  return out;
+}
+
 // A stop along a curved planned path, from a reduced speed s, on certified bounds: how long it
 // takes against the minimal 1-D stop of the commanded |omega| for the limits (time_scale.hpp).
 // The README's demo (its waypoints, bezier stretched within w = 2, a = 12, no jerk limit), and
@@ -209,7 +245,7 @@ TEST(ScaleBounds, a_stop_along_a_curved_planned_path_from_a_reduced_speed_is_nea
     const double a = r.limits.max_angular_acceleration, j = r.limits.max_angular_jerk;
     for (const double s : {0.3, 0.5, 1.0}) {
       std::vector<double> ratio;
-      int uncertified = 0;
+      int uncertified = 0, sampled = 0;
       for (double tau = 0.01; tau < tr.duration() - 0.01; tau += 0.01) {
         const State here = tr.at(tau);
         const double v = here.omega.norm() * s;
@@ -217,8 +253,20 @@ TEST(ScaleBounds, a_stop_along_a_curved_planned_path_from_a_reduced_speed_is_nea
         // The minimal from the commanded |omega| and its rate of change (as the loop reports it).
         const double a0 = here.omega.dot(here.alpha) * s * s / here.omega.norm();
         const ScaleBounds b = scale_bounds(source, tau, s, 0.0, 0.0, a, j, 1000.0, 2.0);
-        const double t = ScaleProfile(s, 0.0, 0.0, b.d_max, b.j_max).duration();
+        const ScaleProfile stop = profile_of(b, s, 0.0, 0.0);
+        const double t = stop.duration();
         if (!b.certified) ++uncertified;
+        // Every certified stop, sampled densely: within the limits at every instant, on the path
+        // (plan time never runs back, s never below 0) and at rest at its end.
+        if (b.certified) {
+          const StopPeaks peaks = sample_stop(tr, tau, stop, 400, b.brake);
+          ASSERT_LE(peaks.alpha, a * (1.0 + 1e-9)) << "tau " << tau << " s " << s;
+          if (j > 0.0) {
+            ASSERT_LE(peaks.jerk, j * (1.0 + 1e-9)) << "tau " << tau << " s " << s;
+          }
+          ASSERT_TRUE(peaks.on_path) << "tau " << tau << " s " << s;
+          ++sampled;
+        }
         ratio.push_back(t / minimal_stop_time(v, a0, a, j));
         // No stop within the limits is faster than the 1-D one: |d|omega|/dt| <= |alpha| <= a.
         EXPECT_GE(ratio.back(), 1.0 - 1e-9) << "tau " << tau << " s " << s;
@@ -244,7 +292,7 @@ TEST(ScaleBounds, a_stop_along_a_curved_planned_path_from_a_reduced_speed_is_nea
           }
           const double one_d = minimal_stop_time(tr.at(tau0).omega.norm() * s, a, j);
           const ScaleBounds b = scale_bounds(source, tau0, s, 0.0, 0.0, a, j, 1000.0, 2.0);
-          const double ours = ScaleProfile(s, 0.0, 0.0, b.d_max, b.j_max).duration();
+          const double ours = profile_of(b, s, 0.0, 0.0).duration();
           EXPECT_GE(t, one_d - 2.0 * kDt) << "tau0 " << tau0;
           EXPECT_GE(ours, t - 2.0 * kDt) << "tau0 " << tau0;
           EXPECT_LE(t, one_d * 1.02) << "tau0 " << tau0;  // measured: within 1.0086 x
@@ -260,9 +308,10 @@ TEST(ScaleBounds, a_stop_along_a_curved_planned_path_from_a_reduced_speed_is_nea
             ours_to_optimum.back());
       }
       std::sort(ratio.begin(), ratio.end());
-      std::printf("%s s = %.1f: %zu stops, %d not certified, ratio median %.4f p90 %.4f worst %.4f\n",
-                  method == Method::c2 ? "c2" : "bezier", s, ratio.size(), uncertified, ratio[ratio.size() / 2],
-                  ratio[ratio.size() * 9 / 10], ratio.back());
+      std::printf(
+          "%s s = %.1f: %zu stops, %d not certified (%d sampled densely), ratio median %.4f p90 %.4f worst %.4f\n",
+          method == Method::c2 ? "c2" : "bezier", s, ratio.size(), uncertified, sampled, ratio[ratio.size() / 2],
+          ratio[ratio.size() * 9 / 10], ratio.back());
       // Below full speed the path leaves room: every stop certified. At full speed this plan
       // uses (nearly) all of a limit in places (stretched to its limits): no claim there.
       if (s < 1.0) EXPECT_EQ(uncertified, 0) << "s " << s;
@@ -310,19 +359,15 @@ TEST(ScaleBounds, a_stop_braked_with_the_paths_direction_stays_within_the_limit_
       ++stops;
       // Braked harder than the norm bounds allow: the direction was used.
       RateBounds p;
-      const ScaleProfile profile(s0, 0.0, 0.0, b.d_max, b.j_max);
+      const ScaleProfile profile = profile_of(b, s0, 0.0, 0.0);
       ASSERT_TRUE(source.rate_bounds(tau0, std::min(tr.duration(), tau0 + profile.covered()), p));
       if (p.alpha * s0 * s0 + p.omega * b.d_max > a * (1.0 + 1e-9)) ++braked;
-      constexpr int kDense = 4000;
-      for (int q = 0; q <= kDense; ++q) {
-        const double t = profile.duration() * q / kDense;
-        const ScaleProfile::Point pt = profile.at(t);
-        const double tau = std::min(tr.duration(), tau0 + pt.integral);
-        const State st = tr.at(tau);
-        const double alpha = (st.alpha * (pt.s * pt.s) + st.omega * pt.ds).norm();
-        ASSERT_LE(alpha, a * (1.0 + 1e-9)) << "plan " << i << " tau0 " << tau0 << " s0 " << s0 << " t " << t;
-        worst = std::max(worst, alpha / a);
-      }
+      // 4001 instants of loop time and both sides of each phase end, before the plan's end (the
+      // loop holds the end after it).
+      const StopPeaks peaks = sample_stop(tr, tau0, profile, 4000, b.brake);
+      ASSERT_LE(peaks.alpha, a * (1.0 + 1e-9)) << "plan " << i << " tau0 " << tau0 << " s0 " << s0;
+      ASSERT_TRUE(peaks.on_path) << "plan " << i << " tau0 " << tau0 << " s0 " << s0;
+      worst = std::max(worst, peaks.alpha / a);
     }
   }
   std::printf("%zu certified stops, %zu braked beyond the norm bounds; |alpha| reaches %.9f of the limit\n", stops,

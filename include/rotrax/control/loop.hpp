@@ -71,14 +71,16 @@ class SetpointSource {
     (void)out;
     return false;
   }
-  // A stop without a jerk limit from rate s0 > 0 at rest (s' = 0) at plan time tau0, braking at
-  // s' = -D (reached within `ramp` [s]): the largest D in [d_lo, d_cap] for which |alpha| stays
-  // within a_max at every instant of the stop, certified with the direction of the path's own
-  // alpha (which braking may cancel), not only its norm; written to d. false: the source cannot
-  // say (the caller keeps its norm bounds' D). Called on the loop's thread when a stop starts.
-  [[nodiscard]] virtual bool brake_rate(double tau0, double s0, double a_max, double d_lo, double d_cap, double ramp,
-                                        double& d) const noexcept {
-    (void)tau0, (void)s0, (void)a_max, (void)d_lo, (void)d_cap, (void)ramp, (void)d;
+  // A stop without a jerk limit from rate s0 > 0 at rest (s' = 0) at plan time tau0, braked in
+  // phases (BrakeSchedule, time_scale.hpp) whose rates lie in [d_lo, d_cap] and may grow as s
+  // falls, such that |alpha| stays within a_max at every instant of the stop, certified with the
+  // direction of the path's own alpha (which braking may cancel), not only its norm; written to
+  // out. false: the source cannot say (the caller keeps its norm bounds' D, which every stretch
+  // a schedule covers lies within). Called on the loop's thread when a stop starts: bounded work,
+  // no allocation, no lock.
+  [[nodiscard]] virtual bool brake_schedule(double tau0, double s0, double a_max, double d_lo, double d_cap,
+                                            BrakeSchedule& out) const noexcept {
+    (void)tau0, (void)s0, (void)a_max, (void)d_lo, (void)d_cap, (void)out;
     return false;
   }
   // Bounds of every path the source may replace its path ahead with while a speed change runs

@@ -31,8 +31,8 @@ class SamplerSource final : public SetpointSource {
   }
   [[nodiscard]] bool rate_bounds(double t0, double t1, RateBounds& out) const noexcept override;
   // bezier (time-warped or not) and c2 (sampler_brake.cpp); slerp: false.
-  [[nodiscard]] bool brake_rate(double tau0, double s0, double a_max, double d_lo, double d_cap, double ramp,
-                                double& d) const noexcept override;
+  [[nodiscard]] bool brake_schedule(double tau0, double s0, double a_max, double d_lo, double d_cap,
+                                    BrakeSchedule& out) const noexcept override;
   [[nodiscard]] const Sampler& sampler() const noexcept { return sampler_; }
   // Segment n's own bounds (n < the trajectory's segment count), over the whole segment.
   [[nodiscard]] const RateBounds& segment_bound(std::size_t n) const noexcept { return tree_[leaves_ + n]; }

@@ -37,6 +37,18 @@ struct RateBounds {
   double omega = 0.0, alpha = 0.0, jerk = 0.0;
 };
 
+// A stop braked in phases (no jerk limit; SetpointSource::brake_schedule): s' = -rate[k] while s
+// falls from s[k] to s[k + 1], s[0] = s0 > 0, s[phases] = 0, every rate > 0. s' steps between
+// phases (no jerk limit: the ticks see the step), s is continuous. While phase k runs at rate b from
+// plan time tau_k, s^2 = s[k]^2 - 2 b (tau - tau_k) (d(s^2)/dtau = 2 s'), so it covers
+// (s[k]^2 - s[k + 1]^2) / (2 b) of plan time in (s[k] - s[k + 1]) / b of loop time.
+struct BrakeSchedule {
+  static constexpr int kMaxPhases = 16;
+  int phases = 0;  // 0: none
+  double s[kMaxPhases + 1] = {};
+  double rate[kMaxPhases] = {};  // [1/s]
+};
+
 // A time-optimal change of s from (s0, s0') to (s1, 0) under |s'| <= D, |s''| <= J: three phases,
 // s'' = +-J toward a peak rate v, cruise at v (|v| <= D), s'' = -+J down to s' = 0 on arrival.
 // Derivation (mirrored so that s1 - s0 >= the stopping distance s0' |s0'| / (2 J)): with
@@ -51,28 +63,35 @@ class ScaleProfile {
     double integral = 0.0;                // int_0^t s dt [s of plan time]
   };
   // A constant s (no change).
-  explicit ScaleProfile(double s = 1.0) noexcept : s1_(s) { phase_[0] = {s, 0.0, 0.0}; }
+  explicit ScaleProfile(double s = 1.0) noexcept : s1_(s) {
+    for (Start& p : phase_) p = {s, 0.0, 0.0};
+  }
   // D, J > 0 and finite; s0, ds0, s1 finite (else: a constant s1).
   ScaleProfile(double s0, double ds0, double s1, double d_max, double j_max) noexcept;
+  // A braking in phases (BrakeSchedule), from (s[0], 0) to rest: one piece of constant s' per phase.
+  // A schedule with no phases (or a bad one: a rate not > 0, s not falling to 0): s = 0 at once.
+  explicit ScaleProfile(const BrakeSchedule& brake) noexcept;
 
   [[nodiscard]] Point at(double t) const noexcept;  // t [s] from the start; past duration(): s1
-  [[nodiscard]] double duration() const noexcept { return end_[2]; }
+  [[nodiscard]] double duration() const noexcept { return end_[count_ - 1]; }
   [[nodiscard]] double target() const noexcept { return s1_; }
   // The largest s on the way, and the plan time covered from the start to the end of the change
   // [s]: exact (s is quadratic in each phase), for the stretch scale_bounds bounds.
   [[nodiscard]] double peak() const noexcept { return extreme(1.0); }
   [[nodiscard]] double trough() const noexcept { return extreme(-1.0); }  // the smallest s on the way
-  [[nodiscard]] double covered() const noexcept { return phase_[3].integral; }
+  [[nodiscard]] double covered() const noexcept { return phase_[count_].integral; }
 
  private:
+  static constexpr int kMaxPieces = BrakeSchedule::kMaxPhases;  // >= 3
   [[nodiscard]] double extreme(double sign) const noexcept;
   struct Start {
     double s, ds, integral;
   };
   double s1_ = 1.0;
-  double dds_[3] = {0.0, 0.0, 0.0};  // s'' per phase
-  double end_[3] = {0.0, 0.0, 0.0};  // [s] end time of each phase
-  Start phase_[4] = {};              // state at the start of each phase (and at the end)
+  int count_ = 3;                     // pieces of constant s''
+  double dds_[kMaxPieces] = {};       // s'' per piece
+  double end_[kMaxPieces] = {};       // [s] end time of each piece
+  Start phase_[kMaxPieces + 1] = {};  // state at the start of each piece (and at the end)
 };
 
 // The plan time of each tick of the loop, and the rate s with its derivatives there. Starts at a
@@ -92,6 +111,9 @@ class TimeScale {
   [[nodiscard]] Tick at(std::uint64_t tick) const noexcept;
   // From the state at `tick` on, s moves to `target` (>= 0) as fast as D and J allow.
   void retarget(std::uint64_t tick, double target, double d_max, double j_max) noexcept;
+  // From `tick` on, s follows `change` (which starts from the state at `tick`: a stop's
+  // profile_of(), planned from that state).
+  void retarget(std::uint64_t tick, const ScaleProfile& change) noexcept;
   // The plan ends at the plan time of `tick`: from there on every tick is the end (held).
   void finish_at(std::uint64_t tick) noexcept;
   [[nodiscard]] double target() const noexcept { return profile_.target(); }
@@ -129,10 +151,16 @@ struct ScaleBounds {
                            // exceed the limit by about that much
   bool certified = false;  // the bounds hold at every instant of the change (see above), |omega| stays
                            // within max_velocity (0: none) and s never falls below 0
+  BrakeSchedule brake;     // a stop without a jerk limit braked in phases (phases > 0): the change
+                           // follows it instead of D and J (profile_of); d_max is then its largest rate
 };
 [[nodiscard]] ScaleBounds scale_bounds(const SetpointSource& source, double tau0, double s_from, double ds_from,
                                        double s_to, double max_acceleration, double max_jerk, double rate_hz,
                                        double max_velocity = 0.0, bool path_may_change = false) noexcept;
+
+// The change `b` plans from (s_from, ds_from) to s_to: its brake schedule if it has one, else the
+// time-optimal profile under b.d_max and b.j_max.
+[[nodiscard]] ScaleProfile profile_of(const ScaleBounds& b, double s_from, double ds_from, double s_to) noexcept;
 
 // The plan's setpoint `sp` (sampled at tick.tau) as commanded at rate s: the chain rule above on
 // omega, alpha, jerk, and the Euler and joint feed-forward scaled by s.
