@@ -306,6 +306,9 @@ TEST(ScaleBounds, a_stop_along_a_curved_planned_path_from_a_reduced_speed_is_nea
             "the certified stop %.3f x that optimum in the median, %.3f at worst\n",
             optimum_to_1d.back(), optimum_to_1d[optimum_to_1d.size() / 2], ours_to_optimum[ours_to_optimum.size() / 2],
             ours_to_optimum.back());
+        // Measured: the certified stop 1.025 x the optimum in the median, 1.040 at worst.
+        EXPECT_LE(ours_to_optimum[ours_to_optimum.size() / 2], 1.04);
+        EXPECT_LE(ours_to_optimum.back(), 1.06);
       }
       std::sort(ratio.begin(), ratio.end());
       std::printf(
@@ -315,34 +318,38 @@ TEST(ScaleBounds, a_stop_along_a_curved_planned_path_from_a_reduced_speed_is_nea
       // Below full speed the path leaves room: every stop certified. At full speed this plan
       // uses (nearly) all of a limit in places (stretched to its limits): no claim there.
       if (s < 1.0) EXPECT_EQ(uncertified, 0) << "s " << s;
-      // The README's demo (no jerk limit: the brake uses the direction of the path's alpha,
-      // SamplerSource::brake_rate) stops from 0.3 within 1.1 x everywhere along its path (measured:
-      // worst 1.035), at full speed 1.08 x in the median (its worst, 1.56, toward the plan's end,
-      // where the path decelerates: one constant s' leaves room for the path's own alpha s^2 at
-      // the start, though that shrinks as s falls); c2 with a jerk
-      // limit (norm bounds only) in its median from 0.3 (1.054), its worst near the ends at rest,
-      // where the stops take milliseconds and the cross term 3 alpha_p s s' of the jerk weighs most.
-      if (s == 0.3 && method == Method::bezier) EXPECT_LE(ratio.back(), 1.1);
+      // The README's demo (no jerk limit: the brake runs in phases whose s' grows as s falls, each
+      // certified with the direction of the path's alpha, SamplerSource::brake_schedule) stops
+      // within 1.1 x everywhere along its path from every speed; c2 with a jerk limit (norm bounds
+      // only) in its median from 0.3 (1.054), its worst near the ends at rest, where the stops take
+      // milliseconds and the cross term 3 alpha_p s s' of the jerk weighs most.
+      if (method == Method::bezier) EXPECT_LE(ratio.back(), 1.1) << "s " << s;
       if (s == 0.3 || method == Method::bezier) EXPECT_LE(ratio[ratio.size() / 2], 1.1);
-      // The figures the README quotes, as regression bounds (measured: bezier at 0.5 worst 1.0998,
-      // at 1 p90 1.245 and worst 1.561; c2 at 0.3 worst 1.336, at 1 median 1.414).
-      if (method == Method::bezier && s == 0.5) EXPECT_LE(ratio.back(), 1.11);
-      if (method == Method::bezier && s == 1.0) EXPECT_LE(ratio[ratio.size() * 9 / 10], 1.3);
-      if (method == Method::bezier && s == 1.0) EXPECT_LE(ratio.back(), 1.6);
+      // The figures the README quotes, as regression bounds (measured: bezier at 0.3 median 1.0020
+      // worst 1.0124, at 0.5 median 1.0038 worst 1.0357, at 1 median 1.0259 p90 1.0351 worst
+      // 1.0593; c2 at 0.3 worst 1.336, at 1 median 1.414).
+      if (method == Method::bezier && s == 0.3) EXPECT_LE(ratio.back(), 1.025);
+      if (method == Method::bezier && s == 0.5) EXPECT_LE(ratio.back(), 1.05);
+      if (method == Method::bezier && s == 1.0) {
+        EXPECT_LE(ratio[ratio.size() / 2], 1.04);
+        EXPECT_LE(ratio[ratio.size() * 9 / 10], 1.05);
+        EXPECT_LE(ratio.back(), 1.08);
+      }
       if (method == Method::c2 && s == 0.3) EXPECT_LE(ratio.back(), 1.4);
       if (method == Method::c2 && s == 1.0) EXPECT_LE(ratio[ratio.size() / 2], 1.5);
     }
   }
 }
 
-// A stop braked by SamplerSource::brake_rate (no jerk limit, from rest in s') keeps |alpha| within
-// the limit at every instant: random plans (bezier time-warped by derived times, bezier and c2 on
-// given times), random instants and speeds, the stop's profile sampled at 4001 instants of loop
-// time (and its plan time), alpha = alpha_p s^2 + omega_p s' checked there against the limit.
+// A stop braked by SamplerSource::brake_schedule (no jerk limit, from rest in s') keeps |alpha|
+// within the limit at every instant: random plans (bezier time-warped by derived times, bezier and
+// c2 on given times), random instants and speeds, the stop's profile sampled at 4001 instants of
+// loop time (and its plan time) and at both sides of each phase end, alpha = alpha_p s^2 +
+// omega_p s' checked there against the limit, plan time never running back.
 TEST(ScaleBounds, a_stop_braked_with_the_paths_direction_stays_within_the_limit_at_every_instant) {
   test::Random rng;
   const std::size_t count = test::Random::count(60);
-  std::size_t braked = 0, stops = 0;
+  std::size_t braked = 0, stops = 0, grown = 0;
   double worst = 0.0;
   for (std::size_t i = 0; i < count; ++i) {
     const Trajectory tr = random_plan(rng, static_cast<int>(i));
@@ -362,6 +369,7 @@ TEST(ScaleBounds, a_stop_braked_with_the_paths_direction_stays_within_the_limit_
       const ScaleProfile profile = profile_of(b, s0, 0.0, 0.0);
       ASSERT_TRUE(source.rate_bounds(tau0, std::min(tr.duration(), tau0 + profile.covered()), p));
       if (p.alpha * s0 * s0 + p.omega * b.d_max > a * (1.0 + 1e-9)) ++braked;
+      if (b.brake.phases > 0 && b.brake.rate[b.brake.phases - 1] > b.brake.rate[0] * 1.01) ++grown;
       // 4001 instants of loop time and both sides of each phase end, before the plan's end (the
       // loop holds the end after it).
       const StopPeaks peaks = sample_stop(tr, tau0, profile, 4000, b.brake);
@@ -370,9 +378,45 @@ TEST(ScaleBounds, a_stop_braked_with_the_paths_direction_stays_within_the_limit_
       worst = std::max(worst, peaks.alpha / a);
     }
   }
-  std::printf("%zu certified stops, %zu braked beyond the norm bounds; |alpha| reaches %.9f of the limit\n", stops,
-              braked, worst);
+  std::printf(
+      "%zu certified stops, %zu braked beyond the norm bounds, %zu harder at the end than at the start; |alpha| "
+      "reaches %.9f of the limit\n",
+      stops, braked, grown, worst);
   EXPECT_GT(braked, stops / 4);
+  EXPECT_GT(grown, stops / 4);
+}
+
+// A braking in phases (BrakeSchedule) as a profile: s continuous and falling to rest, s' = -rate
+// in each phase, the plan time covered (s_k^2 - s_(k+1)^2) / (2 rate) per phase, in
+// (s_k - s_(k+1)) / rate of loop time; a schedule that does not end at rest is none (s = 0 at once).
+TEST(ScaleProfile, a_braking_in_phases_is_continuous_in_s_and_covers_the_plan_time_of_its_phases) {
+  BrakeSchedule b;
+  b.phases = 3;
+  const double s[4] = {0.8, 0.6, 0.3, 0.0}, rate[3] = {2.0, 3.0, 5.0};
+  std::copy(s, s + 4, b.s);
+  std::copy(rate, rate + 3, b.rate);
+  const ScaleProfile p(b);
+  double t = 0.0, covered = 0.0;
+  for (int k = 0; k < 3; ++k) {
+    const double h = (s[k] - s[k + 1]) / rate[k];
+    const ScaleProfile::Point mid = p.at(t + 0.5 * h);
+    EXPECT_NEAR(mid.ds, -rate[k], 1e-15) << k;
+    EXPECT_NEAR(mid.s, 0.5 * (s[k] + s[k + 1]), 1e-15) << k;
+    EXPECT_NEAR(mid.integral, covered + (s[k] * s[k] - mid.s * mid.s) / (2.0 * rate[k]), 1e-15) << k;
+    EXPECT_NEAR(p.at(std::nextafter(t + h, 0.0)).s, s[k + 1], 1e-12) << k;
+    t += h;
+    covered += (s[k] * s[k] - s[k + 1] * s[k + 1]) / (2.0 * rate[k]);
+    if (k < 2) EXPECT_NEAR(p.at(t).s, s[k + 1], 1e-15) << k;
+  }
+  EXPECT_NEAR(p.duration(), t, 1e-15);
+  EXPECT_NEAR(p.covered(), covered, 1e-15);
+  EXPECT_EQ(p.at(t).s, 0.0);
+  EXPECT_EQ(p.at(t).ds, 0.0);
+  EXPECT_GE(p.trough(), 0.0);
+  EXPECT_EQ(p.peak(), 0.8);
+  b.s[3] = 0.1;  // not at rest at its end
+  EXPECT_EQ(ScaleProfile(b).duration(), 0.0);
+  EXPECT_EQ(ScaleProfile(b).at(0.0).s, 0.0);
 }
 
 // A path with a narrow bump of alpha (a Gaussian of width sigma, consistent: omega is its integral)
