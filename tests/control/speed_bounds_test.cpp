@@ -243,6 +243,8 @@ TEST(ScaleBounds, a_stop_along_a_curved_planned_path_from_a_reduced_speed_is_nea
     const Trajectory tr = plan(r);
     const SamplerSource source(Sampler(tr, SamplerOptions{1000.0, EulerConvention{}, std::nullopt}));
     const double a = r.limits.max_angular_acceleration, j = r.limits.max_angular_jerk;
+    // Instants sampled per stop (fewer under ASan, where this test would otherwise take ~10 s).
+    const int kDense = static_cast<int>(test::sanitized(400, 60));
     for (const double s : {0.3, 0.5, 1.0}) {
       std::vector<double> ratio;
       int uncertified = 0, sampled = 0;
@@ -259,7 +261,7 @@ TEST(ScaleBounds, a_stop_along_a_curved_planned_path_from_a_reduced_speed_is_nea
         // Every certified stop, sampled densely: within the limits at every instant, on the path
         // (plan time never runs back, s never below 0) and at rest at its end.
         if (b.certified) {
-          const StopPeaks peaks = sample_stop(tr, tau, stop, 400, b.brake);
+          const StopPeaks peaks = sample_stop(tr, tau, stop, kDense, b.brake);
           ASSERT_LE(peaks.alpha, a * (1.0 + 1e-9)) << "tau " << tau << " s " << s;
           if (j > 0.0) {
             ASSERT_LE(peaks.jerk, j * (1.0 + 1e-9)) << "tau " << tau << " s " << s;
