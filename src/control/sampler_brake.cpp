@@ -70,29 +70,19 @@ double piece_bound(const Piece& p, double s2_lo, double s2_hi, double b) noexcep
   return corner * (1.0 + 1e-12) + s2_hi * p.rem_a + b * p.rem_w;
 }
 
-}  // namespace
-
-bool SamplerSource::brake_schedule(double tau0, double s0, double a_max, double d_lo, double d_cap,
-                                   BrakeSchedule& out) const noexcept {
-  const Trajectory& tr = sampler_.trajectory();
-  if (tr.method() == Method::slerp || tr.segment_count() == 0 || !(s0 > 0.0) || !(d_lo > 0.0) || !(d_cap >= d_lo) ||
-      !(a_max > 0.0) || !(tau0 >= 0.0) || !std::isfinite(s0) || !std::isfinite(d_cap)) {
-    return false;
-  }
+// The pieces of plan time [tau0, t_end] (module comment), in order; false: more than kMaxSegments
+// segments or kMaxPieces pieces, or a bound that is not finite. segments: each segment's bounds.
+bool build_pieces(const Trajectory& tr, const RateBounds* segments, double tau0, double t_end,
+                  std::array<Piece, kMaxPieces>& pieces, std::size_t& count) noexcept {
+  count = 0;
   const std::vector<double>& knots = tr.knot_times();
-  const double s2 = s0 * s0;
-  // The stretch every schedule with rates >= d_lo stays within: s0^2 / (2 d_lo) of plan time.
-  const double pad_t = 1e-9 * (1.0 + tau0);  // plan time [s] each stretch is widened by
-  const double t_end = std::min(tr.duration(), tau0 + s2 / (2.0 * d_lo) + pad_t);
-  std::array<Piece, kMaxPieces> pieces;
-  std::size_t count = 0;
   const std::size_t first_seg = tr.segment_at(tau0), last_seg = tr.segment_at(t_end);
   if (last_seg - first_seg >= kMaxSegments) return false;
   for (std::size_t n = first_seg; n <= last_seg; ++n) {
     const double k0 = knots[n], k1 = knots[n + 1], h = k1 - k0;
     const double a = std::clamp(tau0, k0, k1), b = std::clamp(t_end, k0, k1);
     if (!(h > 0.0)) continue;
-    const RateBounds& seg = tree_[leaves_ + n];
+    const RateBounds& seg = segments[n];
     if (!std::isfinite(seg.alpha)) return false;
     // A piece [pa, pb] on which alpha_p is continuous with |d alpha_p/dtau| <= j_piece, cut into
     // parts of at most kPart of plan time (the remainders shrink with the width; at most kSplit).
@@ -148,7 +138,25 @@ bool SamplerSource::brake_schedule(double tau0, double s0, double a_max, double 
       if (!add(pa, pb, la * r * r * r + 3.0 * ag * r * k)) return false;
     }
   }
-  if (count == 0) return false;
+  return count > 0;
+}
+
+}  // namespace
+
+bool SamplerSource::brake_schedule(double tau0, double s0, double a_max, double d_lo, double d_cap,
+                                   BrakeSchedule& out) const noexcept {
+  const Trajectory& tr = sampler_.trajectory();
+  if (tr.method() == Method::slerp || tr.segment_count() == 0 || !(s0 > 0.0) || !(d_lo > 0.0) || !(d_cap >= d_lo) ||
+      !(a_max > 0.0) || !(tau0 >= 0.0) || !std::isfinite(s0) || !std::isfinite(d_cap)) {
+    return false;
+  }
+  const double s2 = s0 * s0;
+  // The stretch every schedule with rates >= d_lo stays within: s0^2 / (2 d_lo) of plan time.
+  const double pad_t = 1e-9 * (1.0 + tau0);  // plan time [s] each stretch is widened by
+  const double t_end = std::min(tr.duration(), tau0 + s2 / (2.0 * d_lo) + pad_t);
+  std::array<Piece, kMaxPieces> pieces;
+  std::size_t count = 0;
+  if (!build_pieces(tr, &tree_[leaves_], tau0, t_end, pieces, count)) return false;
   // Phase k: s^2 from s0^2 (1 - k / K) down to s0^2 (1 - (k + 1) / K) at rate b from plan time
   // tau_k, so s^2 = s[k]^2 - 2 b (tau - tau_k): on a piece the phase meets, s^2 lies between its
   // values at the piece's ends (clamped to the phase's range, widened by pad_s2 for rounding).
@@ -195,6 +203,43 @@ bool SamplerSource::brake_schedule(double tau0, double s0, double a_max, double 
     tau_k += delta / (2.0 * good);
   }
   out = sched;
+  return true;
+}
+
+// The largest D in [d_lo, d_cap] with |alpha_p s^2 + omega_p s'| <= a_max for every s in [0, s0]
+// and s' in [-D, 0] at every plan time of [tau0, t1]: on each piece the corners of the box
+// [0, s0^2] x [-D, 0] of (s^2, s') (the bound is convex in them), with the same remainders.
+bool SamplerSource::brake_box(double tau0, double t1, double s0, double a_max, double d_lo, double d_cap,
+                              double& d) const noexcept {
+  const Trajectory& tr = sampler_.trajectory();
+  if (tr.method() == Method::slerp || tr.segment_count() == 0 || !(s0 > 0.0) || !std::isfinite(s0) || !(d_lo > 0.0) ||
+      !(d_cap >= d_lo) || !std::isfinite(d_cap) || !(a_max > 0.0) || !(tau0 >= 0.0) || !(t1 >= tau0)) {
+    return false;
+  }
+  std::array<Piece, kMaxPieces> pieces;
+  std::size_t count = 0;
+  const double pad_t = 1e-9 * (1.0 + tau0);
+  if (!build_pieces(tr, &tree_[leaves_], tau0, std::min(tr.duration(), t1 + pad_t), pieces, count)) return false;
+  const double s2 = s0 * s0 * (1.0 + 1e-9);
+  const auto within = [&](double rate) {
+    for (std::size_t i = 0; i < count; ++i) {
+      const Piece& p = pieces[i];
+      const double at_rest_in_s = p.a.norm() * s2 * (1.0 + 1e-12) + s2 * p.rem_a;  // the corner s' = 0
+      if (!(std::max(piece_bound(p, 0.0, s2, rate), at_rest_in_s) <= a_max)) return false;
+    }
+    return true;
+  };
+  if (!within(d_lo)) return false;
+  double good = d_lo, bad = d_cap;
+  if (within(d_cap)) {
+    good = d_cap;
+  } else {
+    for (int it = 0; it < kSteps && bad - good > 1e-9 * bad; ++it) {
+      const double mid = 0.5 * (good + bad);
+      (within(mid) ? good : bad) = mid;
+    }
+  }
+  d = good;
   return true;
 }
 

@@ -95,6 +95,31 @@ ScaleProfile::ScaleProfile(const BrakeSchedule& brake) noexcept : s1_(0.0) {
   phase_[n] = {0.0, 0.0, integral};
 }
 
+ScaleProfile::ScaleProfile(double s0, double ds0, const ProfilePieces& pieces, double s1) noexcept : s1_(s1) {
+  const int n = pieces.count;
+  bool ok = n >= 1 && n <= kMaxPieces && std::isfinite(s0) && std::isfinite(ds0) && std::isfinite(s1);
+  for (int i = 0; ok && i < n; ++i) {
+    ok = std::isfinite(pieces.dds[i]) && std::isfinite(pieces.duration[i]) && pieces.duration[i] >= 0.0;
+  }
+  if (!ok) {
+    s1_ = std::isfinite(s1) ? s1 : 0.0;
+    for (Start& p : phase_) p = {s1_, 0.0, 0.0};
+    return;
+  }
+  count_ = n;
+  phase_[0] = {s0, ds0, 0.0};
+  double t = 0.0;
+  for (int i = 0; i < n; ++i) {
+    const Start& p = phase_[i];
+    const double a = pieces.dds[i], h = pieces.duration[i];
+    dds_[i] = a;
+    phase_[i + 1] = {p.s + p.ds * h + 0.5 * a * h * h, p.ds + a * h,
+                     p.integral + p.s * h + 0.5 * p.ds * h * h + a * h * h * h / 6.0};
+    t += h;
+    end_[i] = t;
+  }
+}
+
 ScaleProfile::Point ScaleProfile::at(double t) const noexcept {
   if (!(t > 0.0)) return {phase_[0].s, phase_[0].ds, dds_[0], 0.0};
   const double end = end_[count_ - 1];
@@ -328,14 +353,45 @@ ScaleBounds scale_bounds(const SetpointSource& source, double tau0, double s_fro
       trough = 0.0;
     }
   }
+  // A stop from rest in s' with a jerk limit: s'' phase by phase within the room the norm bounds
+  // leave it (phased_jerk_stop), on the same peaks when that stop covers no more plan time than
+  // they were taken over, and ends sooner.
+  bool phased = false;
+  if (max_jerk > 0.0 && s_to == 0.0 && ds_from == 0.0 && s_from > 0.0 && !path_may_change && certified_source &&
+      covered && !b.saturated) {
+    // |alpha| over the box s in [0, s_from], s' in [-D, 0]: the norm bound, or (larger) the
+    // source's with the direction of alpha_p on the stretch the bounds cover.
+    const double a_lim = kCertifiedMargin * max_acceleration;
+    double d_alpha = (a_lim - p.alpha * s_from * s_from) / std::max(p.omega, 1e-12), d_box = 0.0;
+    if (d_alpha > 0.0 &&
+        source.brake_box(tau0, tau0 + length, s_from, a_lim, d_alpha, std::max(s_from * rate_hz, d_alpha), d_box)) {
+      d_alpha = std::max(d_alpha, d_box);
+    }
+    ProfilePieces pieces;
+    if (d_alpha > 0.0 && phased_jerk_stop(p, s_from, d_alpha, kCertifiedMargin * max_jerk, rate_hz, pieces)) {
+      const ScaleProfile stop(s_from, 0.0, pieces, 0.0);
+      if (stop.covered() <= length && stop.duration() < ScaleProfile(s_from, 0.0, 0.0, b.d_max, b.j_max).duration()) {
+        double j_top = 0.0, cruise = 0.0;  // the largest |s''|, and the s' the ramp down reaches
+        for (int k = 0; k < pieces.count; ++k) {
+          j_top = std::max(j_top, std::abs(pieces.dds[k]));
+          if (pieces.dds[k] < 0.0) cruise -= pieces.dds[k] * pieces.duration[k];
+        }
+        b.pieces = pieces;
+        b.d_max = cruise;
+        b.j_max = j_top;
+        trough = stop.trough();
+        phased = true;
+      }
+    }
+  }
   // An s' already beyond D when the change starts (a previous change planned with a larger D) is
   // still within the bounds only if they have room for it.
   const double w = std::max(p.omega, 1e-12);
   const double jp = std::isfinite(p.jerk) ? p.jerk : 0.0;
   const double ds = std::max(b.d_max, std::abs(ds_from));
-  const bool in_alpha = braked || p.alpha * s_hi * s_hi + w * ds <= max_acceleration * kCheckMargin;
-  const bool in_jerk =
-      !(max_jerk > 0.0) || jp * s_hi * s_hi * s_hi + 3.0 * p.alpha * s_hi * ds + w * b.j_max <= max_jerk * kCheckMargin;
+  const bool in_alpha = braked || phased || p.alpha * s_hi * s_hi + w * ds <= max_acceleration * kCheckMargin;
+  const bool in_jerk = !(max_jerk > 0.0) || phased ||
+                       jp * s_hi * s_hi * s_hi + 3.0 * p.alpha * s_hi * ds + w * b.j_max <= max_jerk * kCheckMargin;
   // s above 1 (a change that overshoots) raises |omega| = |omega_p| s above the path's own.
   // A change that stays at or below the larger of its two speeds and 1 adds nothing to a path
   // planned within the limit (its own |omega_p| s is the plan's, or the run's --speed).
@@ -352,6 +408,7 @@ ScaleBounds scale_bounds(const SetpointSource& source, double tau0, double s_fro
 
 ScaleProfile profile_of(const ScaleBounds& b, double s_from, double ds_from, double s_to) noexcept {
   if (b.brake.phases > 0) return ScaleProfile(b.brake);
+  if (b.pieces.count > 0) return {s_from, ds_from, b.pieces, s_to};
   return {s_from, ds_from, s_to, b.d_max, b.j_max};
 }
 

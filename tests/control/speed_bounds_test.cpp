@@ -322,14 +322,14 @@ TEST(ScaleBounds, a_stop_along_a_curved_planned_path_from_a_reduced_speed_is_nea
       if (s < 1.0) EXPECT_EQ(uncertified, 0) << "s " << s;
       // The README's demo (no jerk limit: the brake runs in phases whose s' grows as s falls, each
       // certified with the direction of the path's alpha, SamplerSource::brake_schedule) stops
-      // within 1.1 x everywhere along its path from every speed; c2 with a jerk limit (norm bounds
-      // only) in its median from 0.3 (1.054), its worst near the ends at rest, where the stops take
-      // milliseconds and the cross term 3 alpha_p s s' of the jerk weighs most.
+      // within 1.1 x everywhere along its path from every speed; c2 with a jerk limit (phases of
+      // s'' within the room the norm bounds leave, |alpha| by brake_box, phased_jerk_stop) in its
+      // median from 0.3, its worst near the ends at rest, where the stops take milliseconds.
       if (method == Method::bezier) EXPECT_LE(ratio.back(), 1.1) << "s " << s;
       if (s == 0.3 || method == Method::bezier) EXPECT_LE(ratio[ratio.size() / 2], 1.1);
       // The figures the README quotes, as regression bounds (measured: bezier at 0.3 median 1.0020
       // worst 1.0124, at 0.5 median 1.0038 worst 1.0357, at 1 median 1.0259 p90 1.0351 worst
-      // 1.0593; c2 at 0.3 worst 1.336, at 1 median 1.414).
+      // 1.0593; c2 at 0.3 median 1.0336 worst 1.2832, at 1 median 1.2158 p90 1.5162).
       if (method == Method::bezier && s == 0.3) EXPECT_LE(ratio.back(), 1.025);
       if (method == Method::bezier && s == 0.5) EXPECT_LE(ratio.back(), 1.05);
       if (method == Method::bezier && s == 1.0) {
@@ -337,8 +337,14 @@ TEST(ScaleBounds, a_stop_along_a_curved_planned_path_from_a_reduced_speed_is_nea
         EXPECT_LE(ratio[ratio.size() * 9 / 10], 1.05);
         EXPECT_LE(ratio.back(), 1.08);
       }
-      if (method == Method::c2 && s == 0.3) EXPECT_LE(ratio.back(), 1.4);
-      if (method == Method::c2 && s == 1.0) EXPECT_LE(ratio[ratio.size() / 2], 1.5);
+      if (method == Method::c2 && s == 0.3) {
+        EXPECT_LE(ratio[ratio.size() / 2], 1.045);
+        EXPECT_LE(ratio.back(), 1.33);
+      }
+      if (method == Method::c2 && s == 1.0) {
+        EXPECT_LE(ratio[ratio.size() / 2], 1.25);
+        EXPECT_LE(ratio[ratio.size() * 9 / 10], 1.6);
+      }
     }
   }
 }
@@ -386,6 +392,120 @@ TEST(ScaleBounds, a_stop_braked_with_the_paths_direction_stays_within_the_limit_
       stops, braked, grown, worst);
   EXPECT_GT(braked, stops / 4);
   EXPECT_GT(grown, stops / 4);
+}
+
+// A stop with a jerk limit in phases (phased_jerk_stop, with |alpha| bounded by the source's
+// brake_box) keeps |alpha| and |jerk| within their limits at every instant: random c2 plans (given
+// and derived times), random instants, speeds and limits above the path's own at that speed, the
+// stop sampled at 4001 instants of loop time, alpha and jerk by the chain rule, on the path.
+TEST(ScaleBounds, a_stop_with_a_jerk_limit_in_phases_stays_within_the_limits_at_every_instant) {
+  test::Random rng;
+  const std::size_t count = test::Random::count(60);
+  std::size_t stops = 0, phased = 0, boxed = 0;
+  double worst_a = 0.0, worst_j = 0.0;
+  for (std::size_t i = 0; i < count; ++i) {
+    const Trajectory tr = random_plan(rng, static_cast<int>(3 * i + 2));  // c2
+    ASSERT_EQ(tr.method(), Method::c2);
+    const SamplerSource source(Sampler(tr, SamplerOptions{1000.0, EulerConvention{}, std::nullopt}));
+    RateBounds whole;
+    ASSERT_TRUE(source.rate_bounds(0.0, tr.duration(), whole));
+    for (int k = 0; k < 6; ++k) {
+      const double tau0 = rng.uniform(0.0, tr.duration()), s0 = rng.uniform(0.05, 1.0);
+      const double a = std::max(whole.alpha * s0 * s0, 1e-3) * rng.uniform(1.05, 3.0);
+      // Half of them with a generous jerk limit, where |alpha| (brake_box) limits the stop.
+      const double j =
+          std::max(whole.jerk * s0 * s0 * s0, 1e-3) * (k % 2 == 0 ? rng.uniform(1.05, 3.0) : rng.uniform(10.0, 100.0));
+      const ScaleBounds b = scale_bounds(source, tau0, s0, 0.0, 0.0, a, j, 1000.0);
+      if (!b.certified) continue;
+      ++stops;
+      if (b.pieces.count > 0) ++phased;
+      // Braked harder than the norm bound on |alpha| allows: brake_box used the direction.
+      RateBounds p;
+      const ScaleProfile profile = profile_of(b, s0, 0.0, 0.0);
+      ASSERT_TRUE(source.rate_bounds(tau0, std::min(tr.duration(), tau0 + profile.covered()), p));
+      if (b.pieces.count > 0 && p.alpha * s0 * s0 + p.omega * b.d_max > a * (1.0 + 1e-9)) ++boxed;
+      const StopPeaks peaks = sample_stop(tr, tau0, profile, 4000, BrakeSchedule{});
+      ASSERT_LE(peaks.alpha, a * (1.0 + 1e-9)) << "plan " << i << " tau0 " << tau0 << " s0 " << s0;
+      ASSERT_LE(peaks.jerk, j * (1.0 + 1e-9)) << "plan " << i << " tau0 " << tau0 << " s0 " << s0;
+      ASSERT_TRUE(peaks.on_path) << "plan " << i << " tau0 " << tau0 << " s0 " << s0;
+      worst_a = std::max(worst_a, peaks.alpha / a);
+      worst_j = std::max(worst_j, peaks.jerk / j);
+    }
+  }
+  std::printf(
+      "%zu certified stops with a jerk limit, %zu in phases, %zu of them braked beyond the norm bound on |alpha|; "
+      "|alpha| reaches %.9f, |jerk| %.9f of the limit\n",
+      stops, phased, boxed, worst_a, worst_j);
+  EXPECT_GT(phased, stops / 2);
+  EXPECT_GT(boxed, phased / 10);  // measured: 46 of 291
+}
+
+// A rotation about one axis speeding up (c > 0) or slowing down at a constant rate:
+// omega_p = (w0 + c t) z, alpha_p = c z, exact bounds. A stop's jerk 3 alpha_p s s' + omega_p s''
+// then meets its norm bound while s'' ramps down (c > 0: both terms point along -z) or back up
+// (c < 0), so a phase planned with too little room shows. With
+// `steady`, |omega_p| stays w0 (alpha_p is then not its derivative: the bounds' proof never uses
+// that, only the bounds), so the bound is met (up to the fall of s while s'' ramps) instead of within c T / w0.
+class RampSource final : public SetpointSource {
+ public:
+  RampSource(double w0, double c, bool steady) : w0_(w0), c_(c), steady_(steady) {}
+  [[nodiscard]] double duration() const noexcept override { return 10.0; }
+  [[nodiscard]] Setpoint at(double t, const Setpoint*) const noexcept override {
+    Setpoint sp;
+    sp.t = t;
+    sp.omega = Eigen::Vector3d(0.0, 0.0, steady_ ? w0_ : w0_ + c_ * t);
+    sp.alpha = Eigen::Vector3d(0.0, 0.0, c_);
+    sp.jerk.setZero();
+    return sp;
+  }
+  [[nodiscard]] bool rate_bounds(double t0, double t1, RateBounds& out) const noexcept override {
+    out = {steady_ ? w0_ : std::max(std::abs(w0_ + c_ * t0), std::abs(w0_ + c_ * t1)), std::abs(c_), 0.0};
+    return true;
+  }
+
+ private:
+  double w0_, c_;
+  bool steady_;
+};
+
+TEST(ScaleBounds, a_jerk_limited_stop_in_phases_keeps_the_limits_where_its_norm_bounds_are_tight) {
+  struct Case {
+    double c, a, j;
+  };
+  // The cross term's share of the jerk room from small to large; speeding up (the terms add while
+  // s'' ramps down) and slowing down (they add while s'' ramps back up, at the stop's end).
+  const Case cases[] = {{1.0, 40.0, 400.0}, {10.0, 40.0, 400.0}, {0.2, 10.0, 100.0},
+                        {3.0, 12.0, 200.0}, {-1.0, 40.0, 400.0}, {-3.0, 12.0, 200.0}};
+  int stops = 0;
+  double worst_a = 0.0, worst_j = 0.0;
+  for (const bool steady : {false, true}) {
+    for (const Case& k : cases) {
+      const RampSource path(1.0, k.c, steady);
+      for (const double s0 : {0.3, 0.6, 1.0}) {
+        for (const double tau0 : {0.0, 0.5}) {
+          const ScaleBounds b = scale_bounds(path, tau0, s0, 0.0, 0.0, k.a, k.j, 1000.0);
+          ASSERT_TRUE(b.certified) << k.c << " " << s0;
+          ASSERT_GT(b.pieces.count, 0) << k.c << " " << s0;
+          const ScaleProfile stop = profile_of(b, s0, 0.0, 0.0);
+          double peak_a = 0.0, peak_j = 0.0;
+          for (int q = 0; q <= 20000; ++q) {
+            const ScaleProfile::Point pt = stop.at(stop.duration() * q / 20000.0);
+            const Setpoint sp = path.at(tau0 + pt.integral, nullptr);
+            peak_a = std::max(peak_a, (sp.alpha * (pt.s * pt.s) + sp.omega * pt.ds).norm());
+            peak_j = std::max(peak_j, (sp.alpha * (3.0 * pt.s * pt.ds) + sp.omega * pt.dds).norm());
+          }
+          ASSERT_LE(peak_a, k.a * (1.0 + 1e-9)) << k.c << " " << s0;
+          ASSERT_LE(peak_j, k.j * (1.0 + 1e-9)) << k.c << " " << s0;
+          worst_a = std::max(worst_a, peak_a / k.a);
+          worst_j = std::max(worst_j, peak_j / k.j);
+          ++stops;
+        }
+      }
+    }
+  }
+  std::printf("%d stops on sweeps speeding up and slowing down: |alpha| reaches %.6f, |jerk| %.6f of the limit\n",
+              stops, worst_a, worst_j);
+  EXPECT_GT(worst_j, 0.9999);  // the bound is met (steady; measured 0.99998): a phase with too little room exceeds it
 }
 
 // A braking in phases (BrakeSchedule) as a profile: s continuous and falling to rest, s' = -rate

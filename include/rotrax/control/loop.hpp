@@ -83,6 +83,16 @@ class SetpointSource {
     (void)tau0, (void)s0, (void)a_max, (void)d_lo, (void)d_cap, (void)out;
     return false;
   }
+  // The largest D in [d_lo, d_cap] such that |alpha| = |alpha_p s^2 + omega_p s'| stays within
+  // a_max at every plan time of [tau0, t1] for every s in [0, s0] and s' in [-D, 0], certified with
+  // the direction of the path's own alpha; written to d. A stop with a jerk limit brakes within
+  // it (phased_jerk_stop). false: the source cannot say. On the loop's thread: bounded work, no
+  // allocation, no lock.
+  [[nodiscard]] virtual bool brake_box(double tau0, double t1, double s0, double a_max, double d_lo, double d_cap,
+                                       double& d) const noexcept {
+    (void)tau0, (void)t1, (void)s0, (void)a_max, (void)d_lo, (void)d_cap, (void)d;
+    return false;
+  }
   // Bounds of every path the source may replace its path ahead with while a speed change runs
   // (a followed stream takes targets then); false: it keeps its path.
   [[nodiscard]] virtual bool replan_envelope(RateBounds& out) const noexcept {

@@ -33,6 +33,8 @@ class SamplerSource final : public SetpointSource {
   // bezier (time-warped or not) and c2 (sampler_brake.cpp); slerp: false.
   [[nodiscard]] bool brake_schedule(double tau0, double s0, double a_max, double d_lo, double d_cap,
                                     BrakeSchedule& out) const noexcept override;
+  [[nodiscard]] bool brake_box(double tau0, double t1, double s0, double a_max, double d_lo, double d_cap,
+                               double& d) const noexcept override;
   [[nodiscard]] const Sampler& sampler() const noexcept { return sampler_; }
   // Segment n's own bounds (n < the trajectory's segment count), over the whole segment.
   [[nodiscard]] const RateBounds& segment_bound(std::size_t n) const noexcept { return tree_[leaves_ + n]; }

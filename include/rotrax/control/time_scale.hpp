@@ -49,6 +49,15 @@ struct BrakeSchedule {
   double rate[kMaxPhases] = {};  // [1/s]
 };
 
+// Pieces of constant s'' (a stop with a jerk limit, phased_jerk_stop): dds[i] [1/s^2] for
+// duration[i] [s], in order.
+struct ProfilePieces {
+  static constexpr int kMax = BrakeSchedule::kMaxPhases;
+  int count = 0;  // 0: none
+  double dds[kMax] = {};
+  double duration[kMax] = {};
+};
+
 // A time-optimal change of s from (s0, s0') to (s1, 0) under |s'| <= D, |s''| <= J: three phases,
 // s'' = +-J toward a peak rate v, cruise at v (|v| <= D), s'' = -+J down to s' = 0 on arrival.
 // Derivation (mirrored so that s1 - s0 >= the stopping distance s0' |s0'| / (2 J)): with
@@ -71,6 +80,9 @@ class ScaleProfile {
   // A braking in phases (BrakeSchedule), from (s[0], 0) to rest: one piece of constant s' per phase.
   // A schedule with no phases (or a bad one: a rate not > 0, s not falling to 0): s = 0 at once.
   explicit ScaleProfile(const BrakeSchedule& brake) noexcept;
+  // From (s0, ds0) through `pieces`, then s1 (a finite s0, ds0, s1, every duration >= 0 and finite;
+  // else a constant s1).
+  ScaleProfile(double s0, double ds0, const ProfilePieces& pieces, double s1) noexcept;
 
   [[nodiscard]] Point at(double t) const noexcept;  // t [s] from the start; past duration(): s1
   [[nodiscard]] double duration() const noexcept { return end_[count_ - 1]; }
@@ -153,7 +165,25 @@ struct ScaleBounds {
                            // within max_velocity (0: none) and s never falls below 0
   BrakeSchedule brake;     // a stop without a jerk limit braked in phases (phases > 0): the change
                            // follows it instead of D and J (profile_of); d_max is then its largest rate
+  ProfilePieces pieces;    // a stop with a jerk limit in phases (count > 0, phased_jerk_stop): the
+                           // change follows them (profile_of); d_max is its cruise rate, j_max its
+                           // largest |s''|
 };
+
+// A stop with a jerk limit from (s0 > 0, s' = 0) to rest whose s'' follows the room the norm bounds
+// leave it phase by phase, on the path's peaks p (over the whole stretch the stop covers): s''
+// falls to -D in kDown steps, each at the jerk left by the cross term 3 alpha_p s s' at that
+// step's largest |s'| (not at D), cruises at s' = -D, and rises back to 0 as s reaches 0 at the
+// jerk left where s is at most the distance D^2 / (2 J_up) that rise covers (found by a
+// non-decreasing fixed-point iteration: each iterate's s range is within the previous one's, so
+// it keeps its own bound). Every phase keeps, by the triangle inequality on (s, s', s'') ranges,
+//   Jp s^3 + 3 Ap s |s'| + W |s''| <= j_lim,   s in [0, s0], s' in [-D, 0], D <= d_alpha
+// (W, Ap, Jp: p's omega, alpha, jerk; an unbounded Jp is left out, as in scale_bounds; d_alpha:
+// the largest D that keeps |alpha| within its limit over that box of (s, s'), the caller's). D is
+// the cruise rate with the shortest stop (a grid of 16 and a golden-section search, closed forms).
+// false (out untouched): the path leaves less than 5 % of the jerk limit. No allocation.
+[[nodiscard]] bool phased_jerk_stop(const RateBounds& p, double s0, double d_alpha, double j_lim, double rate_hz,
+                                    ProfilePieces& out) noexcept;
 [[nodiscard]] ScaleBounds scale_bounds(const SetpointSource& source, double tau0, double s_from, double ds_from,
                                        double s_to, double max_acceleration, double max_jerk, double rate_hz,
                                        double max_velocity = 0.0, bool path_may_change = false) noexcept;
