@@ -8,7 +8,7 @@
 // path's own alpha at speed is mostly along omega (a time-optimal plan speeding up or slowing
 // down): braking cancels that part where the path speeds up, and where it slows down its share
 // alpha_p s^2 shrinks as s falls, so the brake may grow. The time-optimal stop along the demo's
-// path is within 1 % of the 1-D minimal (tests/control/speed_bounds_test.cpp).
+// path is within 1 % of the 1-D minimal (tests/control/stop_time_test.cpp).
 // The stop is cut into K = BrakeSchedule::kMaxPhases phases of equal steps of s^2 (s^2 from
 // s0^2 (1 - k/K) to s0^2 (1 - (k+1)/K)), each at its own constant b_k (s' steps between them).
 // While phase k brakes at b from plan time tau_k, s^2 = s_k^2 - 2 b (tau - tau_k) exactly, so on
