@@ -194,7 +194,7 @@ TEST(ScaleBounds, a_stop_braked_with_the_paths_direction_stays_within_the_limit_
   }
   std::printf(
       "%zu certified stops, %zu braked beyond the norm bounds, %zu harder at the end than at the start; |alpha| "
-      "reaches %.9f of the limit\n",
+      "reaches %.12f of the limit\n",
       stops, braked, grown, worst);
   EXPECT_GT(braked, stops / 4);
   EXPECT_GT(grown, stops / 4);
@@ -206,7 +206,7 @@ TEST(ScaleBounds, a_stop_braked_with_the_paths_direction_stays_within_the_limit_
 // stop sampled at 4001 instants of loop time, alpha and jerk by the chain rule, on the path.
 TEST(ScaleBounds, a_stop_with_a_jerk_limit_in_phases_stays_within_the_limits_at_every_instant) {
   test::Random rng;
-  const std::size_t count = test::Random::count(60);
+  const std::size_t count = test::Random::count(test::sanitized(60, 15));  // ASan: a quarter
   std::size_t stops = 0, phased = 0, boxed = 0;
   double worst_a = 0.0, worst_j = 0.0;
   for (std::size_t i = 0; i < count; ++i) {
@@ -240,7 +240,7 @@ TEST(ScaleBounds, a_stop_with_a_jerk_limit_in_phases_stays_within_the_limits_at_
   }
   std::printf(
       "%zu certified stops with a jerk limit, %zu in phases, %zu of them braked beyond the norm bound on |alpha|; "
-      "|alpha| reaches %.9f, |jerk| %.9f of the limit\n",
+      "|alpha| reaches %.12f, |jerk| %.12f of the limit\n",
       stops, phased, boxed, worst_a, worst_j);
   EXPECT_GT(phased, stops / 2);
   EXPECT_GT(boxed, phased / 10);  // measured: 46 of 291
