@@ -217,6 +217,10 @@ void Trajectory::scale_times(double k) {
   for (std::size_t n = 0; n + 1 < before.size(); ++n) {
     const double h = k * (before[n + 1] - before[n]) * (1.0 + 4.0 * std::numeric_limits<double>::epsilon());
     double t = std::max(before[n + 1] * k, times_[n]);
+    // Each end may sit up to an ulp above k t (the nudges add up along the plan), so k t falls
+    // behind by about n ulps: start one ulp below the rounded sum instead of stepping up from k t
+    // (an ulp at a time that was O(n^2): 5 s at 100 000 segments).
+    if (t - times_[n] < h) t = std::max(t, std::nextafter(times_[n] + h, -std::numeric_limits<double>::infinity()));
     while (t - times_[n] < h) t = std::nextafter(t, std::numeric_limits<double>::infinity());
     times_[n + 1] = t;
   }
