@@ -1,5 +1,5 @@
-// Speed scaling along a path: the s profile, the plan time per tick, the bounds on s' and s''
-// (derivations in rotrax/control/time_scale.hpp).
+// Speed scaling along a path: the plan time per tick, the bounds on s' and s'' (derivations in
+// rotrax/control/time_scale.hpp; the s profile itself in scale_profile.cpp).
 #include "rotrax/control/time_scale.hpp"
 
 #include <algorithm>
@@ -30,76 +30,6 @@ constexpr double kStepPerTick = 1000.0;
 
 }  // namespace
 
-ScaleProfile::ScaleProfile(double s0, double ds0, double s1, double d_max, double j_max) noexcept : s1_(s1) {
-  if (!(std::isfinite(s0) && std::isfinite(ds0) && std::isfinite(s1) && std::isfinite(d_max) && d_max > 0.0 &&
-        std::isfinite(j_max) && j_max > 0.0)) {
-    s1_ = std::isfinite(s1) ? s1 : (std::isfinite(s0) ? s0 : 0.0);
-    phase_[0] = phase_[1] = phase_[2] = phase_[3] = {s1_, 0.0, 0.0};
-    return;
-  }
-  const double jm = j_max;
-  const double delta = s1 - s0;
-  // Mirror so that the target lies at or beyond where braking at once would come to rest.
-  const double braking = ds0 * std::abs(ds0) / (2.0 * jm);
-  const double sg = delta - braking >= 0.0 ? 1.0 : -1.0;
-  const double dist = sg * delta;  // >= the mirrored braking distance
-  const double v0 = sg * ds0;
-  double v = d_max;
-  if (v0 <= d_max) {
-    const double cruise = dist - (d_max * d_max - v0 * v0) / (2.0 * jm) - d_max * d_max / (2.0 * jm);
-    if (cruise < 0.0) v = std::sqrt(std::max(0.0, (2.0 * jm * dist + v0 * v0) / 2.0));
-  }
-  const double t1 = std::abs(v - v0) / jm;
-  const double d1 = 0.5 * (v0 + v) * t1;
-  const double d3 = v * v / (2.0 * jm);
-  const double tc = v > 0.0 ? std::max(0.0, dist - d1 - d3) / v : 0.0;
-  const double t3 = v / jm;
-  dds_[0] = sg * (v >= v0 ? jm : -jm);
-  dds_[1] = 0.0;
-  dds_[2] = -sg * jm;
-  const double h[3] = {t1, tc, t3};
-  phase_[0] = {s0, ds0, 0.0};
-  double t = 0.0;
-  for (int i = 0; i < 3; ++i) {
-    const Start& p = phase_[i];
-    const double a = dds_[i];
-    const double hi = h[i];
-    phase_[i + 1] = {p.s + p.ds * hi + 0.5 * a * hi * hi, p.ds + a * hi,
-                     p.integral + p.s * hi + 0.5 * p.ds * hi * hi + a * hi * hi * hi / 6.0};
-    t += hi;
-    end_[i] = t;
-  }
-}
-
-ScaleProfile::Point ScaleProfile::at(double t) const noexcept {
-  if (!(t > 0.0)) return {phase_[0].s, phase_[0].ds, dds_[0], 0.0};
-  if (t >= end_[2]) return {s1_, 0.0, 0.0, phase_[3].integral + s1_ * (t - end_[2])};
-  int i = 0;
-  while (i < 2 && t >= end_[i]) ++i;
-  const double h = t - (i == 0 ? 0.0 : end_[i - 1]);
-  const Start& p = phase_[i];
-  const double a = dds_[i];
-  return {p.s + p.ds * h + 0.5 * a * h * h, p.ds + a * h, a,
-          p.integral + p.s * h + 0.5 * p.ds * h * h + a * h * h * h / 6.0};
-}
-
-// The smallest (sign -1) or largest (+1) s of the profile: s is quadratic in each phase, so its
-// extremes lie at the phase ends or where s' = p.ds + a h is zero inside a phase.
-double ScaleProfile::extreme(double sign) const noexcept {
-  double e = std::max(sign * phase_[0].s, sign * phase_[3].s);
-  for (int i = 0; i < 3; ++i) {
-    const Start& p = phase_[i];
-    e = std::max(e, sign * phase_[i + 1].s);
-    const double a = dds_[i];
-    const double len = end_[i] - (i == 0 ? 0.0 : end_[i - 1]);
-    if (a != 0.0) {
-      const double h = -p.ds / a;
-      if (h > 0.0 && h < len) e = std::max(e, sign * (p.s + p.ds * h + 0.5 * a * h * h));
-    }
-  }
-  return sign * e;
-}
-
 TimeScale::TimeScale(double rate_hz, double s0, double duration, std::uint64_t end_tick) noexcept
     : rate_hz_(rate_hz), duration_(duration), end_tick_(end_tick), profile_(s0) {}
 
@@ -122,6 +52,14 @@ void TimeScale::retarget(std::uint64_t tick, double target, double d_max, double
   ref_tick_ = tick;
   ref_tau_ = now.tau;
   profile_ = now.end ? ScaleProfile(0.0) : ScaleProfile(now.s, now.ds, std::max(0.0, target), d_max, j_max);
+  changed_ = true;
+}
+
+void TimeScale::retarget(std::uint64_t tick, const ScaleProfile& change) noexcept {
+  const Tick now = at(tick);
+  ref_tick_ = tick;
+  ref_tau_ = now.tau;
+  profile_ = now.end ? ScaleProfile(0.0) : change;
   changed_ = true;
 }
 
@@ -275,19 +213,55 @@ ScaleBounds scale_bounds(const SetpointSource& source, double tau0, double s_fro
     s_hi = need_hi;
   }
   // A stop from rest in s' without a jerk limit may brake harder where the path's own alpha points
-  // along its omega (braking cancels it): the source's brake_rate, certified on the stretch that
-  // stop covers, with the direction of alpha_p (SetpointSource::brake_rate).
+  // along its omega (braking cancels it), and harder as s falls (the path's own alpha s^2 shrinks):
+  // the source's brake_schedule, certified phase by phase on the stretch each covers, with the
+  // direction of alpha_p (SetpointSource::brake_schedule). Every phase brakes at least at the norm
+  // bounds' D, so the schedule never takes longer than braking at D.
   bool braked = false;
   if (!(max_jerk > 0.0) && s_to == 0.0 && ds_from == 0.0 && s_from > 0.0 && !path_may_change && certified_source) {
-    double d = b.d_max;
-    const double ramp = 1.0 / (rate_hz * kStepPerTick);  // D / J of budget()'s step
-    if (source.brake_rate(tau0, s_from, max_acceleration * kCertifiedMargin, b.d_max, std::max(s_from * rate_hz, 1e-9),
-                          ramp, d) &&
-        d >= b.d_max) {
-      b.d_max = d;
-      b.j_max = std::max(d * rate_hz * kStepPerTick, 1e-9);
+    BrakeSchedule brake;
+    if (source.brake_schedule(tau0, s_from, max_acceleration * kCertifiedMargin, b.d_max,
+                              std::max(s_from * rate_hz, 1e-9), brake) &&
+        brake.phases > 0) {
+      double top = 0.0;
+      for (int k = 0; k < brake.phases; ++k) top = std::max(top, brake.rate[k]);
+      b.brake = brake;
+      b.d_max = top;
+      b.j_max = std::max(top * rate_hz * kStepPerTick, 1e-9);
       b.saturated = false;
       braked = true;
+      trough = 0.0;
+    }
+  }
+  // A stop from rest in s' with a jerk limit: s'' phase by phase within the room the norm bounds
+  // leave it (phased_jerk_stop), on the same peaks when that stop covers no more plan time than
+  // they were taken over, and ends sooner.
+  bool phased = false;
+  if (max_jerk > 0.0 && s_to == 0.0 && ds_from == 0.0 && s_from > 0.0 && !path_may_change && certified_source &&
+      covered && !b.saturated) {
+    // |alpha| over the box s in [0, s_from], s' in [-D, 0]: the norm bound, or (larger) the
+    // source's with the direction of alpha_p on the stretch the bounds cover.
+    const double a_lim = kCertifiedMargin * max_acceleration;
+    double d_alpha = (a_lim - p.alpha * s_from * s_from) / std::max(p.omega, 1e-12), d_box = 0.0;
+    if (d_alpha > 0.0 &&
+        source.brake_box(tau0, tau0 + length, s_from, a_lim, d_alpha, std::max(s_from * rate_hz, d_alpha), d_box)) {
+      d_alpha = std::max(d_alpha, d_box);
+    }
+    ProfilePieces pieces;
+    if (d_alpha > 0.0 && phased_jerk_stop(p, s_from, d_alpha, kCertifiedMargin * max_jerk, rate_hz, pieces)) {
+      const ScaleProfile stop(s_from, 0.0, pieces, 0.0);
+      if (stop.covered() <= length && stop.duration() < ScaleProfile(s_from, 0.0, 0.0, b.d_max, b.j_max).duration()) {
+        double j_top = 0.0, cruise = 0.0;  // the largest |s''|, and the s' the ramp down reaches
+        for (int k = 0; k < pieces.count; ++k) {
+          j_top = std::max(j_top, std::abs(pieces.dds[k]));
+          if (pieces.dds[k] < 0.0) cruise -= pieces.dds[k] * pieces.duration[k];
+        }
+        b.pieces = pieces;
+        b.d_max = cruise;
+        b.j_max = j_top;
+        trough = stop.trough();
+        phased = true;
+      }
     }
   }
   // An s' already beyond D when the change starts (a previous change planned with a larger D) is
@@ -295,9 +269,9 @@ ScaleBounds scale_bounds(const SetpointSource& source, double tau0, double s_fro
   const double w = std::max(p.omega, 1e-12);
   const double jp = std::isfinite(p.jerk) ? p.jerk : 0.0;
   const double ds = std::max(b.d_max, std::abs(ds_from));
-  const bool in_alpha = braked || p.alpha * s_hi * s_hi + w * ds <= max_acceleration * kCheckMargin;
-  const bool in_jerk =
-      !(max_jerk > 0.0) || jp * s_hi * s_hi * s_hi + 3.0 * p.alpha * s_hi * ds + w * b.j_max <= max_jerk * kCheckMargin;
+  const bool in_alpha = braked || phased || p.alpha * s_hi * s_hi + w * ds <= max_acceleration * kCheckMargin;
+  const bool in_jerk = !(max_jerk > 0.0) || phased ||
+                       jp * s_hi * s_hi * s_hi + 3.0 * p.alpha * s_hi * ds + w * b.j_max <= max_jerk * kCheckMargin;
   // s above 1 (a change that overshoots) raises |omega| = |omega_p| s above the path's own.
   // A change that stays at or below the larger of its two speeds and 1 adds nothing to a path
   // planned within the limit (its own |omega_p| s is the plan's, or the run's --speed).
@@ -310,6 +284,12 @@ ScaleBounds scale_bounds(const SetpointSource& source, double tau0, double s_fro
   b.certified = certified_source && (covered || braked) && !b.saturated && in_alpha && in_jerk && in_velocity &&
                 trough >= -1e-12 && !(ds_from < 0.0 && s_from <= 0.0);
   return b;
+}
+
+ScaleProfile profile_of(const ScaleBounds& b, double s_from, double ds_from, double s_to) noexcept {
+  if (b.brake.phases > 0) return ScaleProfile(b.brake);
+  if (b.pieces.count > 0) return {s_from, ds_from, b.pieces, s_to};
+  return {s_from, ds_from, s_to, b.d_max, b.j_max};
 }
 
 void scale_setpoint(Setpoint& sp, const TimeScale::Tick& k) noexcept {

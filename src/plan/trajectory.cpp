@@ -107,6 +107,22 @@ Trajectory::Trajectory(Method method, std::vector<Eigen::Quaterniond> waypoints,
   }
 }
 
+Trajectory::Trajectory(std::vector<Eigen::Quaterniond> waypoints, std::vector<double> times, Ends ends,
+                       std::vector<c2::Segment> segments)
+    : method_(Method::c2), ends_(ends), times_(std::move(times)), q_(std::move(waypoints)), c2_(std::move(segments)) {
+  bool ok = q_.size() >= 2 && times_.size() == q_.size() && c2_.size() + 1 == q_.size() && times_[0] == 0.0;
+  for (std::size_t n = 0; ok && n < c2_.size(); ++n) {
+    ok = c2_[n].h == times_[n + 1] - times_[n] && c2_[n].h > 0.0 && c2_[n].base.coeffs() == q_[n].coeffs() &&
+         q_[n].dot(q_[n + 1]) >= 0.0;
+  }
+  if (!ok) {
+    throw std::invalid_argument(
+        "a c2 trajectory from segments needs one segment per waypoint pair, each with base q_n and duration "
+        "t_{n+1} - t_n, times from 0 and sign-aligned waypoints");
+  }
+  sign_.assign(c2_.size(), 1.0);  // as the c2 build: continuous as is
+}
+
 // bezier's control points a_n, b_n (the construction at the top) and its polygons into seg_.
 void Trajectory::build_bezier() {
   const std::size_t n_seg = q_.size() - 1;
@@ -217,6 +233,10 @@ void Trajectory::scale_times(double k) {
   for (std::size_t n = 0; n + 1 < before.size(); ++n) {
     const double h = k * (before[n + 1] - before[n]) * (1.0 + 4.0 * std::numeric_limits<double>::epsilon());
     double t = std::max(before[n + 1] * k, times_[n]);
+    // Each end may sit up to an ulp above k t (the nudges add up along the plan), so k t falls
+    // behind by about n ulps: start one ulp below the rounded sum instead of stepping up from k t
+    // (an ulp at a time that was O(n^2): 5 s at 100 000 segments).
+    if (t - times_[n] < h) t = std::max(t, std::nextafter(times_[n] + h, -std::numeric_limits<double>::infinity()));
     while (t - times_[n] < h) t = std::nextafter(t, std::numeric_limits<double>::infinity());
     times_[n + 1] = t;
   }

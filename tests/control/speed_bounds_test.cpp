@@ -14,37 +14,12 @@
 #include "rotrax/control/time_scale.hpp"
 #include "rotrax/plan/plan.hpp"
 #include "rotrax/plan/trajectory.hpp"
+#include "stop_support.hpp"
 
 namespace rotrax {
 namespace {
 
-// A random plan: 2 to 12 waypoints, given times (or derived under random limits), any method.
-Trajectory random_plan(test::Random& rng, int i) {
-  PlanRequest r;
-  const int kinds = 3;
-  r.method = i % kinds == 0 ? Method::bezier : (i % kinds == 1 ? Method::slerp : Method::c2);
-  r.ends = (i / kinds) % 2 == 0 ? Ends::rest : Ends::natural;
-  if (r.method != Method::c2 && r.ends == Ends::natural) r.ends = Ends::lecture;
-  const bool derived = (i / 6) % 2 == 1;
-  const int n = 2 + static_cast<int>(rng.uniform(0.0, 11.0));
-  Eigen::Quaterniond q = rng.rotation();
-  double t = 0.0;
-  for (int k = 0; k < n; ++k) {
-    Waypoint w;
-    w.q = q;
-    if (!derived) w.t = t;
-    r.waypoints.push_back(w);
-    const Eigen::Vector3d step(rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0));
-    q = q * Eigen::Quaterniond(Eigen::AngleAxisd(rng.uniform(0.05, 1.2), step.normalized()));
-    t += rng.uniform(0.2, 2.0);
-  }
-  if (derived) {
-    r.limits.max_angular_velocity = rng.uniform(0.5, 3.0);
-    r.limits.max_angular_acceleration = rng.uniform(1.0, 10.0);
-    if (r.method == Method::c2) r.limits.max_angular_jerk = rng.uniform(5.0, 50.0);
-  }
-  return plan(r);
-}
+using test::random_plan;
 
 TEST(SamplerSource, rate_bounds_enclose_every_instant_and_are_tight_per_segment) {
   test::Random rng;
@@ -179,155 +154,6 @@ TEST(SamplerSource, a_short_window_is_bounded_by_its_own_speed) {
       "%zu windows: %zu tightened below their segments' peak; bound at most %.9f x (largest sample + A L / 2)\n",
       windows, tightened, worst_gain);
   EXPECT_GT(tightened, windows / 4);
-}
-
-// A stop along a curved planned path, from a reduced speed s, on certified bounds: how long it
-// takes against the minimal 1-D stop of the commanded |omega| for the limits (time_scale.hpp).
-// The README's demo (its waypoints, bezier stretched within w = 2, a = 12, no jerk limit), and
-// the same waypoints as c2 with a jerk limit, stopped at every 10 ms of plan time.
-TEST(ScaleBounds, a_stop_along_a_curved_planned_path_from_a_reduced_speed_is_near_minimal) {
-  const double deg = M_PI / 180.0;
-  const double angles[6][2] = {{0, 0}, {45, -15}, {45, 25}, {-45, 25}, {-45, -15}, {0, 0}};
-  const double times[6] = {0.0, 1.0, 2.0, 3.2, 4.2, 5.2};
-  for (const Method method : {Method::bezier, Method::c2}) {
-    PlanRequest r;
-    r.method = method;
-    r.ends = Ends::rest;
-    for (int k = 0; k < 6; ++k) {
-      Waypoint w;
-      w.t = times[k];
-      w.q = Eigen::AngleAxisd(angles[k][0] * deg, Eigen::Vector3d::UnitZ()) *
-            Eigen::AngleAxisd(angles[k][1] * deg, Eigen::Vector3d::UnitY());
-      r.waypoints.push_back(w);
-    }
-    r.limits.max_angular_velocity = 2.0;
-    r.limits.max_angular_acceleration = 12.0;
-    r.limits.max_angular_jerk = method == Method::c2 ? 200.0 : 0.0;
-    r.limits.enforce = Limits::Enforce::stretch;
-    const Trajectory tr = plan(r);
-    const SamplerSource source(Sampler(tr, SamplerOptions{1000.0, EulerConvention{}, std::nullopt}));
-    const double a = r.limits.max_angular_acceleration, j = r.limits.max_angular_jerk;
-    for (const double s : {0.3, 0.5, 1.0}) {
-      std::vector<double> ratio;
-      int uncertified = 0;
-      for (double tau = 0.01; tau < tr.duration() - 0.01; tau += 0.01) {
-        const State here = tr.at(tau);
-        const double v = here.omega.norm() * s;
-        if (v < 1e-3) continue;
-        // The minimal from the commanded |omega| and its rate of change (as the loop reports it).
-        const double a0 = here.omega.dot(here.alpha) * s * s / here.omega.norm();
-        const ScaleBounds b = scale_bounds(source, tau, s, 0.0, 0.0, a, j, 1000.0, 2.0);
-        const double t = ScaleProfile(s, 0.0, 0.0, b.d_max, b.j_max).duration();
-        if (!b.certified) ++uncertified;
-        ratio.push_back(t / minimal_stop_time(v, a0, a, j));
-        // No stop within the limits is faster than the 1-D one: |d|omega|/dt| <= |alpha| <= a.
-        EXPECT_GE(ratio.back(), 1.0 - 1e-9) << "tau " << tau << " s " << s;
-      }
-      // Without a jerk limit the time-optimal stop along the path itself is greedy: at each instant
-      // the most negative s' with |alpha_p s^2 + omega_p s'| <= a (braking only loosens the
-      // constraint as s falls), integrated here in steps of 1e-5 s every 50 ms of plan time at
-      // full speed. It is never faster than the 1-D lower bound, and the certified stop never faster
-      // than it.
-      if (method == Method::bezier && s == 1.0) {
-        std::vector<double> ours_to_optimum, optimum_to_1d;
-        for (double tau0 = 0.05; tau0 < tr.duration() - 0.05; tau0 += 0.05) {
-          double tau = tau0, sc = s, t = 0.0;
-          constexpr double kDt = 1e-5;
-          while (sc > 0.0 && t < 5.0) {
-            const State st = tr.at(tau);
-            const double w2 = st.omega.squaredNorm(), wa = sc * sc * st.alpha.dot(st.omega);
-            const double c = st.alpha.squaredNorm() * sc * sc * sc * sc - a * a;
-            const double x = (-wa - std::sqrt(std::max(0.0, wa * wa - w2 * c))) / w2;
-            tau += sc * kDt + 0.5 * x * kDt * kDt;
-            sc += x * kDt;
-            t += kDt;
-          }
-          const double one_d = minimal_stop_time(tr.at(tau0).omega.norm() * s, a, j);
-          const ScaleBounds b = scale_bounds(source, tau0, s, 0.0, 0.0, a, j, 1000.0, 2.0);
-          const double ours = ScaleProfile(s, 0.0, 0.0, b.d_max, b.j_max).duration();
-          EXPECT_GE(t, one_d - 2.0 * kDt) << "tau0 " << tau0;
-          EXPECT_GE(ours, t - 2.0 * kDt) << "tau0 " << tau0;
-          EXPECT_LE(t, one_d * 1.02) << "tau0 " << tau0;  // measured: within 1.0086 x
-          ours_to_optimum.push_back(ours / t);
-          optimum_to_1d.push_back(t / one_d);
-        }
-        std::sort(ours_to_optimum.begin(), ours_to_optimum.end());
-        std::sort(optimum_to_1d.begin(), optimum_to_1d.end());
-        std::printf(
-            "bezier s = 1.0: the optimal stop along the path is %.4f x the 1-D bound at worst (median %.4f); "
-            "the certified stop %.3f x that optimum in the median, %.3f at worst\n",
-            optimum_to_1d.back(), optimum_to_1d[optimum_to_1d.size() / 2], ours_to_optimum[ours_to_optimum.size() / 2],
-            ours_to_optimum.back());
-      }
-      std::sort(ratio.begin(), ratio.end());
-      std::printf("%s s = %.1f: %zu stops, %d not certified, ratio median %.4f p90 %.4f worst %.4f\n",
-                  method == Method::c2 ? "c2" : "bezier", s, ratio.size(), uncertified, ratio[ratio.size() / 2],
-                  ratio[ratio.size() * 9 / 10], ratio.back());
-      // Below full speed the path leaves room: every stop certified. At full speed this plan
-      // uses (nearly) all of a limit in places (stretched to its limits): no claim there.
-      if (s < 1.0) EXPECT_EQ(uncertified, 0) << "s " << s;
-      // The README's demo (no jerk limit: the brake uses the direction of the path's alpha,
-      // SamplerSource::brake_rate) stops from 0.3 within 1.1 x everywhere along its path (measured:
-      // worst 1.035), at full speed 1.08 x in the median (its worst, 1.56, toward the plan's end,
-      // where the path decelerates: one constant s' leaves room for the path's own alpha s^2 at
-      // the start, though that shrinks as s falls); c2 with a jerk
-      // limit (norm bounds only) in its median from 0.3 (1.054), its worst near the ends at rest,
-      // where the stops take milliseconds and the cross term 3 alpha_p s s' of the jerk weighs most.
-      if (s == 0.3 && method == Method::bezier) EXPECT_LE(ratio.back(), 1.1);
-      if (s == 0.3 || method == Method::bezier) EXPECT_LE(ratio[ratio.size() / 2], 1.1);
-      // The figures the README quotes, as regression bounds (measured: bezier at 0.5 worst 1.0998,
-      // at 1 p90 1.245 and worst 1.561; c2 at 0.3 worst 1.336, at 1 median 1.414).
-      if (method == Method::bezier && s == 0.5) EXPECT_LE(ratio.back(), 1.11);
-      if (method == Method::bezier && s == 1.0) EXPECT_LE(ratio[ratio.size() * 9 / 10], 1.3);
-      if (method == Method::bezier && s == 1.0) EXPECT_LE(ratio.back(), 1.6);
-      if (method == Method::c2 && s == 0.3) EXPECT_LE(ratio.back(), 1.4);
-      if (method == Method::c2 && s == 1.0) EXPECT_LE(ratio[ratio.size() / 2], 1.5);
-    }
-  }
-}
-
-// A stop braked by SamplerSource::brake_rate (no jerk limit, from rest in s') keeps |alpha| within
-// the limit at every instant: random plans (bezier time-warped by derived times, bezier and c2 on
-// given times), random instants and speeds, the stop's profile sampled at 4001 instants of loop
-// time (and its plan time), alpha = alpha_p s^2 + omega_p s' checked there against the limit.
-TEST(ScaleBounds, a_stop_braked_with_the_paths_direction_stays_within_the_limit_at_every_instant) {
-  test::Random rng;
-  const std::size_t count = test::Random::count(60);
-  std::size_t braked = 0, stops = 0;
-  double worst = 0.0;
-  for (std::size_t i = 0; i < count; ++i) {
-    const Trajectory tr = random_plan(rng, static_cast<int>(i));
-    if (tr.method() == Method::slerp) continue;
-    const SamplerSource source(Sampler(tr, SamplerOptions{1000.0, EulerConvention{}, std::nullopt}));
-    RateBounds whole;
-    ASSERT_TRUE(source.rate_bounds(0.0, tr.duration(), whole));
-    for (int k = 0; k < 6; ++k) {
-      const double tau0 = rng.uniform(0.0, tr.duration()), s0 = rng.uniform(0.05, 1.0);
-      // A limit above the path's own alpha at that speed (else no stop is certified).
-      const double a = std::max(whole.alpha * s0 * s0, 1e-3) * rng.uniform(1.05, 3.0);
-      const ScaleBounds b = scale_bounds(source, tau0, s0, 0.0, 0.0, a, 0.0, 1000.0);
-      if (!b.certified) continue;
-      ++stops;
-      // Braked harder than the norm bounds allow: the direction was used.
-      RateBounds p;
-      const ScaleProfile profile(s0, 0.0, 0.0, b.d_max, b.j_max);
-      ASSERT_TRUE(source.rate_bounds(tau0, std::min(tr.duration(), tau0 + profile.covered()), p));
-      if (p.alpha * s0 * s0 + p.omega * b.d_max > a * (1.0 + 1e-9)) ++braked;
-      constexpr int kDense = 4000;
-      for (int q = 0; q <= kDense; ++q) {
-        const double t = profile.duration() * q / kDense;
-        const ScaleProfile::Point pt = profile.at(t);
-        const double tau = std::min(tr.duration(), tau0 + pt.integral);
-        const State st = tr.at(tau);
-        const double alpha = (st.alpha * (pt.s * pt.s) + st.omega * pt.ds).norm();
-        ASSERT_LE(alpha, a * (1.0 + 1e-9)) << "plan " << i << " tau0 " << tau0 << " s0 " << s0 << " t " << t;
-        worst = std::max(worst, alpha / a);
-      }
-    }
-  }
-  std::printf("%zu certified stops, %zu braked beyond the norm bounds; |alpha| reaches %.9f of the limit\n", stops,
-              braked, worst);
-  EXPECT_GT(braked, stops / 4);
 }
 
 // A path with a narrow bump of alpha (a Gaussian of width sigma, consistent: omega is its integral)

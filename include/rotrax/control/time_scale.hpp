@@ -37,6 +37,27 @@ struct RateBounds {
   double omega = 0.0, alpha = 0.0, jerk = 0.0;
 };
 
+// A stop braked in phases (no jerk limit; SetpointSource::brake_schedule): s' = -rate[k] while s
+// falls from s[k] to s[k + 1], s[0] = s0 > 0, s[phases] = 0, every rate > 0. s' steps between
+// phases (no jerk limit: the ticks see the step), s is continuous. While phase k runs at rate b from
+// plan time tau_k, s^2 = s[k]^2 - 2 b (tau - tau_k) (d(s^2)/dtau = 2 s'), so it covers
+// (s[k]^2 - s[k + 1]^2) / (2 b) of plan time in (s[k] - s[k + 1]) / b of loop time.
+struct BrakeSchedule {
+  static constexpr int kMaxPhases = 16;
+  int phases = 0;  // 0: none
+  double s[kMaxPhases + 1] = {};
+  double rate[kMaxPhases] = {};  // [1/s]
+};
+
+// Pieces of constant s'' (a stop with a jerk limit, phased_jerk_stop): dds[i] [1/s^2] for
+// duration[i] [s], in order.
+struct ProfilePieces {
+  static constexpr int kMax = BrakeSchedule::kMaxPhases;
+  int count = 0;  // 0: none
+  double dds[kMax] = {};
+  double duration[kMax] = {};
+};
+
 // A time-optimal change of s from (s0, s0') to (s1, 0) under |s'| <= D, |s''| <= J: three phases,
 // s'' = +-J toward a peak rate v, cruise at v (|v| <= D), s'' = -+J down to s' = 0 on arrival.
 // Derivation (mirrored so that s1 - s0 >= the stopping distance s0' |s0'| / (2 J)): with
@@ -51,28 +72,38 @@ class ScaleProfile {
     double integral = 0.0;                // int_0^t s dt [s of plan time]
   };
   // A constant s (no change).
-  explicit ScaleProfile(double s = 1.0) noexcept : s1_(s) { phase_[0] = {s, 0.0, 0.0}; }
+  explicit ScaleProfile(double s = 1.0) noexcept : s1_(s) {
+    for (Start& p : phase_) p = {s, 0.0, 0.0};
+  }
   // D, J > 0 and finite; s0, ds0, s1 finite (else: a constant s1).
   ScaleProfile(double s0, double ds0, double s1, double d_max, double j_max) noexcept;
+  // A braking in phases (BrakeSchedule), from (s[0], 0) to rest: one piece of constant s' per phase.
+  // A schedule with no phases (or a bad one: a rate not > 0, s not falling to 0): s = 0 at once.
+  explicit ScaleProfile(const BrakeSchedule& brake) noexcept;
+  // From (s0, ds0) through `pieces`, then s1 (a finite s0, ds0, s1, every duration >= 0 and finite;
+  // else a constant s1).
+  ScaleProfile(double s0, double ds0, const ProfilePieces& pieces, double s1) noexcept;
 
   [[nodiscard]] Point at(double t) const noexcept;  // t [s] from the start; past duration(): s1
-  [[nodiscard]] double duration() const noexcept { return end_[2]; }
+  [[nodiscard]] double duration() const noexcept { return end_[count_ - 1]; }
   [[nodiscard]] double target() const noexcept { return s1_; }
   // The largest s on the way, and the plan time covered from the start to the end of the change
   // [s]: exact (s is quadratic in each phase), for the stretch scale_bounds bounds.
   [[nodiscard]] double peak() const noexcept { return extreme(1.0); }
   [[nodiscard]] double trough() const noexcept { return extreme(-1.0); }  // the smallest s on the way
-  [[nodiscard]] double covered() const noexcept { return phase_[3].integral; }
+  [[nodiscard]] double covered() const noexcept { return phase_[count_].integral; }
 
  private:
+  static constexpr int kMaxPieces = BrakeSchedule::kMaxPhases;  // >= 3
   [[nodiscard]] double extreme(double sign) const noexcept;
   struct Start {
     double s, ds, integral;
   };
   double s1_ = 1.0;
-  double dds_[3] = {0.0, 0.0, 0.0};  // s'' per phase
-  double end_[3] = {0.0, 0.0, 0.0};  // [s] end time of each phase
-  Start phase_[4] = {};              // state at the start of each phase (and at the end)
+  int count_ = 3;                     // pieces of constant s''
+  double dds_[kMaxPieces] = {};       // s'' per piece
+  double end_[kMaxPieces] = {};       // [s] end time of each piece
+  Start phase_[kMaxPieces + 1] = {};  // state at the start of each piece (and at the end)
 };
 
 // The plan time of each tick of the loop, and the rate s with its derivatives there. Starts at a
@@ -92,6 +123,9 @@ class TimeScale {
   [[nodiscard]] Tick at(std::uint64_t tick) const noexcept;
   // From the state at `tick` on, s moves to `target` (>= 0) as fast as D and J allow.
   void retarget(std::uint64_t tick, double target, double d_max, double j_max) noexcept;
+  // From `tick` on, s follows `change` (which starts from the state at `tick`: a stop's
+  // profile_of(), planned from that state).
+  void retarget(std::uint64_t tick, const ScaleProfile& change) noexcept;
   // The plan ends at the plan time of `tick`: from there on every tick is the end (held).
   void finish_at(std::uint64_t tick) noexcept;
   [[nodiscard]] double target() const noexcept { return profile_.target(); }
@@ -129,10 +163,34 @@ struct ScaleBounds {
                            // exceed the limit by about that much
   bool certified = false;  // the bounds hold at every instant of the change (see above), |omega| stays
                            // within max_velocity (0: none) and s never falls below 0
+  BrakeSchedule brake;     // a stop without a jerk limit braked in phases (phases > 0): the change
+                           // follows it instead of D and J (profile_of); d_max is then its largest rate
+  ProfilePieces pieces;    // a stop with a jerk limit in phases (count > 0, phased_jerk_stop): the
+                           // change follows them (profile_of); d_max is its cruise rate, j_max its
+                           // largest |s''|
 };
+
+// A stop with a jerk limit from (s0 > 0, s' = 0) to rest whose s'' follows the room the norm bounds
+// leave it phase by phase, on the path's peaks p (over the whole stretch the stop covers): s''
+// falls to -D in kDown steps, each at the jerk left by the cross term 3 alpha_p s s' at that
+// step's largest |s'| (not at D), cruises at s' = -D, and rises back to 0 as s reaches 0 at the
+// jerk left where s is at most the distance D^2 / (2 J_up) that rise covers (found by a
+// non-decreasing fixed-point iteration: each iterate's s range is within the previous one's, so
+// it keeps its own bound). Every phase keeps, by the triangle inequality on (s, s', s'') ranges,
+//   Jp s^3 + 3 Ap s |s'| + W |s''| <= j_lim,   s in [0, s0], s' in [-D, 0], D <= d_alpha
+// (W, Ap, Jp: p's omega, alpha, jerk; an unbounded Jp is left out, as in scale_bounds; d_alpha:
+// the largest D that keeps |alpha| within its limit over that box of (s, s'), the caller's). D is
+// the cruise rate with the shortest stop (a grid of 16 and a golden-section search, closed forms).
+// false (out untouched): the path leaves less than 5 % of the jerk limit. No allocation.
+[[nodiscard]] bool phased_jerk_stop(const RateBounds& p, double s0, double d_alpha, double j_lim, double rate_hz,
+                                    ProfilePieces& out) noexcept;
 [[nodiscard]] ScaleBounds scale_bounds(const SetpointSource& source, double tau0, double s_from, double ds_from,
                                        double s_to, double max_acceleration, double max_jerk, double rate_hz,
                                        double max_velocity = 0.0, bool path_may_change = false) noexcept;
+
+// The change `b` plans from (s_from, ds_from) to s_to: its brake schedule if it has one, else the
+// time-optimal profile under b.d_max and b.j_max.
+[[nodiscard]] ScaleProfile profile_of(const ScaleBounds& b, double s_from, double ds_from, double s_to) noexcept;
 
 // The plan's setpoint `sp` (sampled at tick.tau) as commanded at rate s: the chain rule above on
 // omega, alpha, jerk, and the Euler and joint feed-forward scaled by s.
