@@ -9,6 +9,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -152,10 +153,12 @@ TEST_F(TargetsCli, speed_one_to_point_three_to_one_over_stdin_stays_on_the_path)
 
 // The README's demo (config/gimbal_pan_tilt.yaml: a curved bezier path stretched within its
 // limits, no jerk limit) stopped at full speed at several instants, and after a slow-down to 0.3:
-// certified, within 1.1 x the minimal time each (measured 1.03-1.04 x; sampler_brake.cpp).
+// certified, within 1.1 x the minimal time each (the issue's), and within 1.05 x as a regression
+// bound on the README's figures (measured 1.0016-1.029 x with the phased brake; sampler_brake.cpp).
 TEST_F(TargetsCli, the_demo_stops_along_its_curved_path_in_near_minimal_time) {
   const std::string demo = std::string(ROTRAX_SOURCE_DIR) + "/config/gimbal_pan_tilt.yaml";
-  for (const char* lines : {"@0.5,stop\n", "@2.5,stop\n", "@4.6,stop\n", "@1,speed,0.3\n@2.5,stop\n"}) {
+  for (const char* lines :
+       {"@0.5,stop\n", "@1.3,stop\n", "@2.5,stop\n", "@3.7,stop\n", "@4.6,stop\n", "@1,speed,0.3\n@2.5,stop\n"}) {
     const std::string stream = write("targets.txt", lines);
     const auto r = rotrax::test::run_rotrax(args("'" + demo + "'", "-"), dir_, stream);
     ASSERT_EQ(r.status, 1) << r.out << r.err;
@@ -164,8 +167,9 @@ TEST_F(TargetsCli, the_demo_stops_along_its_curved_path_in_near_minimal_time) {
     EXPECT_EQ(j["stop_certified"], true) << lines;
     const double minimal = j["stop_minimal_s"].get<double>(), ramp = j["stop_ramp_s"].get<double>();
     EXPECT_GT(minimal, 0.0) << lines;
-    EXPECT_LE(ramp, 1.1 * minimal) << lines;
+    EXPECT_LE(ramp, 1.05 * minimal) << lines;
     EXPECT_GE(ramp, minimal * (1.0 - 1e-9)) << lines;
+    std::printf("demo stop %s: %.4f x the minimal\n", lines, ramp / minimal);
   }
 }
 
