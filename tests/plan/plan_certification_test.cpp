@@ -2,14 +2,17 @@
 // limit * (1 + 1e-9), on seeded random plans (2-50 waypoints, given and derived times, every
 // method and end rule, random limits, a jerk limit in half of the c2 plans), each checked by an
 // independent dense sampling of |omega|, |alpha| and |jerk| plus a local refinement (golden section)
-// around every sampled local maximum.
+// around every sampled local maximum (for a time-warped plan also on each grid interval).
 // Seed: ROTRAX_TEST_SEED. Count: ROTRAX_PLAN_CERT_COUNT (all shards together), default the issue's
 // 100 000 (about 2.1 ms of CPU a plan at load 7, planning ~75 % of it: ~210 s of CPU, ~105 s on 2
 // cores). The plans are split over kShards gtest cases (plan c in shard c mod kShards; ctest runs
 // them in parallel), each drawing every plan so that plan c is the same for any shard count. In a
 // sanitizer build (run-tests.sh's second pass) the default is 500: the same code paths.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <utility>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -99,7 +102,7 @@ TEST_P(PlanCertification, every_limit_holds_at_every_instant_on_random_plans) {
   const std::size_t shard = GetParam();
   test::Random rnd;
   const std::size_t count = static_cast<std::size_t>(test::env_or("ROTRAX_PLAN_CERT_COUNT", kDefaultCount));
-  std::size_t mine = 0, refused = 0, checked = 0, uncertified = 0;
+  std::size_t mine = 0, refused = 0, checked = 0, uncertified = 0, warped = 0;
   for (std::size_t c = 0; c < count; ++c) {
     const RandomPlan p = random_plan(rnd);
     if (c % kShards != shard) continue;
@@ -151,9 +154,51 @@ TEST_P(PlanCertification, every_limit_holds_at_every_instant_on_random_plans) {
             << "seed " << rnd.seed() << " plan " << c << " segment " << s << " |jerk|";
       }
     }
+    // A warped plan's |alpha| steps at each of its grid points (64 a segment, most of them near the
+    // limit): per-segment sampling can miss one interval. In every warped plan, each grid
+    // interval is sampled at both ends (inset) and its middle, and the 8 intervals with the largest
+    // samples of each rate are searched densely (dense_max).
+    if (tr.warped()) {
+      ++warped;
+      const auto& gt = tr.time_map().t;
+      const std::size_t m = gt.size() - 1;
+      std::vector<std::pair<double, std::size_t>> top_w(m), top_a(m);
+      for (std::size_t i = 0; i < m; ++i) {
+        const double t0 = std::nextafter(gt[i], gt[i + 1]), t1 = std::nextafter(gt[i + 1], gt[i]);
+        double w = 0.0, a = 0.0;
+        for (const double x : {t0, 0.5 * (t0 + t1), t1}) {
+          const State st = tr.at(x);
+          w = std::max(w, st.omega.norm());
+          a = std::max(a, st.alpha.norm());
+        }
+        top_w[i] = {w, i};
+        top_a[i] = {a, i};
+      }
+      const std::size_t keep = std::min<std::size_t>(8, m);
+      const auto greater = [](const auto& x, const auto& y) { return x.first > y.first; };
+      std::partial_sort(top_w.begin(), top_w.begin() + static_cast<std::ptrdiff_t>(keep), top_w.end(), greater);
+      std::partial_sort(top_a.begin(), top_a.begin() + static_cast<std::ptrdiff_t>(keep), top_a.end(), greater);
+      for (std::size_t q = 0; q < keep; ++q) {
+        if (r.limits.max_angular_velocity > 0.0) {
+          const std::size_t i = top_w[q].second;
+          const double w = dense_max([&](double x) { return tr.at(x).omega.norm(); }, std::nextafter(gt[i], gt[i + 1]),
+                                     std::nextafter(gt[i + 1], gt[i]));
+          ASSERT_LE(std::max(w, top_w[q].first), r.limits.max_angular_velocity * kTol)
+              << "seed " << rnd.seed() << " plan " << c << " grid interval " << i << " |omega|";
+        }
+        if (a_limited) {
+          const std::size_t i = top_a[q].second;
+          const double a = dense_max([&](double x) { return tr.at(x).alpha.norm(); }, std::nextafter(gt[i], gt[i + 1]),
+                                     std::nextafter(gt[i + 1], gt[i]));
+          ASSERT_LE(std::max(a, top_a[q].first), r.limits.max_angular_acceleration * kTol)
+              << "seed " << rnd.seed() << " plan " << c << " grid interval " << i << " |alpha|";
+        }
+      }
+    }
   }
   std::printf("seed %llu shard %zu of %zu: %zu plans certified and checked, %zu refused (given times beyond a limit)\n",
               static_cast<unsigned long long>(rnd.seed()), shard, kShards, checked, refused);
+  std::printf("%zu warped plans checked on every grid interval\n", warped);
   std::printf("%zu refused as not certifiable\n", uncertified);
   EXPECT_LE(uncertified, mine / 100);  // rare: large turns only
   EXPECT_GT(checked, mine / 2);
