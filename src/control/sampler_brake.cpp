@@ -147,7 +147,7 @@ bool SamplerSource::brake_schedule(double tau0, double s0, double a_max, double 
                                    BrakeSchedule& out) const noexcept {
   const Trajectory& tr = sampler_.trajectory();
   if (tr.method() == Method::slerp || tr.segment_count() == 0 || !(s0 > 0.0) || !(d_lo > 0.0) || !(d_cap >= d_lo) ||
-      !(a_max > 0.0) || !(tau0 >= 0.0) || !std::isfinite(s0) || !std::isfinite(d_cap)) {
+      !(a_max > 0.0) || !(tau0 >= 0.0) || !(tau0 < tr.duration()) || !std::isfinite(s0) || !std::isfinite(d_cap)) {
     return false;
   }
   const double s2 = s0 * s0;

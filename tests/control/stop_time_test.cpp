@@ -314,6 +314,33 @@ TEST(ScaleBounds, a_jerk_limited_stop_in_phases_keeps_the_limits_where_its_norm_
   EXPECT_GT(worst_j, 0.9999);  // the bound is met (steady; measured 0.99998): a phase with too little room exceeds it
 }
 
+// Stops at the plan's ends (at its start, just before its end and at it), with and without a jerk
+// limit: planned (no phase past the plan's end is read), and, where certified, within the limits.
+TEST(ScaleBounds, a_stop_at_the_ends_of_the_plan_is_planned_and_within_the_limits) {
+  test::Random rng;
+  int certified = 0;
+  for (int i = 0; i < 18; ++i) {
+    const Trajectory tr = random_plan(rng, i);
+    if (tr.method() == Method::slerp) continue;
+    const SamplerSource source(Sampler(tr, SamplerOptions{1000.0, EulerConvention{}, std::nullopt}));
+    RateBounds whole;
+    ASSERT_TRUE(source.rate_bounds(0.0, tr.duration(), whole));
+    const double a = std::max(whole.alpha, 1e-3) * 1.5, j = tr.method() == Method::c2 ? whole.jerk * 1.5 : 0.0;
+    for (const double tau0 : {0.0, tr.duration() - 1e-9, tr.duration()}) {
+      const ScaleBounds b = scale_bounds(source, tau0, 1.0, 0.0, 0.0, a, j, 1000.0);
+      const ScaleProfile stop = profile_of(b, 1.0, 0.0, 0.0);
+      ASSERT_TRUE(std::isfinite(stop.duration())) << "plan " << i << " tau0 " << tau0;
+      if (!b.certified) continue;
+      ++certified;
+      const StopPeaks peaks = sample_stop(tr, tau0, stop, 400, b.brake);
+      EXPECT_LE(peaks.alpha, a * (1.0 + 1e-9)) << "plan " << i << " tau0 " << tau0;
+      if (j > 0.0) EXPECT_LE(peaks.jerk, j * (1.0 + 1e-9)) << "plan " << i << " tau0 " << tau0;
+      EXPECT_TRUE(peaks.on_path) << "plan " << i << " tau0 " << tau0;
+    }
+  }
+  EXPECT_GT(certified, 12);
+}
+
 // A braking in phases (BrakeSchedule) as a profile: s continuous and falling to rest, s' = -rate
 // in each phase, the plan time covered (s_k^2 - s_(k+1)^2) / (2 rate) per phase, in
 // (s_k - s_(k+1)) / rate of loop time; a schedule that does not end at rest is none (s = 0 at once).
