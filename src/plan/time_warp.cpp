@@ -1,4 +1,4 @@
-// (About 400 lines: the passes and the certificate that drives them belong in one place.)
+// The model, the certificate and the rounds of the warp (its passes, TOPP-RA's steps: warp_passes.cpp).
 // The time map of a bezier geometry under |omega| <= w and |alpha| <= a (time_warp.hpp): planned
 // on exact point constraints at the grid points, then certified per grid interval by a bound that
 // cannot miss a maximum, tightened and re-planned only where that certificate fails.
@@ -44,6 +44,7 @@
 #include "rotrax/plan/peaks.hpp"
 #include "rotrax/plan/trajectory.hpp"
 #include "warp_detail.hpp"
+#include "warp_passes.hpp"
 
 namespace rotrax {
 namespace {
@@ -63,11 +64,12 @@ struct Warp {
   std::size_t k = 0, segments = 0;
   double d = 1.0;
   std::vector<V3> om, al;                 // geometry at the grid points, K + 1 per segment (alpha jumps at knots)
+  std::vector<double> omn;                // |omega_g| there
   std::vector<double> h;                  // nominal segment durations
   std::vector<std::size_t> first, count;  // each segment's boxes: boxes[first .. first + count)
   std::vector<GeometryBounds> boxes;
-  std::vector<double> vel;               // W_i per interval
-  std::vector<std::array<double, 6>> q;  // per interval, both ends: A, B, C of the cone (below)
+  std::vector<double> vel;    // W_i per interval
+  std::vector<warp::Cone> q;  // per interval, both ends: A, B, C of the cone (below)
 
   [[nodiscard]] std::size_t node(std::size_t i) const noexcept { return (i / k) * (k + 1) + i % k; }
   [[nodiscard]] const GeometryBounds& box(std::size_t i) const noexcept {
@@ -100,7 +102,7 @@ void velocity_bounds(Warp& w, std::size_t n) {
   for (std::size_t j = 0; j < w.k; ++j) {
     const std::size_t i = n * w.k + j, b = w.node(i);
     const GeometryBounds& e = w.box(i);
-    const double l = w.om[b].norm(), r = w.om[b + 1].norm(), mw = kPoint * e.omega + 1e-300;
+    const double l = w.omn[b], r = w.omn[b + 1], mw = kPoint * e.omega + 1e-300;
     const double interp = std::max(l, r) + 2.0 * mw + d * d / 8.0 * h * e.dalpha;
     const double lip = 0.5 * (l + r) + 0.5 * d * h * e.alpha + mw;
     w.vel[i] = std::min(e.omega, std::min(interp, lip)) * (1.0 + 1e-15);
@@ -117,182 +119,48 @@ void cones(Warp& w, std::size_t i) {
   w.q[i] = {yl.squaredNorm(), pl.dot(yl), pl.squaredNorm(), yr.squaredNorm(), pr.dot(yr), pr.squaredNorm()};
 }
 
-// The y with A y^2 + 2 B p y + C p^2 <= c^2, intersected into [lo, hi].
-void cone_range(double a2, double b, double cc, double p, double c, double& lo, double& hi) noexcept {
-  const double bb = b * p, c0 = cc * p * p - c * c;
-  if (!(a2 > 1e-300)) {
-    if (c0 > 0.0) hi = -1.0;
-    return;
-  }
-  const double disc = bb * bb - a2 * c0;
-  if (disc < 0.0) {
-    hi = -1.0;
-    return;
-  }
-  const double sq = std::sqrt(disc), qq = bb >= 0.0 ? -(bb + sq) : -(bb - sq);
-  double r1 = qq / a2, r2 = qq != 0.0 ? c0 / qq : 0.0;
-  if (r1 > r2) std::swap(r1, r2);
-  lo = std::max(lo, r1);
-  hi = std::min(hi, r2);
-}
+// The working memory of plan_time_map, kept per thread between calls (fresh pages for ~160 bytes
+// per grid interval cost about a third of a plan's time in page faults); released after a call
+// that needed more than kKeep bytes of it.
+struct Scratch {
+  Warp wp;
+  std::vector<double> c, cap, cap_prev, up, x, xcap, dt;
+  std::vector<char> vtight, refine, dirty, passed;
+  warp::Moved mv;
+};
+constexpr std::size_t kKeep = std::size_t{16} << 20;
 
-// The largest p with (C - B^2 / A) p^2 <= c^2 (infinity when unbounded).
-double cone_top(double a2, double b, double cc, double c) noexcept {
-  const double den = a2 > 1e-300 ? cc - b * b / a2 : cc;
-  return den > 0.0 ? c / std::sqrt(den) : kInf;
-}
+struct ScratchLease {
+  Scratch& s;
+  std::size_t intervals;
+  ~ScratchLease() {
+    if (intervals * 200 > kKeep) s = Scratch{};
+  }
+};
 
-// The feasible x_r for x_l = p on interval i: [lo, hi] (empty when lo > hi).
-void y_range(const Warp& w, const std::vector<double>& c, const ExtraLines* extra, std::size_t i, double p, double& lo,
-             double& hi) noexcept {
-  lo = 0.0;
-  hi = kInf;
-  if (c[i] < kInf) {
-    const auto& q = w.q[i];
-    cone_range(q[0], q[1], q[2], p, c[i], lo, hi);
-    cone_range(q[3], q[4], q[5], p, c[i], lo, hi);
-  }
-  if (extra == nullptr || extra->lines.empty()) return;
-  for (std::size_t l = extra->first[i]; l < extra->first[i + 1]; ++l) {
-    const WarpLine& ln = extra->lines[l];
-    const double rest = ln.rhs - ln.cp * p;
-    if (ln.cy > 0.0) {
-      hi = std::min(hi, rest / ln.cy);
-    } else if (ln.cy < 0.0) {
-      lo = std::max(lo, rest / ln.cy);
-    } else if (rest < 0.0) {
-      hi = -1.0;
-    }
-  }
-}
-
-// Both cones' largest x_l over x_r in [0, u] (TOPP-RA's backward step without extra lines), in
-// closed form but for the cones' crossing: for a fixed x_r = y each cone's x_l form an interval
-// with top P_e(y), concave in y (the top of a convex set); the largest x_l is the maximum of
-// min(P_l, P_r) over [0, u]: at a cone's own tangent (P_e's peak) where the other cone is looser,
-// else where P_l = P_r (Illinois iteration, Dowell and Jarratt 1971), clamped to [0, u] (a concave
-// function's maximum over an interval). false where a cone is degenerate (the caller bisects).
-bool backward_max(const std::array<double, 6>& q, double c, double u, double& out) noexcept {
-  const double* e[2] = {&q[0], &q[3]};
-  double ys[2];
-  for (int k = 0; k < 2; ++k) {
-    const double a2 = e[k][0], b = e[k][1], cc = e[k][2];
-    if (!(a2 > 1e-300) || !(cc > 1e-300)) return false;
-    const double den = cc - b * b / a2;
-    if (!(den > 1e-12 * cc)) return false;
-    ys[k] = -b * (c / std::sqrt(den)) / a2;
-  }
-  auto top = [&](int k, double y) {
-    const double a2 = e[k][0], b = e[k][1], cc = e[k][2];
-    const double disc = (b * y) * (b * y) - cc * (a2 * y * y - c * c);
-    return disc < 0.0 ? -kInf : (-b * y + std::sqrt(disc)) / cc;
-  };
-  auto f = [&](double y) { return std::min(top(0, y), top(1, y)); };
-  double y;
-  if (top(0, ys[0]) <= top(1, ys[0])) {
-    y = ys[0];
-  } else if (top(1, ys[1]) <= top(0, ys[1])) {
-    y = ys[1];
-  } else {
-    // P_l - P_r changes sign between the tangents: the crossing.
-    double y0 = ys[0], y1 = ys[1], g0 = top(0, y0) - top(1, y0), g1 = top(0, y1) - top(1, y1);
-    if (!std::isfinite(g0) || !std::isfinite(g1)) return false;
-    int side = 0;
-    y = y0;
-    for (int it = 0; it < 40 && std::abs(y1 - y0) > 1e-10 * (std::abs(y0) + std::abs(y1)); ++it) {
-      y = (y0 * g1 - y1 * g0) / (g1 - g0);
-      const double g = top(0, y) - top(1, y);
-      if (!std::isfinite(g)) return false;
-      if ((g > 0.0) == (g0 > 0.0)) {
-        y0 = y, g0 = g;
-        if (side == -1) g1 *= 0.5;
-        side = -1;
-      } else {
-        y1 = y, g1 = g;
-        if (side == 1) g0 *= 0.5;
-        side = 1;
-      }
-      if (g == 0.0) break;
-    }
-  }
-  out = f(std::clamp(y, 0.0, u));
-  return std::isfinite(out) && out >= 0.0;
-}
-
-// TOPP-RA's passes into x (m + 1 grid points) under the caps and the cones' c.
-bool passes(const Warp& w, const std::vector<double>& cap, const std::vector<double>& c, const ExtraLines* extra,
-            std::vector<double>& up, std::vector<double>& x) {
-  const std::size_t m = cap.size() - 1;
-  up[m] = cap[m];
-  for (std::size_t i = m; i-- > 0;) {
-    up[i] = cap[i];
-    auto feasible = [&](double p) {
-      double lo, hi;
-      y_range(w, c, extra, i, p, lo, hi);
-      return lo <= std::min(hi, up[i + 1]);
-    };
-    // An upper bound of the largest x_l: each cone's own largest x_l over all x_r (the tangent,
-    // (C - B^2/A) x_l^2 <= c^2); a feasible one: the largest x_l with x_r = up[i+1] (both cones).
-    if (c[i] < kInf) {
-      const auto& q = w.q[i];
-      up[i] = std::min({up[i], cone_top(q[0], q[1], q[2], c[i]), cone_top(q[3], q[4], q[5], c[i])});
-    }
-    if (std::isfinite(up[i]) && feasible(up[i])) continue;
-    double best = 0.0;
-    if (c[i] < kInf && (extra == nullptr || extra->first[i] == extra->first[i + 1]) && std::isfinite(up[i + 1]) &&
-        backward_max(w.q[i], c[i], up[i + 1], best)) {
-      // The closed form is exact up to rounding: accept it (or a hair below) once it checks.
-      bool done = false;
-      for (const double shrink : {1.0, 1.0 - 1e-12, 1.0 - 1e-9, 1.0 - 1e-7}) {
-        if (best * shrink <= up[i] && feasible(best * shrink)) {
-          up[i] = best * shrink;
-          done = true;
-          break;
-        }
-      }
-      if (done) continue;
-    }
-    double lo = 0.0, hi = std::isfinite(up[i]) ? up[i] : 1.0;
-    if (c[i] < kInf && std::isfinite(up[i + 1])) {
-      const auto& q = w.q[i];
-      double pl = 0.0, ph = hi;
-      cone_range(q[2], q[1], q[0], up[i + 1], c[i], pl, ph);
-      cone_range(q[5], q[4], q[3], up[i + 1], c[i], pl, ph);
-      if (pl <= ph && feasible(ph)) lo = ph;
-    }
-    while (std::isinf(up[i]) && feasible(hi) && hi < 1e300) hi *= 4.0;
-    // The feasible x_l form an interval containing 0 (x = 0 on the interval is feasible): bisection
-    // to 1e-6 of the bound (a slower plan by at most that, never an unsafe one: the certificate decides).
-    for (int it = 0; it < 60 && hi - lo > 1e-6 * hi; ++it) {
-      const double mid = 0.5 * (lo + hi);
-      (feasible(mid) ? lo : hi) = mid;
-    }
-    up[i] = lo;
-  }
-  x[0] = up[0];
-  for (std::size_t i = 0; i < m; ++i) {
-    double lo, hi;
-    y_range(w, c, extra, i, x[i], lo, hi);
-    x[i + 1] = std::max(lo, std::min(up[i + 1], hi));
-    if (!std::isfinite(x[i + 1])) return false;
-  }
-  return std::isfinite(x[0]);
+Scratch& scratch() {
+  thread_local Scratch s;
+  return s;
 }
 
 }  // namespace
 
 std::optional<TimeMap> plan_time_map(const Trajectory& g, double w, double a, double max_rate, std::size_t k,
                                      const ExtraLines* extra) {
-  Warp wp;
+  const std::size_t m = g.segment_count() * k;
+  const ScratchLease lease{scratch(), m};
+  Scratch& sc = lease.s;
+  Warp& wp = sc.wp;
   wp.k = k;
   wp.segments = g.segment_count();
   wp.d = 1.0 / static_cast<double>(k);
-  const std::size_t m = wp.segments * k;
   wp.om.resize(wp.segments * (k + 1));
   wp.al.resize(wp.om.size());
+  wp.omn.resize(wp.om.size());
   wp.h.resize(wp.segments);
   wp.first.resize(wp.segments);
   wp.count.resize(wp.segments);
+  wp.boxes.clear();
   wp.boxes.reserve(wp.segments * kGroups0);
   wp.vel.resize(m);
   wp.q.resize(m);
@@ -302,16 +170,36 @@ std::optional<TimeMap> plan_time_map(const Trajectory& g, double w, double a, do
       const State s = g.geometry_state(n, j == k ? 1.0 : static_cast<double>(j) * wp.d);
       wp.om[n * (k + 1) + j] = s.omega;
       wp.al[n * (k + 1) + j] = s.alpha;
+      wp.omn[n * (k + 1) + j] = s.omega.norm();
     }
     if (!enclose(g, n, std::min(k, kGroups0), wp)) return std::nullopt;
     velocity_bounds(wp, n);
     for (std::size_t j = 0; j < k; ++j) cones(wp, n * k + j);
   }
   const double wl = w * kAim;
-  std::vector<double> c(m, a > 0.0 ? a * kAim * kStart : kInf), cap(m + 1), up(m + 1), x(m + 1);
-  std::vector<double> xcap(m, kInf);  // caps from the certificate (below)
-  std::vector<char> vtight(m, 0);     // intervals capped by W_i
-  std::vector<char> refine(wp.segments, 0);
+  std::vector<double>&c = sc.c, &cap = sc.cap, &cap_prev = sc.cap_prev, &up = sc.up, &x = sc.x;
+  c.assign(m, a > 0.0 ? a * kAim * kStart : kInf);
+  cap.resize(m + 1);
+  cap_prev.resize(m + 1);
+  up.resize(m + 1);
+  x.resize(m + 1);
+  std::vector<double>& xcap = sc.xcap;  // caps from the certificate (below)
+  xcap.assign(m, kInf);
+  std::vector<double>& dt = sc.dt;  // each interval's duration at its last certificate
+  dt.assign(m, -1.0);
+  std::vector<char>& vtight = sc.vtight;  // intervals capped by W_i
+  vtight.assign(m, 0);
+  std::vector<char>&refine = sc.refine, &dirty = sc.dirty, &passed = sc.passed;
+  refine.assign(wp.segments, 0);
+  dirty.assign(m, 0);
+  passed.assign(m, 0);
+  warp::Moved& mv = sc.mv;
+  mv.up.assign(m + 1, 1);
+  mv.x.assign(m + 1, 1);
+  TimeMap map;
+  map.per_segment = k;
+  map.t.assign(m + 1, 0.0);
+  map.rate.assign(m + 1, 0.0);
   for (int round = 0; round < kRounds; ++round) {
     // Point caps: the rate cap, the velocity limit at the grid point (|omega_g| x <= w^2 there), and
     // on intervals whose certificate failed, W_i's (certified) or the certificate's cap.
@@ -319,32 +207,48 @@ std::optional<TimeMap> plan_time_map(const Trajectory& g, double w, double a, do
     for (std::size_t i = 0; i < m; ++i) {
       if (w > 0.0) {
         const std::size_t b = wp.node(i);
-        const double nl = vtight[i] ? wp.vel[i] : wp.om[b].norm(), nr = vtight[i] ? wp.vel[i] : wp.om[b + 1].norm();
+        // At a grid point where omega_g = 0 (a rest end) the interval's W_i caps x instead (else,
+        // without an acceleration limit, nothing would bound x there).
+        const bool own = !vtight[i];
+        const double nl = own && wp.omn[b] > 0.0 ? wp.omn[b] : wp.vel[i];
+        const double nr = own && wp.omn[b + 1] > 0.0 ? wp.omn[b + 1] : wp.vel[i];
         if (nl > 0.0) cap[i] = std::min(cap[i], (wl / nl) * (wl / nl));
         if (nr > 0.0) cap[i + 1] = std::min(cap[i + 1], (wl / nr) * (wl / nr));
       }
       cap[i] = std::min(cap[i], xcap[i]);
       cap[i + 1] = std::min(cap[i + 1], xcap[i]);
     }
-    if (!passes(wp, cap, c, extra, up, x)) return std::nullopt;
-    TimeMap map;
-    map.per_segment = k;
-    map.t.assign(m + 1, 0.0);
-    map.rate.resize(m + 1);
-    for (std::size_t i = 0; i <= m; ++i) map.rate[i] = std::sqrt(std::max(0.0, x[i]));
-    for (std::size_t i = 0; i < m; ++i) {
+    if (round > 0) {
+      for (std::size_t i = 0; i < m; ++i) dirty[i] |= cap[i] != cap_prev[i] || cap[i + 1] != cap_prev[i + 1];
+    }
+    cap_prev.swap(cap);  // cap_prev: this round's caps
+    if (!warp::passes(wp.q, cap_prev, c, extra, round == 0 ? nullptr : &dirty, up, x, mv)) return std::nullopt;
+    std::fill(dirty.begin(), dirty.end(), 0);
+    // The map: rates where x moved, times from the first moved point on.
+    std::size_t from = m;
+    for (std::size_t i = 0; i <= m; ++i) {
+      if (!mv.x[i]) continue;
+      map.rate[i] = std::sqrt(std::max(0.0, x[i]));
+      from = std::min(from, i);
+    }
+    for (std::size_t i = from == 0 ? 0 : from - 1; i < m; ++i) {
       const double sum = map.rate[i] + map.rate[i + 1];
       if (!(sum > 0.0) || !std::isfinite(sum)) return std::nullopt;
       map.t[i + 1] = map.t[i] + 2.0 * wp.h[i / k] * wp.d / sum;
       if (!std::isfinite(map.t[i + 1])) return std::nullopt;
     }
-    // The certificate of every interval (the top), with the rates as warp_at uses them.
+    // The certificate of every interval (the top), with the rates as warp_at uses them; an interval
+    // that passed with the same rates, duration and enclosure passes again (skipped).
     bool ok = true;
     for (std::size_t i = 0; i < m; ++i) {
-      const double rl = map.rate[i], rr = map.rate[i + 1], kk = (rr - rl) / (map.t[i + 1] - map.t[i]);
+      const double span = map.t[i + 1] - map.t[i];
+      if (passed[i] && !mv.x[i] && !mv.x[i + 1] && span == dt[i]) continue;
+      dt[i] = span;
+      passed[i] = 1;
+      const double rl = map.rate[i], rr = map.rate[i + 1], kk = (rr - rl) / span;
       if (w > 0.0 && !(wp.vel[i] * std::max(rl, rr) <= w * (1.0 + kSlack))) {
         const std::size_t b = wp.node(i), n = i / k;
-        const bool loose = wp.vel[i] > 1.02 * std::max(wp.om[b].norm(), wp.om[b + 1].norm());
+        const bool loose = wp.vel[i] > 1.02 * std::max(wp.omn[b], wp.omn[b + 1]);
         bool holds = false;
         if (loose && wp.count[n] == k) {  // the branch and bound decides (as for alpha below)
           PeakQuery pq;
@@ -354,6 +258,7 @@ std::optional<TimeMap> plan_time_map(const Trajectory& g, double w, double a, do
         }
         if (!holds) {
           ok = false;
+          passed[i] = 0;
           if (vtight[i] && !(loose && wp.count[n] < k)) return std::nullopt;  // W_i's cap failed: rounding
           if (loose && wp.count[n] < k) {
             refine[n] = 1;
@@ -387,10 +292,12 @@ std::optional<TimeMap> plan_time_map(const Trajectory& g, double w, double a, do
         peak = p.lower > pq.limit ? p.lower : std::min(bound, p.upper);
       }
       ok = false;
+      passed[i] = 0;
       if ((rem > kRefine * a || round >= kRounds / 3) && wp.count[n] < k) {
         refine[n] = 1;
       } else {
         const double lower = std::min(c[i], ends) - 1.25 * (peak - a * kAim) - 1e-9 * a;
+        dirty[i] = 1;
         if (lower > 0.5 * std::min(c[i], ends)) {
           c[i] = lower;
         } else {
@@ -406,6 +313,8 @@ std::optional<TimeMap> plan_time_map(const Trajectory& g, double w, double a, do
       refine[n] = 0;
       if (!enclose(g, n, std::min(k, 4 * wp.count[n]), wp)) return std::nullopt;
       velocity_bounds(wp, n);
+      std::fill(passed.begin() + static_cast<std::ptrdiff_t>(n * k),
+                passed.begin() + static_cast<std::ptrdiff_t>((n + 1) * k), 0);
     }
   }
   return std::nullopt;
