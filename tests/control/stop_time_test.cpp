@@ -330,6 +330,10 @@ TEST(ScaleBounds, a_stop_at_the_ends_of_the_plan_is_planned_and_within_the_limit
       const ScaleBounds b = scale_bounds(source, tau0, 1.0, 0.0, 0.0, a, j, 1000.0);
       const ScaleProfile stop = profile_of(b, 1.0, 0.0, 0.0);
       ASSERT_TRUE(std::isfinite(stop.duration())) << "plan " << i << " tau0 " << tau0;
+      // At the plan's end no phased braking is planned (nothing of the path is left to brake
+      // along), and a certified stop from s = 1 takes time: never an instantaneous drop of s.
+      if (tau0 == tr.duration()) EXPECT_EQ(b.brake.phases, 0) << "plan " << i;
+      EXPECT_TRUE(!b.certified || stop.duration() > 0.0) << "plan " << i << " tau0 " << tau0;
       if (!b.certified) continue;
       ++certified;
       const StopPeaks peaks = sample_stop(tr, tau0, stop, 400, b.brake);
