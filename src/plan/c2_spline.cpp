@@ -11,6 +11,7 @@
 #include <string>
 
 #include "c2_eval.hpp"
+#include "huge_pages.hpp"
 #include "rotrax/math/rotation.hpp"
 #include "rotrax/math/trig_kernels.hpp"
 
@@ -171,11 +172,11 @@ Builder::Builder(const std::vector<Eigen::Quaterniond>& q, EndRule ends) : q_(&q
   if (n_knots < 2) throw std::invalid_argument("c2: needs >= 2 waypoints with one time each");
   n_seg_ = n_knots - 1;
   // Default-initialized arrays (every field is written before it is read): no zeroing of ~30 MB
-  // per 100 000 knots.
-  ch_.reset(new Chord[n_seg_]);
-  w_.reset(new Eigen::Vector3d[n_knots]);
+  // per 100 000 knots; on huge pages (huge_pages.hpp).
+  ch_ = plan_detail::big_array<Chord>(n_seg_);
+  w_ = plan_detail::big_array<Eigen::Vector3d>(n_knots);
   const Unknowns u = unknowns(n_seg_, ends);
-  if (u.hi >= u.lo) row_.reset(new Row[u.hi - u.lo + 1]);
+  if (u.hi >= u.lo) row_ = plan_detail::big_array<Row>(u.hi - u.lo + 1);
   for (std::size_t i = 0; i < n_seg_; ++i) {
     Chord& c = ch_[i];
     Eigen::Quaterniond d = q[i].conjugate() * q[i + 1];
@@ -191,7 +192,6 @@ Builder::Builder(const std::vector<Eigen::Quaterniond>& q, EndRule ends) : q_(&q
     // (2 theta sin(theta/2) = 2 x sinc_half with sinc_half = sin(theta/2) / theta.)
     c.g = x < 1e-2 ? inverse_g(x) : 1.0 / x - k.half_cos / (2.0 * x * k.sinc_half);
     c.theta = std::sqrt(x);
-    chord_max_ = std::max(chord_max_, c.theta);
   }
 }
 
@@ -204,6 +204,7 @@ void Builder::solve(const std::vector<double>& t, double tolerance_rel, BuildRep
   const std::size_t n_seg = n_seg_;
   Chord* const ch = ch_.get();
   Eigen::Vector3d* const w = w_.get();
+  const auto [lo, hi] = unknowns(n_seg, ends_);
   double chord_rate = 0.0;  // largest |rho| / h [rad/s]
   for (std::size_t i = 0; i < n_seg; ++i) {
     ch[i].h = t[i + 1] - t[i];
@@ -215,8 +216,7 @@ void Builder::solve(const std::vector<double>& t, double tolerance_rel, BuildRep
   const auto rest_end = [&](std::size_t i) { return rest && i + 1 == n_seg; };
 
   // Rates at the knots; the unknown ones are knots lo..hi (the others are fixed by the end rule).
-  const auto [lo, hi] = unknowns(n_seg, ends_);
-  w[0] = w[n_seg] = Eigen::Vector3d::Zero();
+  if (ends_ != EndRule::natural) w[0] = w[n_seg] = Eigen::Vector3d::Zero();
   if (ends_ == EndRule::chord) {
     w[0] = ch[0].rho / ch[0].h;
     w[n_seg] = ch[n_seg - 1].rho / ch[n_seg - 1].h;
@@ -345,8 +345,8 @@ Segment Builder::local_segment(std::size_t i) const noexcept {
 }
 
 std::vector<Segment> Builder::segments() const {
-  std::vector<Segment> seg;
-  seg.reserve(n_seg_);  // filled once (no value-initialization of ~16 MB per 100 000 knots)
+  // Filled once (no value-initialization of ~16 MB per 100 000 knots), on huge pages.
+  std::vector<Segment> seg = plan_detail::big_vector<Segment>(n_seg_);
   for (std::size_t i = 0; i < n_seg_; ++i) seg.push_back(segment(i));
   return seg;
 }

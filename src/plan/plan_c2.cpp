@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "huge_pages.hpp"
 #include "rotrax/plan/c2_bounds.hpp"
 
 namespace rotrax {
@@ -18,21 +19,26 @@ namespace {
 // converge without it.
 constexpr int kC2Rounds = 2;
 constexpr double kAccept = 1.0 + 1e-9;  // the contract: every limit holds to limit * (1 + 1e-9)
-// The rate tolerance of the rounds before the last (relative to the largest chord rate): their
-// ratios then agree with the exact spline's to about this, which decides the stretching only.
-constexpr double kEstimate = 1e-7;
 
 c2::EndRule rule(Ends ends) {
   return ends == Ends::rest ? c2::EndRule::rest : ends == Ends::natural ? c2::EndRule::natural : c2::EndRule::chord;
 }
 
-// Trajectory's own preparation of the waypoints: normalized, sign-aligned.
-std::vector<Eigen::Quaterniond> aligned(std::vector<Eigen::Quaterniond> q) {
-  for (auto& x : q) x.normalize();
-  for (std::size_t i = 1; i < q.size(); ++i) {
-    if (q[i - 1].dot(q[i]) < 0.0) q[i].coeffs() = -q[i].coeffs();
+// Trajectory's own preparation of the waypoints: normalized, sign-aligned (on huge pages).
+std::vector<Eigen::Quaterniond> aligned(const std::vector<Eigen::Quaterniond>& q) {
+  std::vector<Eigen::Quaterniond> a = plan_detail::big_vector<Eigen::Quaterniond>(q.size());
+  for (const auto& x : q) a.push_back(x.normalized());
+  for (std::size_t i = 1; i < a.size(); ++i) {
+    if (a[i - 1].dot(a[i]) < 0.0) a[i].coeffs() = -a[i].coeffs();
   }
-  return q;
+  return a;
+}
+
+// A copy of q for the trajectory (on huge pages).
+std::vector<Eigen::Quaterniond> copy(const std::vector<Eigen::Quaterniond>& q) {
+  std::vector<Eigen::Quaterniond> c = plan_detail::big_vector<Eigen::Quaterniond>(q.size());
+  c.insert(c.end(), q.begin(), q.end());
+  return c;
 }
 
 // Trajectory's shift of the times to start at 0.
@@ -59,15 +65,22 @@ C2Timing::C2Timing(const std::vector<Eigen::Quaterniond>& q, Ends ends)
 Trajectory C2Timing::at(const std::vector<double>& t) {
   std::vector<double> times = from_zero(t);
   builder_.solve(times);
-  return Trajectory(q_, std::move(times), ends_, builder_.segments());
+  return solved(std::move(times));
+}
+
+Trajectory C2Timing::solved(std::vector<double> times) const {
+  return Trajectory(copy(q_), std::move(times), ends_, builder_.segments());
 }
 
 // Each round: ratios r_n of the segments' bounds; the segments with r_n > 1 stretched by
-// r_n * 1.01. The rounds before the last solve the spline to kEstimate (no segments built); one
-// whose estimate is within the limits, and the last, solve it exactly and certify it, the last
-// followed by the exact uniform scaling: c2's bounds are S_k / h^k with S_k independent of h, so
-// scaling every h by k divides each segment's ratio by k exactly (Trajectory::scale_times: the
-// same spline in u; 1e-12 over the worst ratio for the times' rounding).
+// r_n * 1.01. The rounds before the last only solve the spline (no segments built: the bounds of
+// each segment in its own axes, the same to rounding, decide the stretching); one within the
+// limits, and the last, build the segments and certify them, the last followed by the exact
+// uniform scaling: c2's bounds are S_k / h^k with S_k independent of h, so scaling every h by k
+// divides each segment's ratio by k exactly (Trajectory::scale_times: the same spline in u; 1e-12
+// over the worst ratio for the times' rounding). (A looser rate tolerance for the rounds before
+// the last saved no iteration: 2 Newton steps and 1 chord step at 1e-7 as at 1e-13, measured on
+// the bench walks.)
 Trajectory C2Timing::stretch(std::vector<double> t, const Limits& l, const std::optional<JointRateLimits>& joints,
                              std::optional<Trajectory> first) {
   t = from_zero(std::move(t));
@@ -81,7 +94,7 @@ Trajectory C2Timing::stretch(std::vector<double> t, const Limits& l, const std::
     } else if (round >= kC2Rounds) {
       tr = at(t);
     } else {
-      builder_.solve(t, kEstimate);
+      builder_.solve(t);
     }
     const auto ratios = [&] {
       double worst = 0.0;
@@ -92,8 +105,8 @@ Trajectory C2Timing::stretch(std::vector<double> t, const Limits& l, const std::
       return worst;
     };
     double worst = ratios();
-    if (!tr && worst <= kAccept) {  // the estimate is within: certify it on the exact spline
-      tr = at(t);
+    if (!tr && worst <= kAccept) {  // within: certify it on the segments handed out
+      tr = solved(t);
       worst = ratios();
     }
     if (tr && worst > kAccept && round >= kC2Rounds) {

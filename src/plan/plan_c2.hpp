@@ -34,6 +34,9 @@ class C2Timing {
                                    std::optional<Trajectory> first = std::nullopt);
 
  private:
+  // The trajectory of the last solve, at its times (from 0).
+  [[nodiscard]] Trajectory solved(std::vector<double> times) const;
+
   std::vector<Eigen::Quaterniond> q_;
   Ends ends_;
   c2::Builder builder_;

@@ -124,7 +124,7 @@ class Builder {
 
   // Solves the rate equations at knot times t (q's size, strictly increasing), from build()'s
   // initial guess, to `tolerance` relative to the largest chord rate (kRateTolerance: build()'s
-  // spline; a looser one gives estimates, for the stretching rounds). Throws as build() does.
+  // spline; a looser one gives estimates). Throws as build() does.
   void solve(const std::vector<double>& t, double tolerance = kRateTolerance, BuildReport* report = nullptr);
   [[nodiscard]] std::size_t segment_count() const noexcept { return n_seg_; }
   // Segment n of the last solve (base q_n, coefficients in world axes, as build() returns it).
@@ -145,7 +145,6 @@ class Builder {
   std::unique_ptr<Chord[]> ch_;
   std::unique_ptr<Eigen::Vector3d[]> w_;  // the rates at the knots
   std::unique_ptr<Row[]> row_;            // one per unknown rate
-  double chord_max_ = 0.0;                // the largest |rho| [rad]
 };
 
 // Segment s at u in [0, 1]: orientation and body-frame derivatives (R(q)^T times the world ones).
