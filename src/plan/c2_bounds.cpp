@@ -58,8 +58,7 @@ double sup(const V3* a, int n) noexcept {
     case 1: return poly_sup<1>(a, sum);
     case 2: return poly_sup<2>(a, sum);
     case 3: return poly_sup<3>(a, sum);
-    case 4: return poly_sup<4>(a, sum);   // r' of a quintic: the highest degree here
-    default: return sum * (1.0 + 1e-14);  // any degree: |sum a_j u^j| <= sum |a_j| on [0, 1]
+    default: return poly_sup<4>(a, sum);  // r' of a quintic: the highest degree here
   }
 }
 

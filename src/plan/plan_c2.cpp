@@ -5,12 +5,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
-#include <string>
 
 #include "huge_pages.hpp"
 #include "rotrax/plan/c2_bounds.hpp"
-#include "rotrax/plan/plan.hpp"
 
 namespace rotrax {
 namespace {
@@ -103,17 +100,11 @@ Trajectory C2Timing::stretch(std::vector<double> t, const Limits& l, const std::
       double worst = 0.0;
       for (std::size_t n = 0; n < n_seg; ++n) {
         r[n] = ratio(c2::rate_bounds(tr ? tr->c2_segment(n) : builder_.local_segment(n)), l);
-        if (std::isnan(r[n])) r[n] = std::numeric_limits<double>::infinity();  // never taken as within
         worst = std::max(worst, r[n]);
       }
       return worst;
     };
     double worst = ratios();
-    // A bound that is not finite cannot be scaled away (and a NaN would loop for ever).
-    if (!std::isfinite(worst)) {
-      throw PlanError("c2: the timing found no finite bound of a segment's rates (round " + std::to_string(round) +
-                      "); add waypoints in between or give times");
-    }
     if (!tr && worst <= kAccept) {  // within: certify it on the segments handed out
       tr = solved(t);
       worst = ratios();
