@@ -8,7 +8,6 @@ target_sources(rotrax_core PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/joint_certify.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/joint_timing.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/plan.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/plan_c2.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/plan_p2p.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/peaks.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/time_warp.cpp

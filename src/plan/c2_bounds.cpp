@@ -20,46 +20,34 @@ Poly derivative(const Poly& p) noexcept {
   return d;
 }
 
-double sup(const V3* a, int n) noexcept;
+int degree(const Poly& p) noexcept {
+  int d = kDegree;
+  while (d > 0 && p[d].isZero(0.0)) --d;
+  return d;
+}
 
-// sup over [0, 1] of |p| for p = sum_{j <= D} a[j] u^j (c2_bounds.hpp): grid values plus D^2/8
-// sup |p''|, sup |p''| bounded the same way (recursively), and degree <= 1 exactly by its ends (a
-// norm is convex); never above sum, the coefficients' norms summed; plus the rounding margin. On
-// the degree D as a constant, so that the grid and Horner's loops unroll.
-template <int D>
-double poly_sup(const V3* a, double sum) noexcept {
-  constexpr int pieces = D <= 1 ? 1 : kGrid;
+// sup over [0, 1] of |p| (c2_bounds.hpp): grid values plus D^2/8 sup |p''|, sup |p''| bounded the
+// same way (recursively), and degree <= 1 exactly by its ends (a norm is convex); never above
+// the sum of the coefficients' norms; plus the rounding margin.
+double poly_sup(const Poly& p) noexcept {
+  double sum = 0.0;
+  for (int j = 0; j <= kDegree; ++j) sum += p[j].norm();
+  const int deg = degree(p);
+  const int pieces = deg <= 1 ? 1 : kGrid;
   double grid = 0.0;
   for (int i = 0; i <= pieces; ++i) {
     const double u = static_cast<double>(i) / pieces;
-    V3 v = a[D];
-    for (int j = D - 1; j >= 0; --j) v = v * u + a[j];
+    V3 v = p[deg];
+    for (int j = deg - 1; j >= 0; --j) v = v * u + p[j];
     grid = std::max(grid, v.squaredNorm());
   }
   double bound = std::sqrt(grid);
-  if constexpr (D > 1) {
-    std::array<V3, D - 1> d2;  // p'', as derivative() twice
-    for (int j = 0; j + 2 <= D; ++j) d2[j] = static_cast<double>(j + 1) * (static_cast<double>(j + 2) * a[j + 2]);
-    constexpr double d = 1.0 / pieces;
-    bound += d * d / 8.0 * sup(d2.data(), D - 1);
+  if (deg > 1) {
+    const double d = 1.0 / pieces;
+    bound += d * d / 8.0 * poly_sup(derivative(derivative(p)));
   }
   // Horner's rounding: at most 2 d + 2 ulps of sum |a_j| per component, the norm a few more.
   return std::min(sum, bound) * (1.0 + 1e-14) + 4e-15 * sum;
-}
-
-// The same for n coefficients a[0..n-1], at the degree of the last non-zero one.
-double sup(const V3* a, int n) noexcept {
-  double sum = 0.0;
-  for (int j = 0; j < n; ++j) sum += a[j].norm();
-  int deg = n - 1;
-  while (deg > 0 && a[deg].isZero(0.0)) --deg;
-  switch (deg) {
-    case 0: return poly_sup<0>(a, sum);
-    case 1: return poly_sup<1>(a, sum);
-    case 2: return poly_sup<2>(a, sum);
-    case 3: return poly_sup<3>(a, sum);
-    default: return poly_sup<4>(a, sum);  // r' of a quintic: the highest degree here
-  }
 }
 
 }  // namespace
@@ -73,7 +61,7 @@ RateBounds rate_bounds(const Segment& s) noexcept {
   double big_r = 0.0;
   for (const V3& c : s.c) big_r += c.norm();
   big_r *= 1.0 + 1e-14;
-  const double s1 = sup(r1.data(), kDegree), s2 = sup(r2.data(), kDegree - 1), s3 = sup(r3.data(), kDegree - 2);
+  const double s1 = poly_sup(r1), s2 = poly_sup(r2), s3 = poly_sup(r3);
   const double c1 = std::min(0.5, big_r / 6.0), c2 = std::min(1.0 / 3.0, big_r / 12.0);
   const double h = s.h;
   RateBounds b;

@@ -11,7 +11,6 @@
 #include <string>
 
 #include "c2_eval.hpp"
-#include "huge_pages.hpp"
 #include "rotrax/math/rotation.hpp"
 #include "rotrax/math/trig_kernels.hpp"
 
@@ -55,15 +54,6 @@ Motion rotvec_motion(const Eigen::Vector3d& r, const Eigen::Vector3d& v, const E
 
 Motion evaluate(const Segment& s, double u) noexcept { return detail::evaluate(s, u); }
 
-// Per segment: what the rate equations need (A = J_r^-1 applied as I + K/2 + g K^2). All but h
-// depend on the waypoints only.
-struct Builder::Chord {
-  Eigen::Vector3d rho;  // rotvec(q_n^* q_{n+1}) [rad]
-  double h;             // [s] (set by each solve)
-  double a, b, A1, B1, g;
-  double theta;  // |rho| [rad]
-};
-
 namespace {
 
 // R(q) times rho, a and b (Segment: the coefficients in world axes). Not inlined: it keeps the
@@ -77,7 +67,12 @@ struct WorldEnds {
   return {r * rho, r * a, r * b};
 }
 
-using Chord = Builder::Chord;
+// Per segment: what the rate equations need (A = J_r^-1 applied as I + K/2 + g K^2).
+struct Chord {
+  Eigen::Vector3d rho;  // rotvec(q_n^* q_{n+1}) [rad]
+  double h;             // [s]
+  double a, b, A1, B1, g;
+};
 
 inline Eigen::Vector3d apply_j(const Chord& c, const Eigen::Vector3d& w) noexcept {
   const Eigen::Vector3d rw = c.rho.cross(w);
@@ -115,10 +110,8 @@ inline Eigen::Matrix3d delta_jacobian(const Chord& c, const Eigen::Vector3d& v) 
   return d;
 }
 
-}  // namespace
-
 // One unknown rate's row of the Newton system (fixed parts) and its factorization.
-struct Builder::Row {
+struct Row {
   double diag;                   // the scalar part of the diagonal block [1/s]
   Eigen::Vector3d rhs;           // 6 rho / h^2 terms (12 next to a rest quartic) [rad/s^2]
   double lower, upper;           // 2/h coefficients of J_{k-1} w_{k-1} and A_k w_{k+1} (0: none)
@@ -126,59 +119,18 @@ struct Builder::Row {
   Eigen::Vector3d y;
 };
 
-namespace {
-
-// The unknown rates' knots lo..hi (inclusive; empty when hi < lo): the end rule fixes the others.
-struct Unknowns {
-  std::size_t lo, hi;
-};
-Unknowns unknowns(std::size_t n_seg, EndRule ends) noexcept {
-  if (ends == EndRule::natural) return {0, n_seg};
-  return {1, n_seg - 1};
-}
-
-// The segment's polynomial from its end conditions P = r(1), a = r'(0), b = r'(1) (in u; the
-// coefficients are linear in them), in the axes P, a and b are given in.
-Segment polynomial(const Eigen::Quaterniond& base, double h, const Eigen::Vector3d& P, const Eigen::Vector3d& a,
-                   const Eigen::Vector3d& b, bool rest_start, bool rest_end) noexcept {
-  Segment s;
-  s.base = base;
-  s.h = h;
-  for (auto& x : s.c) x.setZero();
-  if (rest_start && rest_end) {  // rho (10 u^3 - 15 u^4 + 6 u^5)
-    s.c[2] = 10.0 * P;
-    s.c[3] = -15.0 * P;
-    s.c[4] = 6.0 * P;
-  } else if (rest_start) {  // r(0) = r'(0) = r''(0) = 0
-    s.c[2] = 4.0 * P - b;
-    s.c[3] = b - 3.0 * P;
-  } else if (rest_end) {  // r'(1) = r''(1) = 0
-    s.c[0] = a;
-    s.c[1] = 6.0 * P - 3.0 * a;
-    s.c[2] = 3.0 * a - 8.0 * P;
-    s.c[3] = 3.0 * P - a;
-  } else {  // Hermite cubic
-    s.c[0] = a;
-    s.c[1] = 3.0 * P - 2.0 * a - b;
-    s.c[2] = a + b - 2.0 * P;
-  }
-  return s;
-}
-
 }  // namespace
 
-Builder::Builder(const std::vector<Eigen::Quaterniond>& q, EndRule ends) : q_(&q), ends_(ends), n_seg_(0) {
+std::vector<Segment> build(const std::vector<Eigen::Quaterniond>& q, const std::vector<double>& t, EndRule ends,
+                           BuildReport* report) {
   const std::size_t n_knots = q.size();
-  if (n_knots < 2) throw std::invalid_argument("c2: needs >= 2 waypoints with one time each");
-  n_seg_ = n_knots - 1;
-  // Default-initialized arrays (every field is written before it is read): no zeroing of ~30 MB
-  // per 100 000 knots; on huge pages (huge_pages.hpp).
-  ch_ = plan_detail::big_array<Chord>(n_seg_);
-  w_ = plan_detail::big_array<Eigen::Vector3d>(n_knots);
-  const Unknowns u = unknowns(n_seg_, ends);
-  if (u.hi >= u.lo) row_ = plan_detail::big_array<Row>(u.hi - u.lo + 1);
-  for (std::size_t i = 0; i < n_seg_; ++i) {
-    Chord& c = ch_[i];
+  if (n_knots < 2 || t.size() != n_knots) throw std::invalid_argument("c2: needs >= 2 waypoints with one time each");
+  const std::size_t n_seg = n_knots - 1;
+  std::vector<Chord> ch(n_seg);
+  double chord_rate = 0.0;  // largest |rho| / h [rad/s]
+  for (std::size_t i = 0; i < n_seg; ++i) {
+    Chord& c = ch[i];
+    c.h = t[i + 1] - t[i];
     Eigen::Quaterniond d = q[i].conjugate() * q[i + 1];
     if (d.w() < 0.0) d.coeffs() = -d.coeffs();
     c.rho = 2.0 * rotrax::log(d);
@@ -191,35 +143,22 @@ Builder::Builder(const std::vector<Eigen::Quaterniond>& q, EndRule ends) : q_(&q
     // g of A = I + K/2 + g K^2 from the half-angle sine and cosine already at hand (inverse_g).
     // (2 theta sin(theta/2) = 2 x sinc_half with sinc_half = sin(theta/2) / theta.)
     c.g = x < 1e-2 ? inverse_g(x) : 1.0 / x - k.half_cos / (2.0 * x * k.sinc_half);
-    c.theta = std::sqrt(x);
+    chord_rate = std::max(chord_rate, std::sqrt(x) / c.h);
   }
-}
-
-Builder::Builder(Builder&&) noexcept = default;
-Builder& Builder::operator=(Builder&&) noexcept = default;
-Builder::~Builder() = default;
-
-void Builder::solve(const std::vector<double>& t, double tolerance_rel, BuildReport* report) {
-  if (t.size() != n_seg_ + 1) throw std::invalid_argument("c2: needs >= 2 waypoints with one time each");
-  const std::size_t n_seg = n_seg_;
-  Chord* const ch = ch_.get();
-  Eigen::Vector3d* const w = w_.get();
-  const auto [lo, hi] = unknowns(n_seg, ends_);
-  double chord_rate = 0.0;  // largest |rho| / h [rad/s]
-  for (std::size_t i = 0; i < n_seg; ++i) {
-    ch[i].h = t[i + 1] - t[i];
-    chord_rate = std::max(chord_rate, ch[i].theta / ch[i].h);
-  }
-  const bool rest = ends_ == EndRule::rest;
+  const bool rest = ends == EndRule::rest;
   // Quartic (rest) segments: the first starts at rest, the last ends at rest.
   const auto rest_start = [&](std::size_t i) { return rest && i == 0; };
   const auto rest_end = [&](std::size_t i) { return rest && i + 1 == n_seg; };
 
   // Rates at the knots; the unknown ones are knots lo..hi (the others are fixed by the end rule).
-  if (ends_ != EndRule::natural) w[0] = w[n_seg] = Eigen::Vector3d::Zero();
-  if (ends_ == EndRule::chord) {
+  std::vector<Eigen::Vector3d> w(n_knots, Eigen::Vector3d::Zero());
+  std::size_t lo = 1, hi = n_seg - 1;  // inclusive; empty when hi < lo
+  if (ends == EndRule::chord) {
     w[0] = ch[0].rho / ch[0].h;
     w[n_seg] = ch[n_seg - 1].rho / ch[n_seg - 1].h;
+  } else if (ends == EndRule::natural) {
+    lo = 0;
+    hi = n_seg;
   }
   // Initial guess: the mean chord rate of the neighbouring segments.
   for (std::size_t k = lo; k <= hi && k <= n_seg; ++k) {
@@ -235,7 +174,9 @@ void Builder::solve(const std::vector<double>& t, double tolerance_rel, BuildRep
   BuildReport rep;
   if (hi >= lo && hi <= n_seg) {
     const std::size_t m = hi - lo + 1;
-    Row* const row = row_.get();
+    // Default-initialized (every field is written before it is read: the fixed parts below, the
+    // factors in the first pass, which always refactors): no zeroing of ~22 MB per 100 000 knots.
+    const std::unique_ptr<Row[]> row(new Row[m]);
     for (std::size_t j = 0; j < m; ++j) {
       const std::size_t k = lo + j;
       Row& r = row[j];
@@ -260,7 +201,7 @@ void Builder::solve(const std::vector<double>& t, double tolerance_rel, BuildRep
     // F_k(w) = lower J_{k-1} w_{k-1} + diag w_k + upper A_k w_{k+1} + Delta(rho_{k-1}, A_{k-1} w_k) - rhs
     // (fixed end rates enter through w itself). The Newton matrix: blocks lower J_{k-1} (when
     // w_{k-1} is unknown), diag I + G_k with G_k = d Delta / d w_k, upper A_k (when w_{k+1} is).
-    const double tolerance = tolerance_rel * std::max(chord_rate, 1e-300);
+    const double tolerance = kRateTolerance * std::max(chord_rate, 1e-300);
     double previous_change = 0.0;
     bool refactor = true;
     Eigen::Matrix3d a_left = Eigen::Matrix3d::Identity();  // A of the segment left of the current row
@@ -327,36 +268,36 @@ void Builder::solve(const std::vector<double>& t, double tolerance_rel, BuildRep
     }
   }
   if (report != nullptr) *report = rep;
-}
 
-Segment Builder::segment(std::size_t i) const noexcept {
-  const Chord& c = ch_[i];
-  const bool rest = ends_ == EndRule::rest;
-  // The end conditions in world axes (Segment).
-  const WorldEnds e = world_ends((*q_)[i], c.rho, c.h * w_[i], c.h * apply_a(c, w_[i + 1]));
-  return polynomial((*q_)[i], c.h, e.rho, e.a, e.b, rest && i == 0, rest && i + 1 == n_seg_);
-}
-
-Segment Builder::local_segment(std::size_t i) const noexcept {
-  const Chord& c = ch_[i];
-  const bool rest = ends_ == EndRule::rest;
-  return polynomial(Eigen::Quaterniond::Identity(), c.h, c.rho, c.h * w_[i], c.h * apply_a(c, w_[i + 1]),
-                    rest && i == 0, rest && i + 1 == n_seg_);
-}
-
-std::vector<Segment> Builder::segments() const {
-  // Filled once (no value-initialization of ~16 MB per 100 000 knots), on huge pages.
-  std::vector<Segment> seg = plan_detail::big_vector<Segment>(n_seg_);
-  for (std::size_t i = 0; i < n_seg_; ++i) seg.push_back(segment(i));
+  std::vector<Segment> seg(n_seg);
+  for (std::size_t i = 0; i < n_seg; ++i) {
+    Segment& s = seg[i];
+    const Chord& c = ch[i];
+    s.base = q[i];
+    s.h = c.h;
+    // The end conditions in world axes (Segment): the coefficients are linear in them.
+    const WorldEnds e = world_ends(q[i], c.rho, c.h * w[i], c.h * apply_a(c, w[i + 1]));
+    const Eigen::Vector3d &P = e.rho, &a = e.a, &b = e.b;  // r(1), r'(0) and r'(1) in u
+    for (auto& x : s.c) x.setZero();
+    if (rest_start(i) && rest_end(i)) {  // rho (10 u^3 - 15 u^4 + 6 u^5)
+      s.c[2] = 10.0 * P;
+      s.c[3] = -15.0 * P;
+      s.c[4] = 6.0 * P;
+    } else if (rest_start(i)) {  // r(0) = r'(0) = r''(0) = 0
+      s.c[2] = 4.0 * P - b;
+      s.c[3] = b - 3.0 * P;
+    } else if (rest_end(i)) {  // r'(1) = r''(1) = 0
+      s.c[0] = a;
+      s.c[1] = 6.0 * P - 3.0 * a;
+      s.c[2] = 3.0 * a - 8.0 * P;
+      s.c[3] = 3.0 * P - a;
+    } else {  // Hermite cubic
+      s.c[0] = a;
+      s.c[1] = 3.0 * P - 2.0 * a - b;
+      s.c[2] = a + b - 2.0 * P;
+    }
+  }
   return seg;
-}
-
-std::vector<Segment> build(const std::vector<Eigen::Quaterniond>& q, const std::vector<double>& t, EndRule ends,
-                           BuildReport* report) {
-  if (q.size() < 2 || t.size() != q.size()) throw std::invalid_argument("c2: needs >= 2 waypoints with one time each");
-  Builder b(q, ends);
-  b.solve(t, kRateTolerance, report);
-  return b.segments();
 }
 
 }  // namespace rotrax::c2

@@ -18,7 +18,6 @@
 #include <optional>
 
 #include "joint_timing.hpp"
-#include "plan_c2.hpp"
 #include "plan_p2p.hpp"
 #include "rotrax/math/rotation.hpp"
 #include "rotrax/plan/bounds.hpp"
@@ -30,6 +29,12 @@ namespace rotrax {
 namespace {
 
 constexpr int kStretchRounds = 8;
+// c2: per-segment stretching rounds before the uniform scaling (stretch()). Measured on the
+// 100 000-waypoint bench walk (w = 2, a = 8, rest ends): the worst ratio after 0, 1, 2 rounds is
+// 1.369, 1.024, 1.006 with derived times and 12.0, 1.16, 1.003 with given times 0.05 s apart, so
+// after 2 rounds the uniform scaling costs under 1 % of duration, and 4 to 7 rounds were needed to
+// converge without it.
+constexpr int kC2Rounds = 2;
 constexpr double kAntipodal = 1e-12;    // |q_n . q_{n+1}| below this: 180 degrees apart
 constexpr double kAccept = 1.0 + 1e-9;  // the contract: every limit holds to limit * (1 + 1e-9)
 constexpr double kMargin = 1.0 + 1e-5;  // the final uniform scaling aims this far below the limits
@@ -121,8 +126,7 @@ std::vector<double> times_from(double t0, const std::vector<double>& h) {
 // Stretches durations until every segment's certified peaks are within limit * (1 + 1e-9).
 // Per-segment rounds first; then uniform scaling by the worst ratio, which is exact (see the top),
 // repeated until the certificate holds (the ratios are certified upper bounds, so one pass
-// normally suffices). c2 has its own rounds by the same rules (plan_c2.hpp, C2Timing::stretch),
-// certified by the cheap bounds of c2_bounds.hpp, after 2 rounds by the exact uniform scaling.
+// normally suffices). c2 is certified by the cheap bounds of c2_bounds.hpp here.
 // Joint rate limits (joint_timing.hpp): scaling time by k divides joint rates by k and their
 // accelerations by k^2, so the certified joint ratio scales like the angular ones. slerp: it joins
 // each segment's ratio (a slerp segment's path does not depend on the durations). bezier and c2:
@@ -139,10 +143,15 @@ Trajectory stretch(const std::vector<Eigen::Quaterniond>& q, std::vector<double>
                    const Limits& l, const std::optional<JointRateLimits>& joints,
                    std::optional<Trajectory> first = std::nullopt) {
   // A bezier segment's curve depends on its own and its neighbours' durations only (k_a, k_b at
-  // both of its ends; slerp: its own), so a round re-certifies only the segments next to a change.
+  // both of its ends; slerp: its own), so a round re-certifies only the segments next to a change
+  // (c2 is global: all of them).
   std::vector<double> r(h.size(), 0.0);
   std::vector<char> dirty(h.size(), 1);
   auto touch = [&](std::size_t n) {
+    if (m == Method::c2) {  // a global spline: every segment depends on every duration
+      std::fill(dirty.begin(), dirty.end(), 1);
+      return;
+    }
     for (std::size_t k = n == 0 ? 0 : n - 1; k <= std::min(n + 1, h.size() - 1); ++k) dirty[k] = 1;
   };
   for (int round = 0;; ++round) {
@@ -150,11 +159,19 @@ Trajectory stretch(const std::vector<Eigen::Quaterniond>& q, std::vector<double>
     double worst = 0.0;
     for (std::size_t n = 0; n < h.size(); ++n) {
       if (dirty[n]) {
-        r[n] = ratio(segment_peak(tr, n, l, true), l, m);
+        r[n] = ratio(m == Method::c2 ? c2_bound_peak(tr, n) : segment_peak(tr, n, l, true), l, m);
         if (joints && m == Method::slerp) r[n] = std::max(r[n], joint_scale(tr, n, *joints));
       }
       dirty[n] = 0;
       worst = std::max(worst, r[n]);
+    }
+    // c2 after kC2Rounds per-segment rounds (each one rebuilds the global spline, the cost at 100 000
+    // waypoints): the rest by the exact uniform scaling, without building again. c2's bounds
+    // (c2_bounds.hpp) are S_k / h^k with S_k independent of h, so scaling every h by k divides each
+    // segment's ratio by k exactly: at most 1 after k = the worst ratio (1e-12 over it for rounding).
+    if (m == Method::c2 && worst > kAccept && round >= kC2Rounds) {
+      tr.scale_times(worst * (1.0 + 1e-12));
+      worst = 1.0;
     }
     if (worst <= kAccept) {
       if (!joints || m == Method::slerp) return tr;
@@ -335,10 +352,6 @@ Trajectory plan(const PlanRequest& request) {
         return within_bounds(std::move(*tr), wp);
       }
     }
-    if (request.method == Method::c2) {
-      C2Timing c2(q, request.ends);
-      return within_bounds(c2.stretch(times_from(0.0, h), l, joints), wp, stretched_omega);
-    }
     return within_bounds(stretch(q, std::move(h), request.method, request.ends, l, joints), wp, stretched_omega);
   }
 
@@ -362,11 +375,8 @@ Trajectory plan(const PlanRequest& request) {
   }
   if (request.method == Method::slerp && l.max_angular_acceleration > 0.0)
     return within_bounds(joints_checked(plan_p2p(q, &t, wp, l, joints), joints, l, wp), wp);
+  Trajectory tr(request.method, q, t, request.ends);
   const bool joint_stretch = joints && l.enforce == Limits::Enforce::stretch;
-  // c2 under limits: built on the C2Timing that stretches it if it has to (the same spline).
-  std::optional<C2Timing> c2;
-  if (request.method == Method::c2 && (limited || joint_stretch)) c2.emplace(q, request.ends);
-  Trajectory tr = c2 ? c2->at(t) : Trajectory(request.method, q, t, request.ends);
   if (!limited && !joint_stretch) return within_bounds(joints_checked(std::move(tr), joints, l, wp), wp);
   const auto durations = [&] {
     std::vector<double> h(segments);
@@ -385,7 +395,6 @@ Trajectory plan(const PlanRequest& request) {
     if (request.method == Method::bezier) {
       if (auto warped = plan_warped(q, t, request.ends, l, 1.0, joints)) return within_bounds(std::move(*warped), wp);
     }
-    if (c2) return within_bounds(c2->stretch(t, l, joints), wp, stretched_omega);
     return within_bounds(stretch(q, durations(), request.method, request.ends, l, joints), wp, stretched_omega);
   }
   for (std::size_t n = 0; n < segments; ++n) {
@@ -399,7 +408,6 @@ Trajectory plan(const PlanRequest& request) {
           return within_bounds(std::move(*warped), wp);
         }
       }
-      if (c2) return within_bounds(c2->stretch(t, l, std::nullopt, std::move(tr)), wp, stretched_omega);
       return within_bounds(stretch(q, durations(), request.method, request.ends, l, std::nullopt, std::move(tr)), wp,
                            stretched_omega);
     }

@@ -107,22 +107,6 @@ Trajectory::Trajectory(Method method, std::vector<Eigen::Quaterniond> waypoints,
   }
 }
 
-Trajectory::Trajectory(std::vector<Eigen::Quaterniond> waypoints, std::vector<double> times, Ends ends,
-                       std::vector<c2::Segment> segments)
-    : method_(Method::c2), ends_(ends), times_(std::move(times)), q_(std::move(waypoints)), c2_(std::move(segments)) {
-  bool ok = q_.size() >= 2 && times_.size() == q_.size() && c2_.size() + 1 == q_.size() && times_[0] == 0.0;
-  for (std::size_t n = 0; ok && n < c2_.size(); ++n) {
-    ok = c2_[n].h == times_[n + 1] - times_[n] && c2_[n].h > 0.0 && c2_[n].base.coeffs() == q_[n].coeffs() &&
-         q_[n].dot(q_[n + 1]) >= 0.0;
-  }
-  if (!ok) {
-    throw std::invalid_argument(
-        "a c2 trajectory from segments needs one segment per waypoint pair, each with base q_n and duration "
-        "t_{n+1} - t_n, times from 0 and sign-aligned waypoints");
-  }
-  sign_.assign(c2_.size(), 1.0);  // as the c2 build: continuous as is
-}
-
 // bezier's control points a_n, b_n (the construction at the top) and its polygons into seg_.
 void Trajectory::build_bezier() {
   const std::size_t n_seg = q_.size() - 1;

@@ -27,4 +27,3 @@ add_test(NAME c2_agrees_with_live_scipy_rotationspline
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/peer_scipy_rotationspline.py $<TARGET_FILE:rotrax>)
 set_tests_properties(c2_agrees_with_live_scipy_rotationspline PROPERTIES LABELS peer)
 rotrax_add_test(rotrax_plan_c2_bounds_test SOURCES c2_bounds_test.cpp)
-rotrax_add_test(rotrax_plan_c2_builder_test SOURCES c2_builder_test.cpp)

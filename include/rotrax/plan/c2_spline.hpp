@@ -60,7 +60,6 @@
 
 #include <array>
 #include <cstddef>
-#include <memory>
 #include <vector>
 
 #include <Eigen/Geometry>
@@ -107,45 +106,8 @@ struct BuildReport {
 
 // The spline through unit, sign-aligned waypoints q (q_n . q_{n+1} >= 0) at strictly increasing
 // times t (same size >= 2). Throws std::invalid_argument if the rate iteration does not converge.
-// The same as Builder(q, ends), solve(t, kRateTolerance, report), segments(): the same bits.
 [[nodiscard]] std::vector<Segment> build(const std::vector<Eigen::Quaterniond>& q, const std::vector<double>& t,
                                          EndRule ends, BuildReport* report = nullptr);
-
-// The spline through one set of waypoints at any number of knot times (the planner's stretching
-// rounds solve it again at new durations): the chords' geometry (rho and the Jacobians'
-// coefficients), which depends on the waypoints only, is computed once, and the solve's memory is
-// allocated once and reused, never zero-filled. q (as build()'s) must outlive the builder.
-class Builder {
- public:
-  Builder(const std::vector<Eigen::Quaterniond>& q, EndRule ends);
-  Builder(Builder&&) noexcept;
-  Builder& operator=(Builder&&) noexcept;
-  ~Builder();
-
-  // Solves the rate equations at knot times t (q's size, strictly increasing), from build()'s
-  // initial guess, to `tolerance` relative to the largest chord rate (kRateTolerance: build()'s
-  // spline; a looser one gives estimates). Throws as build() does.
-  void solve(const std::vector<double>& t, double tolerance = kRateTolerance, BuildReport* report = nullptr);
-  [[nodiscard]] std::size_t segment_count() const noexcept { return n_seg_; }
-  // Segment n of the last solve (base q_n, coefficients in world axes, as build() returns it).
-  [[nodiscard]] Segment segment(std::size_t n) const noexcept;
-  // The same polynomial in q_n's body axes (base identity): the same norms of r and its
-  // derivatives to rounding (the bounds of c2_bounds.hpp), without the rotation.
-  [[nodiscard]] Segment local_segment(std::size_t n) const noexcept;
-  // Every segment of the last solve (build()'s result).
-  [[nodiscard]] std::vector<Segment> segments() const;
-
-  struct Chord;
-  struct Row;
-
- private:
-  const std::vector<Eigen::Quaterniond>* q_;
-  EndRule ends_;
-  std::size_t n_seg_;
-  std::unique_ptr<Chord[]> ch_;
-  std::unique_ptr<Eigen::Vector3d[]> w_;  // the rates at the knots
-  std::unique_ptr<Row[]> row_;            // one per unknown rate
-};
 
 // Segment s at u in [0, 1]: orientation and body-frame derivatives (R(q)^T times the world ones).
 // No allocation.

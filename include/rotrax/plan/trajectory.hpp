@@ -68,13 +68,6 @@ class Trajectory {
   Trajectory(Method method, std::vector<Eigen::Quaterniond> waypoints, std::vector<double> times,
              const std::vector<double>& accelerations);
 
-  // c2 from segments already built (c2::Builder: the planner's stretching solves the spline for
-  // its rounds and hands the last one over, without building it again): waypoints unit and
-  // sign-aligned, times from 0, and segment n with base q_n and duration times[n + 1] - times[n]
-  // exactly. Throws std::invalid_argument unless the sizes and those fields agree.
-  Trajectory(std::vector<Eigen::Quaterniond> waypoints, std::vector<double> times, Ends ends,
-             std::vector<c2::Segment> segments);
-
   // Time-warped bezier (issue 12 item 2, rotrax/plan/time_warp.hpp): the curve of `geometry` (a
   // bezier trajectory, not itself warped), run through the time map: knot_times() become the map's
   // times at the segment boundaries, at(t) chains the map's rate into omega and alpha. Throws
