@@ -70,6 +70,19 @@ double piece_bound(const Piece& p, double s2_lo, double s2_hi, double b) noexcep
   return corner * (1.0 + 1e-12) + s2_hi * p.rem_a + b * p.rem_w;
 }
 
+// The largest rate in [lo, hi] that `within` accepts, given within(lo): hi itself, else by at most
+// kSteps bisection steps to 1e-9 relative (every rate tried is checked in full by `within`).
+template <class Within>
+double largest_within(double lo, double hi, Within&& within) noexcept {
+  if (within(hi)) return hi;
+  double good = lo, bad = hi;
+  for (int it = 0; it < kSteps && bad - good > 1e-9 * bad; ++it) {
+    const double mid = 0.5 * (good + bad);
+    (within(mid) ? good : bad) = mid;
+  }
+  return good;
+}
+
 // The pieces of plan time [tau0, t_end] (module comment), in order; false: more than kMaxSegments
 // segments or kMaxPieces pieces, or a bound that is not finite. segments: each segment's bounds.
 bool build_pieces(const Trajectory& tr, const RateBounds* segments, double tau0, double t_end,
@@ -190,15 +203,7 @@ bool SamplerSource::brake_schedule(double tau0, double s0, double a_max, double 
       continue;
     }
     if (!within(d_lo)) return false;
-    double good = d_lo, bad = d_cap;
-    if (within(d_cap)) {
-      good = d_cap;
-    } else {
-      for (int it = 0; it < kSteps && bad - good > 1e-9 * bad; ++it) {
-        const double mid = 0.5 * (good + bad);
-        (within(mid) ? good : bad) = mid;
-      }
-    }
+    const double good = largest_within(d_lo, d_cap, within);
     sched.rate[k] = good;
     tau_k += delta / (2.0 * good);
   }
@@ -230,15 +235,7 @@ bool SamplerSource::brake_box(double tau0, double t1, double s0, double a_max, d
     return true;
   };
   if (!within(d_lo)) return false;
-  double good = d_lo, bad = d_cap;
-  if (within(d_cap)) {
-    good = d_cap;
-  } else {
-    for (int it = 0; it < kSteps && bad - good > 1e-9 * bad; ++it) {
-      const double mid = 0.5 * (good + bad);
-      (within(mid) ? good : bad) = mid;
-    }
-  }
+  const double good = largest_within(d_lo, d_cap, within);
   d = good;
   return true;
 }
