@@ -27,6 +27,8 @@
 
 #include "rotrax/control/time_scale.hpp"
 
+#include "golden_section.hpp"
+
 namespace rotrax {
 
 namespace {
@@ -98,18 +100,9 @@ bool phased_jerk_stop(const RateBounds& p, double s0, double d_alpha, double j_l
     const double x = d_top * i / kGrid, t = duration(x);
     if (t < best_t) best = x, best_t = t, best_k = i;
   }
-  double lo = d_top * std::max(best_k - 1, 1) / kGrid / (best_k == 1 ? 4.0 : 1.0);
-  double hi = d_top * std::min(best_k + 1, kGrid) / kGrid;
-  constexpr double kGolden = 0.6180339887498949;
-  double x1 = hi - kGolden * (hi - lo), x2 = lo + kGolden * (hi - lo);
-  double t1 = duration(x1), t2 = duration(x2);
-  for (int it = 0; it < 24; ++it) {
-    if (t1 <= t2) {
-      hi = x2, x2 = x1, t2 = t1, x1 = hi - kGolden * (hi - lo), t1 = duration(x1);
-    } else {
-      lo = x1, x1 = x2, t1 = t2, x2 = lo + kGolden * (hi - lo), t2 = duration(x2);
-    }
-  }
+  const double lo = d_top * std::max(best_k - 1, 1) / kGrid / (best_k == 1 ? 4.0 : 1.0);
+  const double hi = d_top * std::min(best_k + 1, kGrid) / kGrid;
+  const auto [x1, t1, x2, t2] = control_detail::golden_section(lo, hi, duration);
   if (t1 < best_t) best = x1, best_t = t1;
   if (t2 < best_t) best = x2, best_t = t2;
   if (!std::isfinite(best_t)) return false;

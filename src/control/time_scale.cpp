@@ -2,6 +2,8 @@
 // rotrax/control/time_scale.hpp; the s profile itself in scale_profile.cpp).
 #include "rotrax/control/time_scale.hpp"
 
+#include "golden_section.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -154,17 +156,8 @@ ScaleBounds budget(const RateBounds& p, double s_hi, double a_lim, double j_lim,
       const double x = grid(k), t = duration(x);
       if (t < best_t) best = x, best_t = t, best_k = k;
     }
-    double lo = grid(std::max(best_k - 1, 0)), hi = grid(std::min(best_k + 1, kGridCount));
-    constexpr double kGolden = 0.6180339887498949;
-    double x1 = hi - kGolden * (hi - lo), x2 = lo + kGolden * (hi - lo);
-    double t1 = duration(x1), t2 = duration(x2);
-    for (int it = 0; it < 24; ++it) {
-      if (t1 <= t2) {
-        hi = x2, x2 = x1, t2 = t1, x1 = hi - kGolden * (hi - lo), t1 = duration(x1);
-      } else {
-        lo = x1, x1 = x2, t1 = t2, x2 = lo + kGolden * (hi - lo), t2 = duration(x2);
-      }
-    }
+    const double lo = grid(std::max(best_k - 1, 0)), hi = grid(std::min(best_k + 1, kGridCount));
+    const auto [x1, t1, x2, t2] = control_detail::golden_section(lo, hi, duration);
     if (t1 < best_t && x1 > 0.0) best = x1, best_t = t1;
     if (t2 < best_t && x2 > 0.0) best = x2, best_t = t2;
     d = std::max(best, 1e-9);
