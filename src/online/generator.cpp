@@ -189,11 +189,9 @@ bool plan_chart(const Eigen::Quaterniond& q0, const Eigen::Vector3d& omega, cons
   const Eigen::Matrix3d M = make_frame(e0, de0, dde0, vT);
   Chart c{M.transpose() * e0, M.transpose() * de0, M.transpose() * dde0, M.transpose() * vT};
   // Rounding noise across the line of the target is removed (|change| <= 1e-12 relative).
-  // (alpha across the line at most 1e-12 of the limit too: the curvature's rounding at a start on
-  // the line, the end of the fallback's turn.)
   for (int i = 1; i < 3; ++i) {
     if (std::abs(c.v0(i)) <= 1e-12 * c.v0.norm()) c.v0(i) = 0.0;
-    if (std::abs(c.a0(i)) <= 1e-12 * std::max(c.a0.norm(), limits.max_acceleration)) c.a0(i) = 0.0;
+    if (std::abs(c.a0(i)) <= 1e-12 * c.a0.norm()) c.a0(i) = 0.0;
     if (std::abs(c.vT(i)) <= 1e-12 * c.vT.norm()) c.vT(i) = 0.0;
     if (std::abs(c.x0(i)) <= 1e-12 * c.x0.norm()) c.x0(i) = 0.0;
   }
@@ -280,38 +278,10 @@ Result Generator::update(const State& current, const Target& target) noexcept {
     if (stop.brake.n > 0) qb = from_rotvec(stop.brake.p[stop.brake.n] * stop.n) * stop.qs;
     if (qT.dot(qb) < 0.0) qT.coeffs() = -qT.coeffs();
     if (wT > 0.0 && stop.q_pre.dot(qb) < 0.0) stop.q_pre.coeffs() = -stop.q_pre.coeffs();
-    Eigen::Quaterniond q_chart = wT > 0.0 ? stop.q_pre : qT;
+    const Eigen::Quaterniond q_chart = wT > 0.0 ? stop.q_pre : qT;
     if (!plan_chart(qb, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), q_chart, w_chart, limits_, rest_limit,
                     kAttempts, plan)) {
       return Result::uncertified;
-    }
-    // The turn (stop.hpp, plan_turn): instead of the brake, omega changes onto the line from the
-    // turn's end to the chart's goal, and the chart plan goes on from there along that line (one
-    // axis, exact peaks). Kept when it is certified and faster than the brake and its chart plan.
-    {
-      Eigen::Quaterniond goal = q_chart;
-      detail::StopPeaks tp;
-      ChartPlan turned;
-      if (detail::plan_turn(stop, goal, V, A, J, stop.duration + plan.T, tp)) {
-        if (goal.dot(stop.qe) < 0.0) goal.coeffs() = -goal.coeffs();
-        if (tp.omega <= limit.omega && tp.alpha <= limit.alpha && tp.jerk <= limit.jerk &&
-            plan_chart(stop.qe, stop.we, Eigen::Vector3d::Zero(), goal, w_chart, limits_, rest_limit, kAttempts,
-                       turned) &&
-            stop.tau + stop.turn.duration() + turned.T < stop.duration + plan.T) {
-          stop.duration = stop.tau + stop.turn.duration();
-          turned.attempts = plan.attempts;
-          plan = turned;
-          sp = tp;
-          q_chart = goal;
-          if (wT > 0.0) {
-            stop.q_pre = goal;
-          } else {
-            qT = goal;
-          }
-        } else {
-          stop.turned = false;
-        }
-      }
     }
     if (stop.spin.n > 0) {  // the spin-up's exact peaks (|omega| reaches |omega_T| at its end)
       const detail::Peaks spin = detail::profile_peaks(stop.spin, 0.0, stop.spin.duration());

@@ -90,28 +90,6 @@ inline Half half_exponent(const Stop& s, const Basis& b, double t0, double dt) n
           t0c * b.u.z() + t1c * b.e1.z() + t2c * b.e2.z()};
 }
 
-// The same step for omega(t) = w_par u + w_perp e1 + s(t) u with any s, from its values s1, s2, s3
-// at the Gauss nodes: a2 = sqrt(15)/3 dt (s3 - s1) u, a3 = 10/3 dt (s3 - 2 s2 + s1) u (the general
-// formulas of stop.hpp; for the settle's quadratic s they are beta and gamma above). The turn uses
-// it within one phase of its speed change, where s is a quadratic (exact node differences).
-inline Half half_exponent_nodes(const Basis& b, double dt, double s1, double s2, double s3) noexcept {
-  const double p = dt * (b.w_par + s2), qq = dt * b.w_perp;
-  const double beta = (1.2909944487358056 * dt) * (s3 - s1);
-  const double gamma = (10.0 / 3.0 * dt) * (s3 - 2.0 * s2 + s1);
-  const double X0 = -20.0 * p - gamma, X1 = -20.0 * qq, X2 = -qq * beta;
-  const double Y0 = beta + qq * qq * beta / 60.0, Y1 = -p * qq * beta / 60.0, Y2 = qq * gamma / 30.0;
-  const double t0c = 0.5 * (p + gamma / 12.0 + (X1 * Y2 - X2 * Y1) / 240.0);
-  const double t1c = 0.5 * (qq + (X2 * Y0 - X0 * Y2) / 240.0);
-  const double t2c = 0.5 * ((X0 * Y1 - X1 * Y0) / 240.0);
-  return {t0c * b.u.x() + t1c * b.e1.x() + t2c * b.e2.x(), t0c * b.u.y() + t1c * b.e1.y() + t2c * b.e2.y(),
-          t0c * b.u.z() + t1c * b.e1.z() + t2c * b.e2.z()};
-}
-
-inline Quat exp_of(const Half& v) noexcept {
-  if (v.x * v.x + v.y * v.y + v.z * v.z <= kSeriesZ) return exp_series(v.x, v.y, v.z);
-  return exp_libm(v.x, v.y, v.z);
-}
-
 inline Quat step_exp(const Stop& s, const Basis& b, double t0, double dt) noexcept {
   const Half v = half_exponent(s, b, t0, dt);
   if (v.x * v.x + v.y * v.y + v.z * v.z <= kSeriesZ) return exp_series(v.x, v.y, v.z);
@@ -131,168 +109,7 @@ Eigen::Quaterniond magnus(const Stop& s, const Basis& b, double t0, double dt, c
   return times(step_exp(s, b, t0, dt), q);
 }
 
-// The turn's basis: u = d, e1 along the part of ws across d.
-Basis basis_of_turn(const Stop& s) noexcept {
-  Basis b;
-  b.u = s.d;
-  b.w_par = s.ws.dot(s.d);
-  const Eigen::Vector3d perp = s.ws - b.w_par * s.d;
-  b.w_perp = perp.norm();
-  b.e1 = b.w_perp > 0.0 ? Eigen::Vector3d(perp / b.w_perp) : s.d.unitOrthogonal();
-  b.e2 = s.d.cross(b.e1);
-  return b;
-}
-
-// Step j of the turn: its phase, start time and length (the steps of a phase are equal and never
-// straddle a phase switch, so s is one quadratic over each step).
-struct TurnStep {
-  int k;          // phase
-  double t0, dt;  // start (turn time) and length
-};
-inline TurnStep turn_step(const Stop& s, int j) noexcept {
-  int k = 0;
-  while (k + 1 < s.turn.n && j >= s.turn_first[k + 1]) ++k;
-  return {k, s.turn.t[k] + (j - s.turn_first[k]) * s.turn_h[k], s.turn_h[k]};
-}
-
-// One Magnus step of the turn over [t0, t0 + dt] within phase k, Exp(theta) q; s at the nodes
-// from the phase's own quadratic, v_k + a_k tau + j_k tau^2 / 2.
-inline Quat turn_exp(const Stop& s, const Basis& b, int k, double t0, double dt) noexcept {
-  const double tm = t0 + 0.5 * dt - s.turn.t[k], x = 0.38729833462074170 * dt;  // sqrt(15) / 10
-  const double v = s.turn.v[k], a = s.turn.a[k], j = s.turn.j[k];
-  const auto at = [&](double tau) { return v + tau * (a + 0.5 * tau * j); };
-  return exp_of(half_exponent_nodes(b, dt, at(tm - x), at(tm), at(tm + x)));
-}
-
-// Integrates the turn from qs with its steps (turn_first, turn_h): the knots and qe; with `error`,
-// the same with steps twice as long (pairs within each phase: every phase has an even count) and
-// the step-doubling estimate |q_h - q_2h| / 63.
-void integrate_turn(Stop& s, double* error) noexcept {
-  const Basis b = basis_of_turn(s);
-  const int n = s.turn_first[s.turn.n];
-  Eigen::Quaterniond q = s.qs, coarse = s.qs;
-  for (int j = 0; j < n; ++j) {
-    if (j % Stop::kStride == 0) s.turn_knots[j / Stop::kStride] = q = q.normalized();
-    const TurnStep st = turn_step(s, j);
-    if (error != nullptr && j % 2 == 0) coarse = times(turn_exp(s, b, st.k, st.t0, 2.0 * st.dt), coarse);
-    q = times(turn_exp(s, b, st.k, st.t0, st.dt), q);
-  }
-  s.qe = q.normalized();
-  if (error != nullptr) *error = angular_distance(s.qe, coarse.normalized()) / 63.0;
-}
-
-// Sets the turn's steps: each phase k gets an even count >= 2 of equal steps, about its sweep
-// (duration times the larger end |omega|) over kStepAngle times `factor`; false above kMaxSteps.
-bool set_turn_steps(Stop& s, double factor) noexcept {
-  const double w = std::max(s.ws.norm(), s.we.norm());
-  int first = 0;
-  for (int k = 0; k < s.turn.n; ++k) {
-    const double T = s.turn.t[k + 1] - s.turn.t[k];
-    const double want = std::ceil(factor * T * w / kStepAngle);
-    if (!(want <= Stop::kMaxSteps)) return false;
-    int m = std::max(2, static_cast<int>(want));
-    m += m & 1;
-    s.turn_first[k] = first;
-    s.turn_h[k] = T / m;
-    first += m;
-    if (first > Stop::kMaxSteps) return false;
-  }
-  s.turn_first[s.turn.n] = first;
-  return true;
-}
-
 }  // namespace
-
-bool plan_turn(Stop& s, const Eigen::Quaterniond& goal, double V, double A, double J, double budget,
-               StopPeaks& peaks) noexcept {
-  s.turned = false;
-  s.ws = s.w0 + (0.5 * s.a * s.tau) * s.u;  // the end of the settle (w0 itself without one)
-  const double w = s.ws.norm();
-  if (!(w > 0.0 && w <= V * (1.0 + 1e-10))) return false;
-  Eigen::Quaterniond g = goal.normalized();
-  // The world axis m of the geodesic from q to the goal (q_goal = Exp(dist m) q).
-  const auto axis_to_goal = [&](const Eigen::Quaterniond& q, double* dist) {
-    Eigen::Quaterniond r = g * q.conjugate();
-    if (r.w() < 0.0) r.coeffs() = -r.coeffs();
-    const Eigen::Vector3d v = to_rotvec(r);
-    *dist = v.norm();
-    return *dist > 0.0 ? Eigen::Vector3d(v / *dist) : Eigen::Vector3d::Zero();
-  };
-  double dist = 0.0;
-  Eigen::Vector3d m = axis_to_goal(s.qs, &dist);
-  // The end's line m solves m = F(m) (F: plan and integrate the turn to c m, c = ws . m, and take
-  // the axis from its end to the goal). Broyden's method on x in R^3 (m = x / |x|, the residual
-  // G(x) = F(m) - x), started as the fixed-point iteration (inverse Jacobian -I), at most
-  // kTurnIterations evaluations of F.
-  bool converged = false;
-  double factor = 1.0;
-  Eigen::Vector3d x = m, x_prev = m, g_prev = Eigen::Vector3d::Zero();
-  Eigen::Matrix3d H = -Eigen::Matrix3d::Identity();
-  for (int it = 0; it < kTurnIterations && !converged; ++it) {
-    m = x.normalized();
-    const double c = s.ws.dot(m);
-    if (!(c > 0.0) || !(dist > 0.0)) return false;  // moving away from the goal: the brake
-    s.we = c * m;
-    const Eigen::Vector3d dw = s.we - s.ws;
-    const double change = dw.norm();
-    if (!(change > 1e-12 * w)) return false;  // already on the line (the chart plan takes it)
-    s.d = dw / change;
-    plan_velocity_change(0.0, 0.0, change, A, J, s.turn);
-    if (it == 0) {
-      // The steps: from the sweep, then as the step-doubling estimate asks (order 6), at most twice.
-      const double tol = kIntegrationTol * std::max(1.0, s.turn.duration() * w);
-      double error = INFINITY;
-      for (int round = 0; round < 3 && !(error <= tol); ++round) {
-        if (round > 0) factor *= 1.25 * std::pow(error / tol, 1.0 / 6.0);
-        if (!set_turn_steps(s, factor)) return false;
-        integrate_turn(s, &error);
-      }
-      if (!(error <= tol)) return false;
-    } else {
-      if (!set_turn_steps(s, factor)) return false;
-      integrate_turn(s, nullptr);
-    }
-    const Eigen::Vector3d m_new = axis_to_goal(s.qe, &dist);
-    if (it == 0) {
-      // Not worth iterating when the settle, this turn and the time-optimal 1-D motion from its
-      // end (dist, c) to rest already take the budget (the iteration changes them a little).
-      Request r;
-      r.p0 = -dist;
-      r.v0 = c;
-      r.vlo = -V;
-      r.vhi = V;
-      r.A = A;
-      r.J = J;
-      Profile line;
-      if (!plan_profile(r, line) || !(s.tau + s.turn.duration() + line.duration() < budget)) return false;
-    }
-    converged = (m_new - m).norm() <= 1e-13;
-    const Eigen::Vector3d res = m_new - x;
-    if (it > 0) {
-      const Eigen::Vector3d dx = x - x_prev, dg = res - g_prev;
-      const double dd = dg.squaredNorm();
-      if (dd > 0.0) H += (dx - H * dg) * (dg.transpose() / dd);
-    }
-    x_prev = x;
-    g_prev = res;
-    x = x - H * res;
-    if (!x.allFinite() || !(x.norm() > 0.0)) return false;
-  }
-  if (!converged) return false;
-  // The end on the line: we along the axis from qe to the goal (to 1e-13; plan_chart removes the
-  // rest as rounding noise, 1e-12 relative), and a final step-doubling check of these steps.
-  double error = INFINITY;
-  integrate_turn(s, &error);
-  if (!(error <= kIntegrationTol * std::max(1.0, s.turn.duration() * w))) return false;
-  // Peaks (exact): |omega| <= max(|w0|, |ws|) over the settle, then |ws + s d| over the turn is
-  // at most max(|ws|, |we|) = |ws| (s increases from 0 to |we - ws|: one segment, a norm is
-  // convex); alpha = s' d, jerk = s'' d.
-  peaks = {std::max(s.w0.norm(), w), s.a, s.a > 0.0 ? J : 0.0};
-  for (int k = 0; k <= s.turn.n; ++k) peaks.alpha = std::max(peaks.alpha, std::abs(s.turn.a[k]));
-  if (s.turn.n > 0) peaks.jerk = J;
-  s.turned = std::isfinite(s.turn.duration()) && s.qe.coeffs().allFinite();
-  return s.turned;
-}
 
 bool plan_stop(const Eigen::Quaterniond& q0, const Eigen::Vector3d& omega0, const Eigen::Vector3d& alpha0, double A,
                double J, Stop& out, StopPeaks& peaks) noexcept {
@@ -304,7 +121,6 @@ bool plan_stop(const Eigen::Quaterniond& q0, const Eigen::Vector3d& omega0, cons
   out.n = Eigen::Vector3d::UnitX();
   out.brake = Profile{};
   out.spin = Profile{};
-  out.turned = false;
   out.knots[0] = q0;
   const double a = alpha0.norm();
   Eigen::Quaterniond qs = q0;
@@ -443,29 +259,6 @@ State sample_stop(const Stop& s, double t) noexcept {
     r.omega = settle_omega(s, t);
     r.alpha = (s.a - s.j * t) * s.u;
     r.jerk = -s.j * s.u;
-    return r;
-  }
-  if (s.turned) {
-    // The turn: from the knot before t, the steps update() took (the same arithmetic), then one
-    // partial step within the phase of t.
-    const double tt = t - s.tau;
-    int k = 0;
-    while (k + 1 < s.turn.n && tt >= s.turn.t[k + 1]) ++k;
-    const int in_phase = s.turn_first[k + 1] - s.turn_first[k];
-    const int j = s.turn_first[k] + std::clamp(static_cast<int>((tt - s.turn.t[k]) / s.turn_h[k]), 0, in_phase - 1);
-    const Basis b = basis_of_turn(s);
-    int i = j - j % Stop::kStride;
-    Eigen::Quaterniond q = s.turn_knots[i / Stop::kStride];
-    for (; i < j; ++i) {
-      const TurnStep st = turn_step(s, i);
-      q = times(turn_exp(s, b, st.k, st.t0, st.dt), q);
-    }
-    const TurnStep st = turn_step(s, j);
-    r.q = times(turn_exp(s, b, st.k, st.t0, tt - st.t0), q).normalized();
-    const Sample p = sample(s.turn, tt);
-    r.omega = s.ws + p.v * s.d;
-    r.alpha = p.a * s.d;
-    r.jerk = p.j * s.d;
     return r;
   }
   const Sample p = sample(s.brake, t - s.tau);

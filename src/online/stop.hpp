@@ -47,17 +47,6 @@
 // a start outside the limits), |alpha| <= A, |jerk| <= J, all about the fixed axis n, and it
 // ends at rest. Nothing else changes: q = Exp(phi(t) n) q_s, sampled and bounded (window.cpp,
 // profile_peaks) as the brake.
-//
-// Turn (plan_turn, session 9): instead of braking to rest, world omega changes from ws (the end of
-// the settle) to we = c m along the fixed direction d = (we - ws) / |we - ws|, by the time-optimal
-// speed change s(t): 0 -> |we - ws| (profile.hpp): omega = ws + s d, alpha = s' d, jerk = s'' d,
-// exact peaks (|omega| <= |ws|: one segment, s increasing, |we| = c <= |ws|). m is the world
-// axis of the geodesic from the turn's end qe to the chart's goal and c = ws . m > 0 (the start
-// moves toward the goal), so the chart plan from (qe, we, 0) is on the line through its goal (one
-// axis, exact). qe depends on m: m = F(m) is solved by Broyden's method (at most kTurnIterations
-// integrations, until |F(m) - m| <= 1e-13). q is integrated as the settle (the same sixth-order
-// step from the nodes' values of s, the steps inside one phase of s, where s is quadratic; step
-// doubling to kIntegrationTol).
 #pragma once
 
 #include "rotrax/online/generator.hpp"
@@ -67,7 +56,6 @@ namespace rotrax::online::detail {
 inline constexpr double kIntegrationTol = 1e-9;  // [rad per rad swept] refused above (step doubling)
 inline constexpr double kMaxSweep = 400.0;       // [rad] refused above without trying
 inline constexpr double kStepAngle = 1.0;        // [rad] target rotation per Magnus step
-inline constexpr int kTurnIterations = 12;       // fixed-point iterations of the turn's end line
 
 struct StopPeaks {
   double omega = 0.0, alpha = 0.0, jerk = 0.0;
@@ -81,16 +69,6 @@ struct StopPeaks {
 // Replaces the brake of `s` by the aimed brake above when that is faster (goal: the chart plan's
 // goal, either sign; V, A, J the limits); updates s.duration and `peaks`. True when it did.
 bool aim_brake(Stop& s, const Eigen::Quaterniond& goal, double V, double A, double J, StopPeaks& peaks) noexcept;
-
-// Plans the turn of `s` (planned by plan_stop; its brake is kept for when the turn is not used)
-// toward `goal` (the chart plan's goal, either sign; stop.hpp above): true when the iteration
-// converged, the integration is within kIntegrationTol and the start moves toward the goal
-// (ws . m > 0); then s.turned, the turn's fields and `peaks` (settle and turn) are set. s.duration
-// is not changed (the caller decides between the turn and the brake).
-// `budget` [s]: the turn is not iterated when its first estimate (the settle, the turn and the 1-D
-// motion from its end to rest) is not below it.
-bool plan_turn(Stop& s, const Eigen::Quaterniond& goal, double V, double A, double J, double budget,
-               StopPeaks& peaks) noexcept;
 
 // The state at t in [0, out.duration] (clamped); the end orientation (rest) at t >= duration.
 [[nodiscard]] State sample_stop(const Stop& s, double t) noexcept;

@@ -5,7 +5,6 @@
 #include <cmath>
 
 #include "bound.hpp"
-#include "profile.hpp"
 #include "rotrax/online/generator.hpp"
 
 namespace rotrax::online {
@@ -37,17 +36,7 @@ Generator::Certificate Generator::bounds(double t0, double t1) const noexcept {
   if (stop.duration > 0.0 && t0 < stop.tau) add(in, settle_peaks(stop, t0, std::min(t1, stop.tau)));
   // (t1 >= tau: an instant window at tau, or at 0 without a settle, is the brake's start.)
   if (stop.duration > 0.0 && t0 < stop.duration && t1 >= stop.tau) {
-    const double a = std::max(t0 - stop.tau, 0.0), b = std::min(t1, stop.duration) - stop.tau;
-    if (stop.turned) {
-      // The turn (stop.hpp): omega = ws + s(t) d with s increasing, so |omega| (convex) peaks at an
-      // end of the window; alpha = s' d and jerk = s'' d, the profile's own exact peaks.
-      detail::Peaks p = detail::profile_peaks(stop.turn, a, b);
-      p.omega = std::max((stop.ws + detail::sample(stop.turn, a).v * stop.d).norm(),
-                         (stop.ws + detail::sample(stop.turn, b).v * stop.d).norm());
-      add(in, p);
-    } else {
-      add(in, detail::profile_peaks(stop.brake, a, b));
-    }
+    add(in, detail::profile_peaks(stop.brake, std::max(t0 - stop.tau, 0.0), std::min(t1, stop.duration) - stop.tau));
   }
   if (t1 >= chart_start && t0 <= std::min(chart_end, duration_)) {
     const double a = std::max(t0 - chart_start, 0.0), b = std::min(t1, duration_) - chart_start;

@@ -115,19 +115,9 @@ struct Stop {
   Eigen::Vector3d n = Eigen::Vector3d::UnitX();                     // brake axis (world)
   Profile brake{};                                                  // brake angle phi(t) from 0
   double duration = 0.0;                                            // [s] tau + brake
-  // The turn (stop.hpp, plan_turn), used instead of the brake when it is faster: world omega
-  // changes along the fixed direction d from ws (the end of the settle) to we = c m, m the axis of
-  // the line from its end qe to the chart's goal, by the speed change s(t) (0 -> |we - ws|).
-  bool turned = false;
-  Eigen::Vector3d ws = Eigen::Vector3d::Zero(), d = Eigen::Vector3d::UnitX(), we = Eigen::Vector3d::Zero();
-  Profile turn{};                                                        // s(t) = turn's velocity
-  std::array<int, 4> turn_first{};                                       // first step of each phase (then the end)
-  std::array<double, 3> turn_h{};                                        // step length in each phase [s]
-  std::array<Eigen::Quaterniond, kMaxSteps / kStride + 1> turn_knots{};  // q at step i kStride
-  Eigen::Quaterniond qe = Eigen::Quaterniond::Identity();                // end of the turn
-  Eigen::Quaterniond q_pre = Eigen::Quaterniond::Identity();             // start of the spin-up (at rest)
-  Eigen::Vector3d spin_axis = Eigen::Vector3d::UnitX();                  // omega_T / |omega_T| (world)
-  Profile spin{};                                                        // spin angle from 0, 0 -> |omega_T|
+  Eigen::Quaterniond q_pre = Eigen::Quaterniond::Identity();        // start of the spin-up (at rest)
+  Eigen::Vector3d spin_axis = Eigen::Vector3d::UnitX();             // omega_T / |omega_T| (world)
+  Profile spin{};                                                   // spin angle from 0, 0 -> |omega_T|
 };
 }  // namespace detail
 
