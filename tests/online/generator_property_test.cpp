@@ -8,6 +8,7 @@
 // share of plans that used the fallback (stop, then go), and the duration over issue 14's
 // reference, the 1-D optimum along the geodesic from the start's components of omega and alpha
 // along it (online_support.hpp: geodesic_reference, with the lower-bound argument), in classes.
+// The medians and shares within 1.5 x are asserted as regression bounds (end of the test).
 // Count: ROTRAX_ONLINE_COUNT (default 100000, the CI figure; 1000000 by hand), divided by
 // ROTRAX_ONLINE_COUNT_DIVISOR (the ASan build sets 20, see CMakeLists.txt). Seed: ROTRAX_TEST_SEED.
 #include <algorithm>
@@ -161,6 +162,24 @@ TEST(OnlineGeneratorProperty, every_case_is_certified_within_the_limits_or_names
   }
   print("ok plans, duration / 1-D optimum over the angle from rest (the session-4 figure)", ratios_from_rest);
   EXPECT_GT(rest_cases, 0U);
+  // Regression bounds on the durations (not the issue's 1.5 x, which is not met). Measured at the
+  // defaults (100 000 cases, seed 20261212; session 9): against the largest of the reference and the
+  // two proven bounds median 1.292, 63.7 % within 1.5 x; against the reference 1.319, 60.1 %.
+  // Tight from 50 000 cases on (five seeds gave 1.289-1.292, 63.5-64.0 % and 1.317-1.322,
+  // 59.9-60.5 %), loose below (5 000 under the sanitizers: eight seeds gave
+  // 1.286-1.313, 61.7-64.1 % and 1.319-1.345, 58.5-60.8 %).
+  const auto median = [](const std::vector<double>& v) { return v.empty() ? 0.0 : v[v.size() / 2]; };
+  const auto within = [](const std::vector<double>& v) {
+    return v.empty() ? 1.0
+                     : static_cast<double>(std::upper_bound(v.begin(), v.end(), 1.5) - v.begin()) /
+                           static_cast<double>(v.size());
+  };
+  std::sort(proven_all.begin(), proven_all.end());  // (print has sorted both; cheap)
+  const bool large = count >= 50000;
+  EXPECT_LE(median(proven_all), large ? 1.30 : 1.35);
+  EXPECT_GE(within(proven_all), large ? 0.630 : 0.59);
+  EXPECT_LE(median(ratios), large ? 1.33 : 1.38);
+  EXPECT_GE(within(ratios), large ? 0.594 : 0.555);
 }
 
 }  // namespace
