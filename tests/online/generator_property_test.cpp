@@ -175,6 +175,8 @@ TEST(OnlineGeneratorProperty, every_case_is_certified_within_the_limits_or_names
                            static_cast<double>(v.size());
   };
   std::sort(proven_all.begin(), proven_all.end());  // (print has sorted both; cheap)
+  ASSERT_FALSE(ratios.empty());
+  ASSERT_FALSE(proven_all.empty());
   const bool large = count >= 50000;
   EXPECT_LE(median(proven_all), large ? 1.30 : 1.35);
   EXPECT_GE(within(proven_all), large ? 0.630 : 0.59);
