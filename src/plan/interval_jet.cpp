@@ -11,6 +11,14 @@ Series make_series(const std::vector<double>& s_maxes, double (*next)(double c_p
     if (k > 0) c = next(c, k);
     s.c.push_back(c);
   }
+  for (int j = 0; j <= 4; ++j) {
+    for (int k = j; k < kAll; ++k) {
+      double fall = 1.0;  // k! / (k-j)!, exact (below 2^53)
+      for (int i = 0; i < j; ++i) fall *= static_cast<double>(k - i);
+      const double m = s.c[static_cast<std::size_t>(k)] * fall;
+      s.d[j].push_back(I{m, (6.0 * k + 8.0) * kU * std::abs(m) + kTiny});
+    }
+  }
   for (double sm : s_maxes) {
     for (std::size_t K = 2; K < 200; ++K) {
       SeriesLevel l;

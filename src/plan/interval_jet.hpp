@@ -9,8 +9,9 @@
 // product is m = m_a m_b, r = |m_a| r_b + r_a |m_b| + r_a r_b, so no min/max of four products;
 // every result's radius also absorbs the rounding of m (kU |m|, kU one unit roundoff with margin)
 // and of its own sum (the factor 1 + 4 kU), plus the smallest normal.
-// Jet rules: Leibniz (ab)^(k) = sum_i C(k, i) a^(i) b^(k-i); composition f(x(u)) by Faa di Bruno
-// (written out to fourth order where used). Order 3 certifies omega and alpha, order 4 the c2 jerk
+// Jet rules: Leibniz (ab)^(k) = sum_i C(k, i) a^(i) b^(k-i), each sum fused (the midpoints' sum and
+// one bound for its radii and its rounding, below); composition f(x(u)) by Faa di Bruno (written
+// out to fourth order where used; power series through their derivatives on the value's range). Order 3 certifies omega and alpha, order 4 the c2 jerk
 // (whose u-derivative is the fourth derivative of q).
 #pragma once
 
@@ -92,19 +93,6 @@ inline I iasin(I a, bool& ok) noexcept {
   return from_lohi(interval_detail::down(l), interval_detail::up(h));
 }
 
-// Leibniz to order N (N <= 4) for any T with T * T, T + T and double * T (intervals, quaternions).
-template <int N, class T>
-[[gnu::always_inline]] inline void leibniz(const T* a, const T* b, T* out) noexcept {
-  static_assert(N >= 0 && N <= 4);
-  out[0] = a[0] * b[0];
-  if constexpr (N >= 1) out[1] = a[1] * b[0] + a[0] * b[1];
-  if constexpr (N >= 2) out[2] = a[2] * b[0] + 2.0 * (a[1] * b[1]) + a[0] * b[2];
-  if constexpr (N >= 3) out[3] = a[3] * b[0] + 3.0 * (a[2] * b[1]) + 3.0 * (a[1] * b[2]) + a[0] * b[3];
-  if constexpr (N >= 4) {
-    out[4] = a[4] * b[0] + 4.0 * (a[3] * b[1]) + 6.0 * (a[2] * b[2]) + 4.0 * (a[1] * b[3]) + a[0] * b[4];
-  }
-}
-
 // Scalar jet of order N: c[k] = d^k / du^k.
 template <int N>
 struct Jet {
@@ -122,10 +110,30 @@ template <int N>
   for (int k = 0; k <= N; ++k) r.c[k] = s * a.c[k];
   return r;
 }
+// The product of two scalar jets (Leibniz), fused like the quaternion one above: per derivative k
+// the midpoint is the floating-point sum of the k + 1 products C(k, i) a_i.m b_(k-i).m, the radius
+// the intervals' sum C (|a_i.m| b.r + a_i.r (|b.m| + b.r)) scaled up by 1 + 64 kU, plus 16 kU
+// times the sum of |products| for the midpoint's rounding (at most 5 terms, each rounded twice).
 template <int N>
 [[gnu::always_inline]] inline Jet<N> operator*(const Jet<N>& a, const Jet<N>& b) noexcept {
+  static_assert(N >= 0 && N <= 4);
+  constexpr double kBinom[5][5] = {{1}, {1, 1}, {1, 2, 1}, {1, 3, 3, 1}, {1, 4, 6, 4, 1}};
+  double am[N + 1], aa[N + 1], ar[N + 1], bm[N + 1], ba[N + 1], br[N + 1], bar[N + 1];
+  for (int k = 0; k <= N; ++k) {
+    am[k] = a.c[k].m, aa[k] = std::abs(am[k]), ar[k] = a.c[k].r;
+    bm[k] = b.c[k].m, ba[k] = std::abs(bm[k]), br[k] = b.c[k].r, bar[k] = ba[k] + br[k];
+  }
   Jet<N> r;
-  leibniz<N>(a.c, b.c, r.c);
+  for (int k = 0; k <= N; ++k) {
+    double m = 0.0, s = 0.0, rad = 0.0;
+    for (int i = 0; i <= k; ++i) {
+      const double c = kBinom[k][i];
+      m += c * (am[i] * bm[k - i]);
+      s += c * (aa[i] * ba[k - i]);
+      rad += c * (aa[i] * br[k - i] + ar[i] * bar[k - i]);
+    }
+    r.c[k] = {m, rad * (1.0 + 64.0 * kU) + 16.0 * kU * s + kTiny};
+  }
   return r;
 }
 template <int N>
@@ -192,10 +200,74 @@ template <int N>
   r.c[0] = iq(q);
   return r;
 }
+// The product of two quaternion jets (Leibniz), fused: per derivative k and component, the
+// midpoint is the floating-point sum of the n = 4 (k + 1) signed products C(k, i) a_i.m b_(k-i).m of
+// the quaternion rule, and the radius covers (1) the intervals: sum C |a.m| b.r + a.r (|b.m| + b.r)
+// over the same products (|xy - x.m y.m| <= |x.m| y.r + x.r |y.m| + x.r y.r), computed upward by a
+// factor 1 + 128 kU (at most 60 nonnegative terms, each rounded: gamma_60 < 61 u), and (2) the
+// midpoint's rounding: |fl(sum) - sum| <= gamma_(n+1) sum |terms| (Higham, Accuracy and Stability of
+// Numerical Algorithms, 2002, eq. 3.5, with each term's two roundings), n + 1 <= 21, bounded by
+// 24 kU times the floating-point sum of |terms| (itself within gamma_21 of the exact one). Tighter
+// than operation by operation (one rounding term per sum) and about half the work.
+namespace fused {
+// The quaternion product of midpoints, its all-plus counterpart of magnitudes, and of radii.
+struct Acc {
+  double m[4] = {0, 0, 0, 0}, a[4] = {0, 0, 0, 0}, r[4] = {0, 0, 0, 0};
+};
+[[gnu::always_inline]] inline void qmul_m(const double* x, const double* y, double k, double* o) noexcept {
+  o[0] += k * (x[0] * y[0] - x[1] * y[1] - x[2] * y[2] - x[3] * y[3]);
+  o[1] += k * (x[0] * y[1] + x[1] * y[0] + x[2] * y[3] - x[3] * y[2]);
+  o[2] += k * (x[0] * y[2] - x[1] * y[3] + x[2] * y[0] + x[3] * y[1]);
+  o[3] += k * (x[0] * y[3] + x[1] * y[2] - x[2] * y[1] + x[3] * y[0]);
+}
+[[gnu::always_inline]] inline void qmul_a(const double* x, const double* y, double k, double* o) noexcept {
+  o[0] += k * (x[0] * y[0] + x[1] * y[1] + x[2] * y[2] + x[3] * y[3]);
+  o[1] += k * (x[0] * y[1] + x[1] * y[0] + x[2] * y[3] + x[3] * y[2]);
+  o[2] += k * (x[0] * y[2] + x[1] * y[3] + x[2] * y[0] + x[3] * y[1]);
+  o[3] += k * (x[0] * y[3] + x[1] * y[2] + x[2] * y[1] + x[3] * y[0]);
+}
+struct Split {
+  double m[4], a[4], r[4], ar[4];  // midpoints, |midpoints|, radii, |midpoints| + radii
+};
+[[gnu::always_inline]] inline Split split(const IQ& q) noexcept {
+  Split s;
+  const I c[4] = {q.w, q.x, q.y, q.z};
+  for (int i = 0; i < 4; ++i) {
+    s.m[i] = c[i].m;
+    s.a[i] = std::abs(c[i].m);
+    s.r[i] = c[i].r;
+    s.ar[i] = s.a[i] + c[i].r;  // rounded: the radius sum below is scaled up for all roundings
+  }
+  return s;
+}
+[[gnu::always_inline]] inline void term(const Split& x, const Split& y, double k, Acc& o) noexcept {
+  qmul_m(x.m, y.m, k, o.m);
+  qmul_a(x.a, y.a, k, o.a);
+  qmul_a(x.a, y.r, k, o.r);
+  qmul_a(x.r, y.ar, k, o.r);
+}
+[[gnu::always_inline]] inline IQ finish(const Acc& o) noexcept {
+  I c[4];
+  for (int i = 0; i < 4; ++i) c[i] = {o.m[i], o.r[i] * (1.0 + 128.0 * kU) + 24.0 * kU * o.a[i] + kTiny};
+  return {c[0], c[1], c[2], c[3]};
+}
+}  // namespace fused
+
 template <int N>
 [[gnu::always_inline]] inline QJet<N> mul(const QJet<N>& a, const QJet<N>& b) noexcept {
+  static_assert(N >= 0 && N <= 4);
+  constexpr double kBinom[5][5] = {{1}, {1, 1}, {1, 2, 1}, {1, 3, 3, 1}, {1, 4, 6, 4, 1}};
+  fused::Split sa[N + 1], sb[N + 1];
+  for (int k = 0; k <= N; ++k) {
+    sa[k] = fused::split(a.c[k]);
+    sb[k] = fused::split(b.c[k]);
+  }
   QJet<N> r;
-  leibniz<N>(a.c, b.c, r.c);
+  for (int k = 0; k <= N; ++k) {
+    fused::Acc o;
+    for (int i = 0; i <= k; ++i) fused::term(sa[i], sb[k - i], kBinom[k][i], o);
+    r.c[k] = fused::finish(o);
+  }
   return r;
 }
 // The scalar jet of component i (0 = w).
@@ -213,12 +285,16 @@ template <int N>
   return r;
 }
 
-// A power series f(s) = sum_k c_k s^k, |s| <= s_max, on a jet s (Horner), plus a bound of the
-// omitted tail and of its s-derivatives: T_j = sum_{k >= K} |c_k| k (k-1) .. (k-j+1) s_max^(k-j)
-// (the terms up to k = 600, doubled; the terms used here fall at least geometrically from there, so
-// the doubling covers the rest), computed once per level s_max (the tail grows with |s|), chained
-// through the magnitudes of the jet s like Faa di Bruno. K is the fewest terms whose T_0..T_3 are
-// all below 1e-19; T_4 (for order-4 jets) is the bound at that K, whatever its size.
+// A power series f(s) = sum_k c_k s^k, |s| <= s_max, on a jet s, plus a bound of the omitted tail
+// and of its s-derivatives: T_j = sum_{k >= K} |c_k| k (k-1) .. (k-j+1) s_max^(k-j) (the terms up
+// to k = 600, doubled; the terms used here fall at least geometrically from there, so the doubling
+// covers the rest), computed once per level s_max (the tail grows with |s|). K is the fewest terms
+// whose T_0..T_3 are all below 1e-19; T_4 (for order-4 jets) is the bound at that K, whatever its size.
+// The jet is f o s by Faa di Bruno from the derivatives f^(j) over the range of s (its value's
+// interval): each the kept terms' derivative polynomial sum_{k >= j} c_k k! / (k-j)! s^(k-j) by
+// Horner on that interval, padded by T_j (about a third of the work of Horner on jets). The c_k
+// come from a recurrence in floating point (make_series): each is stored as an interval with a
+// radius of (6 k + 8) unit roundoffs of it (a few roundings per step), times the exact k! / (k-j)!.
 struct SeriesLevel {
   std::size_t terms = 0;
   double s_max = 0.0;
@@ -226,9 +302,30 @@ struct SeriesLevel {
 };
 struct Series {
   std::vector<double> c;            // coefficients of the largest level
+  std::vector<I> d[5];              // d[j][k] = c_(k+j) (k+j)! / k! (the j-th derivative's), intervals
   std::vector<SeriesLevel> levels;  // increasing s_max: the first with |s| <= s_max is used
 };
 Series make_series(const std::vector<double>& s_maxes, double (*next)(double c_prev, int k));
+
+// f o s from enclosures f[j] of f^(j) over the range of s, and the jet s (Faa di Bruno to order N <= 4).
+template <int N>
+[[gnu::always_inline]] inline Jet<N> compose(const I* f, const Jet<N>& s) noexcept {
+  static_assert(N >= 1 && N <= 4);
+  Jet<N> r;
+  const I d = s.c[1];
+  r.c[0] = f[0];
+  r.c[1] = f[1] * d;
+  if constexpr (N >= 2) {
+    const I dd = s.c[2], d2 = sq(d);
+    r.c[2] = f[2] * d2 + f[1] * dd;
+    if constexpr (N >= 3) r.c[3] = f[3] * (d2 * d) + 3.0 * (f[2] * (d * dd)) + f[1] * s.c[3];
+    if constexpr (N >= 4) {
+      // (g o s)'''' = g'''' s'^4 + 6 g''' s'^2 s'' + g'' (3 s''^2 + 4 s' s''') + g' s''''.
+      r.c[4] = f[1] * s.c[4] + f[2] * (4.0 * (d * s.c[3]) + 3.0 * sq(dd)) + 6.0 * (f[3] * (d2 * dd)) + f[4] * sq(d2);
+    }
+  }
+  return r;
+}
 
 template <int N>
 Jet<N> series(const Series& f, const Jet<N>& s, bool& ok) noexcept {
@@ -246,25 +343,20 @@ Jet<N> series(const Series& f, const Jet<N>& s, bool& ok) noexcept {
     return s;
   }
   const std::size_t K = l->terms;
-  Jet<N> r = constant<N>(f.c[K - 1]);
-  for (std::size_t k = K - 1; k-- > 0;) {
-    r = r * s;
-    r.c[0] = r.c[0] + pt(f.c[k]);  // adding a constant: the derivatives are unchanged (exactly)
+  const I z = s.c[0];
+  I fd[N + 1];
+  for (int j = 0; j <= N; ++j) {
+    const auto jj = static_cast<std::size_t>(j);
+    I r{};  // the kept terms' j-th derivative (none when K <= j)
+    if (K > jj) {
+      const I* d = f.d[j].data();
+      const std::size_t top = K - 1 - jj;  // the last kept term, in d[j]
+      r = d[top];
+      for (std::size_t k = top; k-- > 0;) r = r * z + d[k];
+    }
+    fd[j] = I{r.m, rnd(r.r + l->tail[j], r.m)};
   }
-  const double* t = l->tail;
-  const double d1 = mag(s.c[1]), d2 = mag(s.c[2]), d3 = mag(s.c[3]);
-  Jet<N> bound;
-  bound.c[0] = pt(t[0]);
-  bound.c[1] = pt(t[1] * d1);
-  bound.c[2] = pt(t[2] * d1 * d1 + t[1] * d2);
-  bound.c[3] = pt(t[3] * d1 * d1 * d1 + 3.0 * t[2] * d1 * d2 + t[1] * d3);
-  if constexpr (N == 4) {
-    // (g o s)'''' = g'''' s'^4 + 6 g''' s'^2 s'' + g'' (3 s''^2 + 4 s' s''') + g' s''''.
-    const double d4 = mag(s.c[4]);
-    bound.c[4] =
-        pt(t[4] * d1 * d1 * d1 * d1 + 6.0 * t[3] * d1 * d1 * d2 + t[2] * (3.0 * d2 * d2 + 4.0 * d1 * d3) + t[1] * d4);
-  }
-  return pad(r, bound);
+  return compose<N>(fd, s);
 }
 
 // cos(sqrt z) and sin(sqrt z) / sqrt z (entire in z), for z <= 25 (levels up to (pi/2)^2 for the
