@@ -344,18 +344,23 @@ Jet<N> series(const Series& f, const Jet<N>& s, bool& ok) noexcept {
   }
   const std::size_t K = l->terms;
   const I z = s.c[0];
+  // The N + 1 Horner chains side by side (independent: their latencies overlap); chain j runs over
+  // d[j][K - 1 - j] .. d[j][0], all starting at t = K - 1 (none when K <= j).
   I fd[N + 1];
   for (int j = 0; j <= N; ++j) {
     const auto jj = static_cast<std::size_t>(j);
-    I r{};  // the kept terms' j-th derivative (none when K <= j)
-    if (K > jj) {
-      const I* d = f.d[j].data();
-      const std::size_t top = K - 1 - jj;  // the last kept term, in d[j]
-      r = d[top];
-      for (std::size_t k = top; k-- > 0;) r = r * z + d[k];
-    }
-    fd[j] = I{r.m, rnd(r.r + l->tail[j], r.m)};
+    fd[j] = K > jj ? f.d[j][K - 1 - jj] : I{};
   }
+  std::size_t t = K - 1;
+  for (; t-- > static_cast<std::size_t>(N);) {
+    for (int j = 0; j <= N; ++j) fd[j] = fd[j] * z + f.d[j][t - static_cast<std::size_t>(j)];
+  }
+  for (++t; t-- > 0;) {
+    for (int j = 0; j <= N; ++j) {
+      if (t >= static_cast<std::size_t>(j)) fd[j] = fd[j] * z + f.d[j][t - static_cast<std::size_t>(j)];
+    }
+  }
+  for (int j = 0; j <= N; ++j) fd[j] = I{fd[j].m, rnd(fd[j].r + l->tail[j], fd[j].m)};
   return compose<N>(fd, s);
 }
 
