@@ -90,7 +90,26 @@ bool backward_max(const Cone& q, double c, double u, double& out) noexcept {
   } else {
     // P_l - P_r changes sign between the tangents: the crossing.
     double y0 = ys[0], y1 = ys[1], g0 = top(0, y0) - top(1, y0), g1 = top(0, y1) - top(1, y1);
-    if (!std::isfinite(g0) || !std::isfinite(g1)) return false;
+    // A tangent outside the other cone's domain (its top there -infinity; the sign of g still
+    // says which cone binds): bisect on the sign until both ends are finite. Where the sign
+    // changes at the end of a cone's domain instead of at a crossing, the finite end converges to
+    // that end from inside: a candidate (below the bound: the caller accepts it only where it
+    // checks, else bisects as for a degenerate cone). NaN: neither cone there.
+    for (int it = 0; it < 48 && !(std::isfinite(g0) && std::isfinite(g1)); ++it) {
+      const double mid = 0.5 * (y0 + y1), g = top(0, mid) - top(1, mid);
+      if (std::isnan(g)) return false;
+      if ((g > 0.0) == (g0 > 0.0)) {
+        y0 = mid, g0 = g;
+      } else {
+        y1 = mid, g1 = g;
+      }
+      if (std::abs(y1 - y0) <= 1e-12 * (std::abs(y0) + std::abs(y1))) break;
+    }
+    if (!std::isfinite(g0) || !std::isfinite(g1)) {
+      if (!std::isfinite(g0) && !std::isfinite(g1)) return false;
+      out = f(std::clamp(std::isfinite(g0) ? y0 : y1, 0.0, u));
+      return std::isfinite(out) && out >= 0.0;
+    }
     int side = 0;
     y = y0;
     for (int it = 0; it < 40 && std::abs(y1 - y0) > 1e-10 * (std::abs(y0) + std::abs(y1)); ++it) {
