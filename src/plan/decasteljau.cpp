@@ -142,6 +142,93 @@ QuatJet slerp_jet(const QuatJet& a, QuatJet b, double u) noexcept {
   return plan_detail::add(plan_detail::scale(w0, a), plan_detail::scale(w1, b));
 }
 
+// decasteljau_jet at two parameters, lane by lane (see the header).
+namespace pairs {
+using simd::Pair;
+struct J {
+  Pair v, d, dd;
+};
+[[gnu::always_inline]] inline J operator+(J a, J b) noexcept { return {a.v + b.v, a.d + b.d, a.dd + b.dd}; }
+[[gnu::always_inline]] inline J operator-(J a, J b) noexcept { return {a.v - b.v, a.d - b.d, a.dd - b.dd}; }
+[[gnu::always_inline]] inline J operator*(J a, J b) noexcept {
+  return {a.v * b.v, a.d * b.v + a.v * b.d, a.dd * b.v + 2.0 * a.d * b.d + a.v * b.dd};
+}
+[[gnu::always_inline]] inline J quotient(J a, J b, Pair r) noexcept {
+  const Pair q = a.v * r;
+  const Pair q1 = (a.d - q * b.d) * r;
+  return {q, q1, (a.dd - 2.0 * q1 * b.d - q * b.dd) * r};
+}
+[[gnu::always_inline]] inline J chain(Pair f, Pair f1, Pair f2, J x) noexcept {
+  return {f, f1 * x.d, f2 * x.d * x.d + f1 * x.dd};
+}
+struct Q {
+  Pair w, x, y, z;
+};
+[[gnu::always_inline]] inline Q operator*(const Q& a, const Q& b) noexcept {
+  return {a.w * b.w - a.x * b.x - a.y * b.y - a.z * b.z, a.w * b.x + a.x * b.w + a.y * b.z - a.z * b.y,
+          a.w * b.y - a.x * b.z + a.y * b.w + a.z * b.x, a.w * b.z + a.x * b.y - a.y * b.x + a.z * b.w};
+}
+[[gnu::always_inline]] inline Q operator+(const Q& a, const Q& b) noexcept {
+  return {a.w + b.w, a.x + b.x, a.y + b.y, a.z + b.z};
+}
+[[gnu::always_inline]] inline Q operator-(const Q& a, const Q& b) noexcept {
+  return {a.w - b.w, a.x - b.x, a.y - b.y, a.z - b.z};
+}
+[[gnu::always_inline]] inline Q operator*(Pair k, const Q& a) noexcept { return {k * a.w, k * a.x, k * a.y, k * a.z}; }
+[[gnu::always_inline]] inline Pair dot(const Q& a, const Q& b) noexcept {
+  return a.w * b.w + a.x * b.x + a.y * b.y + a.z * b.z;
+}
+struct QJ {
+  Q v, d, dd;
+};
+[[gnu::always_inline]] inline QJ scale(J k, const QJ& a) noexcept {
+  return {k.v * a.v, k.d * a.v + k.v * a.d, k.dd * a.v + (2.0 * k.d) * a.d + k.v * a.dd};
+}
+[[gnu::always_inline]] inline Q lanes(const Quat& a, const Quat& b) noexcept {
+  return {simd::pair(a.w, b.w), simd::pair(a.x, b.x), simd::pair(a.y, b.y), simd::pair(a.z, b.z)};
+}
+[[gnu::always_inline]] inline Quat lane(const Q& q, int i) noexcept { return {q.w[i], q.x[i], q.y[i], q.z[i]}; }
+
+// kernel::sin_cos_small in both lanes (its operations lane by lane: the same bits).
+inline constexpr auto kSinPair = kernel::detail::broadcast_all(kernel::detail::kSin);
+inline constexpr auto kCosPair = kernel::detail::broadcast_all(kernel::detail::kCos);
+[[gnu::always_inline]] inline void sin_cos_small(Pair x, Pair& sn, Pair& cs) noexcept {
+  const Pair x2 = x * x;
+  sn = x + (x * x2) * kernel::detail::estrin_tail(kSinPair, x2);
+  cs = 1.0 + x2 * kernel::detail::estrin_tail(kCosPair, x2);
+}
+
+// slerp_jet's large-angle branch in both lanes, lane by lane the same operations in the same order
+// (so the same bits; false when a lane needs the small-angle branch: the caller then evaluates
+// both points one by one).
+[[gnu::always_inline]] inline bool slerp_jet(const QJ& a, QJ b, Pair u, QJ& out) noexcept {
+  const simd::Mask flip = simd::less(dot(a.v, b.v), simd::broadcast(0.0));
+  for (Q* q : {&b.v, &b.d, &b.dd}) {
+    q->w = simd::negate_where(flip, q->w);
+    q->x = simd::negate_where(flip, q->x);
+    q->y = simd::negate_where(flip, q->y);
+    q->z = simd::negate_where(flip, q->z);
+  }
+  const Q dv = b.v - a.v, dd = b.d - a.d, ddd = b.dd - a.dd;
+  const J e{dot(dv, dv), 2.0 * dot(dv, dd), 2.0 * (dot(dd, dd) + dot(dv, ddd))};
+  if (!simd::all(simd::less_equal(simd::broadcast(1e-8), e.v))) return false;
+  const Pair x = simd::sqrt(e.v), rx = 1.0 / x;
+  const Pair h = simd::sqrt(1.0 - 0.25 * e.v), rh = 1.0 / h;
+  const Pair x1 = 0.5 * e.d * rx;
+  const Pair x2 = (0.5 * e.dd - x1 * x1) * rx;
+  const J theta = chain(2.0 * kernel::atan_ratio(0.5 * x, h), rh, 0.25 * x * rh * rh * rh, J{x, x1, x2});
+  const J ut = J{u, simd::broadcast(1.0), simd::broadcast(0.0)} * theta;
+  Pair sut, cut;
+  sin_cos_small(ut.v, sut, cut);
+  const Pair st = x * h, ct = 1.0 - 0.5 * e.v;
+  const J w1 = quotient(chain(sut, cut, -sut, ut), chain(st, ct, -st, theta), rx * rh);
+  const J w0 = chain(cut, -sut, -cut, ut) - J{ct, -0.5 * e.d, -0.5 * e.dd} * w1;
+  const QJ p = scale(w0, a), q = scale(w1, b);
+  out = {p.v + q.v, p.d + q.d, p.dd + q.dd};
+  return true;
+}
+}  // namespace pairs
+
 }  // namespace
 
 Polygon polygon(const Eigen::Quaterniond& p0, const Eigen::Quaterniond& p1, const Eigen::Quaterniond& p2,
@@ -185,6 +272,35 @@ PointJet decasteljau_jet(const Polygon& s, double u) noexcept {
     q.d = 3.0 * (q.v * Quat{0.0, v.x(), v.y(), v.z()});
   }
   return {to_eigen(q.v), to_eigen(q.d), to_eigen(q.dd)};
+}
+
+void decasteljau_jet2(const Polygon& s, double u0, double u1, PointJet& a, PointJet& b) noexcept {
+  pairs::QJ r[3];
+  for (int i = 0; i < 3; ++i) {
+    const Quat v0 = chord(to_quat(s.p[i]), s.v[i], s.angle[i], u0);
+    const Quat v1 = chord(to_quat(s.p[i]), s.v[i], s.angle[i], u1);
+    const Quat vq{0.0, s.v[i].x(), s.v[i].y(), s.v[i].z()};
+    const double k = -(s.angle[i] * s.angle[i]);
+    r[i] = {pairs::lanes(v0, v1), pairs::lanes(v0 * vq, v1 * vq), pairs::lanes(k * v0, k * v1)};
+  }
+  const simd::Pair u = simd::pair(u0, u1);
+  pairs::QJ s0, s1, q;
+  if (!pairs::slerp_jet(r[0], r[1], u, s0) || !pairs::slerp_jet(r[1], r[2], u, s1) || !pairs::slerp_jet(s0, s1, u, q)) {
+    a = decasteljau_jet(s, u0);
+    b = decasteljau_jet(s, u1);
+    return;
+  }
+  PointJet* out[2] = {&a, &b};
+  const double us[2] = {u0, u1};
+  for (int i = 0; i < 2; ++i) {
+    const Quat v = pairs::lane(q.v, i);
+    Quat d = pairs::lane(q.d, i);
+    if (us[i] == 0.0 || us[i] == 1.0) {  // the end chord's tangent (as decasteljau_jet)
+      const Eigen::Vector3d& c = s.v[us[i] == 0.0 ? 0 : 2];
+      d = 3.0 * (v * Quat{0.0, c.x(), c.y(), c.z()});
+    }
+    *out[i] = {to_eigen(v), to_eigen(d), to_eigen(pairs::lane(q.dd, i))};
+  }
 }
 
 }  // namespace rotrax::bezier

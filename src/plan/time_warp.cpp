@@ -166,12 +166,20 @@ std::optional<TimeMap> plan_time_map(const Trajectory& g, double w, double a, do
   wp.q.resize(m);
   for (std::size_t n = 0; n < wp.segments; ++n) {
     wp.h[n] = g.nominal_duration(n);
-    for (std::size_t j = 0; j <= k; ++j) {
-      const State s = g.geometry_state(n, j == k ? 1.0 : static_cast<double>(j) * wp.d);
+    const auto at = [&](std::size_t j) { return j == k ? 1.0 : static_cast<double>(j) * wp.d; };
+    const auto put = [&](std::size_t j, const State& s) {
       wp.om[n * (k + 1) + j] = s.omega;
       wp.al[n * (k + 1) + j] = s.alpha;
       wp.omn[n * (k + 1) + j] = s.omega.norm();
+    };
+    std::size_t p = 0;
+    for (; p + 1 <= k; p += 2) {  // two grid points at a time
+      State s0, s1;
+      g.geometry_states(n, at(p), at(p + 1), s0, s1);
+      put(p, s0);
+      put(p + 1, s1);
     }
+    if (p == k) put(k, g.geometry_state(n, 1.0));
     if (!enclose(g, n, std::min(k, kGroups0), wp)) return std::nullopt;
     velocity_bounds(wp, n);
     for (std::size_t j = 0; j < k; ++j) cones(wp, n * k + j);

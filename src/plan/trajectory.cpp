@@ -260,6 +260,28 @@ Eigen::Quaterniond Trajectory::orientation(double t) const noexcept {
   return Eigen::Quaterniond(sign_[n] * segment_orientation(n, u).coeffs());
 }
 
+void Trajectory::geometry_states(std::size_t n, double u0, double u1, State& a, State& b) const noexcept {
+  if (method_ != Method::bezier || !warp_.empty()) {
+    a = eval(n, u0, Frame::world);
+    b = eval(n, u1, Frame::world);
+    return;
+  }
+  bezier::PointJet j[2];
+  bezier::decasteljau_jet2(seg_[n], u0, u1, j[0], j[1]);
+  const double h = nominal_duration(n), sg = sign_[n];
+  State* out[2] = {&a, &b};
+  for (int i = 0; i < 2; ++i) {  // as eval's
+    const Quat q{j[i].q.w(), j[i].q.x(), j[i].q.y(), j[i].q.z()};
+    const Quat dq{j[i].dq.w(), j[i].dq.x(), j[i].dq.y(), j[i].dq.z()};
+    const Quat ddq{j[i].ddq.w(), j[i].ddq.x(), j[i].ddq.y(), j[i].ddq.z()};
+    State& st = *out[i];
+    st = State{};
+    st.q = to_eigen(sg * q);
+    st.omega = (2.0 / h) * vec_times_conj(dq, q, Frame::world);
+    st.alpha = (2.0 / (h * h)) * vec_times_conj(ddq, q, Frame::world);
+  }
+}
+
 State Trajectory::eval(std::size_t n, double u, Frame frame) const noexcept {
   if (method_ == Method::c2) {
     // Inline (c2_eval.hpp); the segment is in world axes, so the world frame needs no rotation.

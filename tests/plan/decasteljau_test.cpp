@@ -96,6 +96,28 @@ TEST(DeCasteljau, jet_is_the_point_and_its_derivatives) {
   }
 }
 
+// The paired evaluation (two parameters in the two lanes) against the one-point jet: the same bits,
+// the ends' tangents and the small-angle fallback included.
+TEST(DeCasteljau, paired_jet_is_the_one_point_jet) {
+  test::Random rng;
+  const std::size_t n = test::Random::count(5000);
+  for (std::size_t k = 0; k < n; ++k) {
+    const bezier::Polygon s = random_polygon(rng);
+    const double us[][2] = {{0.0, 1.0 / 64.0}, {rng.uniform(0.0, 1.0), rng.uniform(0.0, 1.0)}, {63.0 / 64.0, 1.0}};
+    for (const auto& u : us) {
+      bezier::PointJet a, b;
+      bezier::decasteljau_jet2(s, u[0], u[1], a, b);
+      for (int i = 0; i < 2; ++i) {
+        const bezier::PointJet want = bezier::decasteljau_jet(s, u[i]);
+        const bezier::PointJet& got = i == 0 ? a : b;
+        ASSERT_EQ(got.q.coeffs(), want.q.coeffs()) << "seed " << rng.seed() << " polygon " << k << " u " << u[i];
+        ASSERT_EQ(got.dq.coeffs(), want.dq.coeffs()) << "seed " << rng.seed() << " polygon " << k << " u " << u[i];
+        ASSERT_EQ(got.ddq.coeffs(), want.ddq.coeffs()) << "seed " << rng.seed() << " polygon " << k << " u " << u[i];
+      }
+    }
+  }
+}
+
 TEST(DeCasteljau, geodesic_is_eigen_slerp_of_the_chord) {
   test::Random rng;
   for (int k = 0; k < 1000; ++k) {

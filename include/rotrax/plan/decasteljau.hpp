@@ -53,5 +53,10 @@ struct PointJet {
   Eigen::Quaterniond q, dq, ddq;  // q(u), dq/du, d2q/du2 (the last two are not unit)
 };
 [[nodiscard]] PointJet decasteljau_jet(const Polygon& s, double u) noexcept;
+// decasteljau_jet at u0 and u1 at once: the same three levels with the two points in the two lanes
+// of a simd::Pair, lane by lane the same operations in the same order as decasteljau_jet (the same
+// bits: tests/plan/decasteljau_test.cpp); where a slerp needs the small-angle branch in either
+// lane, decasteljau_jet for both. For the time warp's grid points.
+void decasteljau_jet2(const Polygon& s, double u0, double u1, PointJet& a, PointJet& b) noexcept;
 
 }  // namespace rotrax::bezier

@@ -93,6 +93,8 @@ class Trajectory {
   // The geometry at its nominal parameter u in [0, 1] of segment n: derivatives per nominal second
   // (for an unwarped trajectory the same as segment_state). The certified peaks enclose this.
   [[nodiscard]] State geometry_state(std::size_t n, double u) const noexcept { return eval(n, u, Frame::world); }
+  // geometry_state at u0 and u1 at once (bezier: both points in one paired De Casteljau, decasteljau.hpp).
+  void geometry_states(std::size_t n, double u0, double u1, State& a, State& b) const noexcept;
   [[nodiscard]] Method method() const noexcept { return method_; }
   [[nodiscard]] Ends ends() const noexcept { return ends_; }
   // True for the point-to-point slerp constructor (rest at every waypoint, trapezoidal speed).
