@@ -13,7 +13,7 @@
 // velocity certificate failed), and at both ends of every interval the exact second-order cone
 // |alpha_g,e x_e + omega_g,e k| <= c_i: for a fixed x_l a quadratic inequality in x_r (an interval,
 // closed form); the backward step's largest x_l is a cone's tangent or the cones' crossing.
-// c_i starts 0.5 % below the limit a and only goes down.
+// c_i starts 1 % below the limit a and only goes down.
 // Certificate per interval (with the rates and d2tau/dt2 exactly as warp_at evaluates them): the
 // linear interpolant L of g between its end values has |L| <= max(|g_l|, |g_r|) (a norm is convex),
 // and per component the interpolation error is (u - u_l)(u_r - u)/2 g_c''(xi) (Peano kernel), so
@@ -56,8 +56,9 @@ constexpr double kAim = 1.0 - 1e-10;  // the passes aim this far below the limit
 constexpr double kSlack = 1e-11;      // certified within limit * (1 + kSlack) (the contract: 1e-9)
 constexpr std::size_t kGroups0 = 4;   // enclosures per segment to start with
 constexpr int kRounds = 12;
-// The cones start this far below the limit, room for most intervals' remainders (fewer rounds).
-constexpr double kStart = 0.995;
+// The cones start this far below the limit, room for most intervals' remainders (fewer rounds;
+// 0.995 took about 15 % longer to plan on the bench's walk for 0.2 % shorter plans).
+constexpr double kStart = 0.99;
 constexpr double kRefine = 0.05;  // a remainder above this fraction of a: finer enclosures there
 
 struct Warp {
