@@ -13,7 +13,7 @@
 // velocity certificate failed), and at both ends of every interval the exact second-order cone
 // |alpha_g,e x_e + omega_g,e k| <= c_i: for a fixed x_l a quadratic inequality in x_r (an interval,
 // closed form); the backward step's largest x_l is a cone's tangent or the cones' crossing.
-// c_i starts 0.5 % below the limit a and only goes down.
+// c_i starts 1 % below the limit a and only goes down.
 // Certificate per interval (with the rates and d2tau/dt2 exactly as warp_at evaluates them): the
 // linear interpolant L of g between its end values has |L| <= max(|g_l|, |g_r|) (a norm is convex),
 // and per component the interpolation error is (u - u_l)(u_r - u)/2 g_c''(xi) (Peano kernel), so
@@ -56,8 +56,9 @@ constexpr double kAim = 1.0 - 1e-10;  // the passes aim this far below the limit
 constexpr double kSlack = 1e-11;      // certified within limit * (1 + kSlack) (the contract: 1e-9)
 constexpr std::size_t kGroups0 = 4;   // enclosures per segment to start with
 constexpr int kRounds = 12;
-// The cones start this far below the limit, room for most intervals' remainders (fewer rounds).
-constexpr double kStart = 0.995;
+// The cones start this far below the limit, room for most intervals' remainders (fewer rounds;
+// 0.995 took about 15 % longer to plan on the bench's walk for 0.2 % shorter plans).
+constexpr double kStart = 0.99;
 constexpr double kRefine = 0.05;  // a remainder above this fraction of a: finer enclosures there
 
 struct Warp {
@@ -166,12 +167,20 @@ std::optional<TimeMap> plan_time_map(const Trajectory& g, double w, double a, do
   wp.q.resize(m);
   for (std::size_t n = 0; n < wp.segments; ++n) {
     wp.h[n] = g.nominal_duration(n);
-    for (std::size_t j = 0; j <= k; ++j) {
-      const State s = g.geometry_state(n, j == k ? 1.0 : static_cast<double>(j) * wp.d);
+    const auto at = [&](std::size_t j) { return j == k ? 1.0 : static_cast<double>(j) * wp.d; };
+    const auto put = [&](std::size_t j, const State& s) {
       wp.om[n * (k + 1) + j] = s.omega;
       wp.al[n * (k + 1) + j] = s.alpha;
       wp.omn[n * (k + 1) + j] = s.omega.norm();
+    };
+    std::size_t p = 0;
+    for (; p + 1 <= k; p += 2) {  // two grid points at a time
+      State s0, s1;
+      g.geometry_states(n, at(p), at(p + 1), s0, s1);
+      put(p, s0);
+      put(p + 1, s1);
     }
+    if (p == k) put(k, g.geometry_state(n, 1.0));
     if (!enclose(g, n, std::min(k, kGroups0), wp)) return std::nullopt;
     velocity_bounds(wp, n);
     for (std::size_t j = 0; j < k; ++j) cones(wp, n * k + j);
