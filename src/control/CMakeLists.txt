@@ -6,4 +6,5 @@ target_sources(rotrax_core PRIVATE  # runtime: clock, loop, statistics, log ring
 target_sources(rotrax_core PRIVATE  # planner: fixed-rate sampler, mount joint mapping
   ${CMAKE_CURRENT_SOURCE_DIR}/sampler.cpp ${CMAKE_CURRENT_SOURCE_DIR}/sampler_source.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/sampler_brake.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/sampler_jerk_stop.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/joint_mapping.cpp)

@@ -261,10 +261,44 @@ ScaleBounds scale_bounds(const SetpointSource& source, double tau0, double s_fro
   // still within the bounds only if they have room for it.
   const double w = std::max(p.omega, 1e-12);
   const double jp = std::isfinite(p.jerk) ? p.jerk : 0.0;
-  const double ds = std::max(b.d_max, std::abs(ds_from));
-  const bool in_alpha = braked || phased || p.alpha * s_hi * s_hi + w * ds <= max_acceleration * kCheckMargin;
-  const bool in_jerk = !(max_jerk > 0.0) || phased ||
-                       jp * s_hi * s_hi * s_hi + 3.0 * p.alpha * s_hi * ds + w * b.j_max <= max_jerk * kCheckMargin;
+  const auto in_bounds = [&](const ScaleBounds& x, bool own_proof) {
+    const double ds = std::max(x.d_max, std::abs(ds_from));
+    const bool in_alpha = braked || own_proof || p.alpha * s_hi * s_hi + w * ds <= max_acceleration * kCheckMargin;
+    const bool in_jerk = !(max_jerk > 0.0) || own_proof ||
+                         jp * s_hi * s_hi * s_hi + 3.0 * p.alpha * s_hi * ds + w * x.j_max <= max_jerk * kCheckMargin;
+    return in_alpha && in_jerk;
+  };
+  // A stop from rest in s' with a jerk limit planned and certified by the source with the
+  // directions of the path's own omega, alpha and jerk (SetpointSource::jerk_stop): taken when it
+  // ends sooner than the stop above (or that one is not certified). Its proof covers every
+  // instant of it on its own (no stretch of peaks needed): s' <= 0 throughout, so s stays within
+  // [0, s_from] and |omega| within the path's own.
+  bool jerked = false;
+  if (max_jerk > 0.0 && s_to == 0.0 && ds_from == 0.0 && s_from > 0.0 && !path_may_change && certified_source) {
+    const bool now_certified = (covered || braked) && !b.saturated && in_bounds(b, phased) && trough >= -1e-12;
+    const double now_t = profile_of(b, s_from, 0.0, 0.0).duration();
+    ProfilePieces pieces;
+    if (source.jerk_stop(tau0, s_from, kCertifiedMargin * max_acceleration, kCertifiedMargin * max_jerk,
+                         now_certified ? now_t : 1.0, pieces)) {
+      const ScaleProfile stop(s_from, 0.0, pieces, 0.0);
+      if (!now_certified || stop.duration() < now_t) {
+        double j_top = 0.0, d_top = 0.0, ds = 0.0;  // the largest |s''| and |s'| (s' is linear in each piece)
+        for (int k = 0; k < pieces.count; ++k) {
+          j_top = std::max(j_top, std::abs(pieces.dds[k]));
+          ds += pieces.dds[k] * pieces.duration[k];
+          d_top = std::max(d_top, std::abs(ds));
+        }
+        b.brake = BrakeSchedule{};
+        b.pieces = pieces;
+        b.d_max = d_top;
+        b.j_max = j_top;
+        b.saturated = false;
+        trough = stop.trough();
+        jerked = true;
+      }
+    }
+  }
+  const bool in_limits = in_bounds(b, phased || jerked);
   // s above 1 (a change that overshoots) raises |omega| = |omega_p| s above the path's own.
   // A change that stays at or below the larger of its two speeds and 1 adds nothing to a path
   // planned within the limit (its own |omega_p| s is the plan's, or the run's --speed).
@@ -274,7 +308,7 @@ ScaleBounds scale_bounds(const SetpointSource& source, double tau0, double s_fro
       !(max_velocity > 0.0) || (path_may_change ? p.omega * s_hi <= max_velocity * (1.0 + 1e-9)
                                                 : s_hi <= std::max({1.0, s_from, s_to}) * (1.0 + 1e-12) ||
                                                       p.omega * s_hi <= max_velocity * kCheckMargin);
-  b.certified = certified_source && (covered || braked) && !b.saturated && in_alpha && in_jerk && in_velocity &&
+  b.certified = certified_source && (covered || braked || jerked) && !b.saturated && in_limits && in_velocity &&
                 trough >= -1e-12 && !(ds_from < 0.0 && s_from <= 0.0);
   return b;
 }

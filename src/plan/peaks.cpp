@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "interval_jet.hpp"
+#include "rotrax/plan/c2_jerk_enclosure.hpp"
 #include "rotrax/plan/trajectory.hpp"
 #include "warp_detail.hpp"
 
@@ -204,7 +205,9 @@ bool finite(const IVec3& v) noexcept {
   return true;
 }
 
-// c2 jerk on [u0, u1] of segment n: jerk = d alpha/dt = (2/h^3) vec(q''' q^* + q'' q'^*) (world
+}  // namespace
+
+// c2 jerk on [u0, u1] of segment n (declared in rotrax/plan/c2_jerk_enclosure.hpp): jerk = d alpha/dt = (2/h^3) vec(q''' q^* + q'' q'^*) (world
 // frame, ' = d/du), d jerk/du = (2/h^3) vec(q'''' q^* + 2 q''' q'^* + q'' q''^*), and
 // vec(q'' q''^*) = 0 (q'' q''^* = |q''|^2 is real): fourth-order jets.
 NormEnclosure enclose_c2_jerk(const Trajectory& tr, std::size_t n, double u0, double u1) noexcept {
@@ -218,8 +221,6 @@ NormEnclosure enclose_c2_jerk(const Trajectory& tr, std::size_t n, double u0, do
   out.ok = ok && finite(out.v) && finite(out.dv);
   return out;
 }
-
-}  // namespace
 
 SegmentEnclosure enclose_segment(const Trajectory& tr, std::size_t n, double u0, double u1) noexcept {
   SegmentEnclosure out;

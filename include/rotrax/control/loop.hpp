@@ -93,6 +93,17 @@ class SetpointSource {
     (void)tau0, (void)t1, (void)s0, (void)a_max, (void)d_lo, (void)d_cap, (void)d;
     return false;
   }
+  // A stop with a jerk limit from rate s0 > 0 at rest in s' (s' = 0) at plan time tau0 to rest:
+  // pieces of constant s'' (ProfilePieces, from (s0, 0)) such that |alpha| <= a_max and
+  // |jerk| <= j_max at every instant of the stop, s' <= 0 throughout and s = s' = 0 at its end,
+  // certified with the directions of the path's own omega, alpha and jerk (not only their norms),
+  // and taking less than t_max [s]; written to out. false: the source cannot say (the caller keeps
+  // its other stops). On the loop's thread when a stop starts: bounded work, no allocation, no lock.
+  [[nodiscard]] virtual bool jerk_stop(double tau0, double s0, double a_max, double j_max, double t_max,
+                                       ProfilePieces& out) const noexcept {
+    (void)tau0, (void)s0, (void)a_max, (void)j_max, (void)t_max, (void)out;
+    return false;
+  }
   // Bounds of every path the source may replace its path ahead with while a speed change runs
   // (a followed stream takes targets then); false: it keeps its path.
   [[nodiscard]] virtual bool replan_envelope(RateBounds& out) const noexcept {

@@ -35,6 +35,9 @@ class SamplerSource final : public SetpointSource {
                                     BrakeSchedule& out) const noexcept override;
   [[nodiscard]] bool brake_box(double tau0, double t1, double s0, double a_max, double d_lo, double d_cap,
                                double& d) const noexcept override;
+  // c2 on given times (sampler_jerk_stop.cpp); other methods: false.
+  [[nodiscard]] bool jerk_stop(double tau0, double s0, double a_max, double j_max, double t_max,
+                               ProfilePieces& out) const noexcept override;
   [[nodiscard]] const Sampler& sampler() const noexcept { return sampler_; }
   // Segment n's own bounds (n < the trajectory's segment count), over the whole segment.
   [[nodiscard]] const RateBounds& segment_bound(std::size_t n) const noexcept { return tree_[leaves_ + n]; }

@@ -49,10 +49,10 @@ struct BrakeSchedule {
   double rate[kMaxPhases] = {};  // [1/s]
 };
 
-// Pieces of constant s'' (a stop with a jerk limit, phased_jerk_stop): dds[i] [1/s^2] for
-// duration[i] [s], in order.
+// Pieces of constant s'' (a stop with a jerk limit: phased_jerk_stop, SetpointSource::jerk_stop):
+// dds[i] [1/s^2] for duration[i] [s], in order.
 struct ProfilePieces {
-  static constexpr int kMax = BrakeSchedule::kMaxPhases;
+  static constexpr int kMax = 32;
   int count = 0;  // 0: none
   double dds[kMax] = {};
   double duration[kMax] = {};
@@ -94,7 +94,8 @@ class ScaleProfile {
   [[nodiscard]] double covered() const noexcept { return phase_[count_].integral; }
 
  private:
-  static constexpr int kMaxPieces = BrakeSchedule::kMaxPhases;  // >= 3
+  static constexpr int kMaxPieces = ProfilePieces::kMax;  // >= 3
+  static_assert(kMaxPieces >= BrakeSchedule::kMaxPhases);
   [[nodiscard]] double extreme(double sign) const noexcept;
   struct Start {
     double s, ds, integral;
