@@ -69,6 +69,7 @@ constexpr int kSub = 12;        // intervals of loop time per piece of the profi
 constexpr int kRounds = 12;     // candidates per stop
 constexpr int kDownSteps = 8;   // pieces of the ramp down (about)
 constexpr int kHoldSteps = 12;  // pieces of the hold (about)
+constexpr int kUp = 4;          // pieces of the rise
 
 struct Piece {
   Eigen::Vector3d w, a, j;  // omega_p, alpha_p, jerk_p at m
@@ -228,30 +229,31 @@ double alpha_floor(const Local& l, const Motion& m, double lim) noexcept {
   return within(l.a * (m.s * m.s), l.w, lim).lo;
 }
 
-// The first t in [0, h] where d(t)^2 >= 2 c_up s(t) (the landing's c reaches c_up) for the piece
-// (c, h) from m; h itself when never; 0 when already.
-double landing_time(const Motion& m, double c, double h, double c_up) noexcept {
-  const double q0 = m.d * m.d - 2.0 * c_up * m.s;
-  if (q0 >= 0.0) return 0.0;
-  const double qa = c * c - c_up * c, qb = 2.0 * m.d * c - 2.0 * c_up * m.d;
-  // q(t) = qa t^2 + qb t + q0, q0 < 0: its first positive root, if any in (0, h].
-  const auto q = [&](double t) { return (qa * t + qb) * t + q0; };
-  if (q(h) < 0.0) {
-    // No sign change at the ends; a double root inside needs qa < 0 and a vertex in (0, h).
-    if (!(qa < 0.0)) return h;
-    const double tv = -qb / (2.0 * qa);
-    if (!(tv > 0.0 && tv < h && q(tv) >= 0.0)) return h;
-    h = tv;
+// The rise of s' from d < 0 to rest in n pieces of equal steps of s', each at the jerk's room for
+// c (the smaller of the rooms at its two ends, with the path's values l): the s it takes (the
+// least that rise can land from), and the pieces' c in order (rooms[0] first). Planned back from
+// rest, where the room is that of s = s' = 0; each piece's start (s, s') follows from its c, so
+// its room is found in two rounds.
+double rise(const Local& l, double tau, double d, int n, double j_lim, double* rooms) noexcept {
+  const double step = -d / n;
+  double s = 0.0;
+  for (int k = n - 1; k >= 0; --k) {
+    const double d_end = -(n - 1 - k) * step, d_start = d_end - step;
+    const double r_end = jerk_room(l, Motion{tau, s, d_end}, j_lim).hi;
+    double r = r_end, s_start = s;
+    for (int it = 0; it < 2 && r > 0.0; ++it) {
+      s_start = s + (d_start * d_start - d_end * d_end) / (2.0 * r);
+      r = std::min(r_end, jerk_room(l, Motion{tau, s_start, d_start}, j_lim).hi);
+    }
+    if (!(r > 0.0)) return 1e300;
+    s += (d_start * d_start - d_end * d_end) / (2.0 * r);
+    rooms[k] = r;
   }
-  double lo = 0.0, hi = h;
-  for (int it = 0; it < 60 && hi - lo > 1e-12 * h; ++it) {
-    const double mid = 0.5 * (lo + hi);
-    (q(mid) >= 0.0 ? hi : lo) = mid;
-  }
-  return hi;
+  return s;
 }
 
-// The plan of the module comment within kappa x the limits; false: no landing within the pieces.
+// The plan of the module comment within the limits a_lim, j_lim (kappa x the limits); false: no
+// landing within the pieces.
 bool generate(const Path& path, double tau0, double s0, double a_lim, double j_lim, double t_guess,
               ProfilePieces& out) noexcept {
   out.count = 0;
@@ -259,11 +261,18 @@ bool generate(const Path& path, double tau0, double s0, double a_lim, double j_l
   Motion m{tau0, s0, 0.0};
   bool hold = false;
   const double h_down = t_guess / kDownSteps, h_hold = t_guess / kHoldSteps;
-  while (out.count < ProfilePieces::kMax - 1) {
+  double rooms[kUp];
+  // true when the rise from the state m must start: the s it needs is at least the s left.
+  const auto must_rise = [&](const Motion& x, const Local& l) {
+    return x.d < 0.0 && rise(l, x.tau, x.d, kUp, j_lim, rooms) >= x.s;
+  };
+  while (out.count < ProfilePieces::kMax - kUp) {
     const Local l = local_at(path, m.tau, hint);
+    if (m.d < 0.0 && must_rise(m, l)) break;
     const Range room = jerk_room(l, m, j_lim);
     const double floor = alpha_floor(l, m, a_lim);
     double c = 0.0, h = 0.0;
+    bool to_hold = false;
     if (!hold) {
       c = std::min(room.lo, 0.0);
       h = h_down;
@@ -275,10 +284,10 @@ bool generate(const Path& path, double tau0, double s0, double a_lim, double j_l
       if (!(c < 0.0)) c = -1e-9;
       if (m.d + c * h <= floor) {
         h = std::max((floor - m.d) / c, 0.0);
-        hold = true;
+        to_hold = true;
       }
     } else {
-      const double left = ProfilePieces::kMax - 1 - out.count;
+      const double left = ProfilePieces::kMax - kUp - out.count;
       h = std::max(h_hold, m.s / std::max(std::abs(m.d), 1e-300) / left);
       double target = floor;
       for (int it = 0; it < 2; ++it) {
@@ -290,22 +299,46 @@ bool generate(const Path& path, double tau0, double s0, double a_lim, double j_l
       c = std::clamp((target - m.d) / h, room.lo, room.hi);
       if (m.d + c * h > 0.0) c = -m.d / h;  // s' stays <= 0
     }
-    const double c_up = room.hi;
-    const double t_land = c_up > 0.0 ? landing_time(m, c, h, c_up) : h;
-    const bool land = t_land < h || out.count == ProfilePieces::kMax - 2;
-    h = std::min(h, t_land);
+    // The rise starts within this piece: where it must (bisection on the piece's time).
+    std::size_t hint_e = hint;
+    const Motion e = advance(m, c, h);
+    bool rising = false;
+    if (h > 0.0 && must_rise(e, local_at(path, e.tau, hint_e))) {
+      double lo = 0.0, hi = h;
+      for (int it = 0; it < 40 && hi - lo > 1e-9 * h; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        (must_rise(advance(m, c, mid), l) ? hi : lo) = mid;
+      }
+      h = hi;
+      rising = true;
+    }
     if (h > 0.0) {
       out.dds[out.count] = c;
       out.duration[out.count] = h;
       ++out.count;
       m = advance(m, c, h);
     }
-    if (land || m.s <= 0.0) break;
+    hold = hold || to_hold;
+    if (rising || !(m.s > 0.0)) break;
   }
-  if (!(m.s > 0.0) || !(m.d < 0.0) || !std::isfinite(m.s) || !std::isfinite(m.d)) return false;
-  out.dds[out.count] = m.d * m.d / (2.0 * m.s);
-  out.duration[out.count] = -2.0 * m.s / m.d;
-  ++out.count;
+  // The rise: kUp pieces of equal steps of s', each planned again from the state it starts at
+  // (its c scaled so that the rise lands at rest from the s left); the last lands exactly.
+  for (int k = 0; k < kUp; ++k) {
+    if (!(m.s > 0.0) || !(m.d < 0.0) || !std::isfinite(m.s) || !std::isfinite(m.d)) return false;
+    const int n = kUp - k;
+    double c = m.d * m.d / (2.0 * m.s), h = -2.0 * m.s / m.d;
+    if (n > 1) {
+      const Local l = local_at(path, m.tau, hint);
+      const double need = rise(l, m.tau, m.d, n, j_lim, rooms);
+      if (!(need < 1e300)) return false;
+      c = rooms[0] * need / m.s;
+      h = -m.d / n / c;
+    }
+    out.dds[out.count] = c;
+    out.duration[out.count] = h;
+    ++out.count;
+    m = advance(m, c, h);
+  }
   return true;
 }
 
