@@ -70,6 +70,7 @@ constexpr int kRounds = 12;     // candidates per stop
 constexpr int kDownSteps = 8;   // pieces of the ramp down (about)
 constexpr int kHoldSteps = 12;  // pieces of the hold (about)
 constexpr int kUp = 4;          // pieces of the rise
+constexpr int kRiseRounds = 6;  // rounds of each rise piece's room
 
 struct Piece {
   Eigen::Vector3d w, a, j;  // omega_p, alpha_p, jerk_p at m
@@ -240,10 +241,10 @@ double rise(const Local& l, double tau, double d, int n, double j_lim, double* r
   for (int k = n - 1; k >= 0; --k) {
     const double d_end = -(n - 1 - k) * step, d_start = d_end - step;
     const double r_end = jerk_room(l, Motion{tau, s, d_end}, j_lim).hi;
-    double r = r_end, s_start = s;
-    for (int it = 0; it < 2 && r > 0.0; ++it) {
-      s_start = s + (d_start * d_start - d_end * d_end) / (2.0 * r);
-      r = std::min(r_end, jerk_room(l, Motion{tau, s_start, d_start}, j_lim).hi);
+    double r = r_end;
+    for (int it = 0; it < kRiseRounds && r > 0.0; ++it) {
+      const double s_start = s + (d_start * d_start - d_end * d_end) / (2.0 * r);
+      r = 0.5 * (r + std::min(r_end, jerk_room(l, Motion{tau, s_start, d_start}, j_lim).hi));
     }
     if (!(r > 0.0)) return 1e300;
     s += (d_start * d_start - d_end * d_end) / (2.0 * r);
@@ -307,7 +308,9 @@ bool generate(const Path& path, double tau0, double s0, double a_lim, double j_l
       double lo = 0.0, hi = h;
       for (int it = 0; it < 40 && hi - lo > 1e-9 * h; ++it) {
         const double mid = 0.5 * (lo + hi);
-        (must_rise(advance(m, c, mid), l) ? hi : lo) = mid;
+        const Motion x = advance(m, c, mid);
+        std::size_t hint_x = hint;
+        (must_rise(x, local_at(path, x.tau, hint_x)) ? hi : lo) = mid;
       }
       h = hi;
       rising = true;
