@@ -71,6 +71,7 @@ constexpr int kDownSteps = 8;   // pieces of the ramp down (about)
 constexpr int kHoldSteps = 12;  // pieces of the hold (about)
 constexpr int kUp = 4;          // pieces of the rise
 constexpr int kRiseRounds = 6;  // rounds of each rise piece's room
+constexpr int kFind = 18;       // steps to find where the rise starts
 
 struct Piece {
   Eigen::Vector3d w, a, j;  // omega_p, alpha_p, jerk_p at m
@@ -263,13 +264,17 @@ bool generate(const Path& path, double tau0, double s0, double a_lim, double j_l
   bool hold = false;
   const double h_down = t_guess / kDownSteps, h_hold = t_guess / kHoldSteps;
   double rooms[kUp];
-  // true when the rise from the state m must start: the s it needs is at least the s left.
-  const auto must_rise = [&](const Motion& x, const Local& l) {
-    return x.d < 0.0 && rise(l, x.tau, x.d, kUp, j_lim, rooms) >= x.s;
+  // How late the rise from the state x would start: the s it needs less the s left (>= 0: it
+  // must start), with the path's values at x.
+  const auto late = [&](const Motion& x) {
+    std::size_t hint_x = hint;
+    return x.d < 0.0 ? std::min(rise(local_at(path, x.tau, hint_x), x.tau, x.d, kUp, j_lim, rooms), 1e300) - x.s : -x.s;
   };
+  double late_next = late(m);  // late() at the next piece's start
   while (out.count < ProfilePieces::kMax - kUp) {
     const Local l = local_at(path, m.tau, hint);
-    if (m.d < 0.0 && must_rise(m, l)) break;
+    const double late_m = late_next;
+    if (m.d < 0.0 && late_m >= 0.0) break;
     const Range room = jerk_room(l, m, j_lim);
     const double floor = alpha_floor(l, m, a_lim);
     double c = 0.0, h = 0.0;
@@ -300,20 +305,30 @@ bool generate(const Path& path, double tau0, double s0, double a_lim, double j_l
       c = std::clamp((target - m.d) / h, room.lo, room.hi);
       if (m.d + c * h > 0.0) c = -m.d / h;  // s' stays <= 0
     }
-    // The rise starts within this piece: where it must (bisection on the piece's time).
-    std::size_t hint_e = hint;
-    const Motion e = advance(m, c, h);
+    // The rise starts within this piece: where it must (false position, Illinois: kFind steps on
+    // the piece's time, the end kept where the rise is already due).
     bool rising = false;
-    if (h > 0.0 && must_rise(e, local_at(path, e.tau, hint_e))) {
-      double lo = 0.0, hi = h;
-      for (int it = 0; it < 40 && hi - lo > 1e-9 * h; ++it) {
-        const double mid = 0.5 * (lo + hi);
-        const Motion x = advance(m, c, mid);
-        std::size_t hint_x = hint;
-        (must_rise(x, local_at(path, x.tau, hint_x)) ? hi : lo) = mid;
+    if (h > 0.0) {
+      double late_hi = late(advance(m, c, h));
+      late_next = late_hi;
+      if (late_hi >= 0.0) {
+        double lo = 0.0, hi = h, late_lo = late_m;
+        for (int it = 0; it < kFind && hi - lo > 1e-9 * h; ++it) {
+          // Every third step, and where the rise has no room at all (late_hi near 1e300), bisection.
+          const bool halve = it % 3 == 2 || !(late_hi < 1e200);
+          const double x = halve ? 0.5 * (lo + hi)
+                                 : std::clamp(lo - late_lo * (hi - lo) / (late_hi - late_lo), lo + 1e-3 * (hi - lo),
+                                              hi - 1e-3 * (hi - lo));
+          const double late_x = late(advance(m, c, x));
+          if (late_x >= 0.0) {
+            hi = x, late_hi = late_x, late_lo *= 0.5;
+          } else {
+            lo = x, late_lo = late_x, late_hi *= 0.5;
+          }
+        }
+        h = hi;
+        rising = true;
       }
-      h = hi;
-      rising = true;
     }
     if (h > 0.0) {
       out.dds[out.count] = c;
@@ -379,7 +394,7 @@ bool SamplerSource::jerk_stop(double tau0, double s0, double a_max, double j_max
       }
     }
     if (excess > 1.0) fail = std::min(fail, kappa);
-    if (fail - pass < 1e-3) break;
+    if (fail - pass < 3e-3) break;
     if (pass == 0.0) {
       kappa = std::min(0.999 * kappa, kappa / std::pow(std::min(excess, 2.0), 1.5));
     } else {
