@@ -405,4 +405,21 @@ bool SamplerSource::jerk_stop(double tau0, double s0, double a_max, double j_max
   return found;
 }
 
+bool SamplerSource::jerk_stop_bounds(double tau0, double s0, const ProfilePieces& pieces, double& alpha,
+                                     double& jerk) const noexcept {
+  const Trajectory& tr = sampler_.trajectory();
+  if (tr.method() != Method::c2 || tr.warped() || tr.segment_count() == 0 || !(s0 > 0.0) || !std::isfinite(s0) ||
+      !(tau0 >= 0.0) || !(tau0 < tr.duration())) {
+    return false;
+  }
+  const ScaleProfile prof(s0, 0.0, pieces, 0.0);
+  const double t_end = std::min(tr.duration(), tau0 + prof.covered() + 2e-9 * (1.0 + tau0));
+  Path path;
+  if (!build_path(tr, &tree_[leaves_], tau0, t_end, path)) return false;
+  const Excess x = certify(path, prof, pieces, tau0, 1.0, 1.0);
+  alpha = x.alpha;
+  jerk = x.jerk;
+  return x.ok;
+}
+
 }  // namespace rotrax

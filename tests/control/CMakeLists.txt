@@ -15,3 +15,4 @@ rotrax_add_test(rotrax_control_loop_bounds_test SOURCES loop_bounds_test.cpp LIB
 rotrax_add_test(rotrax_control_path_speed_test SOURCES path_speed_test.cpp LIBS rotrax::sim)
 rotrax_add_test(rotrax_control_speed_bounds_test SOURCES speed_bounds_test.cpp)
 rotrax_add_test(rotrax_control_stop_time_test SOURCES stop_time_test.cpp)
+rotrax_add_test(rotrax_control_stop_jerk_test SOURCES stop_jerk_test.cpp)

@@ -38,6 +38,11 @@ class SamplerSource final : public SetpointSource {
   // c2 on given times (sampler_jerk_stop.cpp); other methods: false.
   [[nodiscard]] bool jerk_stop(double tau0, double s0, double a_max, double j_max, double t_max,
                                ProfilePieces& out) const noexcept override;
+  // jerk_stop's proof alone, for the tests: the certified bounds [rad/s^2], [rad/s^3] of |alpha|
+  // and |jerk| over every instant of the stop `pieces` from (s0, s' = 0) at plan time tau0; false
+  // where the proof does not apply (not c2, s' > 0 somewhere, past the plan's end).
+  [[nodiscard]] bool jerk_stop_bounds(double tau0, double s0, const ProfilePieces& pieces, double& alpha,
+                                      double& jerk) const noexcept;
   [[nodiscard]] const Sampler& sampler() const noexcept { return sampler_; }
   // Segment n's own bounds (n < the trajectory's segment count), over the whole segment.
   [[nodiscard]] const RateBounds& segment_bound(std::size_t n) const noexcept { return tree_[leaves_ + n]; }
