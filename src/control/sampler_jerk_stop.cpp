@@ -231,27 +231,43 @@ double alpha_floor(const Local& l, const Motion& m, double lim) noexcept {
   return within(l.a * (m.s * m.s), l.w, lim).lo;
 }
 
-// The rise of s' from d < 0 to rest in n pieces of equal steps of s', each at the jerk's room for
-// c (the smaller of the rooms at its two ends, with the path's values l): the s it takes (the
-// least that rise can land from), and the pieces' c in order (rooms[0] first). Planned back from
-// rest, where the room is that of s = s' = 0; each piece's start (s, s') follows from its c, so
-// its room is found in two rounds.
-double rise(const Local& l, double tau, double d, int n, double j_lim, double* rooms) noexcept {
-  const double step = -d / n;
+// The rise of s' from the state x (d = x.d < 0) to rest in n pieces of equal steps of s', each at
+// the jerk's room for c (the smaller of the rooms at its two ends, each with the path's values at
+// x and where the rise ends, l and l_end: the smaller of the two, |omega_p| may grow or shrink on
+// the way): the s it takes (the least that rise can land from), and the pieces' c in order
+// (rooms[0] first). Planned back from rest, where the room is that of s = s' = 0; a piece's start
+// (s, s') follows from its c, so its room is found in kRiseRounds damped rounds, except the first
+// piece's, which starts at x itself (where the rise is due, the s it takes is x.s).
+double rise(const Local& l, const Local& l_end, const Motion& x, int n, double j_lim, double* rooms) noexcept {
+  const double step = -x.d / n;
+  const auto room = [&](double s, double d) {
+    const Motion at{x.tau, s, d};
+    return std::min(jerk_room(l, at, j_lim).hi, jerk_room(l_end, at, j_lim).hi);
+  };
   double s = 0.0;
   for (int k = n - 1; k >= 0; --k) {
     const double d_end = -(n - 1 - k) * step, d_start = d_end - step;
-    const double r_end = jerk_room(l, Motion{tau, s, d_end}, j_lim).hi;
+    const double r_end = room(s, d_end);
     double r = r_end;
-    for (int it = 0; it < kRiseRounds && r > 0.0; ++it) {
-      const double s_start = s + (d_start * d_start - d_end * d_end) / (2.0 * r);
-      r = 0.5 * (r + std::min(r_end, jerk_room(l, Motion{tau, s_start, d_start}, j_lim).hi));
+    if (k == 0) {
+      r = std::min(r_end, jerk_room(l, x, j_lim).hi);
+    } else {
+      for (int it = 0; it < kRiseRounds && r > 0.0; ++it) {
+        const double s_start = s + (d_start * d_start - d_end * d_end) / (2.0 * r);
+        r = 0.5 * (r + std::min(r_end, room(s_start, d_start)));
+      }
     }
     if (!(r > 0.0)) return 1e300;
     s += (d_start * d_start - d_end * d_end) / (2.0 * r);
     rooms[k] = r;
   }
   return s;
+}
+
+// The path's values where a rise from x ends, about: a rise of one constant c from x covers
+// x.s^2 / |x.d| x 2/3 of plan time (s falls from x.s to 0 in 2 x.s / |x.d|, a third of it on average).
+Local rise_end(const Path& path, const Motion& x, std::size_t hint) noexcept {
+  return local_at(path, x.tau + 2.0 / 3.0 * x.s * x.s / std::max(-x.d, 1e-300), hint);
 }
 
 // The plan of the module comment within the limits a_lim, j_lim (kappa x the limits); false: no
@@ -268,7 +284,9 @@ bool generate(const Path& path, double tau0, double s0, double a_lim, double j_l
   // must start), with the path's values at x.
   const auto late = [&](const Motion& x) {
     std::size_t hint_x = hint;
-    return x.d < 0.0 ? std::min(rise(local_at(path, x.tau, hint_x), x.tau, x.d, kUp, j_lim, rooms), 1e300) - x.s : -x.s;
+    if (!(x.d < 0.0)) return -x.s;
+    const Local l = local_at(path, x.tau, hint_x);
+    return std::min(rise(l, rise_end(path, x, hint_x), x, kUp, j_lim, rooms), 1e300) - x.s;
   };
   double late_next = late(m);  // late() at the next piece's start
   while (out.count < ProfilePieces::kMax - kUp) {
@@ -347,7 +365,7 @@ bool generate(const Path& path, double tau0, double s0, double a_lim, double j_l
     double c = m.d * m.d / (2.0 * m.s), h = -2.0 * m.s / m.d;
     if (n > 1) {
       const Local l = local_at(path, m.tau, hint);
-      const double need = rise(l, m.tau, m.d, n, j_lim, rooms);
+      const double need = rise(l, rise_end(path, m, hint), m, n, j_lim, rooms);
       if (!(need < 1e300)) return false;
       c = rooms[0] * need / m.s;
       h = -m.d / n / c;
