@@ -1,12 +1,15 @@
 // Stops along a planned path (issue 14): how long they take against the minimal stopping time,
 // and that every one keeps |alpha| and |jerk| within the limits at every instant, on the path:
-// the braking in phases without a jerk limit (SamplerSource::brake_schedule) and the phased stop
-// with one (phased_jerk_stop, SamplerSource::brake_box).
+// the braking in phases without a jerk limit (SamplerSource::brake_schedule) and, with one, the
+// stop planned and certified with the directions of the path's own motion (SamplerSource::jerk_stop,
+// c2) or the phased stop on norm bounds (phased_jerk_stop, SamplerSource::brake_box).
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <vector>
 
 #include "../math/test_support.hpp"
@@ -60,7 +63,10 @@ TEST(ScaleBounds, a_stop_along_a_curved_planned_path_from_a_reduced_speed_is_nea
         if (v < 1e-3) continue;
         // The minimal from the commanded |omega| and its rate of change (as the loop reports it).
         const double a0 = here.omega.dot(here.alpha) * s * s / here.omega.norm();
+        const auto c0 = std::chrono::steady_clock::now();
         const ScaleBounds b = scale_bounds(source, tau, s, 0.0, 0.0, a, j, 1000.0, 2.0);
+        const double us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - c0).count();
+        if (std::getenv("DUMP_STOPS")) std::printf("TIME %d %g %.3f %.1f\n", method == Method::c2, s, tau, us);
         const ScaleProfile stop = profile_of(b, s, 0.0, 0.0);
         const double t = stop.duration();
         if (!b.certified) ++uncertified;
@@ -76,6 +82,9 @@ TEST(ScaleBounds, a_stop_along_a_curved_planned_path_from_a_reduced_speed_is_nea
           ++sampled;
         }
         ratio.push_back(t / minimal_stop_time(v, a0, a, j));
+        if (std::getenv("DUMP_STOPS") && method == Method::c2)
+          std::printf("STOP %g %.3f %.4f %.4f %.5f %.5f %.4f %d %d\n", s, tau, v, a0, t, minimal_stop_time(v, a0, a, j),
+                      ratio.back(), b.pieces.count, (int)b.certified);
         // No stop within the limits is faster than the 1-D one: |d|omega|/dt| <= |alpha| <= a.
         EXPECT_GE(ratio.back(), 1.0 - 1e-9) << "tau " << tau << " s " << s;
       }
@@ -124,18 +133,21 @@ TEST(ScaleBounds, a_stop_along_a_curved_planned_path_from_a_reduced_speed_is_nea
           method == Method::c2 ? "c2" : "bezier", s, ratio.size(), uncertified, sampled, ratio[ratio.size() / 2],
           ratio[ratio.size() * 9 / 10], ratio.back());
       // Below full speed the path leaves room: every stop certified. At full speed this plan
-      // uses (nearly) all of a limit in places (stretched to its limits): no claim there.
-      if (s < 1.0) EXPECT_EQ(uncertified, 0) << "s " << s;
+      // uses (nearly) all of a limit in places (stretched to its limits): no claim there for
+      // bezier's norm bounds; c2's stops (SamplerSource::jerk_stop) are all certified there too.
+      if (s < 1.0 || method == Method::c2) EXPECT_EQ(uncertified, 0) << "s " << s;
       // The README's demo (no jerk limit: the brake runs in phases whose s' grows as s falls, each
-      // certified with the direction of the path's alpha, SamplerSource::brake_schedule) stops
-      // within 1.1 x everywhere along its path from every speed; c2 with a jerk limit (phases of
-      // s'' within the room the norm bounds leave, |alpha| by brake_box, phased_jerk_stop) in its
-      // median from 0.3, its worst near the ends at rest, where the stops take milliseconds.
-      if (method == Method::bezier) EXPECT_LE(ratio.back(), 1.1) << "s " << s;
-      if (s == 0.3 || method == Method::bezier) EXPECT_LE(ratio[ratio.size() / 2], 1.1);
+      // certified with the direction of the path's alpha, SamplerSource::brake_schedule) and c2
+      // with a jerk limit (s'' planned from the path's own motion and certified with the
+      // directions of its omega, alpha and jerk, SamplerSource::jerk_stop) stop within 1.1 x
+      // everywhere along the path from every speed.
+      EXPECT_LE(ratio.back(), 1.1) << "s " << s;
+      EXPECT_LE(ratio[ratio.size() / 2], 1.1);
       // The figures the README quotes, as regression bounds (measured: bezier at 0.3 median 1.0020
       // worst 1.0124, at 0.5 median 1.0038 worst 1.0357, at 1 median 1.0259 p90 1.0351 worst
-      // 1.0593; c2 at 0.3 median 1.0336 worst 1.2832, at 1 median 1.2158 p90 1.5162).
+      // 1.0593; c2 at 0.3 median 1.0019 worst 1.0103, at 0.5 median 1.0044 worst 1.0226, at 1
+      // median 1.0172 p90 1.0593 worst 1.0987; with the norm bounds alone, before jerk_stop, c2
+      // at 0.3 median 1.0336 worst 1.2832, at 1 median 1.2158 p90 1.5162 worst 4.88).
       if (method == Method::bezier && s == 0.3) EXPECT_LE(ratio.back(), 1.025);
       if (method == Method::bezier && s == 0.5) EXPECT_LE(ratio.back(), 1.05);
       if (method == Method::bezier && s == 1.0) {
@@ -144,12 +156,16 @@ TEST(ScaleBounds, a_stop_along_a_curved_planned_path_from_a_reduced_speed_is_nea
         EXPECT_LE(ratio.back(), 1.08);
       }
       if (method == Method::c2 && s == 0.3) {
-        EXPECT_LE(ratio[ratio.size() / 2], 1.045);
-        EXPECT_LE(ratio.back(), 1.33);
+        EXPECT_LE(ratio[ratio.size() / 2], 1.005);
+        EXPECT_LE(ratio.back(), 1.015);
+      }
+      if (method == Method::c2 && s == 0.5) {
+        EXPECT_LE(ratio[ratio.size() / 2], 1.01);
+        EXPECT_LE(ratio.back(), 1.03);
       }
       if (method == Method::c2 && s == 1.0) {
-        EXPECT_LE(ratio[ratio.size() / 2], 1.25);
-        EXPECT_LE(ratio[ratio.size() * 9 / 10], 1.6);
+        EXPECT_LE(ratio[ratio.size() / 2], 1.025);
+        EXPECT_LE(ratio[ratio.size() * 9 / 10], 1.07);
       }
     }
   }
@@ -200,8 +216,9 @@ TEST(ScaleBounds, a_stop_braked_with_the_paths_direction_stays_within_the_limit_
   EXPECT_GT(grown, stops / 4);
 }
 
-// A stop with a jerk limit in phases (phased_jerk_stop, with |alpha| bounded by the source's
-// brake_box) keeps |alpha| and |jerk| within their limits at every instant: random c2 plans (given
+// A stop with a jerk limit in phases (SamplerSource::jerk_stop, or phased_jerk_stop with |alpha|
+// bounded by the source's brake_box, whichever ends first) keeps |alpha| and |jerk| within their
+// limits at every instant: random c2 plans (given
 // and derived times), random instants, speeds and limits above the path's own at that speed, the
 // stop sampled at 4001 instants of loop time, alpha and jerk by the chain rule, on the path.
 TEST(ScaleBounds, a_stop_with_a_jerk_limit_in_phases_stays_within_the_limits_at_every_instant) {
