@@ -160,9 +160,11 @@ Excess certify(const Path& path, const ScaleProfile& prof, const ProfilePieces& 
       while (first < path.count && path.piece[first].hi < tau_a - pad) ++first;
       for (std::size_t k = first; k < path.count && path.piece[k].lo <= tau_b + pad; ++k) {
         const Piece& p = path.piece[k];
-        const double ea = tau_a - p.m, eb = tau_b - p.m, big_e = std::max(std::abs(ea), std::abs(eb));
+        // The plan times of the interval's ends are rounded: every distance to m is taken a pad
+        // further out.
+        const double ea = tau_a - p.m, eb = tau_b - p.m, big_e = std::max(std::abs(ea), std::abs(eb)) + pad;
         const double er =
-            std::max(std::abs(std::max(tau_a, p.lo - pad) - p.m), std::abs(std::min(tau_b, p.hi + pad) - p.m));
+            std::max(std::abs(std::max(tau_a, p.lo) - pad - p.m), std::abs(std::min(tau_b, p.hi) + pad - p.m));
         const double na = p.a.norm(), nj = p.j.norm();
         const Eigen::Vector3d fa = (p.a + p.j * ea) * (ta_s * ta_s) + (p.w + p.a * ea) * pa.ds;
         const Eigen::Vector3d fb = (p.a + p.j * eb) * (tb_s * tb_s) + (p.w + p.a * eb) * pb.ds;

@@ -166,9 +166,9 @@ struct ScaleBounds {
                            // within max_velocity (0: none) and s never falls below 0
   BrakeSchedule brake;     // a stop without a jerk limit braked in phases (phases > 0): the change
                            // follows it instead of D and J (profile_of); d_max is then its largest rate
-  ProfilePieces pieces;    // a stop with a jerk limit in phases (count > 0, phased_jerk_stop): the
-                           // change follows them (profile_of); d_max is its cruise rate, j_max its
-                           // largest |s''|
+  ProfilePieces pieces;    // a stop with a jerk limit in phases (count > 0: phased_jerk_stop, or the
+                           // source's jerk_stop where it ends sooner): the change follows them
+                           // (profile_of); d_max is its largest |s'|, j_max its largest |s''|
 };
 
 // A stop with a jerk limit from (s0 > 0, s' = 0) to rest whose s'' follows the room the norm bounds
