@@ -173,6 +173,35 @@ TEST_F(TargetsCli, the_demo_stops_along_its_curved_path_in_near_minimal_time) {
   }
 }
 
+// The demo's waypoints as c2 with a jerk limit of 200 (the demo's config with `method: c2` and
+// `max_angular_jerk: 200`): stops at full speed (also 0.1 s before the end at rest, where a stop
+// takes 30 ms) and after a slow-down, each certified and within 1.1 x the minimal time (measured
+// 1.0019-1.0843 x with SamplerSource::jerk_stop; 1.05-1.5 x on norm bounds before it).
+TEST_F(TargetsCli, the_demo_as_c2_with_a_jerk_limit_stops_along_its_path_in_near_minimal_time) {
+  std::string cfg = slurp(std::string(ROTRAX_SOURCE_DIR) + "/config/gimbal_pan_tilt.yaml");
+  const auto replace = [&](const std::string& from, const std::string& to) {
+    const std::size_t at = cfg.find(from);
+    ASSERT_NE(at, std::string::npos) << from;
+    cfg.replace(at, from.size(), to);
+  };
+  replace("method: bezier", "method: c2");
+  replace("max_angular_acceleration: 12.0", "max_angular_acceleration: 12.0\n    max_angular_jerk: 200.0");
+  const std::string job_file = write("c2_demo.yaml", cfg);
+  for (const char* lines : {"@0.5,stop\n", "@2.5,stop\n", "@5.1,stop\n", "@1,speed,0.3\n@2.5,stop\n"}) {
+    const std::string stream = write("targets.txt", lines);
+    const auto r = rotrax::test::run_rotrax(args(job_file, "-"), dir_, stream);
+    ASSERT_EQ(r.status, 1) << r.out << r.err;
+    const auto j = report();
+    EXPECT_EQ(j["stop_action"], "decelerated") << lines;
+    EXPECT_EQ(j["stop_certified"], true) << lines;
+    const double minimal = j["stop_minimal_s"].get<double>(), ramp = j["stop_ramp_s"].get<double>();
+    EXPECT_GT(minimal, 0.0) << lines;
+    EXPECT_LE(ramp, 1.1 * minimal) << lines;
+    EXPECT_GE(ramp, minimal * (1.0 - 1e-9)) << lines;
+    std::printf("c2 demo stop %s: %.4f x the minimal\n", lines, ramp / minimal);
+  }
+}
+
 TEST_F(TargetsCli, a_stop_line_stops_along_the_path_in_near_minimal_time) {
   const std::string cfg = write("job.yaml", job());
   const std::string stream = write("targets.txt", "@1.0,stop\n");
