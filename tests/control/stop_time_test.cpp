@@ -6,10 +6,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <vector>
 
 #include "../math/test_support.hpp"
@@ -63,10 +61,7 @@ TEST(ScaleBounds, a_stop_along_a_curved_planned_path_from_a_reduced_speed_is_nea
         if (v < 1e-3) continue;
         // The minimal from the commanded |omega| and its rate of change (as the loop reports it).
         const double a0 = here.omega.dot(here.alpha) * s * s / here.omega.norm();
-        const auto c0 = std::chrono::steady_clock::now();
         const ScaleBounds b = scale_bounds(source, tau, s, 0.0, 0.0, a, j, 1000.0, 2.0);
-        const double us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - c0).count();
-        if (std::getenv("DUMP_STOPS")) std::printf("TIME %d %g %.3f %.1f\n", method == Method::c2, s, tau, us);
         const ScaleProfile stop = profile_of(b, s, 0.0, 0.0);
         const double t = stop.duration();
         if (!b.certified) ++uncertified;
@@ -82,9 +77,6 @@ TEST(ScaleBounds, a_stop_along_a_curved_planned_path_from_a_reduced_speed_is_nea
           ++sampled;
         }
         ratio.push_back(t / minimal_stop_time(v, a0, a, j));
-        if (std::getenv("DUMP_STOPS") && method == Method::c2)
-          std::printf("STOP %g %.3f %.4f %.4f %.5f %.5f %.4f %d %d\n", s, tau, v, a0, t, minimal_stop_time(v, a0, a, j),
-                      ratio.back(), b.pieces.count, (int)b.certified);
         // No stop within the limits is faster than the 1-D one: |d|omega|/dt| <= |alpha| <= a.
         EXPECT_GE(ratio.back(), 1.0 - 1e-9) << "tau " << tau << " s " << s;
       }
