@@ -7,4 +7,5 @@ target_sources(rotrax_core PRIVATE  # planner: fixed-rate sampler, mount joint m
   ${CMAKE_CURRENT_SOURCE_DIR}/sampler.cpp ${CMAKE_CURRENT_SOURCE_DIR}/sampler_source.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/sampler_brake.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/sampler_jerk_stop.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/jerk_stop_proof.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/joint_mapping.cpp)

@@ -1,0 +1,56 @@
+// The proof of a stop with a jerk limit along a c2 path (SamplerSource::jerk_stop,
+// sampler_jerk_stop.cpp): the path in short pieces of plan time with certified Taylor remainders,
+// and the certified bounds of the commanded |alpha| and |jerk| over a stop's profile (derivation
+// in jerk_stop_proof.cpp). Private to src/control.
+#pragma once
+
+#include <array>
+#include <cstddef>
+
+#include <Eigen/Core>
+
+#include "rotrax/control/time_scale.hpp"
+
+namespace rotrax {
+
+class Trajectory;
+
+namespace control_detail {
+
+constexpr std::size_t kMaxPieces = 256;  // pieces of plan time
+constexpr std::size_t kMaxSegments = 4;
+constexpr double kPart = 5e-4;  // [s] of plan time per piece, at most (unless the stretch needs more)
+
+// A piece of plan time [lo, hi] within one segment: the path's values at its middle m and the
+// bounds its Taylor remainders take (jerk_stop_proof.cpp).
+struct Piece {
+  Eigen::Vector3d w, a, j;  // omega_p, alpha_p, jerk_p at m
+  double lo = 0.0, hi = 0.0, m = 0.0;
+  double jseg = 0.0, snap = 0.0;        // |d alpha_p/dtau|, |d jerk_p/dtau| on the piece's segment
+  double ew = 0.0, ea = 0.0, ej = 0.0;  // rounding of the point values
+};
+
+struct Path {
+  std::array<Piece, kMaxPieces> piece;
+  std::size_t count = 0;
+  double end = 0.0;  // the plan time the pieces cover up to
+  double pad = 0.0;  // [s] of plan time
+};
+
+// The pieces of plan time [tau0, t_end]; false: more than kMaxSegments segments, no enclosure, or a
+// bound that is not finite. segments: each segment's certified bounds (SamplerSource's).
+[[nodiscard]] bool build_path(const Trajectory& tr, const RateBounds* segments, double tau0, double t_end,
+                              Path& path) noexcept;
+
+struct Excess {
+  double alpha = 0.0, jerk = 0.0;  // the largest bound / limit
+  bool ok = false;                 // on the path, s' <= 0, within the pieces
+};
+
+// The certified bounds of |alpha| / a_max and |jerk| / j_max over every instant of the stop `prof`
+// (pieces `pc` from (s0, 0)) from plan time tau0, on `path` (built from tau0 on).
+[[nodiscard]] Excess certify(const Path& path, const ScaleProfile& prof, const ProfilePieces& pc, double tau0,
+                             double a_max, double j_max) noexcept;
+
+}  // namespace control_detail
+}  // namespace rotrax
