@@ -9,8 +9,8 @@
 //   alpha_p = a + j e + R_a,  |R_a| <= Snap e^2 / 2     (d2 alpha_p / dtau2 = d jerk_p / dtau)
 //   jerk_p  = j + R_j,        |R_j| <= Snap |e|
 // (w, a, j the path's omega, alpha, jerk at m; Jseg the segment's certified |jerk| bound, Snap a
-// bound of |d jerk_p / dtau| over the segment's share from one interval enclosure,
-// c2_jerk_enclosure.hpp). Every piece of the profile is cut into kSub intervals of loop time
+// bound of |d jerk_p / dtau| from one interval enclosure, c2_jerk_enclosure.hpp, over the piece's
+// box: the segment's share cut into boxes of at most 1/16 of the segment, up to kBoxes). Every piece of the profile is cut into kSub intervals of loop time
 // [ta, tb] (delta = tb - ta) on which s, s' and tau are polynomials in t (tau' = s, s'' = c); with
 // the path's Taylor parts,
 //   f(t) = (a + j e) s^2 + (w + a e) s',   g(t) = j s^3 + 3 (a + j e) s s' + (w + a e) c
@@ -28,7 +28,7 @@
 // end before the plan's end. Point values are floating-point evaluations: each is covered by a
 // relative 1e-12 of its segment's bounds (over the plan times' magnitude too), each norm by a
 // relative 1e-12, each plan time by a pad of 1e-9 (1 + tau0) s.
-// Bounded work, no allocation: at most kMaxSegments segments (one enclosure each) and kMaxPieces
+// Bounded work, no allocation: at most kMaxSegments segments (kBoxes enclosures each) and kMaxPieces
 // pieces of plan time (one evaluation each); a profile of at most ProfilePieces::kMax pieces is
 // checked on kSub intervals per piece against the pieces of plan time each meets (an ordered walk:
 // at most kSub x kMax + kMaxPieces pairs and their overlaps, each a few vector operations).
@@ -53,38 +53,46 @@ bool build_path(const Trajectory& tr, const RateBounds* segments, double tau0, d
   const std::vector<double>& knots = tr.knot_times();
   const std::size_t first_seg = tr.segment_at(tau0), last_seg = tr.segment_at(t_end);
   if (last_seg - first_seg >= kMaxSegments) return false;
-  const double width = std::max(kPart, (t_end - tau0) / static_cast<double>(kMaxPieces - 2 * kMaxSegments));
+  const double width = std::max(kPart, (t_end - tau0) / static_cast<double>(kMaxPieces - kMaxSegments * kBoxes));
   for (std::size_t n = first_seg; n <= last_seg; ++n) {
     const double k0 = knots[n], k1 = knots[n + 1], h = k1 - k0;
     const double a = std::clamp(tau0, k0, k1), b = std::clamp(t_end, k0, k1);
     if (!(h > 0.0) || (b <= a && n != first_seg)) continue;
     const RateBounds& seg = segments[n];
-    const NormEnclosure e =
-        enclose_c2_jerk(tr, n, std::clamp((a - k0) / h, 0.0, 1.0), std::clamp((b - k0) / h, 0.0, 1.0));
-    if (!e.ok) return false;
-    const double snap = interval_detail::norm_upper(e.dv) / h;
-    if (!std::isfinite(snap) || !std::isfinite(seg.jerk) || !std::isfinite(seg.alpha) || !std::isfinite(seg.omega)) {
-      return false;
-    }
-    const auto parts = static_cast<std::size_t>(std::max(1.0, std::ceil((b - a) / width)));
+    if (!std::isfinite(seg.jerk) || !std::isfinite(seg.alpha) || !std::isfinite(seg.omega)) return false;
     const double span = std::abs(k1) + h;  // the magnitude of the plan times
-    for (std::size_t q = 0; q < parts; ++q) {
-      if (path.count == kMaxPieces) return false;
-      const double qa = a + (b - a) * static_cast<double>(q) / static_cast<double>(parts);
-      const double qb = q + 1 == parts ? b : a + (b - a) * static_cast<double>(q + 1) / static_cast<double>(parts);
-      Piece& p = path.piece[path.count++];
-      p.lo = qa;
-      p.hi = qb;
-      p.m = 0.5 * (qa + qb);
-      const State st = tr.segment_state(n, (p.m - k0) / h);
-      p.w = st.omega;
-      p.a = st.alpha;
-      p.j = st.jerk;
-      p.jseg = seg.jerk;
-      p.snap = snap;
-      p.ew = 1e-12 * (seg.omega + seg.alpha * span);
-      p.ea = 1e-12 * (seg.alpha + seg.jerk * span);
-      p.ej = 1e-12 * (seg.jerk + snap * span);
+    // Boxes of at most 1/16 of the segment (up to kBoxes): an enclosure's excess grows with its
+    // box's width.
+    const auto boxes =
+        static_cast<std::size_t>(std::clamp(std::ceil((b - a) / h * 16.0), 1.0, static_cast<double>(kBoxes)));
+    for (std::size_t x = 0; x < boxes; ++x) {
+      const double ba = a + (b - a) * static_cast<double>(x) / static_cast<double>(boxes);
+      const double bb = x + 1 == boxes ? b : a + (b - a) * static_cast<double>(x + 1) / static_cast<double>(boxes);
+      const NormEnclosure e =
+          enclose_c2_jerk(tr, n, std::clamp((ba - k0) / h, 0.0, 1.0), std::clamp((bb - k0) / h, 0.0, 1.0));
+      if (!e.ok) return false;
+      const double snap = interval_detail::norm_upper(e.dv) / h;
+      if (!std::isfinite(snap)) return false;
+      const auto parts = static_cast<std::size_t>(std::max(1.0, std::ceil((bb - ba) / width)));
+      for (std::size_t q = 0; q < parts; ++q) {
+        if (path.count == kMaxPieces) return false;
+        const double qa = ba + (bb - ba) * static_cast<double>(q) / static_cast<double>(parts);
+        const double qb =
+            q + 1 == parts ? bb : ba + (bb - ba) * static_cast<double>(q + 1) / static_cast<double>(parts);
+        Piece& p = path.piece[path.count++];
+        p.lo = qa;
+        p.hi = qb;
+        p.m = 0.5 * (qa + qb);
+        const State st = tr.segment_state(n, (p.m - k0) / h);
+        p.w = st.omega;
+        p.a = st.alpha;
+        p.j = st.jerk;
+        p.jseg = seg.jerk;
+        p.snap = snap;
+        p.ew = 1e-12 * (seg.omega + seg.alpha * span);
+        p.ea = 1e-12 * (seg.alpha + seg.jerk * span);
+        p.ej = 1e-12 * (seg.jerk + snap * span);
+      }
     }
   }
   return path.count > 0;

@@ -19,7 +19,8 @@ namespace control_detail {
 
 constexpr std::size_t kMaxPieces = 256;  // pieces of plan time
 constexpr std::size_t kMaxSegments = 4;
-constexpr double kPart = 5e-4;  // [s] of plan time per piece, at most (unless the stretch needs more)
+constexpr std::size_t kBoxes = 4;  // enclosures of d jerk/dtau per segment, at most
+constexpr double kPart = 5e-4;     // [s] of plan time per piece, at most (unless the stretch needs more)
 
 // A piece of plan time [lo, hi] within one segment: the path's values at its middle m and the
 // bounds its Taylor remainders take (jerk_stop_proof.cpp).

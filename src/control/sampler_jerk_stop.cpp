@@ -20,10 +20,11 @@
 //     together; it starts where the s the rise needs reaches the s left (false position on the
 //     piece's time, kFind steps), and each of its pieces is planned again from the state it
 //     starts at.
-// kappa is searched (kRounds candidates: scaled by the excess of the last proof, then bisection)
-// for the fastest stop that passes the proof with the full limits.
-// Bounded work, no allocation: the path's pieces once (jerk_stop_proof.hpp: at most kMaxSegments
-// enclosures and kMaxPieces evaluations, about 35 KB on the stack); then at most kRounds
+// kappa is searched (kRounds candidates: scaled down by the excess of the last proof until one
+// passes, up where a kappa leaves no plan, then bisection) for the fastest stop that passes the
+// proof with the full limits.
+// Bounded work, no allocation: the path's pieces once (jerk_stop_proof.hpp: at most kMaxSegments x
+// kBoxes enclosures and kMaxPieces evaluations, about 35 KB on the stack); then at most kRounds
 // candidates, each at most kMax - kUp pieces before the rise (each: a few rooms and one rise of
 // kUp x (2 kRiseRounds + 1) x 2 rooms), one search of kFind rises, kUp rise pieces, and one proof.
 #include <algorithm>
@@ -258,28 +259,39 @@ bool SamplerSource::jerk_stop(double tau0, double s0, double a_max, double j_max
   const Local l0 = local_at(path, tau0, hint);
   const double v0 = l0.w.norm() * s0;
   const double a0 = v0 > 0.0 ? l0.w.dot(l0.a) / l0.w.norm() * s0 * s0 : 0.0;
-  double best = t_max, pass = 0.0, fail = 2.0, kappa = 1.0;
+  // kappa's search: pass, the largest kappa whose stop passed the proof; fail, the smallest above
+  // it whose stop did not; low, the largest below fail with no plan (a kappa below the path's own
+  // use of a limit leaves the plan no room to start braking).
+  double best = t_max, pass = 0.0, fail = 2.0, low = 0.0, kappa = 1.0;
   bool found = false;
   for (int r = 0; r < kRounds; ++r) {
     const double t_guess = std::max(minimal_stop_time(v0, a0, kappa * a_max, kappa * j_max), 1e-6);
     ProfilePieces pc;
     double excess = 2.0;
-    if (generate(path, tau0, s0, kappa * a_max, kappa * j_max, t_guess, pc)) {
+    const bool planned = generate(path, tau0, s0, kappa * a_max, kappa * j_max, t_guess, pc);
+    if (planned) {
       const ScaleProfile prof(s0, 0.0, pc, 0.0);
       const Excess x = certify(path, prof, pc, tau0, a_max, j_max);
       excess = x.ok ? std::max(x.alpha, x.jerk) : 2.0;
       if (excess <= 1.0) {
         if (prof.duration() < best) best = prof.duration(), out = pc, found = true;
         pass = kappa;
+      } else {
+        fail = std::min(fail, kappa);
       }
-    }
-    if (excess > 1.0) fail = std::min(fail, kappa);
-    if (fail - pass < 3e-3) break;
-    if (pass == 0.0) {
-      kappa = std::min(0.999 * kappa, kappa / std::pow(std::min(excess, 2.0), 1.5));
+    } else if (kappa < 1.0 && pass == 0.0) {
+      low = std::max(low, kappa);
     } else {
-      kappa = 0.5 * (pass + std::min(fail, 1.0));
+      fail = std::min(fail, kappa);
+    }
+    if (fail - std::max(pass, low) < 3e-3) break;
+    if (pass > 0.0) {
       if (fail > 1.0) break;  // the full limits passed
+      kappa = 0.5 * (pass + fail);
+    } else if (!planned) {
+      kappa = 0.5 * (low + std::min(fail, 1.0));
+    } else {
+      kappa = std::max(kappa * std::clamp(1.0 / excess, 0.7, 0.999), 0.5 * (low + fail));
     }
   }
   return found;
