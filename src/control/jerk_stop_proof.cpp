@@ -104,8 +104,10 @@ Excess certify(const Path& path, const ScaleProfile& prof, const ProfilePieces& 
   const double pad = path.pad;
   std::size_t first = 0;
   double t = 0.0;
+  if (!(pc.count >= 1 && pc.count <= ProfilePieces::kMax && a_max > 0.0 && j_max > 0.0)) return out;
   for (int i = 0; i < pc.count; ++i) {
     const double c = pc.dds[i], h = pc.duration[i], ac = std::abs(c);
+    if (!(std::isfinite(c) && std::isfinite(h) && h >= 0.0)) return out;
     ScaleProfile::Point pa = prof.at(t);
     for (int q = 1; q <= kSub; ++q) {
       const double tb = q == kSub ? t + h : t + h * q / kSub;
@@ -140,6 +142,7 @@ Excess certify(const Path& path, const ScaleProfile& prof, const ProfilePieces& 
         const double b_alpha = std::max(fa.norm(), fb.norm()) * (1.0 + 1e-12) + d8 * f2 + r_a * s2 + r_w * big_d;
         const double b_jerk = std::max(ga.norm(), gb.norm()) * (1.0 + 1e-12) + d8 * g2 + r_j * s2 * big_s +
                               3.0 * r_a * big_s * big_d + r_w * ac;
+        if (!(b_alpha >= 0.0 && b_jerk >= 0.0)) return out;  // not a number: no bound
         out.alpha = std::max(out.alpha, b_alpha / a_max);
         out.jerk = std::max(out.jerk, b_jerk / j_max);
       }
