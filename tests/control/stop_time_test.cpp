@@ -52,10 +52,14 @@ TEST(ScaleBounds, a_stop_along_a_curved_planned_path_from_a_reduced_speed_is_nea
     const double a = r.limits.max_angular_acceleration, j = r.limits.max_angular_jerk;
     // Instants sampled per stop (fewer under ASan, where this test would otherwise take ~10 s).
     const int kDense = static_cast<int>(test::sanitized(400, 60));
+    // Stops every 10 ms of plan time (every 40 ms under ASan: c2's stops plan and prove their
+    // s'' per stop, SamplerSource::jerk_stop, 7 x the norm bounds' work; the figures below hold on
+    // either grid, measured: c2 at 1 median 1.0165 p90 1.0571 worst 1.0967 on the 40 ms one).
+    const double kStep = 0.01 * static_cast<double>(test::sanitized(1, 4));
     for (const double s : {0.3, 0.5, 1.0}) {
       std::vector<double> ratio;
       int uncertified = 0, sampled = 0;
-      for (double tau = 0.01; tau < tr.duration() - 0.01; tau += 0.01) {
+      for (double tau = 0.01; tau < tr.duration() - 0.01; tau += kStep) {
         const State here = tr.at(tau);
         const double v = here.omega.norm() * s;
         if (v < 1e-3) continue;
