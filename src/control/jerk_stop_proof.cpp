@@ -24,10 +24,14 @@
 // For t whose plan time lies in the piece (|e| <= e_r), the remainders add
 //   |alpha - f| <= R_a S^2 + R_w D,   |jerk - g| <= R_j S^3 + 3 R_a S D + R_w |c|.
 // The check also requires s' <= 0 at both ends of every interval (s' is linear in each piece, so
-// s' <= 0 throughout: s falls, |omega| = |omega_p| s stays within the path's own) and the stop to
-// end before the plan's end. Point values are floating-point evaluations: each is covered by a
-// relative 1e-12 of its segment's bounds (over the plan times' magnitude too), each norm by a
-// relative 1e-12, each plan time by a pad of 1e-9 (1 + tau0) s.
+// s' <= 0 throughout: s falls, |omega| = |omega_p| s stays within the path's own), the stop to
+// end before the plan's end, and the stop to end at rest: the last piece's own end state (its
+// start state, c and duration; not the profile's value at its end, which is the target) within
+// rounding of s = s' = 0 (kRestS, kRestD), with the step it leaves in the commanded alpha,
+// |alpha_p| s^2 + |omega_p| |s'|, at most kRestAlpha x the limit (in omega: |omega_p| |s|).
+// Point values are floating-point evaluations: each is covered by a relative 1e-12 of its
+// segment's bounds (over the plan times' magnitude too), each norm by a relative 1e-12, each plan
+// time by a pad of 1e-9 (1 + tau0) s.
 // Bounded work, no allocation: at most kMaxSegments segments (kBoxes enclosures each) and kMaxPieces
 // pieces of plan time (one evaluation each); a profile of at most ProfilePieces::kMax pieces is
 // checked on kSub intervals per piece against the pieces of plan time each meets (an ordered walk:
@@ -44,6 +48,10 @@ namespace rotrax::control_detail {
 
 namespace {
 constexpr int kSub = 12;  // intervals of loop time per piece of the profile
+// At rest at the end (certify): the last piece's own end state within rounding of s = s' = 0.
+constexpr double kRestS = 1e-12;      // x the stop's largest s
+constexpr double kRestD = 1e-12;      // x the stop's largest |s'|
+constexpr double kRestAlpha = 1e-10;  // x a_max: the step in the commanded alpha at the end
 }  // namespace
 
 bool build_path(const Trajectory& tr, const RateBounds* segments, double tau0, double t_end, Path& path) noexcept {
@@ -105,14 +113,25 @@ Excess certify(const Path& path, const ScaleProfile& prof, const ProfilePieces& 
   std::size_t first = 0;
   double t = 0.0;
   if (!(pc.count >= 1 && pc.count <= ProfilePieces::kMax && a_max > 0.0 && j_max > 0.0)) return out;
+  double s_top = 0.0, d_top = 0.0;  // the largest s and |s'| at the intervals' ends
+  double w_end = 0.0, a_end = 0.0;  // bounds of |omega_p|, |alpha_p| where the stop ends
+  ScaleProfile::Point last{};
   for (int i = 0; i < pc.count; ++i) {
     const double c = pc.dds[i], h = pc.duration[i], ac = std::abs(c);
     if (!(std::isfinite(c) && std::isfinite(h) && h >= 0.0)) return out;
-    ScaleProfile::Point pa = prof.at(t);
+    const ScaleProfile::Point p0 = prof.at(t);  // the piece's start (prof.at is right-continuous)
+    ScaleProfile::Point pa = p0;
     for (int q = 1; q <= kSub; ++q) {
       const double tb = q == kSub ? t + h : t + h * q / kSub;
-      const ScaleProfile::Point pb = prof.at(tb);
-      if (!(pa.ds <= 0.0 && pb.ds <= 0.0 && pb.s >= -1e-12)) return out;
+      // The piece's own end state (its one-sided limit; prof.at(t + h) is the next piece's start,
+      // or past the last piece the target), as ScaleProfile computes each piece's end.
+      const ScaleProfile::Point pb =
+          q == kSub ? ScaleProfile::Point{p0.s + p0.ds * h + 0.5 * c * h * h, p0.ds + c * h, c,
+                                          p0.integral + p0.s * h + 0.5 * p0.ds * h * h + c * h * h * h / 6.0}
+                    : prof.at(tb);
+      const bool at_end = q == kSub && i + 1 == pc.count;
+      // (The stop's own end is checked below, to rounding on either side of rest.)
+      if (!(pa.ds <= 0.0 && ((pb.ds <= 0.0 && pb.s >= -1e-12) || at_end))) return out;
       const double ta_s = pa.s, tb_s = std::max(pb.s, 0.0);
       const double big_s = std::max(ta_s, tb_s), big_d = std::max(std::abs(pa.ds), std::abs(pb.ds));
       const double tau_a = tau0 + pa.integral, tau_b = tau0 + pb.integral;
@@ -145,10 +164,27 @@ Excess certify(const Path& path, const ScaleProfile& prof, const ProfilePieces& 
         if (!(b_alpha >= 0.0 && b_jerk >= 0.0)) return out;  // not a number: no bound
         out.alpha = std::max(out.alpha, b_alpha / a_max);
         out.jerk = std::max(out.jerk, b_jerk / j_max);
+        if (at_end) {
+          w_end = std::max(w_end, p.w.norm() * (1.0 + 1e-12) + na * big_e + r_w);
+          a_end = std::max(a_end, na * (1.0 + 1e-12) + nj * big_e + r_a);
+        }
       }
+      s_top = std::max(s_top, big_s);
+      d_top = std::max(d_top, big_d);
       pa = pb;
+      if (at_end) last = pb;
     }
     t += h;
+  }
+  // At rest where the last piece ends: past its end the loop commands s = s' = s'' = 0 (the
+  // target), so the stop's own end state steps to it. The step must be rounding only:
+  // |s| <= kRestS x the stop's largest s, |s'| <= kRestD x its largest |s'|, and the step it makes in
+  // the commanded alpha (|alpha_p| s^2 + |omega_p| |s'|, with the path's bounds there) at most
+  // kRestAlpha x a_max; the step in omega is |omega_p| |s| <= kRestS x s_top x |omega_p|.
+  const double step_alpha = a_end * last.s * last.s + w_end * std::abs(last.ds);
+  if (!(std::abs(last.s) <= kRestS * s_top && std::abs(last.ds) <= kRestD * d_top &&
+        step_alpha <= kRestAlpha * a_max)) {
+    return out;
   }
   out.ok = std::isfinite(out.alpha) && std::isfinite(out.jerk);
   return out;

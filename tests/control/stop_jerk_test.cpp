@@ -103,6 +103,13 @@ TEST(JerkStop, its_proof_bounds_the_commanded_alpha_and_jerk_at_every_instant_an
       }
       ASSERT_LE(peak_a, bound_a * (1.0 + 1e-12)) << "plan " << i << " tau0 " << tau0 << " s0 " << s0;
       ASSERT_LE(peak_j, bound_j * (1.0 + 1e-12)) << "plan " << i << " tau0 " << tau0 << " s0 " << s0;
+      // The same stop with its last piece 5 % short does not come to rest (s, s' step to 0 at its
+      // end): the proof refuses it.
+      ProfilePieces short_end = pieces;
+      short_end.duration[short_end.count - 1] *= 0.95;
+      double short_a = 0.0, short_j = 0.0;
+      EXPECT_FALSE(source.jerk_stop_bounds(tau0, s0, short_end, short_a, short_j))
+          << "plan " << i << " tau0 " << tau0 << " s0 " << s0;
       if (peak_a > 0.0) over_a.push_back(bound_a / peak_a - 1.0);
       if (peak_j > 0.0) over_j.push_back(bound_j / peak_j - 1.0);
       ++checked;

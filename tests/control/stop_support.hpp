@@ -42,7 +42,8 @@ inline Trajectory random_plan(Random& rng, int i) {
 
 // The largest |alpha| and |jerk| of the commanded motion over a stop (profile `stop` from plan time
 // tau0) at n + 1 instants of loop time and at both sides of every step of s' (`brake`'s phase ends), by the chain rule
-// (time_scale.hpp); on_path: plan time never runs back, s never below 0, and the stop ends at rest.
+// (time_scale.hpp); on_path: plan time never runs back, s never below 0, and the stop ends at rest
+// (its state just before its end).
 struct StopPeaks {
   double alpha = 0.0, jerk = 0.0;
   bool on_path = true;
@@ -72,8 +73,19 @@ inline StopPeaks sample_stop(const Trajectory& tr, double tau0, const ScaleProfi
     look(std::nextafter(t, 0.0), false);
     look(t, false);
   }
-  const ScaleProfile::Point end = stop.at(stop.duration());
-  out.on_path = out.on_path && end.s == 0.0 && end.ds == 0.0;
+  // At rest at its end: the motion's own state just before the end (at the end and past it the
+  // profile is its target, s = 0 by construction): s within 1e-9 of its largest, and s' within
+  // 1e-6 of its largest (the closed-form time-optimal change over 13 s ends at 2.5e-9 of it),
+  // unless the stop is a braking in phases (no jerk limit: its last phase's s' steps to 0 at rest).
+  double s_top = 0.0, d_top = 0.0;
+  for (int q = 0; q <= n; ++q) {
+    const ScaleProfile::Point pt = stop.at(stop.duration() * q / n);
+    s_top = std::max(s_top, std::abs(pt.s));
+    d_top = std::max(d_top, std::abs(pt.ds));
+  }
+  const ScaleProfile::Point end = stop.at(std::nextafter(stop.duration(), 0.0));
+  out.on_path =
+      out.on_path && std::abs(end.s) <= 1e-9 * s_top && (brake.phases > 0 || std::abs(end.ds) <= 1e-6 * d_top);
   return out;
 }
 
