@@ -60,8 +60,10 @@ bool build_path(const Trajectory& tr, const RateBounds* segments, double tau0, d
   path.pad = 1e-9 * (1.0 + tau0);
   const std::vector<double>& knots = tr.knot_times();
   const std::size_t first_seg = tr.segment_at(tau0), last_seg = tr.segment_at(t_end);
-  if (last_seg - first_seg >= kMaxSegments) return false;
-  const double width = std::max(kPart, (t_end - tau0) / static_cast<double>(kMaxPieces - kMaxSegments * kBoxes));
+  if (last_seg < first_seg || last_seg - first_seg >= kMaxSegments) return false;
+  // Each box adds at most one piece to its share of the width's count (ceil).
+  const double width = std::max(kPart, (t_end - tau0) / static_cast<double>(kMaxPieces - kMaxBoxes));
+  std::size_t boxes_left = kMaxBoxes;
   for (std::size_t n = first_seg; n <= last_seg; ++n) {
     const double k0 = knots[n], k1 = knots[n + 1], h = k1 - k0;
     const double a = std::clamp(tau0, k0, k1), b = std::clamp(t_end, k0, k1);
@@ -71,8 +73,12 @@ bool build_path(const Trajectory& tr, const RateBounds* segments, double tau0, d
     const double span = std::abs(k1) + h;  // the magnitude of the plan times
     // Boxes of at most 1/16 of the segment (up to kBoxes): an enclosure's excess grows with its
     // box's width.
-    const auto boxes =
+    // At most kMaxBoxes in all: each later segment keeps one (kMaxBoxes >= kMaxSegments).
+    const std::size_t keep = last_seg - n;
+    const auto want =
         static_cast<std::size_t>(std::clamp(std::ceil((b - a) / h * 16.0), 1.0, static_cast<double>(kBoxes)));
+    const std::size_t boxes = std::max<std::size_t>(1, std::min(want, boxes_left - keep));
+    boxes_left -= boxes;
     for (std::size_t x = 0; x < boxes; ++x) {
       const double ba = a + (b - a) * static_cast<double>(x) / static_cast<double>(boxes);
       const double bb = x + 1 == boxes ? b : a + (b - a) * static_cast<double>(x + 1) / static_cast<double>(boxes);

@@ -18,9 +18,11 @@ class Trajectory;
 namespace control_detail {
 
 constexpr std::size_t kMaxPieces = 256;  // pieces of plan time
-constexpr std::size_t kMaxSegments = 4;
-constexpr std::size_t kBoxes = 4;  // enclosures of d jerk/dtau per segment, at most
-constexpr double kPart = 5e-4;     // [s] of plan time per piece, at most (unless the stretch needs more)
+constexpr std::size_t kMaxSegments = 16;
+constexpr std::size_t kBoxes = 4;      // enclosures of d jerk/dtau per segment, at most
+constexpr std::size_t kMaxBoxes = 16;  // enclosures of d jerk/dtau in all, at most
+static_assert(kMaxBoxes >= kMaxSegments);
+constexpr double kPart = 5e-4;  // [s] of plan time per piece, at most (unless the stretch needs more)
 
 // A piece of plan time [lo, hi] within one segment: the path's values at its middle m and the
 // bounds its Taylor remainders take (jerk_stop_proof.cpp).
@@ -39,7 +41,8 @@ struct Path {
 };
 
 // The pieces of plan time [tau0, t_end]; false: more than kMaxSegments segments, no enclosure, or a
-// bound that is not finite. segments: each segment's certified bounds (SamplerSource's).
+// bound that is not finite. Each segment's share takes up to kBoxes enclosures (boxes of at most
+// 1/16 of the segment), kMaxBoxes in all (a segment takes fewer where the later ones need theirs). segments: each segment's certified bounds (SamplerSource's).
 [[nodiscard]] bool build_path(const Trajectory& tr, const RateBounds* segments, double tau0, double t_end,
                               Path& path) noexcept;
 

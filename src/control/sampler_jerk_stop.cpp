@@ -23,9 +23,11 @@
 // kappa is searched (kRounds candidates: scaled down by the excess of the last proof until one
 // passes, up where a kappa leaves no plan, then bisection) for the fastest stop that passes the
 // proof with the full limits.
-// Bounded work, no allocation: the path's pieces once (jerk_stop_proof.hpp: at most kMaxSegments x
-// kBoxes enclosures and kMaxPieces evaluations, about 35 KB on the stack); then at most kRounds
-// candidates, each at most kMax - kUp pieces before the rise (each: a few rooms and one rise of
+// The path is taken over a window of plan time sized by the stop's own need (kWindow x the 1-D
+// minimal stop), once wider (kWiden x) where a plan ran past it and none passed.
+// Bounded work, no allocation: per window (at most two) the path's pieces once
+// (jerk_stop_proof.hpp: at most kMaxSegments segments, kMaxBoxes enclosures in all and kMaxPieces
+// evaluations, about 35 KB on the stack); then at most kRounds candidates, each at most kMax - kUp pieces before the rise (each: a few rooms and one rise of
 // kUp x (2 kRiseRounds + 1) x 2 rooms), one search of kFind rises, kUp rise pieces, and one proof.
 #include <algorithm>
 #include <array>
@@ -46,12 +48,14 @@ using control_detail::Excess;
 using control_detail::Path;
 using control_detail::Piece;
 
-constexpr int kRounds = 12;     // candidates per stop
-constexpr int kDownSteps = 8;   // pieces of the ramp down (about)
-constexpr int kHoldSteps = 12;  // pieces of the hold (about)
-constexpr int kUp = 4;          // pieces of the rise
-constexpr int kRiseRounds = 6;  // rounds of each rise piece's room
-constexpr int kFind = 18;       // steps to find where the rise starts
+constexpr int kRounds = 12;      // candidates per stop
+constexpr int kDownSteps = 8;    // pieces of the ramp down (about)
+constexpr int kHoldSteps = 12;   // pieces of the hold (about)
+constexpr int kUp = 4;           // pieces of the rise
+constexpr int kRiseRounds = 6;   // rounds of each rise piece's room
+constexpr int kFind = 18;        // steps to find where the rise starts
+constexpr double kWindow = 3.0;  // the plan-time window: x the minimal stop's s0 t_min (jerk_stop)
+constexpr double kWiden = 3.0;   // and once that much wider
 
 // The path's Taylor parts at plan time tau (the piece holding it; pieces are searched forward
 // from `hint`): omega_p, alpha_p, jerk_p, for the plan (not the proof).
@@ -241,20 +245,13 @@ bool generate(const Path& path, double tau0, double s0, double a_lim, double j_l
   return true;
 }
 
-}  // namespace
-
-bool SamplerSource::jerk_stop(double tau0, double s0, double a_max, double j_max, double t_max,
-                              ProfilePieces& out) const noexcept {
-  const Trajectory& tr = sampler_.trajectory();
-  if (tr.method() != Method::c2 || tr.warped() || tr.segment_count() == 0 || !(s0 > 0.0) || !std::isfinite(s0) ||
-      !(a_max > 0.0) || !(j_max > 0.0) || !(t_max > 0.0) || !std::isfinite(t_max) || !(tau0 >= 0.0) ||
-      !(tau0 < tr.duration())) {
-    return false;
-  }
-  // s falls from s0 (s' <= 0, certified): the stop covers at most s0 t_max of plan time.
-  const double t_end = std::min(tr.duration(), tau0 + s0 * t_max + 1e-9 * (1.0 + tau0));
+// The stop of SamplerSource::jerk_stop taking less than t_max, on the path over
+// [tau0, tau0 + s0 t_win] (t_win <= t_max); past: a plan ran past that window.
+bool jerk_stop_in(const Trajectory& tr, const RateBounds* segments, double tau0, double s0, double a_max, double j_max,
+                  double t_max, double t_win, ProfilePieces& out, bool& past) noexcept {
+  const double t_end = std::min(tr.duration(), tau0 + s0 * t_win + 1e-9 * (1.0 + tau0));
   Path path;
-  if (!build_path(tr, &tree_[leaves_], tau0, t_end, path)) return false;
+  if (!build_path(tr, segments, tau0, t_end, path)) return false;
   std::size_t hint = 0;
   const Local l0 = local_at(path, tau0, hint);
   const double v0 = l0.w.norm() * s0;
@@ -271,6 +268,7 @@ bool SamplerSource::jerk_stop(double tau0, double s0, double a_max, double j_max
     const bool planned = generate(path, tau0, s0, kappa * a_max, kappa * j_max, t_guess, pc);
     if (planned) {
       const ScaleProfile prof(s0, 0.0, pc, 0.0);
+      past = past || !(tau0 + prof.covered() + path.pad <= path.end);
       const Excess x = certify(path, prof, pc, tau0, a_max, j_max);
       excess = x.ok ? std::max(x.alpha, x.jerk) : 2.0;
       if (excess <= 1.0) {
@@ -295,6 +293,36 @@ bool SamplerSource::jerk_stop(double tau0, double s0, double a_max, double j_max
     }
   }
   return found;
+}
+
+}  // namespace
+
+bool SamplerSource::jerk_stop(double tau0, double s0, double a_max, double j_max, double t_max,
+                              ProfilePieces& out) const noexcept {
+  const Trajectory& tr = sampler_.trajectory();
+  if (tr.method() != Method::c2 || tr.warped() || tr.segment_count() == 0 || !(s0 > 0.0) || !std::isfinite(s0) ||
+      !(a_max > 0.0) || !(j_max > 0.0) || !(t_max > 0.0) || !std::isfinite(t_max) || !(tau0 >= 0.0) ||
+      !(tau0 < tr.duration())) {
+    return false;
+  }
+  // The window of plan time the path is taken over: s falls from s0 (s' <= 0, certified), so a
+  // stop of at most t_win covers at most s0 t_win of it. t_win is sized by the stop's own need,
+  // kWindow x the 1-D minimal stop from the path's |omega| and along-track alpha at tau0 (no stop is
+  // faster), not by t_max alone (a slower stop's time, or 1 s: over a path of short segments that
+  // window spans more segments than the pieces can hold); once wider (kWiden x) where no stop
+  // passed and a plan ran past the window.
+  const State st0 = tr.at(tau0);
+  const double w0 = st0.omega.norm(), v0 = w0 * s0;
+  const double a0 = w0 > 0.0 ? st0.omega.dot(st0.alpha) / w0 * s0 * s0 : 0.0;
+  const double t_min = minimal_stop_time(v0, a0, a_max, j_max);
+  double t_win = std::min(t_max, kWindow * std::max(t_min, 1e-6));
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    bool past = false;
+    if (jerk_stop_in(tr, &tree_[leaves_], tau0, s0, a_max, j_max, t_max, t_win, out, past)) return true;
+    if (!past || !(t_win < t_max)) break;
+    t_win = std::min(t_max, kWiden * t_win);
+  }
+  return false;
 }
 
 bool SamplerSource::jerk_stop_bounds(double tau0, double s0, const ProfilePieces& pieces, double& alpha,

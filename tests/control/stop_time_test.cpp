@@ -167,6 +167,65 @@ TEST(ScaleBounds, a_stop_along_a_curved_planned_path_from_a_reduced_speed_is_nea
   }
 }
 
+// Stops along c2 paths of short segments (0.1 to 0.13 s, 40 waypoints at a constant nominal
+// speed about axes that turn from one to the next, stretched within w = 2, a = 12 and a jerk
+// limit): jerk_stop takes the path over a window sized by the stop's own need (not by the slower
+// norm-bound stop, whose window spans more segments than it holds), so every stop is certified
+// and near minimal; each one sampled densely is within the limits, on the path and at rest at its
+// end. Measured: 0.105 s segments (J = 400) median 1.0374 p90 1.0968 worst 1.1584; 0.128 s
+// segments (J = 200) median 1.1191 p90 1.3458 worst 4.95.
+TEST(ScaleBounds, a_stop_along_a_c2_path_of_short_segments_is_certified_and_near_minimal) {
+  struct Case {
+    double dt, speed, jerk, median, p90;  // waypoint spacing [s], nominal speed [rad/s], J, bounds
+  };
+  for (const Case& c : {Case{0.1, 0.8, 400.0, 1.06, 1.15}, Case{0.12, 1.0, 200.0, 1.15, 1.5}}) {
+    PlanRequest r;
+    r.method = Method::c2;
+    r.ends = Ends::rest;
+    Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
+    for (int k = 0; k < 40; ++k) {
+      Waypoint w;
+      w.t = k * c.dt;
+      w.q = q;
+      r.waypoints.push_back(w);
+      const Eigen::Vector3d axis(1.0, 0.6 * std::sin(k), 0.4 * std::cos(2 * k));
+      q = q * Eigen::Quaterniond(Eigen::AngleAxisd(c.speed * c.dt, axis.normalized()));
+    }
+    r.limits.max_angular_velocity = 2.0;
+    r.limits.max_angular_acceleration = 12.0;
+    r.limits.max_angular_jerk = c.jerk;
+    r.limits.enforce = Limits::Enforce::stretch;
+    const Trajectory tr = plan(r);
+    const double segment = tr.duration() / 39.0;
+    ASSERT_GE(segment, 0.1);
+    ASSERT_LE(segment, 0.13);
+    const SamplerSource source(Sampler(tr, SamplerOptions{1000.0, EulerConvention{}, std::nullopt}));
+    std::vector<double> ratio;
+    const double step = 0.013 * static_cast<double>(test::sanitized(1, 4));
+    for (double tau = 0.3 * tr.duration(); tau < 0.7 * tr.duration(); tau += step) {
+      const State here = tr.at(tau);
+      const double v = here.omega.norm();
+      if (v < 1e-3) continue;
+      const ScaleBounds b = scale_bounds(source, tau, 1.0, 0.0, 0.0, 12.0, c.jerk, 1000.0, 2.0);
+      ASSERT_TRUE(b.certified) << "segments " << segment << " tau " << tau;
+      const ScaleProfile stop = profile_of(b, 1.0, 0.0, 0.0);
+      const StopPeaks peaks = sample_stop(tr, tau, stop, static_cast<int>(test::sanitized(200, 40)), b.brake);
+      ASSERT_LE(peaks.alpha, 12.0 * (1.0 + 1e-9)) << "tau " << tau;
+      ASSERT_LE(peaks.jerk, c.jerk * (1.0 + 1e-9)) << "tau " << tau;
+      ASSERT_TRUE(peaks.on_path) << "tau " << tau;
+      ratio.push_back(stop.duration() / minimal_stop_time(v, here.omega.dot(here.alpha) / v, 12.0, c.jerk));
+    }
+    std::sort(ratio.begin(), ratio.end());
+    std::printf("c2, segments %.3f s, J %.0f: %zu stops, all certified, ratio median %.4f p90 %.4f worst %.4f\n",
+                segment, c.jerk, ratio.size(), ratio[ratio.size() / 2], ratio[ratio.size() * 9 / 10], ratio.back());
+    EXPECT_GE(ratio.front(), 1.0 - 1e-9);
+    // Regression bounds (with the old window and at most 4 segments: median 1.0409 p90 3.58 on the
+    // first, median 3.81 on the second; all certified by the slower norm-bound stop).
+    EXPECT_LE(ratio[ratio.size() / 2], c.median);
+    EXPECT_LE(ratio[ratio.size() * 9 / 10], c.p90);
+  }
+}
+
 // A stop braked by SamplerSource::brake_schedule (no jerk limit, from rest in s') keeps |alpha|
 // within the limit at every instant: random plans (bezier time-warped by derived times, bezier and
 // c2 on given times), random instants and speeds, the stop's profile sampled at 4001 instants of
