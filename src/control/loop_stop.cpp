@@ -79,12 +79,24 @@ void ControlLoop::controlled_stop() noexcept {
 
 // One cycle of a controlled stop, up to the command: wait for the tick, count it, read feedback and
 // log. A new stop request since the stop began ends it at once (backend stop()): false.
+// The main loop's overrun policy holds here too: a cycle whose deadline has already passed (the
+// previous cycle, or the stop's planning in the cycle it began, ran past it) counts an overrun and
+// resumes at the first deadline still ahead, the missed ticks counted as skipped. The stop's own
+// commands are not skipped: each cycle writes the stop's next one (its motion runs that much
+// later), so the commanded motion stays continuous.
 bool ControlLoop::next_stop_cycle(int requests_at_start) noexcept {
   if (resume_cycle_) {  // the along-path stop gave this cycle up before writing: it is still due
     resume_cycle_ = false;
     return true;
   }
   ++cycle_;
+  if (const std::int64_t now = clock_.now_ns(); now > t0_ns_ + static_cast<std::int64_t>(cycle_) * period_ns_) {
+    ++report_.stats.overruns;
+    const auto ahead = static_cast<std::uint64_t>((now - t0_ns_) / period_ns_) + 1;
+    report_.stats.skipped_ticks += ahead - cycle_;
+    cycle_ = ahead;
+    progress_.overruns.store(report_.stats.overruns, std::memory_order_relaxed);
+  }
   const std::int64_t deadline = t0_ns_ + static_cast<std::int64_t>(cycle_) * period_ns_;
   clock_.sleep_until(deadline);
   const std::int64_t wake = clock_.now_ns();

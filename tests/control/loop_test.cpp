@@ -140,6 +140,34 @@ TEST(ControlLoop, first_stop_request_decelerates_within_the_limit_then_stops) {
   EXPECT_NEAR(sim.axis(0).position(), r.final_command[0], 0.01);
 }
 
+// The overrun policy holds in a controlled stop too: write 510 (the stop's tenth) takes 3.5
+// periods, so the deadlines of three stop cycles pass; the stop counts one overrun and three
+// skipped ticks, resumes on the grid, and still writes each of its commands (the ramp continues
+// from the last one written: the same end point).
+TEST(ControlLoop, an_overrun_during_a_stop_is_counted_and_skips_to_the_next_deadline) {
+  const RampSource source(1, 2.0, 0.0, 1.0);
+  sim::SimBackend sim;
+  WatchBackend watch(sim);
+  ManualClock clock;
+  std::atomic<int> requests{0};
+  watch.on_write = [&](std::size_t n, const Setpoint&) {
+    if (n == 500) requests = 1;
+    if (n == 510) clock.advance(3 * kPeriodNs + kPeriodNs / 2);
+  };
+  LoopSetup setup = joint_setup(1);
+  setup.stop_requests = &requests;
+  setup.controller.stop_policy = StopPolicy::decelerate;
+  setup.controller.stop_deceleration = 10.0;
+  ControlLoop loop(source, watch, clock, setup);
+  const RunReport r = loop.run();
+  EXPECT_EQ(r.action, StopAction::decelerated);
+  EXPECT_EQ(r.stats.overruns, 1U);
+  EXPECT_EQ(r.stats.skipped_ticks, 3U);
+  EXPECT_NEAR(r.final_command[0], 0.501 + 0.05, 1e-3);
+  // Every period of the run is a cycle or a skipped tick.
+  EXPECT_DOUBLE_EQ(r.run_time, static_cast<double>(r.stats.cycles + r.stats.skipped_ticks) / 1000.0);
+}
+
 TEST(ControlLoop, second_stop_request_during_the_stop_ends_it_at_once) {
   const RampSource source(1, 2.0, 0.0, 1.0);
   sim::SimBackend sim;
