@@ -3,8 +3,8 @@
 // commands (time_scale.hpp)
 //   alpha = alpha_p s^2 + omega_p s',   jerk = jerk_p s^3 + 3 alpha_p s s' + omega_p c.
 //
-// certify: on every piece of plan time [lo, hi] (within one segment, at most kPart long, midpoint
-// m, e = tau - m), Taylor with the segment's certified bounds gives
+// certify: on every piece of plan time [lo, hi] (within one segment, at most kPart long or
+// 1/(kMaxPieces - kMaxBoxes) of the window where that is longer, midpoint m, e = tau - m), Taylor with the segment's certified bounds gives
 //   omega_p = w + a e + R_w,  |R_w| <= Jseg e^2 / 2     (d2 omega_p / dtau2 = jerk_p)
 //   alpha_p = a + j e + R_a,  |R_a| <= Snap e^2 / 2     (d2 alpha_p / dtau2 = d jerk_p / dtau)
 //   jerk_p  = j + R_j,        |R_j| <= Snap |e|

@@ -1,7 +1,8 @@
-// Jerk-limited stops along a c2 path planned and certified with the directions of the path's own
-// omega, alpha and jerk (SamplerSource::jerk_stop, src/control/sampler_jerk_stop.cpp): the proof
-// alone on random profiles (its bounds hold at every sampled instant and stay tight), and the
-// planned stops (within the limits at every instant, on the path, at rest at their end).
+// The proof of jerk-limited stops along a c2 path (SamplerSource::jerk_stop_bounds, the proof
+// SamplerSource::jerk_stop's plans pass, src/control/jerk_stop_proof.cpp) alone, on random
+// profiles: its bounds hold at every sampled instant and stay tight, and a stop that does not end
+// at rest is refused. The planned stops themselves (within the limits at every instant, on the
+// path, at rest at their end) are checked in stop_time_test.cpp.
 #include <gtest/gtest.h>
 
 #include <algorithm>
