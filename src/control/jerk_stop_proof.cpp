@@ -31,7 +31,9 @@
 // |alpha_p| s^2 + |omega_p| |s'|, at most kRestAlpha x the limit (in omega: |omega_p| |s|).
 // Point values are floating-point evaluations: each is covered by a relative 1e-12 of its
 // segment's bounds (over the plan times' magnitude too), each norm by a relative 1e-12, each plan
-// time by a pad of 1e-9 (1 + tau0) s.
+// time by a pad of 1e-9 (1 + tau0) s (in the remainders' distances, and at the intervals' ends as
+// pad x |df/de| = pad (|j| S^2 + |a| D), pad x |dg/de| = pad (3 |j| S D + |a| |c|)); each
+// enclosure's box in u is widened outward past its rounding.
 // Bounded work, no allocation: at most kMaxSegments segments (kBoxes enclosures each) and kMaxPieces
 // pieces of plan time (one evaluation each); a profile of at most ProfilePieces::kMax pieces is
 // checked on kSub intervals per piece against the pieces of plan time each meets (an ordered walk:
@@ -82,8 +84,9 @@ bool build_path(const Trajectory& tr, const RateBounds* segments, double tau0, d
     for (std::size_t x = 0; x < boxes; ++x) {
       const double ba = a + (b - a) * static_cast<double>(x) / static_cast<double>(boxes);
       const double bb = x + 1 == boxes ? b : a + (b - a) * static_cast<double>(x + 1) / static_cast<double>(boxes);
-      const NormEnclosure e =
-          enclose_c2_jerk(tr, n, std::clamp((ba - k0) / h, 0.0, 1.0), std::clamp((bb - k0) / h, 0.0, 1.0));
+      // The box in u, widened outward past its rounding.
+      const NormEnclosure e = enclose_c2_jerk(tr, n, std::clamp(interval_detail::down((ba - k0) / h), 0.0, 1.0),
+                                              std::clamp(interval_detail::up((bb - k0) / h), 0.0, 1.0));
       if (!e.ok) return false;
       const double snap = interval_detail::norm_upper(e.dv) / h;
       if (!std::isfinite(snap)) return false;
@@ -164,9 +167,12 @@ Excess certify(const Path& path, const ScaleProfile& prof, const ProfilePieces& 
                           9.0 * pe * big_d * ac + na * big_d * ac;
         const double r_w = p.jseg * er * er / 2.0 + p.ew, r_a = p.snap * er * er / 2.0 + p.ea;
         const double r_j = p.snap * er + p.ej;
-        const double b_alpha = std::max(fa.norm(), fb.norm()) * (1.0 + 1e-12) + d8 * f2 + r_a * s2 + r_w * big_d;
+        // The ends' plan times are off by at most the pad: f moves by at most pad x |df/de| =
+        // pad (|j| S^2 + |a| D), g by pad (3 |j| S D + |a| |c|).
+        const double b_alpha = std::max(fa.norm(), fb.norm()) * (1.0 + 1e-12) + d8 * f2 + r_a * s2 + r_w * big_d +
+                               pad * (nj * s2 + na * big_d);
         const double b_jerk = std::max(ga.norm(), gb.norm()) * (1.0 + 1e-12) + d8 * g2 + r_j * s2 * big_s +
-                              3.0 * r_a * big_s * big_d + r_w * ac;
+                              3.0 * r_a * big_s * big_d + r_w * ac + pad * (3.0 * nj * big_s * big_d + na * ac);
         if (!(b_alpha >= 0.0 && b_jerk >= 0.0)) return out;  // not a number: no bound
         out.alpha = std::max(out.alpha, b_alpha / a_max);
         out.jerk = std::max(out.jerk, b_jerk / j_max);
