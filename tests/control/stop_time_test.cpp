@@ -1,7 +1,8 @@
 // Stops along a planned path (issue 14): how long they take against the minimal stopping time,
 // and that every one keeps |alpha| and |jerk| within the limits at every instant, on the path:
-// the braking in phases without a jerk limit (SamplerSource::brake_schedule) and the phased stop
-// with one (phased_jerk_stop, SamplerSource::brake_box).
+// the braking in phases without a jerk limit (SamplerSource::brake_schedule) and, with one, the
+// stop planned and certified with the directions of the path's own motion (SamplerSource::jerk_stop,
+// c2) or the phased stop on norm bounds (phased_jerk_stop, SamplerSource::brake_box).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -51,10 +52,14 @@ TEST(ScaleBounds, a_stop_along_a_curved_planned_path_from_a_reduced_speed_is_nea
     const double a = r.limits.max_angular_acceleration, j = r.limits.max_angular_jerk;
     // Instants sampled per stop (fewer under ASan, where this test would otherwise take ~10 s).
     const int kDense = static_cast<int>(test::sanitized(400, 60));
+    // Stops every 10 ms of plan time (every 40 ms under ASan: c2's stops plan and prove their
+    // s'' per stop, SamplerSource::jerk_stop, 7 x the norm bounds' work; the figures below hold on
+    // either grid, measured: c2 at 1 median 1.0165 p90 1.0571 worst 1.0967 on the 40 ms one).
+    const double kStep = 0.01 * static_cast<double>(test::sanitized(1, 4));
     for (const double s : {0.3, 0.5, 1.0}) {
       std::vector<double> ratio;
       int uncertified = 0, sampled = 0;
-      for (double tau = 0.01; tau < tr.duration() - 0.01; tau += 0.01) {
+      for (double tau = 0.01; tau < tr.duration() - 0.01; tau += kStep) {
         const State here = tr.at(tau);
         const double v = here.omega.norm() * s;
         if (v < 1e-3) continue;
@@ -124,18 +129,21 @@ TEST(ScaleBounds, a_stop_along_a_curved_planned_path_from_a_reduced_speed_is_nea
           method == Method::c2 ? "c2" : "bezier", s, ratio.size(), uncertified, sampled, ratio[ratio.size() / 2],
           ratio[ratio.size() * 9 / 10], ratio.back());
       // Below full speed the path leaves room: every stop certified. At full speed this plan
-      // uses (nearly) all of a limit in places (stretched to its limits): no claim there.
-      if (s < 1.0) EXPECT_EQ(uncertified, 0) << "s " << s;
+      // uses (nearly) all of a limit in places (stretched to its limits): no claim there for
+      // bezier's norm bounds; c2's stops (SamplerSource::jerk_stop) are all certified there too.
+      if (s < 1.0 || method == Method::c2) EXPECT_EQ(uncertified, 0) << "s " << s;
       // The README's demo (no jerk limit: the brake runs in phases whose s' grows as s falls, each
-      // certified with the direction of the path's alpha, SamplerSource::brake_schedule) stops
-      // within 1.1 x everywhere along its path from every speed; c2 with a jerk limit (phases of
-      // s'' within the room the norm bounds leave, |alpha| by brake_box, phased_jerk_stop) in its
-      // median from 0.3, its worst near the ends at rest, where the stops take milliseconds.
-      if (method == Method::bezier) EXPECT_LE(ratio.back(), 1.1) << "s " << s;
-      if (s == 0.3 || method == Method::bezier) EXPECT_LE(ratio[ratio.size() / 2], 1.1);
+      // certified with the direction of the path's alpha, SamplerSource::brake_schedule) and c2
+      // with a jerk limit (s'' planned from the path's own motion and certified with the
+      // directions of its omega, alpha and jerk, SamplerSource::jerk_stop) stop within 1.1 x
+      // everywhere along the path from every speed.
+      EXPECT_LE(ratio.back(), 1.1) << "s " << s;
+      EXPECT_LE(ratio[ratio.size() / 2], 1.1);
       // The figures the README quotes, as regression bounds (measured: bezier at 0.3 median 1.0020
       // worst 1.0124, at 0.5 median 1.0038 worst 1.0357, at 1 median 1.0259 p90 1.0351 worst
-      // 1.0593; c2 at 0.3 median 1.0336 worst 1.2832, at 1 median 1.2158 p90 1.5162).
+      // 1.0593; c2 at 0.3 median 1.0019 worst 1.0103, at 0.5 median 1.0044 worst 1.0226, at 1
+      // median 1.0172 p90 1.0593 worst 1.0987; with the norm bounds alone, before jerk_stop, c2
+      // at 0.3 median 1.0336 worst 1.2832, at 1 median 1.2158 p90 1.5162 worst 4.88).
       if (method == Method::bezier && s == 0.3) EXPECT_LE(ratio.back(), 1.025);
       if (method == Method::bezier && s == 0.5) EXPECT_LE(ratio.back(), 1.05);
       if (method == Method::bezier && s == 1.0) {
@@ -144,14 +152,77 @@ TEST(ScaleBounds, a_stop_along_a_curved_planned_path_from_a_reduced_speed_is_nea
         EXPECT_LE(ratio.back(), 1.08);
       }
       if (method == Method::c2 && s == 0.3) {
-        EXPECT_LE(ratio[ratio.size() / 2], 1.045);
-        EXPECT_LE(ratio.back(), 1.33);
+        EXPECT_LE(ratio[ratio.size() / 2], 1.005);
+        EXPECT_LE(ratio.back(), 1.015);
+      }
+      if (method == Method::c2 && s == 0.5) {
+        EXPECT_LE(ratio[ratio.size() / 2], 1.01);
+        EXPECT_LE(ratio.back(), 1.03);
       }
       if (method == Method::c2 && s == 1.0) {
-        EXPECT_LE(ratio[ratio.size() / 2], 1.25);
-        EXPECT_LE(ratio[ratio.size() * 9 / 10], 1.6);
+        EXPECT_LE(ratio[ratio.size() / 2], 1.025);
+        EXPECT_LE(ratio[ratio.size() * 9 / 10], 1.07);
       }
     }
+  }
+}
+
+// Stops along c2 paths of short segments (0.1 to 0.13 s, 40 waypoints at a constant nominal
+// speed about axes that turn from one to the next, stretched within w = 2, a = 12 and a jerk
+// limit): jerk_stop takes the path over a window sized by the stop's own need (not by the slower
+// norm-bound stop, whose window spans more segments than it holds), so every stop is certified
+// and near minimal; each one sampled densely is within the limits, on the path and at rest at its
+// end. Measured: 0.105 s segments (J = 400) median 1.0374 p90 1.0968 worst 1.1584; 0.128 s
+// segments (J = 200) median 1.1191 p90 1.3458 worst 4.95.
+TEST(ScaleBounds, a_stop_along_a_c2_path_of_short_segments_is_certified_and_near_minimal) {
+  struct Case {
+    double dt, speed, jerk, median, p90;  // waypoint spacing [s], nominal speed [rad/s], J, bounds
+  };
+  for (const Case& c : {Case{0.1, 0.8, 400.0, 1.06, 1.15}, Case{0.12, 1.0, 200.0, 1.15, 1.5}}) {
+    PlanRequest r;
+    r.method = Method::c2;
+    r.ends = Ends::rest;
+    Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
+    for (int k = 0; k < 40; ++k) {
+      Waypoint w;
+      w.t = k * c.dt;
+      w.q = q;
+      r.waypoints.push_back(w);
+      const Eigen::Vector3d axis(1.0, 0.6 * std::sin(k), 0.4 * std::cos(2 * k));
+      q = q * Eigen::Quaterniond(Eigen::AngleAxisd(c.speed * c.dt, axis.normalized()));
+    }
+    r.limits.max_angular_velocity = 2.0;
+    r.limits.max_angular_acceleration = 12.0;
+    r.limits.max_angular_jerk = c.jerk;
+    r.limits.enforce = Limits::Enforce::stretch;
+    const Trajectory tr = plan(r);
+    const double segment = tr.duration() / 39.0;
+    ASSERT_GE(segment, 0.1);
+    ASSERT_LE(segment, 0.13);
+    const SamplerSource source(Sampler(tr, SamplerOptions{1000.0, EulerConvention{}, std::nullopt}));
+    std::vector<double> ratio;
+    const double step = 0.013 * static_cast<double>(test::sanitized(1, 4));
+    for (double tau = 0.3 * tr.duration(); tau < 0.7 * tr.duration(); tau += step) {
+      const State here = tr.at(tau);
+      const double v = here.omega.norm();
+      if (v < 1e-3) continue;
+      const ScaleBounds b = scale_bounds(source, tau, 1.0, 0.0, 0.0, 12.0, c.jerk, 1000.0, 2.0);
+      ASSERT_TRUE(b.certified) << "segments " << segment << " tau " << tau;
+      const ScaleProfile stop = profile_of(b, 1.0, 0.0, 0.0);
+      const StopPeaks peaks = sample_stop(tr, tau, stop, static_cast<int>(test::sanitized(200, 40)), b.brake);
+      ASSERT_LE(peaks.alpha, 12.0 * (1.0 + 1e-9)) << "tau " << tau;
+      ASSERT_LE(peaks.jerk, c.jerk * (1.0 + 1e-9)) << "tau " << tau;
+      ASSERT_TRUE(peaks.on_path) << "tau " << tau;
+      ratio.push_back(stop.duration() / minimal_stop_time(v, here.omega.dot(here.alpha) / v, 12.0, c.jerk));
+    }
+    std::sort(ratio.begin(), ratio.end());
+    std::printf("c2, segments %.3f s, J %.0f: %zu stops, all certified, ratio median %.4f p90 %.4f worst %.4f\n",
+                segment, c.jerk, ratio.size(), ratio[ratio.size() / 2], ratio[ratio.size() * 9 / 10], ratio.back());
+    EXPECT_GE(ratio.front(), 1.0 - 1e-9);
+    // Regression bounds (with the old window and at most 4 segments: median 1.0409 p90 3.58 on the
+    // first, median 3.81 on the second; all certified by the slower norm-bound stop).
+    EXPECT_LE(ratio[ratio.size() / 2], c.median);
+    EXPECT_LE(ratio[ratio.size() * 9 / 10], c.p90);
   }
 }
 
@@ -200,8 +271,9 @@ TEST(ScaleBounds, a_stop_braked_with_the_paths_direction_stays_within_the_limit_
   EXPECT_GT(grown, stops / 4);
 }
 
-// A stop with a jerk limit in phases (phased_jerk_stop, with |alpha| bounded by the source's
-// brake_box) keeps |alpha| and |jerk| within their limits at every instant: random c2 plans (given
+// A stop with a jerk limit in phases (SamplerSource::jerk_stop, or phased_jerk_stop with |alpha|
+// bounded by the source's brake_box, whichever ends first) keeps |alpha| and |jerk| within their
+// limits at every instant: random c2 plans (given
 // and derived times), random instants, speeds and limits above the path's own at that speed, the
 // stop sampled at 4001 instants of loop time, alpha and jerk by the chain rule, on the path.
 TEST(ScaleBounds, a_stop_with_a_jerk_limit_in_phases_stays_within_the_limits_at_every_instant) {

@@ -49,10 +49,10 @@ struct BrakeSchedule {
   double rate[kMaxPhases] = {};  // [1/s]
 };
 
-// Pieces of constant s'' (a stop with a jerk limit, phased_jerk_stop): dds[i] [1/s^2] for
-// duration[i] [s], in order.
+// Pieces of constant s'' (a stop with a jerk limit: phased_jerk_stop, SetpointSource::jerk_stop):
+// dds[i] [1/s^2] for duration[i] [s], in order.
 struct ProfilePieces {
-  static constexpr int kMax = BrakeSchedule::kMaxPhases;
+  static constexpr int kMax = 32;
   int count = 0;  // 0: none
   double dds[kMax] = {};
   double duration[kMax] = {};
@@ -94,7 +94,8 @@ class ScaleProfile {
   [[nodiscard]] double covered() const noexcept { return phase_[count_].integral; }
 
  private:
-  static constexpr int kMaxPieces = BrakeSchedule::kMaxPhases;  // >= 3
+  static constexpr int kMaxPieces = ProfilePieces::kMax;  // >= 3
+  static_assert(kMaxPieces >= BrakeSchedule::kMaxPhases);
   [[nodiscard]] double extreme(double sign) const noexcept;
   struct Start {
     double s, ds, integral;
@@ -165,9 +166,9 @@ struct ScaleBounds {
                            // within max_velocity (0: none) and s never falls below 0
   BrakeSchedule brake;     // a stop without a jerk limit braked in phases (phases > 0): the change
                            // follows it instead of D and J (profile_of); d_max is then its largest rate
-  ProfilePieces pieces;    // a stop with a jerk limit in phases (count > 0, phased_jerk_stop): the
-                           // change follows them (profile_of); d_max is its cruise rate, j_max its
-                           // largest |s''|
+  ProfilePieces pieces;    // a stop with a jerk limit in phases (count > 0: phased_jerk_stop, or the
+                           // source's jerk_stop where it ends sooner): the change follows them
+                           // (profile_of); d_max is its largest |s'|, j_max its largest |s''|
 };
 
 // A stop with a jerk limit from (s0 > 0, s' = 0) to rest whose s'' follows the room the norm bounds
