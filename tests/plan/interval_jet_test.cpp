@@ -5,9 +5,14 @@
 // near-cancellation (b the jet of c / a, so that the Leibniz sums of orders >= 1 cancel to a few
 // unit roundoffs of their terms: there the midpoint's rounding term is all of the radius), and
 // jets with radii, checked at random corners of their component intervals.
-// The references' own rounding is below 40 * 2^-113 of the sum of the terms' magnitudes S; the
-// check allows 1e-30 S for it, far below the library's rounding term (16 or 24 kU S, kU ~ 1e-16).
-// Seeded: ROTRAX_TEST_SEED; the numbers of jets from ROTRAX_TEST_COUNT (default 3000 per property).
+// The references' own rounding is below 1000 * 2^-113 (< 1e-31) of the sum of the terms'
+// magnitudes S (at most a few hundred roundings, each relative to S); the check allows 1e-30 S for
+// it, far below the library's rounding terms (16 or 24 kU S, kU ~ 1e-16).
+// Mutants (by hand, 2026-12-17): the products' rounding terms cut to 1 kU (or 2 kU) fail the two
+// product tests; the series test fails on a wrong Faa di Bruno coefficient, not on rounding-level
+// cuts in the series (its enclosures are dominated by the input jets' radii).
+// Seeded: ROTRAX_TEST_SEED; the numbers of jets from ROTRAX_TEST_COUNT (default 3000 per product
+// property, a twelfth of that for the series).
 #include "../../src/plan/interval_jet.hpp"
 
 #include <cmath>
@@ -193,6 +198,84 @@ TEST(IntervalJet, quaternion_product_encloses_the_exact_leibniz_sums) {
               points.checked, boxes.missed, boxes.checked, static_cast<unsigned long long>(seed));
   EXPECT_EQ(points.missed, 0U) << "seed " << seed;
   EXPECT_EQ(boxes.missed, 0U) << "seed " << seed;
+}
+
+// d^k/du^k f(s(u)) at u = v, k = 0..4, for f(z) = cos(sqrt z) (which = 0) or sin(sqrt z) / sqrt z (1)
+// and s(u) = sum_k p_k u^k (degree 4), in __float128: the Taylor series in t of s(v + t), then
+// sum_n c_n s^n truncated at t^4 (c_n by the functions' recurrences in __float128, 80 terms). The
+// omitted terms: |t^k coefficient of s^n| <= A^n, A = sum_j |a_j| <= sum_k |p_k| (1 + v)^k < 450 here
+// (|p_0| <= 20, |p_k| <= 4, v < 1.9), |c_n| <= 1 / (2n)!, and k! <= 24, so all together they are
+// below 2 * 24 * 450^80 / 160! < 1e-70. abs: the same sums on |c_n| and |a_j| (the bound of the
+// reference's rounding is relative to it).
+void composed_reference(const double* p, Q v, int which, Q out[N + 1], Q abs[N + 1]) {
+  Q a[N + 1] = {0, 0, 0, 0, 0};  // s(v + t) = sum_j a_j t^j
+  for (int k = 0; k <= N; ++k) {
+    Q binom = 1, vp[N + 1];
+    vp[0] = 1;
+    for (int i = 1; i <= N; ++i) vp[i] = vp[i - 1] * v;
+    for (int j = 0; j <= k; ++j) {
+      a[j] += static_cast<Q>(p[k]) * binom * vp[k - j];
+      binom = binom * (k - j) / (j + 1);
+    }
+  }
+  Q aa[N + 1];
+  for (int j = 0; j <= N; ++j) aa[j] = qabs(a[j]);
+  Q res[N + 1] = {0, 0, 0, 0, 0}, mag[N + 1] = {0, 0, 0, 0, 0}, pw[N + 1] = {1, 0, 0, 0, 0},
+            pa[N + 1] = {1, 0, 0, 0, 0};
+  Q c = 1;
+  for (int n = 0; n < 80; ++n) {
+    if (n > 0) c = which == 0 ? -c / (static_cast<Q>(2 * n - 1) * (2 * n)) : -c / (static_cast<Q>(2 * n) * (2 * n + 1));
+    for (int k = 0; k <= N; ++k) res[k] += c * pw[k], mag[k] += qabs(c) * pa[k];
+    Q np[N + 1] = {0, 0, 0, 0, 0}, na[N + 1] = {0, 0, 0, 0, 0};
+    for (int i = 0; i <= N; ++i) {
+      for (int j = 0; i + j <= N; ++j) np[i + j] += pw[i] * a[j], na[i + j] += pa[i] * aa[j];
+    }
+    for (int k = 0; k <= N; ++k) pw[k] = np[k], pa[k] = na[k];
+  }
+  Q fact = 1;  // the k-th derivative is k! times the t^k coefficient
+  for (int k = 0; k <= N; ++k) {
+    out[k] = res[k] * fact, abs[k] = mag[k] * fact;
+    fact *= k + 1;
+  }
+}
+
+TEST(IntervalJet, power_series_on_jets_enclose_the_exact_derivatives) {
+  const std::uint64_t seed = test::Random().seed();
+  Draw d(seed + 93);
+  const std::size_t n = test::Random::count(test::sanitized(3000, 300)) / 12;  // about 1 ms each
+  Misses m;
+  std::size_t used = 0;
+  for (std::size_t it = 0; it < n; ++it) {
+    // s(u) on [u0, u1] within |s| <= 25 (the series' largest level), either sign; boxes 0 or 2^-12 .. 1 wide.
+    const double smax = std::abs(d.u()) * 20.0;
+    double p[N + 1];
+    p[0] = d.u() * smax;
+    for (int k = 1; k <= N; ++k) p[k] = d.u() * smax * 0.2;
+    // Every other box a point (u1 = u0): there the radii are the roundings', the coefficients' and the tail's.
+    const double u0 = std::abs(d.u()) * 0.9;
+    const double u1 = it % 2 == 0 ? u0 : u0 + std::ldexp(1.0, -static_cast<int>(std::abs(d.u()) * 12));
+    const ia::Jet<N> uu = ia::variable<N>(u0, u1);
+    ia::Jet<N> s = ia::constant<N>(p[N]);
+    for (int k = N - 1; k >= 0; --k) s = s * uu + ia::constant<N>(p[k]);
+    bool ok = true;
+    const ia::Jet<N> f[2] = {ia::series(ia::cos_sqrt(), s, ok), ia::series(ia::sinc_sqrt(), s, ok)};
+    if (!ok) continue;  // s's enclosure beyond the largest level
+    ++used;
+    for (int sample = 0; sample < 2; ++sample) {  // an end of the box (u0 or u1), a point inside
+      const Q t = sample == 0 ? static_cast<Q>((it / 2) % 2) : static_cast<Q>(0.5 + 0.5 * d.u());
+      const Q v = static_cast<Q>(u0) + (static_cast<Q>(u1) - static_cast<Q>(u0)) * t;
+      for (int which = 0; which < 2; ++which) {
+        Q ref[N + 1], abs[N + 1];
+        composed_reference(p, v, which, ref, abs);
+        for (int k = 0; k <= N; ++k)
+          m.check(which == 0 ? "cos(sqrt s)" : "sinc(sqrt s)", it, k, ref[k], abs[k], f[which].c[k]);
+      }
+    }
+  }
+  std::printf("series: %zu of %zu outside (%zu of %zu jets within the levels; seed %llu)\n", m.missed, m.checked, used,
+              n, static_cast<unsigned long long>(seed));
+  EXPECT_GE(used, n / 2) << "seed " << seed;
+  EXPECT_EQ(m.missed, 0U) << "seed " << seed;
 }
 
 }  // namespace
