@@ -12,6 +12,7 @@
 #include "rotrax/plan/plan.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -35,6 +36,11 @@ constexpr int kStretchRounds = 8;
 // after 2 rounds the uniform scaling costs under 1 % of duration, and 4 to 7 rounds were needed to
 // converge without it.
 constexpr int kC2Rounds = 2;
+// c2 at the model's durations (C2Model below): a real worst ratio up to this is scaled away at once
+// (measured after the model: 1.0007 on that walk with derived times, 1.003 with given ones); above
+// it, the per-segment rounds follow as without the model (on a walk with mean steps of 0.64 rad and
+// given times: 1.3 % shorter than those rounds from the given durations).
+constexpr double kModelTrust = 1.03;
 constexpr double kAntipodal = 1e-12;    // |q_n . q_{n+1}| below this: 180 degrees apart
 constexpr double kAccept = 1.0 + 1e-9;  // the contract: every limit holds to limit * (1 + 1e-9)
 constexpr double kMargin = 1.0 + 1e-5;  // the final uniform scaling aims this far below the limits
@@ -123,6 +129,226 @@ std::vector<double> times_from(double t0, const std::vector<double>& h) {
   return t;
 }
 
+// c2: durations from a cheap model of the spline, so that the certified rounds of stretch() start
+// next to the limits and one build of the real spline usually suffices (each build costs about
+// 45 ms at 100 000 waypoints). An estimate only: the plan is certified on the real spline built
+// at these durations afterwards (stretch()), so nothing depends on the model being right.
+// The model: c2_spline.hpp's rate equations in world axes without Delta (second order in the
+// chord), the chords P_n = R(q_n) rho_n (a rotation leaves its own axis as it is, so P_n is also
+// R(q_{n+1}) rho_n) and world-frame knot rates v_k, with J_l and J_l^-1 to first order in |P|^2
+// (rates() below). Its rows are those of c2_spline.cpp (6 and 12 next to a rest quartic; natural's
+// end rows; chord's and rest's fixed end rates), solved by Thomas' elimination of their scalar part
+// (diagonally dominant: 4/h + 4/h against 2/h + 2/h) with the rest iterated; the segments are
+// c2_spline.cpp's polynomials with a = h v_n, b = h J_l^-1(P_n) v_{n+1}. Their peaks: c2::rate_bounds
+// of those polynomials (the interior cubics by the same formulas on a coarser grid, ratio() below).
+// Rounds as stretch()'s: every segment over a limit by r is made r x 1.01 longer, until the worst
+// is within kModelDone (at most kModelRounds); a round re-rates only the segments within kReach
+// knots of a change (the rates' response to a change falls by about 2 - sqrt(3) = 0.27 per knot).
+// Measured on the bench's 100 000-waypoint walk (steps of about 0.26 rad): the real spline's
+// certified ratios at the model's durations are within 0.5 % of the model's, within 2 % on steps
+// of about 0.9 rad.
+constexpr int kModelRounds = 8;
+constexpr double kModelDone = 1.005;  // the model's rounds stop at this worst ratio (the scaling does the rest)
+constexpr std::size_t kReach = 6;
+// The model is used only when the mean step is at most this [rad]. Measured on random walks of 2000
+// and 20 000 waypoints (derived times and given ones 0.05 s apart): with mean steps of 0.32 to 0.64
+// rad the plans came out 0.0 to 0.6 % shorter than without the model; with larger steps its
+// estimate is high for given times (mean steps of 1.1, 1.4 and 1.6 rad: 7, 17 and 34 % longer,
+// which the certification cannot see, as the model only stretches), and about 0.5 % longer at 0.8.
+constexpr double kModelStep = 0.75;
+class C2Model {
+ public:
+  C2Model(const std::vector<Eigen::Quaterniond>& q, Ends ends)
+      : n_(q.size() - 1),
+        rest_(ends == Ends::rest),
+        natural_(ends == Ends::natural),
+        chord_(!rest_ && !natural_),
+        p_(n_),
+        v_(n_ + 1),
+        row_(n_ + 1) {
+    for (std::size_t i = 0; i < n_; ++i) {
+      Eigen::Quaterniond d = q[i].conjugate() * q[i + 1];
+      if (d.w() < 0.0) d.coeffs() = -d.coeffs();
+      p_[i] = q[i] * (2.0 * rotrax::log(d));
+      mean_step_ += p_[i].norm() / static_cast<double>(n_);
+    }
+  }
+
+  // Stretches h (one per segment) by the model's rounds; h unchanged where the model fails.
+  void stretch(std::vector<double>& h, const Limits& l) {
+    if (!(mean_step_ <= kModelStep)) return;
+    std::vector<double> trial = h, r(n_, 0.0);
+    std::vector<char> dirty(n_, 1);
+    for (int round = 0; round < kModelRounds; ++round) {
+      rates(trial);
+      double worst = 0.0;
+      for (std::size_t n = 0; n < n_; ++n) {
+        if (dirty[n]) r[n] = ratio(n, trial[n], l);
+        if (!std::isfinite(r[n])) return;  // the model failed: keep h
+        worst = std::max(worst, r[n]);
+      }
+      std::fill(dirty.begin(), dirty.end(), 0);
+      for (std::size_t n = 0; n < n_; ++n) {
+        if (r[n] > 1.0) {
+          trial[n] *= r[n] * 1.01;
+          for (std::size_t k = n > kReach ? n - kReach : 0; k <= std::min(n + kReach, n_ - 1); ++k) dirty[k] = 1;
+        }
+      }
+      if (worst <= kModelDone) break;
+    }
+    for (std::size_t n = 0; n < n_; ++n) {
+      if (!(std::isfinite(trial[n]) && trial[n] >= h[n])) return;
+    }
+    h = std::move(trial);
+  }
+
+ private:
+  bool rest_start(std::size_t i) const { return rest_ && i == 0; }
+  bool rest_end(std::size_t i) const { return rest_ && i + 1 == n_; }
+
+  // J_l(P_n) v - v and J_l^-1(P_n) v - v (J_l = I + a K + b K^2, J_l^-1 = I - K/2 + g K^2, K = [P_n]x;
+  // a, b, g to their x^1 terms, x = |P_n|^2: a model).
+  Eigen::Vector3d left_part(std::size_t n, const Eigen::Vector3d& v) const {
+    const Eigen::Vector3d& P = p_[n];
+    const double x = P.squaredNorm();
+    const Eigen::Vector3d pv = P.cross(v);
+    return (0.5 - x / 24.0) * pv + (1.0 / 6.0 - x / 120.0) * P.cross(pv);
+  }
+  Eigen::Vector3d right_part(std::size_t n, const Eigen::Vector3d& v) const {
+    const Eigen::Vector3d& P = p_[n];
+    const double x = P.squaredNorm();
+    const Eigen::Vector3d pv = P.cross(v);
+    return -0.5 * pv + (1.0 / 12.0 + x / 720.0) * P.cross(pv);
+  }
+
+  // The knot rates v for durations h. The world-frame rows: lower J_l(P_{k-1}) v_{k-1} + diag v_k +
+  // upper J_l^-1(P_k) v_{k+1} = rhs (c2_spline.hpp's rows times R(q_k): R_k J_r(rho_{k-1}) R_{k-1}^T
+  // = J_l(P_{k-1}) and R_k J_r^-1(rho_k) R_{k+1}^T = J_l^-1(P_k), as J_l = exp(K) J_r; Delta left
+  // out). Solved by Thomas' elimination of the scalar part (the I of both); the rest (left_part,
+  // right_part: about |P| / 4 of a row) on the right-hand side from the last iterate: kColdSweeps
+  // solves the first time, kWarmSweeps after it (from the last durations' rates).
+  static constexpr int kColdSweeps = 3, kWarmSweeps = 2;
+  void rates(const std::vector<double>& h) {
+    v_.front().setZero();
+    v_.back().setZero();
+    if (chord_) {
+      v_.front() = p_.front() / h.front();
+      v_.back() = p_.back() / h.back();
+    }
+    const std::size_t lo = natural_ ? 0 : 1, hi = natural_ ? n_ : n_ - 1;
+    if (hi < lo) return;
+    for (std::size_t k = lo; k <= hi; ++k) {
+      Row& w = row_[k];
+      double diag = 0.0;
+      w.lower = w.upper = 0.0;
+      w.rhs.setZero();
+      if (k >= 1) {  // left segment k-1
+        const bool q4 = rest_start(k - 1);
+        const double hk = h[k - 1];
+        diag += (q4 ? 6.0 : 4.0) / hk;
+        w.rhs += (q4 ? 12.0 : 6.0) / (hk * hk) * p_[k - 1];
+        if (!q4) w.lower = 2.0 / hk;
+      }
+      if (k + 1 <= n_) {  // right segment k
+        const bool q4 = rest_end(k);
+        const double hk = h[k];
+        diag += (q4 ? 6.0 : 4.0) / hk;
+        w.rhs += (q4 ? 12.0 : 6.0) / (hk * hk) * p_[k];
+        if (!q4) w.upper = 2.0 / hk;
+      }
+      // Fixed neighbours (the end rule's rates) move to the right-hand side.
+      if (k == lo && w.lower != 0.0) {
+        w.rhs -= w.lower * (v_[k - 1] + left_part(k - 1, v_[k - 1]));
+        w.lower = 0.0;
+      }
+      if (k == hi && w.upper != 0.0) {
+        w.rhs -= w.upper * (v_[k + 1] + right_part(k, v_[k + 1]));
+        w.upper = 0.0;
+      }
+      w.inv = 1.0 / (diag - (k > lo ? w.lower * row_[k - 1].pivot : 0.0));
+      w.pivot = w.upper * w.inv;  // c'_k
+    }
+    const int sweeps = warm_ ? kWarmSweeps : kColdSweeps;
+    for (int sweep = 0; sweep < sweeps; ++sweep) {
+      const bool parts = warm_ || sweep > 0;  // the non-scalar parts from the last iterate
+      for (std::size_t k = lo; k <= hi; ++k) {
+        Row& w = row_[k];
+        Eigen::Vector3d f = w.rhs;
+        if (parts && w.lower != 0.0) f -= w.lower * left_part(k - 1, v_[k - 1]);
+        if (parts && w.upper != 0.0) f -= w.upper * right_part(k, v_[k + 1]);
+        if (k > lo) f -= w.lower * row_[k - 1].fwd;
+        w.fwd = w.inv * f;  // d'_k
+      }
+      v_[hi] = row_[hi].fwd;
+      for (std::size_t k = hi; k-- > lo;) v_[k] = row_[k].fwd - row_[k].pivot * v_[k + 1];
+    }
+    warm_ = true;
+  }
+
+  // Segment n's ratio to the limits (ratio()'s), from its model polynomial.
+  double ratio(std::size_t n, double h, const Limits& l) const {
+    const Eigen::Vector3d& P = p_[n];
+    const Eigen::Vector3d a = h * v_[n], b = h * (v_[n + 1] + right_part(n, v_[n + 1]));
+    // r = sum_k c_k u^(k+1) (c2_spline.cpp's polynomials), c[4] only for a single rest segment.
+    std::array<Eigen::Vector3d, 5> c;
+    for (auto& x : c) x.setZero();
+    if (rest_start(n) && rest_end(n)) {
+      c[2] = 10.0 * P;
+      c[3] = -15.0 * P;
+      c[4] = 6.0 * P;
+    } else if (rest_start(n)) {
+      c[2] = 4.0 * P - b;
+      c[3] = b - 3.0 * P;
+    } else if (rest_end(n)) {
+      c[0] = a;
+      c[1] = 6.0 * P - 3.0 * a;
+      c[2] = 3.0 * a - 8.0 * P;
+      c[3] = 3.0 * P - a;
+    } else {
+      // The Hermite cubic (every segment but the ends): S1 from r' = c0 + 2 c1 u + 3 c2 u^2 on 8
+      // pieces plus (1/8)^2 / 8 |r'''| (c2_bounds.hpp's grid bound on a coarser grid), S2 exactly
+      // (r'' is linear: its larger end), S3 = |r'''| = 6 |c2|.
+      const Eigen::Vector3d c1 = 3.0 * P - 2.0 * a - b, c2 = a + b - 2.0 * P;
+      double grid = 0.0;
+      for (int i = 0; i <= 8; ++i) {
+        const double u = 0.125 * i;
+        grid = std::max(grid, (a + u * (2.0 * c1 + u * 3.0 * c2)).squaredNorm());
+      }
+      const double s3 = 6.0 * c2.norm();
+      const double s1 = std::sqrt(grid) + s3 / 512.0;
+      const double s2 = std::max(2.0 * c1.norm(), (2.0 * c1 + 6.0 * c2).norm());
+      const double big_r = a.norm() + c1.norm() + c2.norm();
+      const double k1 = std::min(0.5, big_r / 6.0), k2 = std::min(1.0 / 3.0, big_r / 12.0);
+      const double cross = std::min(2.5, 0.5 + 2.0 * big_r);
+      Peak pk;
+      pk.omega = s1 / h;
+      pk.alpha = (s2 + k1 * s1 * s1) / (h * h);
+      pk.jerk = (s3 + cross * s1 * s2 + (k1 + k2) * s1 * s1 * s1) / (h * h * h);
+      return rotrax::ratio(pk, l, Method::c2);
+    }
+    c2::Segment sg;
+    sg.c = c;
+    sg.h = h;
+    const c2::RateBounds rb = c2::rate_bounds(sg);
+    return rotrax::ratio(Peak{rb.omega, 0.0, rb.alpha, 0.0, rb.jerk, 0.0}, l, Method::c2);
+  }
+
+  std::size_t n_;
+  bool rest_, natural_, chord_;
+  double mean_step_ = 0.0;          // the mean |P_n| [rad]
+  bool warm_ = false;               // v_ holds the last durations' rates (the next sweeps start from them)
+  std::vector<Eigen::Vector3d> p_;  // world chords P_n
+  std::vector<Eigen::Vector3d> v_;  // world knot rates
+  // One unknown rate's row and its elimination.
+  struct Row {
+    Eigen::Vector3d rhs;  // the fixed right-hand side
+    Eigen::Vector3d fwd;  // Thomas' d'
+    double lower, upper;  // the scalar couplings (0 where fixed or none)
+    double inv, pivot;    // 1 / Thomas' pivot, Thomas' c'
+  };
+  std::vector<Row> row_;
+};
+
 // Stretches durations until every segment's certified peaks are within limit * (1 + 1e-9).
 // Per-segment rounds first; then uniform scaling by the worst ratio, which is exact (see the top),
 // repeated until the certificate holds (the ratios are certified upper bounds, so one pass
@@ -154,6 +380,16 @@ Trajectory stretch(const std::vector<Eigen::Quaterniond>& q, std::vector<double>
     if (m == Method::c2) return;
     for (std::size_t k = n == 0 ? 0 : n - 1; k <= std::min(n + 1, h.size() - 1); ++k) dirty[k] = 1;
   };
+  // c2: the model's durations first (C2Model). When the real spline built at them is within
+  // kModelTrust of the limits, the exact uniform scaling below finishes at once: one build in all.
+  // Beyond it, the per-segment rounds follow from the model's durations, as they would without it.
+  bool modelled = false;
+  if (m == Method::c2) {
+    const std::vector<double> unmodelled = h;
+    C2Model(q, ends).stretch(h, l);
+    modelled = h != unmodelled;
+    if (modelled) first.reset();  // built at the durations as they came
+  }
   for (int round = 0;; ++round) {
     Trajectory tr = round == 0 && first ? std::move(*first) : Trajectory(m, q, times_from(0.0, h), ends);
     double worst = 0.0;
@@ -165,11 +401,13 @@ Trajectory stretch(const std::vector<Eigen::Quaterniond>& q, std::vector<double>
       dirty[n] = 0;
       worst = std::max(worst, r[n]);
     }
+    if (round == 0 && worst > kModelTrust) modelled = false;  // the per-segment rounds follow
     // c2 after kC2Rounds per-segment rounds (each one rebuilds the global spline, the cost at 100 000
-    // waypoints): the rest by the exact uniform scaling, without building again. c2's bounds
+    // waypoints), or at once at the model's durations when they are close: the rest by the exact
+    // uniform scaling, without building again. c2's bounds
     // (c2_bounds.hpp) are S_k / h^k with S_k independent of h, so scaling every h by k divides each
     // segment's ratio by k exactly: at most 1 after k = the worst ratio (1e-12 over it for rounding).
-    if (m == Method::c2 && worst > kAccept && round >= kC2Rounds) {
+    if (m == Method::c2 && worst > kAccept && (round >= kC2Rounds || (round == 0 && modelled))) {
       tr.scale_times(worst * (1.0 + 1e-12));
       worst = 1.0;
     }
