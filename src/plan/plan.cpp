@@ -163,24 +163,47 @@ class C2Model {
         rest_(ends == Ends::rest),
         natural_(ends == Ends::natural),
         chord_(!rest_ && !natural_),
-        p_(n_),
+        chord_of_(n_),
         v_(n_ + 1),
         row_(n_ + 1) {
     for (std::size_t i = 0; i < n_; ++i) {
       Eigen::Quaterniond d = q[i].conjugate() * q[i + 1];
       if (d.w() < 0.0) d.coeffs() = -d.coeffs();
-      p_[i] = q[i] * (2.0 * rotrax::log(d));
-      mean_step_ += p_[i].norm() / static_cast<double>(n_);
+      Chord& c = chord_of_[i];
+      c.p = q[i] * (2.0 * rotrax::log(d));
+      const double x = c.p.squaredNorm();
+      c.a = 0.5 - x / 24.0;
+      c.b = 1.0 / 6.0 - x / 120.0;
+      c.g = 1.0 / 12.0 + x / 720.0;
+      mean_step_ += std::sqrt(x) / static_cast<double>(n_);
     }
   }
 
   // Stretches h (one per segment) by the model's rounds; h unchanged where the model fails.
   void stretch(std::vector<double>& h, const Limits& l) {
     if (!(mean_step_ <= kModelStep)) return;
+    inv_w_ = l.max_angular_velocity > 0.0 ? 1.0 / l.max_angular_velocity : 0.0;
+    inv_a_ = l.max_angular_acceleration > 0.0 ? 1.0 / l.max_angular_acceleration : 0.0;
+    inv_j_ = l.max_angular_jerk > 0.0 ? 1.0 / l.max_angular_jerk : 0.0;
     std::vector<double> trial = h, r(n_, 0.0);
     std::vector<char> dirty(n_, 1);
+    const std::size_t lo = natural_ ? 0 : 1, hi = natural_ ? n_ : n_ - 1;
     for (int round = 0; round < kModelRounds; ++round) {
-      rates(trial);
+      end_rates(trial);
+      // The rates of the knots of each run of dirty segments (all of them in the first round),
+      // the knots next to a run fixed: outside the runs they changed by about 0.27^kReach of a
+      // change at most.
+      for (std::size_t n = 0; n < n_;) {
+        if (!dirty[n]) {
+          ++n;
+          continue;
+        }
+        std::size_t e = n;
+        while (e + 1 < n_ && dirty[e + 1]) ++e;
+        const std::size_t k0 = std::max(n, lo), k1 = std::min(e + 1, hi);
+        if (k0 <= k1 && hi >= lo) solve(trial, k0, k1, round == 0 ? kColdSweeps : kWarmSweeps, round == 0);
+        n = e + 1;
+      }
       double worst = 0.0;
       for (std::size_t n = 0; n < n_; ++n) {
         if (dirty[n]) r[n] = ratio(n, trial[n], l);
@@ -203,91 +226,103 @@ class C2Model {
   }
 
  private:
+  // A segment's world chord P_n and the coefficients of J_l(P_n) = I + a K + b K^2 and
+  // J_l^-1(P_n) = I - K/2 + g K^2 (K = [P_n]x), to their x^1 terms (x = |P_n|^2: a model).
+  struct Chord {
+    Eigen::Vector3d p;
+    double a, b, g;
+  };
+  // One unknown rate's row and its elimination.
+  struct Row {
+    Eigen::Vector3d rhs;  // the fixed right-hand side
+    Eigen::Vector3d fwd;  // Thomas' d'
+    double lower, upper;  // the scalar couplings (0 where fixed or none)
+    double inv, pivot;    // 1 / Thomas' pivot, Thomas' c'
+  };
+
   bool rest_start(std::size_t i) const { return rest_ && i == 0; }
   bool rest_end(std::size_t i) const { return rest_ && i + 1 == n_; }
 
-  // J_l(P_n) v - v and J_l^-1(P_n) v - v (J_l = I + a K + b K^2, J_l^-1 = I - K/2 + g K^2, K = [P_n]x;
-  // a, b, g to their x^1 terms, x = |P_n|^2: a model).
+  // J_l(P_n) v - v and J_l^-1(P_n) v - v.
   Eigen::Vector3d left_part(std::size_t n, const Eigen::Vector3d& v) const {
-    const Eigen::Vector3d& P = p_[n];
-    const double x = P.squaredNorm();
-    const Eigen::Vector3d pv = P.cross(v);
-    return (0.5 - x / 24.0) * pv + (1.0 / 6.0 - x / 120.0) * P.cross(pv);
+    const Chord& c = chord_of_[n];
+    const Eigen::Vector3d pv = c.p.cross(v);
+    return c.a * pv + c.b * c.p.cross(pv);
   }
   Eigen::Vector3d right_part(std::size_t n, const Eigen::Vector3d& v) const {
-    const Eigen::Vector3d& P = p_[n];
-    const double x = P.squaredNorm();
-    const Eigen::Vector3d pv = P.cross(v);
-    return -0.5 * pv + (1.0 / 12.0 + x / 720.0) * P.cross(pv);
+    const Chord& c = chord_of_[n];
+    const Eigen::Vector3d pv = c.p.cross(v);
+    return -0.5 * pv + c.g * c.p.cross(pv);
   }
 
-  // The knot rates v for durations h. The world-frame rows: lower J_l(P_{k-1}) v_{k-1} + diag v_k +
-  // upper J_l^-1(P_k) v_{k+1} = rhs (c2_spline.hpp's rows times R(q_k): R_k J_r(rho_{k-1}) R_{k-1}^T
-  // = J_l(P_{k-1}) and R_k J_r^-1(rho_k) R_{k+1}^T = J_l^-1(P_k), as J_l = exp(K) J_r; Delta left
-  // out). Solved by Thomas' elimination of the scalar part (the I of both); the rest (left_part,
-  // right_part: about |P| / 4 of a row) on the right-hand side from the last iterate: kColdSweeps
-  // solves the first time, kWarmSweeps after it (from the last durations' rates).
-  static constexpr int kColdSweeps = 3, kWarmSweeps = 2;
-  void rates(const std::vector<double>& h) {
+  // The end rule's fixed rates.
+  void end_rates(const std::vector<double>& h) {
     v_.front().setZero();
     v_.back().setZero();
     if (chord_) {
-      v_.front() = p_.front() / h.front();
-      v_.back() = p_.back() / h.back();
+      v_.front() = chord_of_.front().p / h.front();
+      v_.back() = chord_of_.back().p / h.back();
     }
-    const std::size_t lo = natural_ ? 0 : 1, hi = natural_ ? n_ : n_ - 1;
-    if (hi < lo) return;
-    for (std::size_t k = lo; k <= hi; ++k) {
+  }
+
+  // The knot rates v_k0 .. v_k1 for durations h, v_{k0-1} and v_{k1+1} fixed (the end rule's, or
+  // the last round's next to a run). The world-frame rows: lower J_l(P_{k-1}) v_{k-1} + diag v_k +
+  // upper J_l^-1(P_k) v_{k+1} = rhs (c2_spline.hpp's rows times R(q_k): R_k J_r(rho_{k-1}) R_{k-1}^T
+  // = J_l(P_{k-1}) and R_k J_r^-1(rho_k) R_{k+1}^T = J_l^-1(P_k), as J_l = exp(K) J_r; Delta left
+  // out). Solved by Thomas' elimination of the scalar part (the I of both); the rest (left_part,
+  // right_part: about |P| / 4 of a row) on the right-hand side from the last iterate, `sweeps`
+  // times (cold: the first solve without it).
+  static constexpr int kColdSweeps = 3, kWarmSweeps = 2;
+  void solve(const std::vector<double>& h, std::size_t k0, std::size_t k1, int sweeps, bool cold) {
+    for (std::size_t k = k0; k <= k1; ++k) {
       Row& w = row_[k];
       double diag = 0.0;
       w.lower = w.upper = 0.0;
       w.rhs.setZero();
       if (k >= 1) {  // left segment k-1
         const bool q4 = rest_start(k - 1);
-        const double hk = h[k - 1];
-        diag += (q4 ? 6.0 : 4.0) / hk;
-        w.rhs += (q4 ? 12.0 : 6.0) / (hk * hk) * p_[k - 1];
-        if (!q4) w.lower = 2.0 / hk;
+        const double ih = 1.0 / h[k - 1];
+        diag += (q4 ? 6.0 : 4.0) * ih;
+        w.rhs += ((q4 ? 12.0 : 6.0) * ih * ih) * chord_of_[k - 1].p;
+        if (!q4) w.lower = 2.0 * ih;
       }
       if (k + 1 <= n_) {  // right segment k
         const bool q4 = rest_end(k);
-        const double hk = h[k];
-        diag += (q4 ? 6.0 : 4.0) / hk;
-        w.rhs += (q4 ? 12.0 : 6.0) / (hk * hk) * p_[k];
-        if (!q4) w.upper = 2.0 / hk;
+        const double ih = 1.0 / h[k];
+        diag += (q4 ? 6.0 : 4.0) * ih;
+        w.rhs += ((q4 ? 12.0 : 6.0) * ih * ih) * chord_of_[k].p;
+        if (!q4) w.upper = 2.0 * ih;
       }
-      // Fixed neighbours (the end rule's rates) move to the right-hand side.
-      if (k == lo && w.lower != 0.0) {
+      // Fixed neighbours move to the right-hand side.
+      if (k == k0 && w.lower != 0.0) {
         w.rhs -= w.lower * (v_[k - 1] + left_part(k - 1, v_[k - 1]));
         w.lower = 0.0;
       }
-      if (k == hi && w.upper != 0.0) {
+      if (k == k1 && w.upper != 0.0) {
         w.rhs -= w.upper * (v_[k + 1] + right_part(k, v_[k + 1]));
         w.upper = 0.0;
       }
-      w.inv = 1.0 / (diag - (k > lo ? w.lower * row_[k - 1].pivot : 0.0));
+      w.inv = 1.0 / (diag - (k > k0 ? w.lower * row_[k - 1].pivot : 0.0));
       w.pivot = w.upper * w.inv;  // c'_k
     }
-    const int sweeps = warm_ ? kWarmSweeps : kColdSweeps;
     for (int sweep = 0; sweep < sweeps; ++sweep) {
-      const bool parts = warm_ || sweep > 0;  // the non-scalar parts from the last iterate
-      for (std::size_t k = lo; k <= hi; ++k) {
+      const bool parts = !cold || sweep > 0;  // the non-scalar parts from the last iterate
+      for (std::size_t k = k0; k <= k1; ++k) {
         Row& w = row_[k];
         Eigen::Vector3d f = w.rhs;
         if (parts && w.lower != 0.0) f -= w.lower * left_part(k - 1, v_[k - 1]);
         if (parts && w.upper != 0.0) f -= w.upper * right_part(k, v_[k + 1]);
-        if (k > lo) f -= w.lower * row_[k - 1].fwd;
+        if (k > k0) f -= w.lower * row_[k - 1].fwd;
         w.fwd = w.inv * f;  // d'_k
       }
-      v_[hi] = row_[hi].fwd;
-      for (std::size_t k = hi; k-- > lo;) v_[k] = row_[k].fwd - row_[k].pivot * v_[k + 1];
+      v_[k1] = row_[k1].fwd;
+      for (std::size_t k = k1; k-- > k0;) v_[k] = row_[k].fwd - row_[k].pivot * v_[k + 1];
     }
-    warm_ = true;
   }
 
   // Segment n's ratio to the limits (ratio()'s), from its model polynomial.
   double ratio(std::size_t n, double h, const Limits& l) const {
-    const Eigen::Vector3d& P = p_[n];
+    const Eigen::Vector3d& P = chord_of_[n].p;
     const Eigen::Vector3d a = h * v_[n], b = h * (v_[n + 1] + right_part(n, v_[n + 1]));
     // r = sum_k c_k u^(k+1) (c2_spline.cpp's polynomials), c[4] only for a single rest segment.
     std::array<Eigen::Vector3d, 5> c;
@@ -307,24 +342,27 @@ class C2Model {
     } else {
       // The Hermite cubic (every segment but the ends): S1 from r' = c0 + 2 c1 u + 3 c2 u^2 on 8
       // pieces plus (1/8)^2 / 8 |r'''| (c2_bounds.hpp's grid bound on a coarser grid), S2 exactly
-      // (r'' is linear: its larger end), S3 = |r'''| = 6 |c2|.
-      const Eigen::Vector3d c1 = 3.0 * P - 2.0 * a - b, c2 = a + b - 2.0 * P;
+      // (r'' is linear: its larger end), S3 = |r'''| = 6 |c2|; ratio()'s ratios without its
+      // divisions (inv_: 1 / the limits, 0 for none).
+      const Eigen::Vector3d d1 = 2.0 * (3.0 * P - 2.0 * a - b), d2 = 3.0 * (a + b - 2.0 * P);
       double grid = 0.0;
       for (int i = 0; i <= 8; ++i) {
         const double u = 0.125 * i;
-        grid = std::max(grid, (a + u * (2.0 * c1 + u * 3.0 * c2)).squaredNorm());
+        grid = std::max(grid, (a + u * (d1 + u * d2)).squaredNorm());
       }
-      const double s3 = 6.0 * c2.norm();
+      const double s3 = 2.0 * d2.norm();
       const double s1 = std::sqrt(grid) + s3 / 512.0;
-      const double s2 = std::max(2.0 * c1.norm(), (2.0 * c1 + 6.0 * c2).norm());
-      const double big_r = a.norm() + c1.norm() + c2.norm();
-      const double k1 = std::min(0.5, big_r / 6.0), k2 = std::min(1.0 / 3.0, big_r / 12.0);
-      const double cross = std::min(2.5, 0.5 + 2.0 * big_r);
-      Peak pk;
-      pk.omega = s1 / h;
-      pk.alpha = (s2 + k1 * s1 * s1) / (h * h);
-      pk.jerk = (s3 + cross * s1 * s2 + (k1 + k2) * s1 * s1 * s1) / (h * h * h);
-      return rotrax::ratio(pk, l, Method::c2);
+      const double s2 = std::sqrt(std::max(d1.squaredNorm(), (d1 + 2.0 * d2).squaredNorm()));
+      const double big_r = a.norm() + 0.5 * d1.norm() + d2.norm() / 3.0;
+      const double k1 = std::min(0.5, big_r / 6.0);
+      const double ih = 1.0 / h;
+      double r = s1 * ih * inv_w_;
+      r = std::max(r, std::sqrt((s2 + k1 * s1 * s1) * inv_a_) * ih);
+      if (inv_j_ > 0.0) {
+        const double k2 = std::min(1.0 / 3.0, big_r / 12.0), cross = std::min(2.5, 0.5 + 2.0 * big_r);
+        r = std::max(r, std::cbrt((s3 + cross * s1 * s2 + (k1 + k2) * s1 * s1 * s1) * inv_j_) * ih);
+      }
+      return r;
     }
     c2::Segment sg;
     sg.c = c;
@@ -335,17 +373,10 @@ class C2Model {
 
   std::size_t n_;
   bool rest_, natural_, chord_;
-  double mean_step_ = 0.0;          // the mean |P_n| [rad]
-  bool warm_ = false;               // v_ holds the last durations' rates (the next sweeps start from them)
-  std::vector<Eigen::Vector3d> p_;  // world chords P_n
-  std::vector<Eigen::Vector3d> v_;  // world knot rates
-  // One unknown rate's row and its elimination.
-  struct Row {
-    Eigen::Vector3d rhs;  // the fixed right-hand side
-    Eigen::Vector3d fwd;  // Thomas' d'
-    double lower, upper;  // the scalar couplings (0 where fixed or none)
-    double inv, pivot;    // 1 / Thomas' pivot, Thomas' c'
-  };
+  double mean_step_ = 0.0;                          // the mean |P_n| [rad]
+  double inv_w_ = 0.0, inv_a_ = 0.0, inv_j_ = 0.0;  // 1 / the limits (0: none)
+  std::vector<Chord> chord_of_;                     // per segment
+  std::vector<Eigen::Vector3d> v_;                  // world knot rates
   std::vector<Row> row_;
 };
 
