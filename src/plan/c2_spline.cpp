@@ -122,7 +122,7 @@ struct Row {
 }  // namespace
 
 std::vector<Segment> build(const std::vector<Eigen::Quaterniond>& q, const std::vector<double>& t, EndRule ends,
-                           BuildReport* report) {
+                           BuildReport* report, const std::vector<Eigen::Vector3d>* guess) {
   const std::size_t n_knots = q.size();
   if (n_knots < 2 || t.size() != n_knots) throw std::invalid_argument("c2: needs >= 2 waypoints with one time each");
   const std::size_t n_seg = n_knots - 1;
@@ -160,9 +160,12 @@ std::vector<Segment> build(const std::vector<Eigen::Quaterniond>& q, const std::
     lo = 0;
     hi = n_seg;
   }
-  // Initial guess: the mean chord rate of the neighbouring segments.
+  // Initial guess: the caller's, or the mean chord rate of the neighbouring segments.
+  const bool guessed = guess != nullptr && guess->size() == n_knots;
   for (std::size_t k = lo; k <= hi && k <= n_seg; ++k) {
-    if (k == 0) {
+    if (guessed) {
+      w[k] = (*guess)[k];
+    } else if (k == 0) {
       w[k] = ch[0].rho / ch[0].h;
     } else if (k == n_seg) {
       w[k] = ch[n_seg - 1].rho / ch[n_seg - 1].h;
@@ -257,7 +260,9 @@ std::vector<Segment> build(const std::vector<Eigen::Quaterniond>& q, const std::
       if (change <= tolerance || rep.remaining <= tolerance || rep.iterations >= kMaxIterations) break;
       // Newton (refactor) while far from the solution or when the frozen matrix contracts too
       // slowly; a chord step (the same factors) once the change is small.
-      refactor = change > kNewtonUntil * chord_rate || change > 0.25 * previous_change;
+      // (After a first step from the caller's guess there is no previous change to compare with.)
+      refactor = change > kNewtonUntil * chord_rate ||
+                 ((previous_change > 0.0 || !guessed) && change > 0.25 * previous_change);
       previous_change = change;
     }
     if (!(rep.last_change <= tolerance || rep.remaining <= tolerance)) {

@@ -17,6 +17,7 @@
 #include <cstdio>
 #include <limits>
 #include <optional>
+#include <stdexcept>
 
 #include "joint_timing.hpp"
 #include "plan_p2p.hpp"
@@ -187,23 +188,8 @@ class C2Model {
     inv_j_ = l.max_angular_jerk > 0.0 ? 1.0 / l.max_angular_jerk : 0.0;
     std::vector<double> trial = h, r(n_, 0.0);
     std::vector<char> dirty(n_, 1);
-    const std::size_t lo = natural_ ? 0 : 1, hi = natural_ ? n_ : n_ - 1;
     for (int round = 0; round < kModelRounds; ++round) {
-      end_rates(trial);
-      // The rates of the knots of each run of dirty segments (all of them in the first round),
-      // the knots next to a run fixed: outside the runs they changed by about 0.27^kReach of a
-      // change at most.
-      for (std::size_t n = 0; n < n_;) {
-        if (!dirty[n]) {
-          ++n;
-          continue;
-        }
-        std::size_t e = n;
-        while (e + 1 < n_ && dirty[e + 1]) ++e;
-        const std::size_t k0 = std::max(n, lo), k1 = std::min(e + 1, hi);
-        if (k0 <= k1 && hi >= lo) solve(trial, k0, k1, round == 0 ? kColdSweeps : kWarmSweeps, round == 0);
-        n = e + 1;
-      }
+      solve_dirty(trial, dirty, round == 0);
       double worst = 0.0;
       for (std::size_t n = 0; n < n_; ++n) {
         if (dirty[n]) r[n] = ratio(n, trial[n], l);
@@ -222,7 +208,16 @@ class C2Model {
     for (std::size_t n = 0; n < n_; ++n) {
       if (!(std::isfinite(trial[n]) && trial[n] >= h[n])) return;
     }
+    solve_dirty(trial, dirty, false);  // the rates at the durations returned (rates())
     h = std::move(trial);
+  }
+
+  // The model's knot rates at the durations stretch() returned, in the body frame (R(q_k)^T v_k):
+  // c2::build's first guess.
+  std::vector<Eigen::Vector3d> rates(const std::vector<Eigen::Quaterniond>& q) const {
+    std::vector<Eigen::Vector3d> w(n_ + 1);
+    for (std::size_t k = 0; k <= n_; ++k) w[k] = q[k].conjugate() * v_[k];
+    return w;
   }
 
  private:
@@ -253,6 +248,25 @@ class C2Model {
     const Chord& c = chord_of_[n];
     const Eigen::Vector3d pv = c.p.cross(v);
     return -0.5 * pv + c.g * c.p.cross(pv);
+  }
+
+  // The rates of the knots of each run of dirty segments (all of them in the first round), the
+  // knots next to a run fixed: outside the runs they changed by about 0.27^kReach of a change at most.
+  void solve_dirty(const std::vector<double>& h, const std::vector<char>& dirty, bool cold) {
+    end_rates(h);
+    const std::size_t lo = natural_ ? 0 : 1, hi = natural_ ? n_ : n_ - 1;
+    if (hi < lo) return;
+    for (std::size_t n = 0; n < n_;) {
+      if (!dirty[n]) {
+        ++n;
+        continue;
+      }
+      std::size_t e = n;
+      while (e + 1 < n_ && dirty[e + 1]) ++e;
+      const std::size_t k0 = std::max(n, lo), k1 = std::min(e + 1, hi);
+      if (k0 <= k1) solve(h, k0, k1, cold ? kColdSweeps : kWarmSweeps, cold);
+      n = e + 1;
+    }
   }
 
   // The end rule's fixed rates.
@@ -414,15 +428,32 @@ Trajectory stretch(const std::vector<Eigen::Quaterniond>& q, std::vector<double>
   // c2: the model's durations first (C2Model). When the real spline built at them is within
   // kModelTrust of the limits, the exact uniform scaling below finishes at once: one build in all.
   // Beyond it, the per-segment rounds follow from the model's durations, as they would without it.
+  // The build starts from the model's rates (c2::build's guess: fewer Newton steps).
   bool modelled = false;
+  std::vector<Eigen::Vector3d> guess;
   if (m == Method::c2) {
     const std::vector<double> unmodelled = h;
-    C2Model(q, ends).stretch(h, l);
+    C2Model model(q, ends);
+    model.stretch(h, l);
     modelled = h != unmodelled;
-    if (modelled) first.reset();  // built at the durations as they came
+    if (modelled) {
+      first.reset();  // built at the durations as they came
+      guess = model.rates(q);
+    }
   }
+  // A Newton iteration from a guess may fail where the usual start converges (a model far off by
+  // a turn near 180 degrees): then the build without it.
+  const auto build = [&](bool guessed) {
+    if (guessed) {
+      try {
+        return Trajectory(q, times_from(0.0, h), ends, guess);
+      } catch (const std::invalid_argument&) {
+      }
+    }
+    return Trajectory(m, q, times_from(0.0, h), ends);
+  };
   for (int round = 0;; ++round) {
-    Trajectory tr = round == 0 && first ? std::move(*first) : Trajectory(m, q, times_from(0.0, h), ends);
+    Trajectory tr = round == 0 && first ? std::move(*first) : build(round == 0 && modelled);
     double worst = 0.0;
     for (std::size_t n = 0; n < h.size(); ++n) {
       if (dirty[n]) {

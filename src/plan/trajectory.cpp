@@ -55,6 +55,14 @@ Trajectory::Trajectory(Method method, std::vector<Eigen::Quaterniond> waypoints,
     : Trajectory(method, std::move(waypoints), std::move(times), Ends::lecture) {}
 
 Trajectory::Trajectory(Method method, std::vector<Eigen::Quaterniond> waypoints, std::vector<double> times, Ends ends)
+    : Trajectory(method, std::move(waypoints), std::move(times), ends, nullptr) {}
+
+Trajectory::Trajectory(std::vector<Eigen::Quaterniond> waypoints, std::vector<double> times, Ends ends,
+                       const std::vector<Eigen::Vector3d>& c2_rates)
+    : Trajectory(Method::c2, std::move(waypoints), std::move(times), ends, &c2_rates) {}
+
+Trajectory::Trajectory(Method method, std::vector<Eigen::Quaterniond> waypoints, std::vector<double> times, Ends ends,
+                       const std::vector<Eigen::Vector3d>* c2_rates)
     : method_(method), ends_(ends), times_(std::move(times)), q_(std::move(waypoints)) {
   if (q_.size() < 2 || times_.size() != q_.size()) {
     throw std::invalid_argument("a trajectory needs at least 2 waypoints and one time per waypoint");
@@ -75,7 +83,7 @@ Trajectory::Trajectory(Method method, std::vector<Eigen::Quaterniond> waypoints,
     const c2::EndRule rule = ends_ == Ends::rest      ? c2::EndRule::rest
                              : ends_ == Ends::natural ? c2::EndRule::natural
                                                       : c2::EndRule::chord;
-    c2_ = c2::build(q_, times_, rule);
+    c2_ = c2::build(q_, times_, rule, nullptr, c2_rates);
     sign_.assign(n_seg, 1.0);  // q_n exp(rho_n) = q_{n+1} with its aligned sign: continuous as is
     return;
   }

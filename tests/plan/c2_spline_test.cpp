@@ -232,6 +232,52 @@ TEST(C2Spline, waypoint_signs_do_not_matter) {
   }
 }
 
+// c2::build's guess (the planner passes its model's rates): started from the converged rates
+// with 1e-3 relative errors it needs one factorization instead of two or more and converges to the
+// same spline; a guess without one entry per knot is ignored (the same build to the bit).
+TEST(C2Spline, a_close_guess_of_the_rates_builds_the_same_spline_with_one_factorization) {
+  std::mt19937_64 rng(seed() + 9);
+  std::uniform_real_distribution<double> e(-1e-3, 1e-3);
+  const c2::EndRule rules[] = {c2::EndRule::chord, c2::EndRule::natural, c2::EndRule::rest};
+  for (std::size_t k = 0; k < 30; ++k) {
+    Case c = random_case(rng, 3 + k * 7, 0.6);
+    for (std::size_t i = 1; i < c.q.size(); ++i) {
+      if (c.q[i - 1].dot(c.q[i]) < 0.0) c.q[i].coeffs() = -c.q[i].coeffs();
+    }
+    const c2::EndRule rule = rules[k % 3];
+    c2::BuildReport cold;
+    const std::vector<c2::Segment> a = c2::build(c.q, c.t, rule, &cold);
+    const std::size_t n = a.size();
+    std::vector<Eigen::Vector3d> w(n + 1);  // the knots' body-frame rates, a little off
+    for (std::size_t i = 0; i <= n; ++i) {
+      w[i] = i < n ? c2::evaluate(a[i], 0.0).omega : c2::evaluate(a[n - 1], 1.0).omega;
+      w[i] = w[i].cwiseProduct(Eigen::Vector3d(1.0 + e(rng), 1.0 + e(rng), 1.0 + e(rng)));
+    }
+    c2::BuildReport warm;
+    const std::vector<c2::Segment> b = c2::build(c.q, c.t, rule, &warm, &w);
+    EXPECT_EQ(warm.factorizations, 1) << "case " << k << " (cold: " << cold.factorizations << ")";
+    EXPECT_LE(warm.factorizations, cold.factorizations) << "case " << k;
+    ASSERT_EQ(b.size(), n);
+    double scale = 0.0, diff = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      for (std::size_t j = 0; j < 5; ++j) {
+        scale = std::max(scale, a[i].c[j].norm());
+        diff = std::max(diff, (a[i].c[j] - b[i].c[j]).norm());
+      }
+    }
+    EXPECT_LE(diff, 1e-11 * scale) << "case " << k;
+    // A guess of the wrong size is ignored.
+    w.pop_back();
+    c2::BuildReport ignored;
+    const std::vector<c2::Segment> d = c2::build(c.q, c.t, rule, &ignored, &w);
+    EXPECT_EQ(ignored.factorizations, cold.factorizations);
+    EXPECT_EQ(ignored.iterations, cold.iterations);
+    for (std::size_t i = 0; i < n; ++i) {
+      for (std::size_t j = 0; j < 5; ++j) EXPECT_EQ(d[i].c[j], a[i].c[j]) << "case " << k;
+    }
+  }
+}
+
 TEST(C2Spline, holds_and_tiny_segments_are_valid) {
   const Eigen::Quaterniond a = from_rotvec(Eigen::Vector3d(0.3, -0.2, 0.1));
   const Eigen::Quaterniond b = from_rotvec(Eigen::Vector3d(0.3, -0.2, 0.1 + 1e-9));

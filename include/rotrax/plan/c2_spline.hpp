@@ -106,8 +106,13 @@ struct BuildReport {
 
 // The spline through unit, sign-aligned waypoints q (q_n . q_{n+1} >= 0) at strictly increasing
 // times t (same size >= 2). Throws std::invalid_argument if the rate iteration does not converge.
+// guess: the iteration's initial rates w_k of the knots the end rule leaves free (body frame, one
+// per knot; the others are ignored) instead of the mean chord rates; with it, the first step is
+// followed by chord steps when its change is below kNewtonUntil (the same convergence test, so
+// the same spline to its tolerance). Ignored unless it has one entry per knot.
 [[nodiscard]] std::vector<Segment> build(const std::vector<Eigen::Quaterniond>& q, const std::vector<double>& t,
-                                         EndRule ends, BuildReport* report = nullptr);
+                                         EndRule ends, BuildReport* report = nullptr,
+                                         const std::vector<Eigen::Vector3d>* guess = nullptr);
 
 // Segment s at u in [0, 1]: orientation and body-frame derivatives (R(q)^T times the world ones).
 // No allocation.

@@ -53,6 +53,11 @@ class Trajectory {
   // The same with the given end rule (slerp ignores it; natural and scipy need c2). With 2 waypoints and rest
   // ends the bezier path is the slerp arc with the rest-to-rest timing 3u^2 - 2u^3.
   Trajectory(Method method, std::vector<Eigen::Quaterniond> waypoints, std::vector<double> times, Ends ends);
+  // c2 with a first guess of the knots' body-frame angular velocities [rad/s] (one per waypoint)
+  // for its rate iteration (c2::build): the same spline to the iteration's tolerance, in fewer
+  // steps when the guess is close (the planner's model of the spline, src/plan/plan.cpp).
+  Trajectory(std::vector<Eigen::Quaterniond> waypoints, std::vector<double> times, Ends ends,
+             const std::vector<Eigen::Vector3d>& c2_rates);
   // Point-to-point slerp (issue 12): every segment rests at both its waypoints and moves along its
   // great arc with the trapezoidal speed profile that fills its duration h with the acceleration
   // max_acceleration [rad/s^2]: ramp up for v/a, cruise at v, ramp down for v/a, with
@@ -130,6 +135,9 @@ class Trajectory {
   }
 
  private:
+  // The constructor with an end rule; c2_rates: c2's first guess (nullptr: none).
+  Trajectory(Method method, std::vector<Eigen::Quaterniond> waypoints, std::vector<double> times, Ends ends,
+             const std::vector<Eigen::Vector3d>* c2_rates);
   // bezier: one segment's control polygon (rotrax/plan/decasteljau.hpp). slerp: p[0] = q_n,
   // p[3] = q_{n+1}, the points at 1/3 and 2/3 of the arc, and v[0] = log(q_n^* q_{n+1}) the whole
   // chord (only level 1 is evaluated).
