@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <numbers>
 #include <stdexcept>
@@ -121,8 +122,13 @@ struct Row {
 
 }  // namespace
 
-std::vector<Segment> build(const std::vector<Eigen::Quaterniond>& q, const std::vector<double>& t, EndRule ends,
-                           BuildReport* report, const std::vector<Eigen::Vector3d>* guess) {
+namespace {
+
+// build() without (kGuessed false) and with the caller's guess: two instantiations, so that the
+// usual one is the code it was before the guess existed.
+template <bool kGuessed>
+std::vector<Segment> build_from(const std::vector<Eigen::Quaterniond>& q, const std::vector<double>& t, EndRule ends,
+                                BuildReport* report, const std::vector<Eigen::Vector3d>* guess) {
   const std::size_t n_knots = q.size();
   if (n_knots < 2 || t.size() != n_knots) throw std::invalid_argument("c2: needs >= 2 waypoints with one time each");
   const std::size_t n_seg = n_knots - 1;
@@ -160,18 +166,18 @@ std::vector<Segment> build(const std::vector<Eigen::Quaterniond>& q, const std::
     lo = 0;
     hi = n_seg;
   }
-  // Initial guess: the caller's, or the mean chord rate of the neighbouring segments.
-  const bool guessed = guess != nullptr && guess->size() == n_knots;
+  // Initial guess: the mean chord rate of the neighbouring segments, or the caller's.
   for (std::size_t k = lo; k <= hi && k <= n_seg; ++k) {
-    if (guessed) {
-      w[k] = (*guess)[k];
-    } else if (k == 0) {
+    if (k == 0) {
       w[k] = ch[0].rho / ch[0].h;
     } else if (k == n_seg) {
       w[k] = ch[n_seg - 1].rho / ch[n_seg - 1].h;
     } else {
       w[k] = (ch[k - 1].rho + ch[k].rho) / (ch[k - 1].h + ch[k].h);
     }
+  }
+  if constexpr (kGuessed) {
+    for (std::size_t k = lo; k <= hi && k <= n_seg; ++k) w[k] = (*guess)[k];
   }
 
   BuildReport rep;
@@ -205,7 +211,9 @@ std::vector<Segment> build(const std::vector<Eigen::Quaterniond>& q, const std::
     // (fixed end rates enter through w itself). The Newton matrix: blocks lower J_{k-1} (when
     // w_{k-1} is unknown), diag I + G_k with G_k = d Delta / d w_k, upper A_k (when w_{k+1} is).
     const double tolerance = kRateTolerance * std::max(chord_rate, 1e-300);
-    double previous_change = 0.0;
+    // From the caller's guess, the first step is compared with kNewtonUntil only (no previous
+    // change: infinity here, read only by the refactor decision after the first step).
+    double previous_change = kGuessed ? std::numeric_limits<double>::infinity() : 0.0;
     bool refactor = true;
     Eigen::Matrix3d a_left = Eigen::Matrix3d::Identity();  // A of the segment left of the current row
     for (;;) {
@@ -260,9 +268,7 @@ std::vector<Segment> build(const std::vector<Eigen::Quaterniond>& q, const std::
       if (change <= tolerance || rep.remaining <= tolerance || rep.iterations >= kMaxIterations) break;
       // Newton (refactor) while far from the solution or when the frozen matrix contracts too
       // slowly; a chord step (the same factors) once the change is small.
-      // (After a first step from the caller's guess there is no previous change to compare with.)
-      refactor = change > kNewtonUntil * chord_rate ||
-                 ((previous_change > 0.0 || !guessed) && change > 0.25 * previous_change);
+      refactor = change > kNewtonUntil * chord_rate || change > 0.25 * previous_change;
       previous_change = change;
     }
     if (!(rep.last_change <= tolerance || rep.remaining <= tolerance)) {
@@ -303,6 +309,14 @@ std::vector<Segment> build(const std::vector<Eigen::Quaterniond>& q, const std::
     }
   }
   return seg;
+}
+
+}  // namespace
+
+std::vector<Segment> build(const std::vector<Eigen::Quaterniond>& q, const std::vector<double>& t, EndRule ends,
+                           BuildReport* report, const std::vector<Eigen::Vector3d>* guess) {
+  if (guess != nullptr && guess->size() == q.size()) return build_from<true>(q, t, ends, report, guess);
+  return build_from<false>(q, t, ends, report, nullptr);
 }
 
 }  // namespace rotrax::c2
