@@ -137,7 +137,7 @@ std::vector<double> times_from(double t0, const std::vector<double>& h) {
 // The model: c2_spline.hpp's rate equations in world axes without Delta (second order in the
 // chord), the chords P_n = R(q_n) rho_n (a rotation leaves its own axis as it is, so P_n is also
 // R(q_{n+1}) rho_n) and world-frame knot rates v_k, with J_l and J_l^-1 to first order in |P|^2
-// (rates() below). Its rows are those of c2_spline.cpp (6 and 12 next to a rest quartic; natural's
+// (solve() below). Its rows are those of c2_spline.cpp (6 and 12 next to a rest quartic; natural's
 // end rows; chord's and rest's fixed end rates), solved by Thomas' elimination of their scalar part
 // (diagonally dominant: 4/h + 4/h against 2/h + 2/h) with the rest iterated; the segments are
 // c2_spline.cpp's polynomials with a = h v_n, b = h J_l^-1(P_n) v_{n+1}. Their peaks: c2::rate_bounds
