@@ -157,6 +157,10 @@ constexpr std::size_t kReach = 6;
 // estimate is high for given times (mean steps of 1.1, 1.4 and 1.6 rad: 7, 17 and 34 % longer,
 // which the certification cannot see, as the model only stretches), and about 0.5 % longer at 0.8.
 constexpr double kModelStep = 0.75;
+// The model's worst ratio at the durations as they come is scaled down to this first (stretch()).
+// On uniform given times the model's rounds came within 1 % of the real rounds' durations from
+// starting ratios of 7 and below (given times 0.05 s apart, 0.2-0.7 rad steps).
+constexpr double kModelFar = 4.0;
 class C2Model {
  public:
   C2Model(const std::vector<Eigen::Quaterniond>& q, Ends ends)
@@ -188,6 +192,7 @@ class C2Model {
     inv_j_ = l.max_angular_jerk > 0.0 ? 1.0 / l.max_angular_jerk : 0.0;
     std::vector<double> trial = h, r(n_, 0.0);
     std::vector<char> dirty(n_, 1);
+    bool prescaled = false;
     for (int round = 0; round < kModelRounds; ++round) {
       solve_dirty(trial, dirty, round == 0);
       double worst = 0.0;
@@ -195,6 +200,17 @@ class C2Model {
         if (dirty[n]) r[n] = ratio(n, trial[n], l);
         if (!std::isfinite(r[n])) return;  // the model failed: keep h
         worst = std::max(worst, r[n]);
+      }
+      // Durations far too short (given times, enforce: stretch): the per-segment rounds would
+      // compound from there into very uneven durations (the session-9 review measured given times
+      // 2 ms apart, 0.5-0.7 rad steps, 300 waypoints: plans 32-164 % longer than the real rounds'),
+      // so the worst ratio is first brought down to kModelFar by one uniform scaling (durations only
+      // grow: given times are never shortened) and round 0 is solved again (once).
+      if (round == 0 && !prescaled && worst > kModelFar) {
+        prescaled = true;
+        for (double& d : trial) d *= worst / kModelFar;
+        --round;
+        continue;
       }
       std::fill(dirty.begin(), dirty.end(), 0);
       for (std::size_t n = 0; n < n_; ++n) {

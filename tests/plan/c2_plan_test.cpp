@@ -97,6 +97,40 @@ TEST(C2Plan, long_walks_finish_with_the_uniform_scaling_and_keep_the_limits) {
   }
 }
 
+// Given times far too short (2 ms apart) are stretched as tightly as times 50 ms apart: the
+// model's per-segment rounds (plan.cpp, C2Model) once compounded from such a start into very uneven
+// durations, 32-164 % longer on these walks (the session-9 review), every limit still certified but
+// the binding one far from reached. Both plans keep the limits at every dense sample.
+TEST(C2Plan, given_times_far_too_short_are_stretched_as_tightly_as_moderately_short_ones) {
+  for (const double step : {0.5, 0.7}) {
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    std::vector<Eigen::Quaterniond> q{Eigen::Quaterniond::Identity()};
+    while (q.size() < 300) {
+      const Eigen::Vector3d axis = Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized();
+      q.push_back(q.back() * from_rotvec(step * (1.0 + 0.5 * u(rng)) * axis));
+    }
+    double duration[2] = {0.0, 0.0};
+    for (int k = 0; k < 2; ++k) {
+      auto r = request(q, true);
+      const double dt = k == 0 ? 0.002 : 0.05;
+      for (std::size_t i = 0; i < q.size(); ++i) r.waypoints[i].t = dt * static_cast<double>(i);
+      r.limits.max_angular_velocity = 2.0;
+      r.limits.max_angular_acceleration = 8.0;
+      r.limits.enforce = Limits::Enforce::stretch;
+      const Trajectory tr = plan(r);
+      const Peaks p = dense(tr);
+      EXPECT_LT(p.w, 2.0 * (1.0 + 1e-9)) << step << " " << dt;
+      EXPECT_LT(p.a, 8.0 * (1.0 + 1e-9)) << step << " " << dt;
+      duration[k] = tr.duration();
+    }
+    // Measured 154.01 / 154.01 s (0.5 rad) and 189.63 / 189.63 s (0.7 rad); 217 and 504 s before the fix.
+    EXPECT_LT(duration[0], 1.02 * duration[1]) << step;
+    std::printf("c2 walk of 300, %.1f rad steps, given 2 ms / 50 ms apart: %.2f / %.2f s\n", step, duration[0],
+                duration[1]);
+  }
+}
+
 TEST(C2Plan, given_times_over_the_jerk_limit_are_refused_naming_the_segment_or_stretched) {
   auto r = request(test::reference_waypoints(1), true);
   r.limits.max_angular_jerk = 5.0;
