@@ -148,7 +148,6 @@ using simd::Pair;
 struct J {
   Pair v, d, dd;
 };
-[[gnu::always_inline]] inline J operator+(J a, J b) noexcept { return {a.v + b.v, a.d + b.d, a.dd + b.dd}; }
 [[gnu::always_inline]] inline J operator-(J a, J b) noexcept { return {a.v - b.v, a.d - b.d, a.dd - b.dd}; }
 [[gnu::always_inline]] inline J operator*(J a, J b) noexcept {
   return {a.v * b.v, a.d * b.v + a.v * b.d, a.dd * b.v + 2.0 * a.d * b.d + a.v * b.dd};
@@ -164,10 +163,6 @@ struct J {
 struct Q {
   Pair w, x, y, z;
 };
-[[gnu::always_inline]] inline Q operator*(const Q& a, const Q& b) noexcept {
-  return {a.w * b.w - a.x * b.x - a.y * b.y - a.z * b.z, a.w * b.x + a.x * b.w + a.y * b.z - a.z * b.y,
-          a.w * b.y - a.x * b.z + a.y * b.w + a.z * b.x, a.w * b.z + a.x * b.y - a.y * b.x + a.z * b.w};
-}
 [[gnu::always_inline]] inline Q operator+(const Q& a, const Q& b) noexcept {
   return {a.w + b.w, a.x + b.x, a.y + b.y, a.z + b.z};
 }
