@@ -120,6 +120,21 @@ class TargetsCli : public CliDirTest {
     ::close(fds[1]);
     return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
   }
+  // Runs `job` with the target lines `lines` on standard input, expects a certified stop along the
+  // path no shorter than the minimal time and at most `factor` x it; prints the ratio.
+  void expect_stop_within(const std::string& job, const char* lines, double factor, const char* label) {
+    const std::string stream = write("targets.txt", lines);
+    const auto r = rotrax::test::run_rotrax(args(job, "-"), dir_, stream);
+    ASSERT_EQ(r.status, 1) << r.out << r.err;
+    const auto j = report();
+    EXPECT_EQ(j["stop_action"], "decelerated") << lines;
+    EXPECT_EQ(j["stop_certified"], true) << lines;
+    const double minimal = j["stop_minimal_s"].get<double>(), ramp = j["stop_ramp_s"].get<double>();
+    EXPECT_GT(minimal, 0.0) << lines;
+    EXPECT_LE(ramp, factor * minimal) << lines;
+    EXPECT_GE(ramp, minimal * (1.0 - 1e-9)) << lines;
+    std::printf("%s %s: %.4f x the minimal\n", label, lines, ramp / minimal);
+  }
 };
 
 TEST_F(TargetsCli, speed_one_to_point_three_to_one_over_stdin_stays_on_the_path) {
@@ -159,17 +174,7 @@ TEST_F(TargetsCli, the_demo_stops_along_its_curved_path_in_near_minimal_time) {
   const std::string demo = std::string(ROTRAX_SOURCE_DIR) + "/config/gimbal_pan_tilt.yaml";
   for (const char* lines :
        {"@0.5,stop\n", "@1.3,stop\n", "@2.5,stop\n", "@3.7,stop\n", "@4.6,stop\n", "@1,speed,0.3\n@2.5,stop\n"}) {
-    const std::string stream = write("targets.txt", lines);
-    const auto r = rotrax::test::run_rotrax(args("'" + demo + "'", "-"), dir_, stream);
-    ASSERT_EQ(r.status, 1) << r.out << r.err;
-    const auto j = report();
-    EXPECT_EQ(j["stop_action"], "decelerated") << lines;
-    EXPECT_EQ(j["stop_certified"], true) << lines;
-    const double minimal = j["stop_minimal_s"].get<double>(), ramp = j["stop_ramp_s"].get<double>();
-    EXPECT_GT(minimal, 0.0) << lines;
-    EXPECT_LE(ramp, 1.05 * minimal) << lines;
-    EXPECT_GE(ramp, minimal * (1.0 - 1e-9)) << lines;
-    std::printf("demo stop %s: %.4f x the minimal\n", lines, ramp / minimal);
+    expect_stop_within("'" + demo + "'", lines, 1.05, "demo stop");
   }
 }
 
@@ -188,17 +193,7 @@ TEST_F(TargetsCli, the_demo_as_c2_with_a_jerk_limit_stops_along_its_path_in_near
   replace("max_angular_acceleration: 12.0", "max_angular_acceleration: 12.0\n    max_angular_jerk: 200.0");
   const std::string job_file = write("c2_demo.yaml", cfg);
   for (const char* lines : {"@0.5,stop\n", "@2.5,stop\n", "@5.1,stop\n", "@1,speed,0.3\n@2.5,stop\n"}) {
-    const std::string stream = write("targets.txt", lines);
-    const auto r = rotrax::test::run_rotrax(args(job_file, "-"), dir_, stream);
-    ASSERT_EQ(r.status, 1) << r.out << r.err;
-    const auto j = report();
-    EXPECT_EQ(j["stop_action"], "decelerated") << lines;
-    EXPECT_EQ(j["stop_certified"], true) << lines;
-    const double minimal = j["stop_minimal_s"].get<double>(), ramp = j["stop_ramp_s"].get<double>();
-    EXPECT_GT(minimal, 0.0) << lines;
-    EXPECT_LE(ramp, 1.1 * minimal) << lines;
-    EXPECT_GE(ramp, minimal * (1.0 - 1e-9)) << lines;
-    std::printf("c2 demo stop %s: %.4f x the minimal\n", lines, ramp / minimal);
+    expect_stop_within(job_file, lines, 1.1, "c2 demo stop");
   }
 }
 
