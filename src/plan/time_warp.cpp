@@ -64,13 +64,13 @@ constexpr double kRefine = 0.05;  // a remainder above this fraction of a: finer
 struct Warp {
   std::size_t k = 0, segments = 0;
   double d = 1.0;
-  std::vector<V3> om, al;                 // geometry at the grid points, K + 1 per segment (alpha jumps at knots)
-  std::vector<double> omn;                // |omega_g| there
-  std::vector<double> h;                  // nominal segment durations
-  std::vector<std::size_t> first, count;  // each segment's boxes: boxes[first .. first + count)
-  std::vector<GeometryBounds> boxes;
-  std::vector<double> vel;    // W_i per interval
-  std::vector<warp::Cone> q;  // per interval, both ends: A, B, C of the cone (below)
+  warp::Buf<V3> om, al;                 // geometry at the grid points, K + 1 per segment (alpha jumps at knots)
+  warp::Buf<double> omn;                // |omega_g| there
+  warp::Buf<double> h;                  // nominal segment durations
+  warp::Buf<std::size_t> first, count;  // each segment's boxes: boxes[first .. first + count)
+  warp::Buf<GeometryBounds> boxes;
+  warp::Buf<double> vel;    // W_i per interval
+  warp::Buf<warp::Cone> q;  // per interval, both ends: A, B, C of the cone (below)
 
   [[nodiscard]] std::size_t node(std::size_t i) const noexcept { return (i / k) * (k + 1) + i % k; }
   [[nodiscard]] const GeometryBounds& box(std::size_t i) const noexcept {
@@ -125,8 +125,8 @@ void cones(Warp& w, std::size_t i) {
 // that needed more than kKeep bytes of it.
 struct Scratch {
   Warp wp;
-  std::vector<double> c, cap, cap_prev, up, x, xcap, dt;
-  std::vector<char> vtight, refine, dirty, passed;
+  warp::Buf<double> c, cap, cap_prev, up, x, xcap, dt;
+  warp::Buf<char> vtight, refine, dirty, passed;
   warp::Moved mv;
 };
 constexpr std::size_t kKeep = std::size_t{16} << 20;
@@ -186,19 +186,19 @@ std::optional<TimeMap> plan_time_map(const Trajectory& g, double w, double a, do
     for (std::size_t j = 0; j < k; ++j) cones(wp, n * k + j);
   }
   const double wl = w * kAim;
-  std::vector<double>&c = sc.c, &cap = sc.cap, &cap_prev = sc.cap_prev, &up = sc.up, &x = sc.x;
+  warp::Buf<double>&c = sc.c, &cap = sc.cap, &cap_prev = sc.cap_prev, &up = sc.up, &x = sc.x;
   c.assign(m, a > 0.0 ? a * kAim * kStart : kInf);
   cap.resize(m + 1);
   cap_prev.resize(m + 1);
   up.resize(m + 1);
   x.resize(m + 1);
-  std::vector<double>& xcap = sc.xcap;  // caps from the certificate (below)
+  warp::Buf<double>& xcap = sc.xcap;  // caps from the certificate (below)
   xcap.assign(m, kInf);
-  std::vector<double>& dt = sc.dt;  // each interval's duration at its last certificate
+  warp::Buf<double>& dt = sc.dt;  // each interval's duration at its last certificate
   dt.assign(m, -1.0);
-  std::vector<char>& vtight = sc.vtight;  // intervals capped by W_i
+  warp::Buf<char>& vtight = sc.vtight;  // intervals capped by W_i
   vtight.assign(m, 0);
-  std::vector<char>&refine = sc.refine, &dirty = sc.dirty, &passed = sc.passed;
+  warp::Buf<char>&refine = sc.refine, &dirty = sc.dirty, &passed = sc.passed;
   refine.assign(wp.segments, 0);
   dirty.assign(m, 0);
   passed.assign(m, 0);

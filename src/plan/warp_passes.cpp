@@ -37,8 +37,8 @@ double cone_top(double a2, double b, double cc, double c) noexcept {
 }
 
 // The feasible x_r for x_l = p on interval i: [lo, hi] (empty when lo > hi).
-void y_range(const std::vector<Cone>& cones, const std::vector<double>& c, const ExtraLines* extra, std::size_t i,
-             double p, double& lo, double& hi) noexcept {
+void y_range(const Buf<Cone>& cones, const Buf<double>& c, const ExtraLines* extra, std::size_t i, double p, double& lo,
+             double& hi) noexcept {
   lo = 0.0;
   hi = kInf;
   if (c[i] < kInf) {
@@ -133,8 +133,8 @@ bool backward_max(const Cone& q, double c, double u, double& out) noexcept {
 }
 
 // TOPP-RA's backward step on interval i: the largest x_l <= cap_i with a feasible x_r <= next.
-double back_step(const std::vector<Cone>& cones, double cap_i, const std::vector<double>& c, const ExtraLines* extra,
-                 std::size_t i, double next) noexcept {
+double back_step(const Buf<Cone>& cones, double cap_i, const Buf<double>& c, const ExtraLines* extra, std::size_t i,
+                 double next) noexcept {
   double top = cap_i;
   auto feasible = [&](double p) {
     double lo, hi;
@@ -176,9 +176,8 @@ double back_step(const std::vector<Cone>& cones, double cap_i, const std::vector
 
 }  // namespace
 
-bool passes(const std::vector<Cone>& cones, const std::vector<double>& cap, const std::vector<double>& c,
-            const ExtraLines* extra, const std::vector<char>* dirty, std::vector<double>& up, std::vector<double>& x,
-            Moved& mv) {
+bool passes(const Buf<Cone>& cones, const Buf<double>& cap, const Buf<double>& c, const ExtraLines* extra,
+            const Buf<char>* dirty, Buf<double>& up, Buf<double>& x, Moved& mv) {
   const std::size_t m = cap.size() - 1;
   const bool all = dirty == nullptr;
   mv.up[m] = all || up[m] != cap[m];

@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <vector>
 
+#include "huge_buffer.hpp"
 #include "warp_detail.hpp"
 
 namespace rotrax::warp {
@@ -16,7 +17,7 @@ using Cone = std::array<double, 6>;
 
 // Which grid points' values moved in the last passes (backward: up, forward: x).
 struct Moved {
-  std::vector<char> up, x;
+  Buf<char> up, x;
 };
 
 // TOPP-RA's passes into x (m + 1 grid points): backward the largest controllable x (up), forward
@@ -25,8 +26,7 @@ struct Moved {
 // since the last call on the same up and x): a step whose inputs did not move gives the same value
 // (each step is a function of its interval's data and its neighbour's value only), so it is
 // skipped; mv says what moved. false when x is not finite.
-bool passes(const std::vector<Cone>& cones, const std::vector<double>& cap, const std::vector<double>& c,
-            const ExtraLines* extra, const std::vector<char>* dirty, std::vector<double>& up, std::vector<double>& x,
-            Moved& mv);
+bool passes(const Buf<Cone>& cones, const Buf<double>& cap, const Buf<double>& c, const ExtraLines* extra,
+            const Buf<char>* dirty, Buf<double>& up, Buf<double>& x, Moved& mv);
 
 }  // namespace rotrax::warp
