@@ -64,13 +64,11 @@ constexpr double kRefine = 0.05;  // a remainder above this fraction of a: finer
 struct Warp {
   std::size_t k = 0, segments = 0;
   double d = 1.0;
-  warp::Buf<V3> om, al;                 // geometry at the grid points, K + 1 per segment (alpha jumps at knots)
-  warp::Buf<double> omn;                // |omega_g| there
+  warp::Buf<warp::Node> nd;             // geometry at the grid points, K + 1 per segment (alpha jumps at knots)
   warp::Buf<double> h;                  // nominal segment durations
   warp::Buf<std::size_t> first, count;  // each segment's boxes: boxes[first .. first + count)
   warp::Buf<GeometryBounds> boxes;
-  warp::Buf<double> vel;    // W_i per interval
-  warp::Buf<warp::Cone> q;  // per interval, both ends: A, B, C of the cone (below)
+  warp::Buf<double> vel;  // W_i per interval
 
   [[nodiscard]] std::size_t node(std::size_t i) const noexcept { return (i / k) * (k + 1) + i % k; }
   [[nodiscard]] const GeometryBounds& box(std::size_t i) const noexcept {
@@ -103,21 +101,11 @@ void velocity_bounds(Warp& w, std::size_t n) {
   for (std::size_t j = 0; j < w.k; ++j) {
     const std::size_t i = n * w.k + j, b = w.node(i);
     const GeometryBounds& e = w.box(i);
-    const double l = w.omn[b], r = w.omn[b + 1], mw = kPoint * e.omega + 1e-300;
+    const double l = w.nd[b].omn, r = w.nd[b + 1].omn, mw = kPoint * e.omega + 1e-300;
     const double interp = std::max(l, r) + 2.0 * mw + d * d / 8.0 * h * e.dalpha;
     const double lip = 0.5 * (l + r) + 0.5 * d * h * e.alpha + mw;
     w.vel[i] = std::min(e.omega, std::min(interp, lip)) * (1.0 + 1e-15);
   }
-}
-
-// The cone at both ends as a quadratic in (p, y) = (x_l, x_r): |P p + Y y|^2 = A y^2 + 2 B p y + C p^2,
-// left end P = alpha_l - s omega_l, Y = s omega_l; right end P = -s omega_r, Y = alpha_r + s omega_r
-// (s = 1 / (2 h D), so k = s (y - p)).
-void cones(Warp& w, std::size_t i) {
-  const std::size_t b = w.node(i);
-  const double s = 1.0 / (2.0 * w.h[i / w.k] * w.d);
-  const V3 pl = w.al[b] - s * w.om[b], yl = s * w.om[b], pr = -s * w.om[b + 1], yr = w.al[b + 1] + s * w.om[b + 1];
-  w.q[i] = {yl.squaredNorm(), pl.dot(yl), pl.squaredNorm(), yr.squaredNorm(), pr.dot(yr), pr.squaredNorm()};
 }
 
 // The working memory of plan_time_map, kept per thread between calls (fresh pages for ~160 bytes
@@ -125,7 +113,7 @@ void cones(Warp& w, std::size_t i) {
 // that needed more than kKeep bytes of it.
 struct Scratch {
   Warp wp;
-  warp::Buf<double> c, cap, cap_prev, up, x, xcap, dt;
+  warp::Buf<double> c, cap, up, x, xcap, dt;
   warp::Buf<char> vtight, refine, dirty, passed;
   warp::Moved mv;
 };
@@ -155,23 +143,18 @@ std::optional<TimeMap> plan_time_map(const Trajectory& g, double w, double a, do
   wp.k = k;
   wp.segments = g.segment_count();
   wp.d = 1.0 / static_cast<double>(k);
-  wp.om.resize(wp.segments * (k + 1));
-  wp.al.resize(wp.om.size());
-  wp.omn.resize(wp.om.size());
+  wp.nd.resize(wp.segments * (k + 1));
   wp.h.resize(wp.segments);
   wp.first.resize(wp.segments);
   wp.count.resize(wp.segments);
   wp.boxes.clear();
   wp.boxes.reserve(wp.segments * kGroups0);
   wp.vel.resize(m);
-  wp.q.resize(m);
   for (std::size_t n = 0; n < wp.segments; ++n) {
     wp.h[n] = g.nominal_duration(n);
     const auto at = [&](std::size_t j) { return j == k ? 1.0 : static_cast<double>(j) * wp.d; };
     const auto put = [&](std::size_t j, const State& s) {
-      wp.om[n * (k + 1) + j] = s.omega;
-      wp.al[n * (k + 1) + j] = s.alpha;
-      wp.omn[n * (k + 1) + j] = s.omega.norm();
+      wp.nd[n * (k + 1) + j] = {s.omega.squaredNorm(), s.alpha.dot(s.omega), s.alpha.squaredNorm(), s.omega.norm()};
     };
     std::size_t p = 0;
     for (; p + 1 <= k; p += 2) {  // two grid points at a time
@@ -183,13 +166,12 @@ std::optional<TimeMap> plan_time_map(const Trajectory& g, double w, double a, do
     if (p == k) put(k, g.geometry_state(n, 1.0));
     if (!enclose(g, n, std::min(k, kGroups0), wp)) return std::nullopt;
     velocity_bounds(wp, n);
-    for (std::size_t j = 0; j < k; ++j) cones(wp, n * k + j);
   }
+  const warp::Grid grid{wp.nd.data(), wp.h.data(), k, wp.d};
   const double wl = w * kAim;
-  warp::Buf<double>&c = sc.c, &cap = sc.cap, &cap_prev = sc.cap_prev, &up = sc.up, &x = sc.x;
+  warp::Buf<double>&c = sc.c, &cap = sc.cap, &up = sc.up, &x = sc.x;
   c.assign(m, a > 0.0 ? a * kAim * kStart : kInf);
   cap.resize(m + 1);
-  cap_prev.resize(m + 1);
   up.resize(m + 1);
   x.resize(m + 1);
   warp::Buf<double>& xcap = sc.xcap;  // caps from the certificate (below)
@@ -211,27 +193,27 @@ std::optional<TimeMap> plan_time_map(const Trajectory& g, double w, double a, do
   map.rate.assign(m + 1, 0.0);
   for (int round = 0; round < kRounds; ++round) {
     // Point caps: the rate cap, the velocity limit at the grid point (|omega_g| x <= w^2 there), and
-    // on intervals whose certificate failed, W_i's (certified) or the certificate's cap.
-    std::fill(cap.begin(), cap.end(), max_rate * max_rate);
-    for (std::size_t i = 0; i < m; ++i) {
-      if (w > 0.0) {
-        const std::size_t b = wp.node(i);
-        // At a grid point where omega_g = 0 (a rest end) the interval's W_i caps x instead (else,
-        // without an acceleration limit, nothing would bound x there).
-        const bool own = !vtight[i];
-        const double nl = own && wp.omn[b] > 0.0 ? wp.omn[b] : wp.vel[i];
-        const double nr = own && wp.omn[b + 1] > 0.0 ? wp.omn[b + 1] : wp.vel[i];
-        if (nl > 0.0) cap[i] = std::min(cap[i], (wl / nl) * (wl / nl));
-        if (nr > 0.0) cap[i + 1] = std::min(cap[i + 1], (wl / nr) * (wl / nr));
+    // on intervals whose certificate failed, W_i's (certified) or the certificate's cap; from both
+    // intervals at a point, in place (a changed cap makes both intervals dirty for the passes).
+    for (std::size_t p = 0; p <= m; ++p) {
+      double v = max_rate * max_rate;
+      for (std::size_t i = p == 0 ? 0 : p - 1; i <= p && i < m; ++i) {
+        if (w > 0.0) {
+          // At a grid point where omega_g = 0 (a rest end) the interval's W_i caps x instead (else,
+          // without an acceleration limit, nothing would bound x there).
+          const double own = wp.nd[wp.node(i) + (i < p ? 1 : 0)].omn;
+          const double nn = !vtight[i] && own > 0.0 ? own : wp.vel[i];
+          if (nn > 0.0) v = std::min(v, (wl / nn) * (wl / nn));
+        }
+        v = std::min(v, xcap[i]);
       }
-      cap[i] = std::min(cap[i], xcap[i]);
-      cap[i + 1] = std::min(cap[i + 1], xcap[i]);
+      if (round > 0 && v != cap[p]) {
+        if (p > 0) dirty[p - 1] = 1;
+        if (p < m) dirty[p] = 1;
+      }
+      cap[p] = v;
     }
-    if (round > 0) {
-      for (std::size_t i = 0; i < m; ++i) dirty[i] |= cap[i] != cap_prev[i] || cap[i + 1] != cap_prev[i + 1];
-    }
-    cap_prev.swap(cap);  // cap_prev: this round's caps
-    if (!warp::passes(wp.q, cap_prev, c, extra, round == 0 ? nullptr : &dirty, up, x, mv)) return std::nullopt;
+    if (!warp::passes(grid, cap, c, extra, round == 0 ? nullptr : &dirty, up, x, mv)) return std::nullopt;
     std::fill(dirty.begin(), dirty.end(), 0);
     // The map: rates where x moved, times from the first moved point on.
     std::size_t from = m;
@@ -257,7 +239,7 @@ std::optional<TimeMap> plan_time_map(const Trajectory& g, double w, double a, do
       const double rl = map.rate[i], rr = map.rate[i + 1], kk = (rr - rl) / span;
       if (w > 0.0 && !(wp.vel[i] * std::max(rl, rr) <= w * (1.0 + kSlack))) {
         const std::size_t b = wp.node(i), n = i / k;
-        const bool loose = wp.vel[i] > 1.02 * std::max(wp.omn[b], wp.omn[b + 1]);
+        const bool loose = wp.vel[i] > 1.02 * std::max(wp.nd[b].omn, wp.nd[b + 1].omn);
         bool holds = false;
         if (loose && wp.count[n] == k) {  // the branch and bound decides (as for alpha below)
           PeakQuery pq;
@@ -280,9 +262,15 @@ std::optional<TimeMap> plan_time_map(const Trajectory& g, double w, double a, do
       const std::size_t b = wp.node(i);
       const GeometryBounds& e = wp.box(i);
       const double xl = rl * rl, xr = rr * rr, xm = std::max(xl, xr), h = wp.h[i / k];
-      const V3 gl = wp.al[b] * xl + wp.om[b] * kk, gg = wp.al[b + 1] * xr + wp.om[b + 1] * kk;
-      const double mg = kPoint * (e.alpha * xm + e.omega * std::abs(kk)) + 1e-300;
-      const double ends = std::max(gl.norm(), gg.norm());
+      // |g_e|^2 = |alpha_g|^2 x_e^2 + 2 (alpha_g . omega_g) x_e k + |omega_g|^2 k^2 at both ends; its
+      // rounding (the nodes' dot products and these sums, under 20 u (|alpha_g| x_e + |omega_g| |k|)^2)
+      // is covered by 1e-14 of the enclosed magnitude squared, the point values by mg.
+      const warp::Node &nl = wp.nd[b], &nr = wp.nd[b + 1];
+      const double mag = e.alpha * xm + e.omega * std::abs(kk);
+      const double mg = kPoint * mag + 1e-300;
+      const double ql = (nl.aa * xl) * xl + 2.0 * (nl.ao * xl) * kk + (nl.oo * kk) * kk;
+      const double qr = (nr.aa * xr) * xr + 2.0 * (nr.ao * xr) * kk + (nr.oo * kk) * kk;
+      const double ends = std::sqrt(std::max({ql, qr, 0.0}) + 1e-14 * mag * mag);
       const double g2 = e.ddalpha * xm + 2.0 * e.dalpha * std::abs(xr - xl) / wp.d + h * e.dalpha * std::abs(kk);
       const double rem = wp.d * wp.d / 8.0 * g2;
       const double bound = (ends + 2.0 * mg + rem) * (1.0 + 1e-14);

@@ -37,12 +37,11 @@ double cone_top(double a2, double b, double cc, double c) noexcept {
 }
 
 // The feasible x_r for x_l = p on interval i: [lo, hi] (empty when lo > hi).
-void y_range(const Buf<Cone>& cones, const Buf<double>& c, const ExtraLines* extra, std::size_t i, double p, double& lo,
+void y_range(const Cone& q, const Buf<double>& c, const ExtraLines* extra, std::size_t i, double p, double& lo,
              double& hi) noexcept {
   lo = 0.0;
   hi = kInf;
   if (c[i] < kInf) {
-    const auto& q = cones[i];
     cone_range(q[0], q[1], q[2], p, c[i], lo, hi);
     cone_range(q[3], q[4], q[5], p, c[i], lo, hi);
   }
@@ -133,24 +132,23 @@ bool backward_max(const Cone& q, double c, double u, double& out) noexcept {
 }
 
 // TOPP-RA's backward step on interval i: the largest x_l <= cap_i with a feasible x_r <= next.
-double back_step(const Buf<Cone>& cones, double cap_i, const Buf<double>& c, const ExtraLines* extra, std::size_t i,
+double back_step(const Cone& q, double cap_i, const Buf<double>& c, const ExtraLines* extra, std::size_t i,
                  double next) noexcept {
   double top = cap_i;
   auto feasible = [&](double p) {
     double lo, hi;
-    y_range(cones, c, extra, i, p, lo, hi);
+    y_range(q, c, extra, i, p, lo, hi);
     return lo <= std::min(hi, next);
   };
   // An upper bound of the largest x_l: each cone's own largest x_l over all x_r (the tangent,
   // (C - B^2/A) x_l^2 <= c^2); a feasible one: the largest x_l with x_r = next (both cones).
   if (c[i] < kInf) {
-    const auto& q = cones[i];
     top = std::min({top, cone_top(q[0], q[1], q[2], c[i]), cone_top(q[3], q[4], q[5], c[i])});
   }
   if (std::isfinite(top) && feasible(top)) return top;
   double best = 0.0;
   if (c[i] < kInf && (extra == nullptr || extra->first[i] == extra->first[i + 1]) && std::isfinite(next) &&
-      backward_max(cones[i], c[i], next, best)) {
+      backward_max(q, c[i], next, best)) {
     // The closed form is exact up to rounding: accept it (or a hair below) once it checks.
     for (const double shrink : {1.0, 1.0 - 1e-12, 1.0 - 1e-9, 1.0 - 1e-7}) {
       if (best * shrink <= top && feasible(best * shrink)) return best * shrink;
@@ -158,7 +156,6 @@ double back_step(const Buf<Cone>& cones, double cap_i, const Buf<double>& c, con
   }
   double lo = 0.0, hi = std::isfinite(top) ? top : 1.0;
   if (c[i] < kInf && std::isfinite(next)) {
-    const auto& q = cones[i];
     double pl = 0.0, ph = hi;
     cone_range(q[2], q[1], q[0], next, c[i], pl, ph);
     cone_range(q[5], q[4], q[3], next, c[i], pl, ph);
@@ -176,7 +173,7 @@ double back_step(const Buf<Cone>& cones, double cap_i, const Buf<double>& c, con
 
 }  // namespace
 
-bool passes(const Buf<Cone>& cones, const Buf<double>& cap, const Buf<double>& c, const ExtraLines* extra,
+bool passes(const Grid& grid, const Buf<double>& cap, const Buf<double>& c, const ExtraLines* extra,
             const Buf<char>* dirty, Buf<double>& up, Buf<double>& x, Moved& mv) {
   const std::size_t m = cap.size() - 1;
   const bool all = dirty == nullptr;
@@ -187,7 +184,7 @@ bool passes(const Buf<Cone>& cones, const Buf<double>& cap, const Buf<double>& c
       mv.up[i] = 0;
       continue;
     }
-    const double v = back_step(cones, cap[i], c, extra, i, up[i + 1]);
+    const double v = back_step(grid.cone(i), cap[i], c, extra, i, up[i + 1]);
     mv.up[i] = all || v != up[i];
     up[i] = v;
   }
@@ -199,7 +196,7 @@ bool passes(const Buf<Cone>& cones, const Buf<double>& cap, const Buf<double>& c
       continue;
     }
     double lo, hi;
-    y_range(cones, c, extra, i, x[i], lo, hi);
+    y_range(grid.cone(i), c, extra, i, x[i], lo, hi);
     const double v = std::max(lo, std::min(up[i + 1], hi));
     if (!std::isfinite(v)) return false;
     mv.x[i + 1] = all || v != x[i + 1];
