@@ -65,7 +65,8 @@ void y_range(const Cone& q, const Buf<double>& c, const ExtraLines* extra, std::
 // min(P_l, P_r) over [0, u]: at a cone's own tangent (P_e's peak) where the other cone is looser,
 // else where P_l = P_r (Illinois iteration, Dowell and Jarratt 1971), clamped to [0, u] (a concave
 // function's maximum over an interval). false where a cone is degenerate (the caller bisects).
-bool backward_max(const Cone& q, double c, double u, double& out) noexcept {
+// tops: the cones' own largest x_l, cone_top (c / sqrt(C - B^2 / A), P_e's peak value).
+bool backward_max(const Cone& q, double c, double u, const double (&tops)[2], double& out) noexcept {
   const double* e[2] = {&q[0], &q[3]};
   double ys[2];
   for (int k = 0; k < 2; ++k) {
@@ -73,7 +74,7 @@ bool backward_max(const Cone& q, double c, double u, double& out) noexcept {
     if (!(a2 > 1e-300) || !(cc > 1e-300)) return false;
     const double den = cc - b * b / a2;
     if (!(den > 1e-12 * cc)) return false;
-    ys[k] = -b * (c / std::sqrt(den)) / a2;
+    ys[k] = -b * tops[k] / a2;  // the tangent's x_r
   }
   auto top = [&](int k, double y) {
     const double a2 = e[k][0], b = e[k][1], cc = e[k][2];
@@ -81,14 +82,20 @@ bool backward_max(const Cone& q, double c, double u, double& out) noexcept {
     return disc < 0.0 ? -kInf : (-b * y + std::sqrt(disc)) / cc;
   };
   auto f = [&](double y) { return std::min(top(0, y), top(1, y)); };
+  // At a tangent inside [0, u] where the other cone is looser, the answer is that cone's top there
+  // (the values just computed, not evaluated again).
+  auto tangent = [&](double y, double own, double other) {
+    out = y >= 0.0 && y <= u ? std::min(own, other) : f(std::clamp(y, 0.0, u));
+    return std::isfinite(out) && out >= 0.0;
+  };
   double y;
-  if (top(0, ys[0]) <= top(1, ys[0])) {
-    y = ys[0];
-  } else if (top(1, ys[1]) <= top(0, ys[1])) {
-    y = ys[1];
-  } else {
+  const double t00 = top(0, ys[0]), t10 = top(1, ys[0]);
+  if (t00 <= t10) return tangent(ys[0], t00, t10);
+  const double t11 = top(1, ys[1]), t01 = top(0, ys[1]);
+  if (t11 <= t01) return tangent(ys[1], t11, t01);
+  {
     // P_l - P_r changes sign between the tangents: the crossing.
-    double y0 = ys[0], y1 = ys[1], g0 = top(0, y0) - top(1, y0), g1 = top(0, y1) - top(1, y1);
+    double y0 = ys[0], y1 = ys[1], g0 = t00 - t10, g1 = t01 - t11;
     // A tangent outside the other cone's domain (its top there -infinity; the sign of g still
     // says which cone binds): bisect on the sign until both ends are finite. Where the sign
     // changes at the end of a cone's domain instead of at a crossing, the finite end converges to
@@ -142,13 +149,16 @@ double back_step(const Cone& q, double cap_i, const Buf<double>& c, const ExtraL
   };
   // An upper bound of the largest x_l: each cone's own largest x_l over all x_r (the tangent,
   // (C - B^2/A) x_l^2 <= c^2); a feasible one: the largest x_l with x_r = next (both cones).
+  double tops[2] = {kInf, kInf};
   if (c[i] < kInf) {
-    top = std::min({top, cone_top(q[0], q[1], q[2], c[i]), cone_top(q[3], q[4], q[5], c[i])});
+    tops[0] = cone_top(q[0], q[1], q[2], c[i]);
+    tops[1] = cone_top(q[3], q[4], q[5], c[i]);
+    top = std::min({top, tops[0], tops[1]});
   }
   if (std::isfinite(top) && feasible(top)) return top;
   double best = 0.0;
   if (c[i] < kInf && (extra == nullptr || extra->first[i] == extra->first[i + 1]) && std::isfinite(next) &&
-      backward_max(q, c[i], next, best)) {
+      backward_max(q, c[i], next, tops, best)) {
     // The closed form is exact up to rounding: accept it (or a hair below) once it checks.
     for (const double shrink : {1.0, 1.0 - 1e-12, 1.0 - 1e-9, 1.0 - 1e-7}) {
       if (best * shrink <= top && feasible(best * shrink)) return best * shrink;
