@@ -30,7 +30,7 @@ struct HugeAlloc {
 
   HugeAlloc() noexcept = default;
   template <class U>
-  HugeAlloc(const HugeAlloc<U>& /*unused*/) noexcept {}  // NOLINT(google-explicit-constructor): allocator rebind
+  HugeAlloc(const HugeAlloc<U>& /*unused*/) noexcept {}  // implicit: the rebind of allocators
 
   [[nodiscard]] T* allocate(std::size_t n) {
     if (n > std::numeric_limits<std::size_t>::max() / sizeof(T) - kHuge) throw std::bad_array_new_length();
@@ -48,7 +48,7 @@ struct HugeAlloc {
     if (n * sizeof(T) < kHuge) {
       std::allocator<T>{}.deallocate(p, n);
     } else {
-      std::free(p);  // NOLINT(cppcoreguidelines-no-malloc): from posix_memalign
+      std::free(p);  // from posix_memalign
     }
   }
   friend bool operator==(const HugeAlloc& /*unused*/, const HugeAlloc& /*unused*/) noexcept { return true; }

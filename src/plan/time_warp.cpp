@@ -108,9 +108,9 @@ void velocity_bounds(Warp& w, std::size_t n) {
   }
 }
 
-// The working memory of plan_time_map, kept per thread between calls (fresh pages for ~160 bytes
-// per grid interval cost about a third of a plan's time in page faults); released after a call
-// that needed more than kKeep bytes of it.
+// The working memory of plan_time_map, kept per thread between calls (fresh pages for its ~95 bytes
+// per grid interval cost a good part of a plan's time in page faults, huge_buffer.hpp); released
+// after a call that needed more than kKeep bytes of it.
 struct Scratch {
   Warp wp;
   warp::Buf<double> c, cap, up, x, xcap, dt;
@@ -123,7 +123,7 @@ struct ScratchLease {
   Scratch& s;
   std::size_t intervals;
   ~ScratchLease() {
-    if (intervals * 200 > kKeep) s = Scratch{};
+    if (intervals * 100 > kKeep) s = Scratch{};
   }
 };
 
