@@ -37,12 +37,11 @@ double cone_top(double a2, double b, double cc, double c) noexcept {
 }
 
 // The feasible x_r for x_l = p on interval i: [lo, hi] (empty when lo > hi).
-void y_range(const std::vector<Cone>& cones, const std::vector<double>& c, const ExtraLines* extra, std::size_t i,
-             double p, double& lo, double& hi) noexcept {
+void y_range(const Cone& q, const Buf<double>& c, const ExtraLines* extra, std::size_t i, double p, double& lo,
+             double& hi) noexcept {
   lo = 0.0;
   hi = kInf;
   if (c[i] < kInf) {
-    const auto& q = cones[i];
     cone_range(q[0], q[1], q[2], p, c[i], lo, hi);
     cone_range(q[3], q[4], q[5], p, c[i], lo, hi);
   }
@@ -66,7 +65,8 @@ void y_range(const std::vector<Cone>& cones, const std::vector<double>& c, const
 // min(P_l, P_r) over [0, u]: at a cone's own tangent (P_e's peak) where the other cone is looser,
 // else where P_l = P_r (Illinois iteration, Dowell and Jarratt 1971), clamped to [0, u] (a concave
 // function's maximum over an interval). false where a cone is degenerate (the caller bisects).
-bool backward_max(const Cone& q, double c, double u, double& out) noexcept {
+// tops: the cones' own largest x_l, cone_top (c / sqrt(C - B^2 / A), P_e's peak value).
+bool backward_max(const Cone& q, double c, double u, const double (&tops)[2], double& out) noexcept {
   const double* e[2] = {&q[0], &q[3]};
   double ys[2];
   for (int k = 0; k < 2; ++k) {
@@ -74,7 +74,7 @@ bool backward_max(const Cone& q, double c, double u, double& out) noexcept {
     if (!(a2 > 1e-300) || !(cc > 1e-300)) return false;
     const double den = cc - b * b / a2;
     if (!(den > 1e-12 * cc)) return false;
-    ys[k] = -b * (c / std::sqrt(den)) / a2;
+    ys[k] = -b * tops[k] / a2;  // the tangent's x_r
   }
   auto top = [&](int k, double y) {
     const double a2 = e[k][0], b = e[k][1], cc = e[k][2];
@@ -82,14 +82,20 @@ bool backward_max(const Cone& q, double c, double u, double& out) noexcept {
     return disc < 0.0 ? -kInf : (-b * y + std::sqrt(disc)) / cc;
   };
   auto f = [&](double y) { return std::min(top(0, y), top(1, y)); };
+  // At a tangent inside [0, u] where the other cone is looser, the answer is that cone's top there
+  // (the values just computed, not evaluated again).
+  auto tangent = [&](double y, double own, double other) {
+    out = y >= 0.0 && y <= u ? std::min(own, other) : f(std::clamp(y, 0.0, u));
+    return std::isfinite(out) && out >= 0.0;
+  };
   double y;
-  if (top(0, ys[0]) <= top(1, ys[0])) {
-    y = ys[0];
-  } else if (top(1, ys[1]) <= top(0, ys[1])) {
-    y = ys[1];
-  } else {
+  const double t00 = top(0, ys[0]), t10 = top(1, ys[0]);
+  if (t00 <= t10) return tangent(ys[0], t00, t10);
+  const double t11 = top(1, ys[1]), t01 = top(0, ys[1]);
+  if (t11 <= t01) return tangent(ys[1], t11, t01);
+  {
     // P_l - P_r changes sign between the tangents: the crossing.
-    double y0 = ys[0], y1 = ys[1], g0 = top(0, y0) - top(1, y0), g1 = top(0, y1) - top(1, y1);
+    double y0 = ys[0], y1 = ys[1], g0 = t00 - t10, g1 = t01 - t11;
     // A tangent outside the other cone's domain (its top there -infinity; the sign of g still
     // says which cone binds): bisect on the sign until both ends are finite. Where the sign
     // changes at the end of a cone's domain instead of at a crossing, the finite end converges to
@@ -133,24 +139,26 @@ bool backward_max(const Cone& q, double c, double u, double& out) noexcept {
 }
 
 // TOPP-RA's backward step on interval i: the largest x_l <= cap_i with a feasible x_r <= next.
-double back_step(const std::vector<Cone>& cones, double cap_i, const std::vector<double>& c, const ExtraLines* extra,
-                 std::size_t i, double next) noexcept {
+double back_step(const Cone& q, double cap_i, const Buf<double>& c, const ExtraLines* extra, std::size_t i,
+                 double next) noexcept {
   double top = cap_i;
   auto feasible = [&](double p) {
     double lo, hi;
-    y_range(cones, c, extra, i, p, lo, hi);
+    y_range(q, c, extra, i, p, lo, hi);
     return lo <= std::min(hi, next);
   };
   // An upper bound of the largest x_l: each cone's own largest x_l over all x_r (the tangent,
   // (C - B^2/A) x_l^2 <= c^2); a feasible one: the largest x_l with x_r = next (both cones).
+  double tops[2] = {kInf, kInf};
   if (c[i] < kInf) {
-    const auto& q = cones[i];
-    top = std::min({top, cone_top(q[0], q[1], q[2], c[i]), cone_top(q[3], q[4], q[5], c[i])});
+    tops[0] = cone_top(q[0], q[1], q[2], c[i]);
+    tops[1] = cone_top(q[3], q[4], q[5], c[i]);
+    top = std::min({top, tops[0], tops[1]});
   }
   if (std::isfinite(top) && feasible(top)) return top;
   double best = 0.0;
   if (c[i] < kInf && (extra == nullptr || extra->first[i] == extra->first[i + 1]) && std::isfinite(next) &&
-      backward_max(cones[i], c[i], next, best)) {
+      backward_max(q, c[i], next, tops, best)) {
     // The closed form is exact up to rounding: accept it (or a hair below) once it checks.
     for (const double shrink : {1.0, 1.0 - 1e-12, 1.0 - 1e-9, 1.0 - 1e-7}) {
       if (best * shrink <= top && feasible(best * shrink)) return best * shrink;
@@ -158,7 +166,6 @@ double back_step(const std::vector<Cone>& cones, double cap_i, const std::vector
   }
   double lo = 0.0, hi = std::isfinite(top) ? top : 1.0;
   if (c[i] < kInf && std::isfinite(next)) {
-    const auto& q = cones[i];
     double pl = 0.0, ph = hi;
     cone_range(q[2], q[1], q[0], next, c[i], pl, ph);
     cone_range(q[5], q[4], q[3], next, c[i], pl, ph);
@@ -176,9 +183,8 @@ double back_step(const std::vector<Cone>& cones, double cap_i, const std::vector
 
 }  // namespace
 
-bool passes(const std::vector<Cone>& cones, const std::vector<double>& cap, const std::vector<double>& c,
-            const ExtraLines* extra, const std::vector<char>* dirty, std::vector<double>& up, std::vector<double>& x,
-            Moved& mv) {
+bool passes(const Grid& grid, const Buf<double>& cap, const Buf<double>& c, const ExtraLines* extra,
+            const Buf<char>* dirty, Buf<double>& up, Buf<double>& x, Moved& mv) {
   const std::size_t m = cap.size() - 1;
   const bool all = dirty == nullptr;
   mv.up[m] = all || up[m] != cap[m];
@@ -188,7 +194,7 @@ bool passes(const std::vector<Cone>& cones, const std::vector<double>& cap, cons
       mv.up[i] = 0;
       continue;
     }
-    const double v = back_step(cones, cap[i], c, extra, i, up[i + 1]);
+    const double v = back_step(grid.cone(i), cap[i], c, extra, i, up[i + 1]);
     mv.up[i] = all || v != up[i];
     up[i] = v;
   }
@@ -200,7 +206,7 @@ bool passes(const std::vector<Cone>& cones, const std::vector<double>& cap, cons
       continue;
     }
     double lo, hi;
-    y_range(cones, c, extra, i, x[i], lo, hi);
+    y_range(grid.cone(i), c, extra, i, x[i], lo, hi);
     const double v = std::max(lo, std::min(up[i + 1], hi));
     if (!std::isfinite(v)) return false;
     mv.x[i + 1] = all || v != x[i + 1];
