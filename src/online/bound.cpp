@@ -6,17 +6,12 @@
 #include <numbers>
 
 #include "profile.hpp"
-#include "rotrax/plan/c2_spline.hpp"
 
 namespace rotrax::online::detail {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
 constexpr double kRefine = 1.0 + 1e-10;  // a piece within limit * kRefine is not refined
-constexpr int kDepth = 2;                // halvings of a piece, always
-constexpr int kDeepDepth = 6;            // halvings of a piece whose bound is within kNear of a limit
-constexpr double kNear = 1.1;
-constexpr int kExactBudget = 96;  // exact end evaluations per certificate (bounded work)
 
 struct Iv {
   double lo = 0.0, hi = 0.0;
@@ -138,102 +133,30 @@ Peaks bound_of(const Iv3& r, const Iv3& v, const Iv3& w, const Iv3& z) noexcept 
   return b;
 }
 
-// Bound of |d/dt world jerk| (the snap) over a piece of constant chart jerk, theta <= pi (bound.hpp,
-// "exact ends"): 3 |J_l'| Z + 3 |J_l''| W + |J_l'''| V, the operator norms bounded term by term.
-double snap_bound(double theta, double V, double W, double Z) noexcept {
-  constexpr double a = 0.5, b = 1.0 / 6.0;
-  const double t = theta, t2 = theta * theta;
-  const double s1 = t * V, s2 = V * V + t * W, s3 = 3.0 * V * W + t * Z;  // bounds of |s|, |s'|, |s''|, s = r.v
-  const double da = s1 / 12.0, db = s1 / 60.0;
-  const double dda = s1 * s1 / 90.0 + s2 / 12.0, ddb = s1 * s1 / 630.0 + s2 / 60.0;
-  const double d3a = s1 * s1 * s1 / 840.0 + 3.0 * s1 * s2 / 90.0 + s3 / 12.0;
-  const double d3b = s1 * s1 * s1 / 7560.0 + 3.0 * s1 * s2 / 630.0 + s3 / 60.0;
-  const double k2d = 2.0 * t * V, k2dd = 2.0 * t * W + 2.0 * V * V, k2ddd = 2.0 * t * Z + 6.0 * V * W;  // (K^2)^(n)
-  const double n1 = da * t + a * V + db * t2 + b * k2d;
-  const double n2 = dda * t + 2.0 * da * V + a * W + ddb * t2 + 2.0 * db * k2d + b * k2dd;
-  const double n3 =
-      d3a * t + 3.0 * dda * V + 3.0 * da * W + a * Z + d3b * t2 + 3.0 * ddb * k2d + 3.0 * db * k2dd + b * k2ddd;
-  return 3.0 * n1 * Z + 3.0 * n2 * W + n3 * V;
-}
-
-struct PieceData {
-  std::array<Sample, 3> s0{};  // the axes at t0, with the piece's jerk
-  double h = 0.0;
-  Iv3 r, v, w, z;
-};
-
-PieceData piece_data(const std::array<Profile, 3>& axes, double t0, double t1) noexcept {
-  PieceData d;
-  d.h = t1 - t0;
-  const double mid = 0.5 * (t0 + t1);
-  for (int i = 0; i < 3; ++i) {
-    d.s0[i] = sample(axes[i], t0);
-    d.s0[i].j = sample(axes[i], mid).j;
-    const Ranges g = ranges(d.s0[i].p, d.s0[i].v, d.s0[i].a, d.s0[i].j, d.h);
-    d.r[i] = g.p;
-    d.v[i] = g.v;
-    d.w[i] = g.w;
-    d.z[i] = g.z;
-  }
-  return d;
-}
-
 Peaks piece(const std::array<Profile, 3>& axes, double t0, double t1) noexcept {
-  const PieceData d = piece_data(axes, t0, t1);
-  return bound_of(d.r, d.v, d.w, d.z);
-}
-
-// The exact |omega|, |alpha|, |jerk| at tau in [0, h] of the piece's polynomials (bound.hpp).
-Peaks exact_at(const PieceData& d, double tau) noexcept {
-  Eigen::Vector3d x, v, a, z;
+  const double h = t1 - t0, mid = 0.5 * (t0 + t1);
+  Iv3 r, v, w, z;
   for (int i = 0; i < 3; ++i) {
-    const Kinematics k = advance({d.s0[i].p, d.s0[i].v, d.s0[i].a}, d.s0[i].j, tau);
-    x(i) = k.p;
-    v(i) = k.v;
-    a(i) = k.a;
-    z(i) = d.s0[i].j;
+    const Sample s0 = sample(axes[i], t0);
+    const double jerk = sample(axes[i], mid).j;
+    const Ranges g = ranges(s0.p, s0.v, s0.a, jerk, h);
+    r[i] = g.p;
+    v[i] = g.v;
+    w[i] = g.w;
+    z[i] = g.z;
   }
-  const c2::Motion m = c2::rotvec_motion(x, v, a, z);
-  return {m.omega.norm(), m.alpha.norm(), m.jerk.norm()};
-}
-
-// The bound b tightened by the exact values at the piece's ends and a remainder (bound.hpp,
-// "exact ends"); b itself where theta may exceed pi.
-Peaks tighten(const PieceData& d, const Peaks& b) noexcept {
-  const double theta = norm_hi(d.r);
-  if (!(theta <= kPi)) return b;
-  const Peaks e0 = exact_at(d, 0.0), e1 = exact_at(d, d.h);
-  const double S = snap_bound(theta, norm_hi(d.v), norm_hi(d.w), norm_hi(d.z));
-  const double h = d.h, q = 0.125 * h * h;
-  Peaks out;
-  out.jerk = std::min(b.jerk, 0.5 * (e0.jerk + e1.jerk + h * S));
-  out.alpha = std::min({b.alpha, 0.5 * (e0.alpha + e1.alpha + h * out.jerk), std::max(e0.alpha, e1.alpha) + q * S});
-  out.omega =
-      std::min({b.omega, 0.5 * (e0.omega + e1.omega + h * out.alpha), std::max(e0.omega, e1.omega) + q * out.jerk});
-  if (!(std::isfinite(out.omega) && std::isfinite(out.alpha) && std::isfinite(out.jerk))) return b;
-  return out;
+  return bound_of(r, v, w, z);
 }
 
 // False when a piece at the full depth is over the limit (then `out` holds that piece's bound):
 // the certificate has failed and the rest is not looked at.
-double excess(const Peaks& b, const Peaks& limit) noexcept {
-  return std::max({b.omega / limit.omega, b.alpha / limit.alpha, b.jerk / limit.jerk});
-}
-
-bool refine(const std::array<Profile, 3>& axes, double t0, double t1, const Peaks& limit, int depth, int& budget,
+bool refine(const std::array<Profile, 3>& axes, double t0, double t1, const Peaks& limit, int depth,
             Peaks& out) noexcept {
-  const PieceData d = piece_data(axes, t0, t1);
-  Peaks b = bound_of(d.r, d.v, d.w, d.z);
-  if (excess(b, limit) > kRefine && budget > 0 && std::isfinite(b.jerk)) {
-    budget -= 2;
-    b = tighten(d, b);
-  }
-  const double x = excess(b, limit);
-  const bool over = x > kRefine;
-  if (over && (depth < kDepth || (depth < kDeepDepth && x <= kNear && budget > 0)) && std::isfinite(b.jerk) &&
-      t1 - t0 > 1e-12) {
+  const Peaks b = piece(axes, t0, t1);
+  const bool over = b.omega > limit.omega * kRefine || b.alpha > limit.alpha * kRefine || b.jerk > limit.jerk * kRefine;
+  if (over && depth < 2 && std::isfinite(b.jerk) && t1 - t0 > 1e-12) {
     const double m = 0.5 * (t0 + t1);
-    return refine(axes, t0, m, limit, depth + 1, budget, out) && refine(axes, m, t1, limit, depth + 1, budget, out);
+    return refine(axes, t0, m, limit, depth + 1, out) && refine(axes, m, t1, limit, depth + 1, out);
   }
   out.omega = std::max(out.omega, b.omega);
   out.alpha = std::max(out.alpha, b.alpha);
@@ -290,10 +213,9 @@ Peaks certify_window(const std::array<Profile, 3>& axes, double t0, double t1, c
   std::sort(knots.begin(), knots.begin() + n);
   Peaks out;
   double a = t0;
-  int budget = kExactBudget;
   for (int k = 0; k < n; ++k) {
     const double b = knots[k];
-    if (b > a && !refine(axes, a, b, limit, 0, budget, out) && stop_at_failure) return out;
+    if (b > a && !refine(axes, a, b, limit, 0, out) && stop_at_failure) return out;
     a = std::max(a, b);
   }
   if (t1 <= t0) out = piece(axes, t0, t0);

@@ -40,26 +40,7 @@
 // |A1| <= (theta+4)/theta^4, |B1| <= 3(1+theta)/theta^5, |A2| <= (theta^2+5theta+16)/theta^6,
 // |B2| <= (theta^2+15theta+15)/theta^7, all decreasing, taken at the least theta of the piece),
 // and |omega| uses sigma <= min(1, 2/theta).
-// Exact ends (session 10): a piece whose bound above exceeds a limit and whose theta <= pi is
-// bounded again from the exact |omega|, |alpha|, |jerk| at its two ends (c2::rotvec_motion of the
-// piece's polynomials, rounding ~1e-15 relative, inside the certificate's 1e-10) and a proven
-// remainder. For a C1 vector function f on [t0, t1] (h = t1 - t0) with |f'| <= L:
-// |f(t)| <= (|f(t0)| + |f(t1)| + h L) / 2 (the mean-value inequality from either end); for a C2
-// one with |f''| <= L2: |f(t)| <= max(|f(t0)|, |f(t1)|) + h^2 L2 / 8 (the linear interpolant's
-// norm is at most the larger end's, and the Peano kernel of its error has |G| <= h^2 / 8).
-// World alpha' = world jerk, jerk' = snap; the chart jerk z is constant on a piece, so
-// snap = 3 J_l' z + 3 J_l'' w + J_l''' v, bounded by operator norms term by term with |K| <= theta,
-// |K'| <= V, |K''| <= W, |K'''| <= Z, |(K^2)'| <= 2 theta V, |(K^2)''| <= 2 theta W + 2 V^2,
-// |(K^2)'''| <= 2 theta Z + 6 V W, and the scalar derivatives from s = r.v (|s| <= theta V,
-// |s'| <= V^2 + theta W, |s''| <= 3 V W + theta Z): a''' = A3 s^3 + 3 A2 s s' + A1 s'' (b alike),
-// with |A3| <= 1/840 and |B3| <= 1/7560 (8 f''' of the series a = f(theta^2), b = g(theta^2):
-// alternating with decreasing terms on [0, pi], term ratios <= 0.44 and 0.36 there). The jerk's
-// bound takes the first form with L = the snap bound; alpha's the least of both forms (L = the
-// jerk bound just found, L2 = the snap bound); omega's likewise (L = alpha's, L2 = jerk's). Each
-// is kept only where below the bound above (both are proofs).
-// An interval whose bound exceeds a limit is halved, to depth 2 (at most 4 pieces per interval),
-// and down to depth 6 while its bound is within 10 % of a limit; at most 96 exact end evaluations
-// per certificate (bounded work; past them the bound above alone).
+// An interval whose bound exceeds a limit is halved, to depth 2 (at most 4 pieces per interval).
 // A line through the target (axes 1, 2 at rest at 0) is a rotation about a fixed axis: its peaks
 // are those of axis 0, read from the profile (exact, no pieces).
 #pragma once
@@ -92,9 +73,7 @@ struct Peaks {
 // The bound at the chart state (x, x', x'') without the chart jerk (Z = 0): at the start, the
 // curvature terms fixed by the start state whatever the chart limits. A piece containing that
 // instant has a bound at least this (its ranges contain these points and the bound grows with
-// every range; Z >= 0), so above a limit no chart plan from this start can be certified by that
-// bound alone (the exact ends above may still certify one: the generator uses this as a filter,
-// measured to lose nothing, session 10).
+// every range; Z >= 0), so above a limit no chart plan from this start can be certified.
 [[nodiscard]] Peaks curvature_at(const Eigen::Vector3d& x, const Eigen::Vector3d& v, const Eigen::Vector3d& a) noexcept;
 
 }  // namespace rotrax::online::detail

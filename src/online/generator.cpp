@@ -16,13 +16,13 @@
 namespace rotrax::online {
 namespace {
 
-constexpr int kAttempts = 3;            // plans tried per update
-constexpr double kJerkBudget = 1.5;     // chart J cut per failed attempt: this times the bound's excess
+constexpr int kAttempts = 1;            // plans tried per update
+constexpr double kShrink = 0.8;         // chart A and J scale per failed attempt
+constexpr double kShrinkV = 0.9;        // chart V scale per failed attempt
 constexpr int kSyncRounds = 6;          // synchronisation rounds per plan
 constexpr double kHopeless = 1.3;       // a failed bound this far over a limit ends the scaling
 constexpr double kTol = 1e-10;          // relative slack of the certificate (rounding of the bound)
 constexpr double kLateralFloor = 0.25;  // least share of an axis that has something to do
-constexpr int kSplitSteps = 4;          // bisection steps of the split that equalises the axes' durations
 
 bool finite(const Eigen::Quaterniond& q) noexcept { return q.coeffs().allFinite(); }
 
@@ -66,10 +66,40 @@ struct Scale {
   double v = 1.0, a = 1.0, j = 1.0;
 };
 
-// Synchronises the axes with a target rate (below) and checks that every axis meets the target
-// at the total duration; -1 if not.
-double sync_axes(std::array<detail::Profile, 3>& axes, const Chart& c, const std::array<double, 3>& u,
-                 const std::array<detail::Request, 3>& req, std::array<double, 3>& T) noexcept {
+// Plans the three axes with the scaled chart limits; synchronised. Returns the duration, or -1 if
+// the axes could not be made to meet the target together.
+double plan_axes(const Chart& c, const Limits& lim, const Scale& sc, std::array<detail::Profile, 3>& axes) noexcept {
+  const double V = std::max(lim.max_velocity * sc.v, c.vT.norm() * (1.0 + 1e-6));
+  const double A = lim.max_acceleration * sc.a, J = lim.max_jerk * sc.j;
+  std::array<double, 3> u{};
+  const double dist = c.x0.norm();
+  for (int i = 0; i < 3; ++i) {
+    double ui = std::max({std::abs(c.v0(i)) / V, std::abs(c.vT(i)) * (1.0 + 1e-6) / V, std::abs(c.a0(i)) / A,
+                          dist > 0.0 ? std::abs(c.x0(i)) / dist : 0.0});
+    if (ui > 0.0) ui = std::max(ui, kLateralFloor);
+    u[i] = ui;
+  }
+  const double un = std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
+  std::array<detail::Request, 3> req{};
+  std::array<double, 3> T{};
+  for (int i = 0; i < 3; ++i) {
+    axes[i] = detail::Profile{};
+    if (u[i] == 0.0) continue;  // nothing to do on this axis: at rest at 0
+    const double g = u[i] / un;
+    detail::Request& r = req[i];
+    r.p0 = c.x0(i);
+    r.v0 = c.v0(i);
+    r.a0 = c.a0(i);
+    r.pT = 0.0;
+    r.vT = c.vT(i);
+    // The cruise bound holds the target rate with room to follow it (the certificate decides).
+    r.vhi = std::max(V * g, std::abs(c.vT(i)) * (1.0 + 1e-3) + 1e-9 * V);
+    r.vlo = -r.vhi;
+    r.A = A * g;
+    r.J = J * g;
+    if (!detail::plan_profile(r, axes[i])) return -1.0;
+    T[i] = axes[i].duration();
+  }
   double total = std::max({T[0], T[1], T[2]});
   // An axis with a target rate that ends early would drift past 0: plan it to meet the point
   // moving at its rate that is at 0 at `total`, and follow it.
@@ -107,82 +137,6 @@ double sync_axes(std::array<detail::Profile, 3>& axes, const Chart& c, const std
     }
   }
   return total;
-}
-
-// Plans the three axes with the scaled chart limits; synchronised. Returns the duration, or -1 if
-// the axes could not be made to meet the target together.
-double plan_axes(const Chart& c, const Limits& lim, const Scale& sc, std::array<detail::Profile, 3>& axes) noexcept {
-  const double V = std::max(lim.max_velocity * sc.v, c.vT.norm() * (1.0 + 1e-6));
-  const double A = lim.max_acceleration * sc.a, J = lim.max_jerk * sc.j;
-  std::array<double, 3> u{};
-  const double dist = c.x0.norm();
-  for (int i = 0; i < 3; ++i) {
-    double ui = std::max({std::abs(c.v0(i)) / V, std::abs(c.vT(i)) * (1.0 + 1e-6) / V, std::abs(c.a0(i)) / A,
-                          dist > 0.0 ? std::abs(c.x0(i)) / dist : 0.0});
-    if (ui > 0.0) ui = std::max(ui, kLateralFloor);
-    u[i] = ui;
-  }
-  const double un = std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
-  std::array<detail::Request, 3> req{};
-  std::array<double, 3> T{};
-  // Plans every axis with the share g[i] of the chart limits (the shares' squares sum to 1).
-  const auto plan_with = [&](const std::array<double, 3>& g) noexcept {
-    for (int i = 0; i < 3; ++i) {
-      axes[i] = detail::Profile{};
-      T[i] = 0.0;
-      if (u[i] == 0.0) continue;  // nothing to do on this axis: at rest at 0
-      detail::Request& r = req[i];
-      r.p0 = c.x0(i);
-      r.v0 = c.v0(i);
-      r.a0 = c.a0(i);
-      r.pT = 0.0;
-      r.vT = c.vT(i);
-      // The cruise bound holds the target rate with room to follow it (the certificate decides).
-      r.vhi = std::max(V * g[i], std::abs(c.vT(i)) * (1.0 + 1e-3) + 1e-9 * V);
-      r.vlo = -r.vhi;
-      r.A = A * g[i];
-      r.J = J * g[i];
-      if (!detail::plan_profile(r, axes[i])) return false;
-      T[i] = axes[i].duration();
-    }
-    return true;
-  };
-  std::array<double, 3> g0{u[0] / un, u[1] / un, u[2] / un};
-  if (!plan_with(g0)) return -1.0;
-  // Equal durations: the sideways shares scaled by lambda, axis 0 takes the rest; the least lambda
-  // whose sideways axes still end no later than axis 0 (bisection, kSplitSteps; a heuristic of the
-  // split only, every plan is certified as any other).
-  const double lat2 = g0[1] * g0[1] + g0[2] * g0[2];
-  if (u[0] > 0.0 && lat2 > 0.0) {
-    const auto shares = [&](double lambda) noexcept {
-      std::array<double, 3> g{0.0, lambda * g0[1], lambda * g0[2]};
-      g[0] = std::sqrt(std::max(0.0, 1.0 - lambda * lambda * lat2));
-      return g;
-    };
-    const std::array<detail::Profile, 3> first = axes;
-    const std::array<double, 3> T_first = T;
-    const std::array<detail::Request, 3> req_first = req;
-    const bool lateral_first = T[0] >= std::max(T[1], T[2]);
-    double lo = lateral_first ? 0.0 : 1.0, hi = lateral_first ? 1.0 : 0.999 / std::sqrt(lat2);
-    double best = 1.0;
-    for (int it = 0; it < kSplitSteps; ++it) {
-      const double mid = 0.5 * (lo + hi);
-      if (plan_with(shares(mid)) && std::max(T[1], T[2]) <= T[0]) {
-        hi = mid;
-      } else {
-        lo = mid;
-      }
-    }
-    best = hi;
-    // The split is kept only when it ends no later than the first plan (its durations need not be
-    // monotone in lambda).
-    if (!plan_with(shares(best)) || std::max({T[0], T[1], T[2]}) > std::max({T_first[0], T_first[1], T_first[2]})) {
-      axes = first;
-      T = T_first;
-      req = req_first;
-    }
-  }
-  return sync_axes(axes, c, u, req, T);
 }
 
 }  // namespace
@@ -243,8 +197,7 @@ bool plan_chart(const Eigen::Quaterniond& q0, const Eigen::Vector3d& omega, cons
   }
   // Certify and scale: after a failed bound the chart limits are lowered (V by kShrinkV, A and J
   // by kShrink) and the plan redone.
-  // The start's own curvature terms over a limit (bound.hpp, curvature_at): a filter, not a proof
-  // since the exact ends; the chart plans it refuses lost to the fallback (measured, session 10).
+  // The start's own curvature terms over a limit: no chart plan can be certified (bound.hpp).
   const detail::Peaks cs = detail::curvature_at(c.x0, c.v0, c.a0);
   if (!(cs.omega <= limit.omega && cs.alpha <= limit.alpha && cs.jerk <= limit.jerk)) return false;
   std::array<detail::Profile, 3> axes{};
@@ -252,9 +205,8 @@ bool plan_chart(const Eigen::Quaterniond& q0, const Eigen::Vector3d& omega, cons
   for (int k = 0; k < attempts; ++k) {
     out.attempts = k + 1;
     const double T = plan_axes(c, limits, sc, axes);
-    detail::Peaks p{};
     if (T >= 0.0) {
-      p = detail::certify(axes, T, limit);
+      const detail::Peaks p = detail::certify(axes, T, limit);
       if (p.omega <= limit.omega && p.alpha <= limit.alpha && p.jerk <= limit.jerk) {
         out.frame = M;
         out.axes = axes;
@@ -265,13 +217,10 @@ bool plan_chart(const Eigen::Quaterniond& q0, const Eigen::Vector3d& omega, cons
       // Lower chart limits do not lower the curvature terms: far over, the fallback is better.
       if (std::max({p.omega / limit.omega, p.alpha / limit.alpha, p.jerk / limit.jerk}) > kHopeless) return false;
     }
-    if (T < 0.0) return false;
-    // The budget of the curvature terms: a limit the bound exceeds is lowered in the chart by its
-    // excess (the jerk's by kJerkBudget times it: its curvature terms grow with the chart's A).
-    const double ro = p.omega / limit.omega, ra = p.alpha / limit.alpha, rj = p.jerk / limit.jerk;
-    if (ro > 1.0) sc.v /= ro * (1.0 + 1e-3);
-    if (ra > 1.0) sc.a /= ra * (1.0 + 1e-3);
-    if (rj > 1.0) sc.j /= 1.0 + (rj - 1.0) * kJerkBudget;
+    // Larger cuts make the motion longer and its curvature terms larger (measured): modest steps.
+    sc.v *= kShrinkV;
+    sc.a *= kShrink;
+    sc.j *= kShrink;
   }
   return false;
 }
@@ -299,15 +248,17 @@ Result Generator::update(const State& current, const Target& target) noexcept {
   if (outside) result = Result::recovering;
   const detail::Peaks limit{outside ? INFINITY : V * (1.0 + kTol), std::max(A, a0n) * (1.0 + kTol), J * (1.0 + kTol)};
   ChartPlan plan;
-  const bool chart = plan_chart(q0, current.omega, current.alpha, qT, omega_T, limits_, limit, kAttempts, plan);
-  // Fallback (src/online/stop.hpp): stop in the world frame (exact peaks), then the chart plan
-  // from rest, which starts on the line through the target. Planned into the unused stop buffer
-  // when no chart plan was certified, or when it was only with lowered chart limits (then the
-  // faster of the two is kept).
-  const auto fallback = [&](ChartPlan& fp, Eigen::Quaterniond& q_goal, Eigen::Quaterniond& q_chart) noexcept {
+  if (plan_chart(q0, current.omega, current.alpha, qT, omega_T, limits_, limit, kAttempts, plan)) {
+    stops_[stop_index_].duration = 0.0;  // no stop, no spin (their other fields are unused then)
+    stops_[stop_index_].spin.n = 0;
+    chart_q_ = qT;
+  } else {
+    // Fallback (src/online/stop.hpp): stop in the world frame (exact peaks), then the chart plan
+    // from rest, which starts on the line through the target.
+    const int tried = plan.attempts;
     detail::Stop& stop = stops_[1 - stop_index_];
     detail::StopPeaks sp;
-    if (!detail::plan_stop(q0, current.omega, current.alpha, A, J, stop, sp)) return false;
+    if (!detail::plan_stop(q0, current.omega, current.alpha, A, J, stop, sp)) return Result::uncertified;
     const detail::Peaks rest_limit{V * (1.0 + kTol), A * (1.0 + kTol), J * (1.0 + kTol)};
     Eigen::Vector3d w_chart = omega_T;
     stop.spin.n = 0;
@@ -317,20 +268,20 @@ Result Generator::update(const State& current, const Target& target) noexcept {
       // 1-D spin-up about the target's world axis that ends at (qT, omega_T) (stop.hpp).
       stop.spin_axis = omega_T / wT;
       detail::plan_velocity_change(0.0, 0.0, wT, A, J, stop.spin);
-      stop.q_pre = from_rotvec(-stop.spin.p[stop.spin.n] * stop.spin_axis) * q_goal;
+      stop.q_pre = from_rotvec(-stop.spin.p[stop.spin.n] * stop.spin_axis) * qT;
       w_chart = Eigen::Vector3d::Zero();
     }
     // The brake may cruise on to the point of its circle nearest the chart's goal (stop.hpp).
-    (void)detail::aim_brake(stop, wT > 0.0 ? stop.q_pre : q_goal, V, A, J, sp);
-    if (!(sp.omega <= limit.omega && sp.alpha <= limit.alpha && sp.jerk <= limit.jerk)) return false;
+    (void)detail::aim_brake(stop, wT > 0.0 ? stop.q_pre : qT, V, A, J, sp);
+    if (!(sp.omega <= limit.omega && sp.alpha <= limit.alpha && sp.jerk <= limit.jerk)) return Result::uncertified;
     Eigen::Quaterniond qb = stop.qs;
     if (stop.brake.n > 0) qb = from_rotvec(stop.brake.p[stop.brake.n] * stop.n) * stop.qs;
-    if (q_goal.dot(qb) < 0.0) q_goal.coeffs() = -q_goal.coeffs();
+    if (qT.dot(qb) < 0.0) qT.coeffs() = -qT.coeffs();
     if (wT > 0.0 && stop.q_pre.dot(qb) < 0.0) stop.q_pre.coeffs() = -stop.q_pre.coeffs();
-    q_chart = wT > 0.0 ? stop.q_pre : q_goal;
+    const Eigen::Quaterniond q_chart = wT > 0.0 ? stop.q_pre : qT;
     if (!plan_chart(qb, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), q_chart, w_chart, limits_, rest_limit,
-                    kAttempts, fp)) {
-      return false;
+                    kAttempts, plan)) {
+      return Result::uncertified;
     }
     if (stop.spin.n > 0) {  // the spin-up's exact peaks (|omega| reaches |omega_T| at its end)
       const detail::Peaks spin = detail::profile_peaks(stop.spin, 0.0, stop.spin.duration());
@@ -338,32 +289,11 @@ Result Generator::update(const State& current, const Target& target) noexcept {
       sp.alpha = std::max(sp.alpha, spin.alpha);
       sp.jerk = std::max(sp.jerk, spin.jerk);
     }
-    fp.peaks = {std::max(fp.peaks.omega, sp.omega), std::max(fp.peaks.alpha, sp.alpha),
-                std::max(fp.peaks.jerk, sp.jerk)};
-    return true;
-  };
-  bool use_chart = chart && plan.attempts == 1;
-  if (!use_chart) {
-    ChartPlan fp;
-    Eigen::Quaterniond q_goal = qT, q_chart = qT;
-    const bool stopped = fallback(fp, q_goal, q_chart);
-    const detail::Stop& stop = stops_[1 - stop_index_];
-    if (chart && (!stopped || plan.T <= stop.duration + fp.T + stop.spin.duration())) {
-      use_chart = true;
-    } else if (stopped) {
-      fp.attempts += plan.attempts;
-      plan = fp;
-      qT = q_goal;
-      stop_index_ = 1 - stop_index_;
-      chart_q_ = q_chart;
-    } else {
-      return Result::uncertified;
-    }
-  }
-  if (use_chart) {
-    stops_[stop_index_].duration = 0.0;  // no stop, no spin (their other fields are unused then)
-    stops_[stop_index_].spin.n = 0;
-    chart_q_ = qT;
+    plan.attempts += tried;
+    plan.peaks = {std::max(plan.peaks.omega, sp.omega), std::max(plan.peaks.alpha, sp.alpha),
+                  std::max(plan.peaks.jerk, sp.jerk)};
+    stop_index_ = 1 - stop_index_;
+    chart_q_ = q_chart;
   }
   axis_ = plan.axes;
   chart_duration_ = plan.T;

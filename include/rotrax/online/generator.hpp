@@ -28,12 +28,9 @@
 // |omega| <= |e'|, |alpha| <= |e''| + |e x e'| |e'| (1/6 + theta/12 + theta^2/60), and a like
 // bound for the jerk (every curvature term carries a cross product of e, e', e''; all vanish on a
 // line through the target, where the chart and SO(3) derivatives agree exactly). If the bound
-// exceeds a limit, it is redone from the exact SO(3) values at the interval's ends plus a proven
-// remainder (bound.hpp, "exact ends") and the interval halved (depth <= 2, <= 6 within 10 % of a
-// limit). The split of the limits between the axes equalises their durations (bisection on the
-// sideways shares, 4 steps). If the certificate fails by at most 30 %, the chart limits are
-// lowered by the excess (the budget of the curvature terms; up to 3 plans), and such a plan is
-// kept only when it is faster than the fallback below (which is then planned too); before any chart plan the bound at the start state alone is checked (a filter). A plan is only reported `ok` when its
+// exceeds a limit, the interval is halved (depth <= 2); if it still does, the fallback below is
+// used (kAttempts = 1: lowering the chart limits does not lower the curvature terms, measured), and
+// before any chart plan the bound at the start state alone is checked. A plan is only reported `ok` when its
 // bound is within the limits (to 1e-10 relative, rounding of the bound itself ~1e-15).
 //
 // Fallback (src/online/stop.hpp), when no chart plan is certified (a start far off the line to the
