@@ -425,10 +425,12 @@ class C2Model {
 // ratio (Trajectory::scale_times: the same spline in u with every time times k; 1e-12 over it for
 // the times' rounding): every joint ratio falls by that factor to at most 1, and the angular
 // peaks only fall.
-// first: the trajectory at durations h when the caller has built it already (round 0 uses it).
+// first: the trajectory at durations h when the caller has built it already (round 0 uses it);
+// given: the given times h came from, when the caller has not (round 0 builds at them, as the caller
+// would have: the same trajectory as with first).
 Trajectory stretch(const std::vector<Eigen::Quaterniond>& q, std::vector<double> h, Method m, Ends ends,
                    const Limits& l, const std::optional<JointRateLimits>& joints,
-                   std::optional<Trajectory> first = std::nullopt) {
+                   std::optional<Trajectory> first = std::nullopt, const std::vector<double>* given = nullptr) {
   // A bezier segment's curve depends on its own and its neighbours' durations only (k_a, k_b at
   // both of its ends; slerp: its own), so a round re-certifies only the segments next to a change
   // (c2 is global: all of them).
@@ -454,9 +456,11 @@ Trajectory stretch(const std::vector<Eigen::Quaterniond>& q, std::vector<double>
     modelled = h != unmodelled;
     if (modelled) {
       first.reset();  // built at the durations as they came
+      given = nullptr;
       guess = model.rates(q);
     }
   }
+  if (given != nullptr && !first) first.emplace(m, q, *given, ends);
   // A Newton iteration from a guess may fail where the usual start converges (a model far off by
   // a turn near 180 degrees): then the build without it.
   const auto build = [&](bool guessed) {
@@ -515,6 +519,24 @@ Trajectory stretch(const std::vector<Eigen::Quaterniond>& q, std::vector<double>
     }
     if (m == Method::c2) std::fill(dirty.begin(), dirty.end(), 1);
   }
+}
+
+// Whether some segment of q at the given times t certainly breaks the velocity limit, by a lower
+// bound of its peak |omega|: any motion from q_n to q_{n+1} turns by at least their angle theta_n
+// (the geodesic distance of the bi-invariant metric on SO(3) is the least integral of |omega|), so
+// its peak |omega| is at least theta_n / h_n; and theta_n = 2 atan2(|vec d|, |w d|) >= 2 |vec d| / |d|
+// for d = q_n^* q_{n+1} (atan2(s, c) >= s / sqrt(s^2 + c^2) on [0, pi/2]). h_n as Trajectory has it
+// (times shifted to start at 0). The factor 1 + 1e-12 covers the rounding of |vec d|, |d| and h_n
+// (a few ulp each). No velocity limit: false.
+bool chord_too_fast(const std::vector<Eigen::Quaterniond>& q, const std::vector<double>& t, const Limits& l) {
+  if (!(l.max_angular_velocity > 0.0)) return false;
+  const double w = l.max_angular_velocity * kAccept * (1.0 + 1e-12);
+  for (std::size_t n = 0; n + 1 < q.size(); ++n) {
+    const Eigen::Quaterniond d = q[n].conjugate() * q[n + 1];
+    const double h = (t[n + 1] - t[0]) - (t[n] - t[0]);
+    if (2.0 * d.vec().norm() > w * h * d.norm()) return true;
+  }
+  return false;
 }
 
 // The documented bounds (bounds.hpp) on what the timing produced: the duration, and the peak
@@ -692,14 +714,25 @@ Trajectory plan(const PlanRequest& request) {
   }
   if (request.method == Method::slerp && l.max_angular_acceleration > 0.0)
     return within_bounds(joints_checked(plan_p2p(q, &t, wp, l, joints), joints, l, wp), wp);
-  Trajectory tr(request.method, q, t, request.ends);
   const bool joint_stretch = joints && l.enforce == Limits::Enforce::stretch;
-  if (!limited && !joint_stretch) return within_bounds(joints_checked(std::move(tr), joints, l, wp), wp);
   const auto durations = [&] {
     std::vector<double> h(segments);
     for (std::size_t k = 0; k < segments; ++k) h[k] = t[k + 1] - t[k];
     return h;
   };
+  // c2 with enforce: stretch and given times some segment of which is certainly too fast for the
+  // velocity limit (chord_too_fast): stretch() at once, without building the spline at the given
+  // times only to find that (the checks below would reach the same stretch() call with the same
+  // arguments; with joints, the joint_stretch branch's call).
+  if (request.method == Method::c2 && l.enforce == Limits::Enforce::stretch && chord_too_fast(q, t, l)) {
+    if (joint_stretch) {
+      return within_bounds(stretch(q, durations(), request.method, request.ends, l, joints), wp, stretched_omega);
+    }
+    return within_bounds(stretch(q, durations(), request.method, request.ends, l, std::nullopt, std::nullopt, &t), wp,
+                         stretched_omega);
+  }
+  Trajectory tr(request.method, q, t, request.ends);
+  if (!limited && !joint_stretch) return within_bounds(joints_checked(std::move(tr), joints, l, wp), wp);
   // With joint rate limits and stretch, given times that break a joint limit (certified) or an
   // angular one are warped (bezier) or stretched (slerp, c2) for both (never faster than given).
   if (joint_stretch) {

@@ -131,6 +131,32 @@ TEST(C2Plan, given_times_far_too_short_are_stretched_as_tightly_as_moderately_sh
   }
 }
 
+// Given times that keep the limits are kept under enforce: stretch, also when they are as tight as
+// a derived plan's own (the planner skips the check at the given times only when a chord is
+// certainly too fast for the velocity limit, plan.cpp chord_too_fast); times with one chord 1 %
+// too fast are stretched.
+TEST(C2Plan, given_times_within_the_limits_are_kept_under_stretch_and_a_chord_too_fast_is_stretched) {
+  for (const double step : {0.15, 0.3}) {
+    std::mt19937 rng(5);
+    std::normal_distribution<double> d(0.0, step);
+    std::vector<Eigen::Quaterniond> q{Eigen::Quaterniond::Identity()};
+    while (q.size() < 200) q.push_back(q.back() * from_rotvec(Eigen::Vector3d(d(rng), d(rng), d(rng))));
+    auto r = request(q, false);
+    r.limits.max_angular_velocity = 2.0;
+    r.limits.max_angular_acceleration = 8.0;
+    r.limits.enforce = Limits::Enforce::stretch;
+    const std::vector<double> derived = plan(r).knot_times();
+    for (std::size_t i = 0; i < q.size(); ++i) r.waypoints[i].t = derived[i];
+    EXPECT_EQ(plan(r).knot_times(), derived) << step;
+    // Segment 7 turns by theta in theta / 2.02 s: faster than 2 rad/s on average.
+    const double theta = angular_distance(q[7], q[8]), slack = derived[8] - derived[7] - theta / 2.02;
+    for (std::size_t i = 8; i < q.size(); ++i) r.waypoints[i].t = derived[i] - slack;
+    const Trajectory tr = plan(r);
+    EXPECT_GT(tr.knot_times()[8] - tr.knot_times()[7], theta / 2.0) << step;
+    EXPECT_LT(dense(tr).w, 2.0 * (1.0 + 1e-9)) << step;
+  }
+}
+
 TEST(C2Plan, given_times_over_the_jerk_limit_are_refused_naming_the_segment_or_stretched) {
   auto r = request(test::reference_waypoints(1), true);
   r.limits.max_angular_jerk = 5.0;
