@@ -120,6 +120,31 @@ struct Row {
   Eigen::Vector3d y;
 };
 
+// The build's working memory (chords, rates, rows), kept per thread between builds: fresh pages
+// for its ~320 bytes per knot cost about a fifth of a 100 000-knot plan in page faults (measured
+// with glibc's mmap and trim thresholds raised: 110 -> 91 ms). Released after a build that needed
+// more than kKeep bytes of it.
+struct Scratch {
+  std::vector<Chord> ch;
+  std::vector<Eigen::Vector3d> w;
+  std::unique_ptr<Row[]> row;
+  std::size_t rows = 0;  // row's size
+};
+constexpr std::size_t kKeep = std::size_t{64} << 20;
+
+struct ScratchLease {
+  Scratch& s;
+  std::size_t knots;
+  ~ScratchLease() {
+    if (knots * (sizeof(Chord) + sizeof(Row) + sizeof(Eigen::Vector3d)) > kKeep) s = Scratch{};
+  }
+};
+
+Scratch& scratch() {
+  thread_local Scratch s;
+  return s;
+}
+
 }  // namespace
 
 namespace {
@@ -132,7 +157,9 @@ std::vector<Segment> build_from(const std::vector<Eigen::Quaterniond>& q, const 
   const std::size_t n_knots = q.size();
   if (n_knots < 2 || t.size() != n_knots) throw std::invalid_argument("c2: needs >= 2 waypoints with one time each");
   const std::size_t n_seg = n_knots - 1;
-  std::vector<Chord> ch(n_seg);
+  const ScratchLease lease{scratch(), n_knots};
+  std::vector<Chord>& ch = lease.s.ch;
+  ch.resize(n_seg);         // every field is written below
   double chord_rate = 0.0;  // largest |rho| / h [rad/s]
   for (std::size_t i = 0; i < n_seg; ++i) {
     Chord& c = ch[i];
@@ -157,7 +184,8 @@ std::vector<Segment> build_from(const std::vector<Eigen::Quaterniond>& q, const 
   const auto rest_end = [&](std::size_t i) { return rest && i + 1 == n_seg; };
 
   // Rates at the knots; the unknown ones are knots lo..hi (the others are fixed by the end rule).
-  std::vector<Eigen::Vector3d> w(n_knots, Eigen::Vector3d::Zero());
+  std::vector<Eigen::Vector3d>& w = lease.s.w;
+  w.assign(n_knots, Eigen::Vector3d::Zero());
   std::size_t lo = 1, hi = n_seg - 1;  // inclusive; empty when hi < lo
   if (ends == EndRule::chord) {
     w[0] = ch[0].rho / ch[0].h;
@@ -183,9 +211,14 @@ std::vector<Segment> build_from(const std::vector<Eigen::Quaterniond>& q, const 
   BuildReport rep;
   if (hi >= lo && hi <= n_seg) {
     const std::size_t m = hi - lo + 1;
-    // Default-initialized (every field is written before it is read: the fixed parts below, the
-    // factors in the first pass, which always refactors): no zeroing of ~22 MB per 100 000 knots.
-    const std::unique_ptr<Row[]> row(new Row[m]);
+    // Default-initialized, kept between builds (Scratch; every field is written before it is read:
+    // the fixed parts below, the factors in the first pass, which always refactors).
+    if (lease.s.rows < m) {
+      lease.s.row.reset();
+      lease.s.row.reset(new Row[m]);
+      lease.s.rows = m;
+    }
+    Row* const row = lease.s.row.get();
     for (std::size_t j = 0; j < m; ++j) {
       const std::size_t k = lo + j;
       Row& r = row[j];

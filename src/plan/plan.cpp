@@ -168,9 +168,13 @@ class C2Model {
         rest_(ends == Ends::rest),
         natural_(ends == Ends::natural),
         chord_(!rest_ && !natural_),
-        chord_of_(n_),
-        v_(n_ + 1),
-        row_(n_ + 1) {
+        s_(scratch()),
+        chord_of_(s_.chord),
+        v_(s_.v),
+        row_(s_.row) {
+    chord_of_.resize(n_);  // every field is written below
+    v_.assign(n_ + 1, Eigen::Vector3d::Zero());
+    row_.resize(n_ + 1);  // every field of a row is written (solve()) before it is read
     for (std::size_t i = 0; i < n_; ++i) {
       Eigen::Quaterniond d = q[i].conjugate() * q[i + 1];
       if (d.w() < 0.0) d.coeffs() = -d.coeffs();
@@ -184,21 +188,32 @@ class C2Model {
     }
   }
 
+  C2Model(const C2Model&) = delete;
+  C2Model& operator=(const C2Model&) = delete;
+  ~C2Model() {
+    if (n_ * kScratchBytes > kKeep) s_ = Scratch{};
+  }
+
   // Stretches h (one per segment) by the model's rounds; h unchanged where the model fails.
-  void stretch(std::vector<double>& h, const Limits& l) {
-    if (!(mean_step_ <= kModelStep)) return;
+  // Whether h changed.
+  bool stretch(std::vector<double>& h, const Limits& l) {
+    if (!(mean_step_ <= kModelStep)) return false;
     inv_w_ = l.max_angular_velocity > 0.0 ? 1.0 / l.max_angular_velocity : 0.0;
     inv_a_ = l.max_angular_acceleration > 0.0 ? 1.0 / l.max_angular_acceleration : 0.0;
     inv_j_ = l.max_angular_jerk > 0.0 ? 1.0 / l.max_angular_jerk : 0.0;
-    std::vector<double> trial = h, r(n_, 0.0);
-    std::vector<char> dirty(n_, 1);
+    std::vector<double>& trial = s_.trial;
+    std::vector<double>& r = s_.r;
+    std::vector<char>& dirty = s_.dirty;
+    trial = h;
+    r.assign(n_, 0.0);
+    dirty.assign(n_, 1);
     bool prescaled = false;
     for (int round = 0; round < kModelRounds; ++round) {
       solve_dirty(trial, dirty, round == 0);
       double worst = 0.0;
       for (std::size_t n = 0; n < n_; ++n) {
         if (dirty[n]) r[n] = ratio(n, trial[n], l);
-        if (!std::isfinite(r[n])) return;  // the model failed: keep h
+        if (!std::isfinite(r[n])) return false;  // the model failed: keep h
         worst = std::max(worst, r[n]);
       }
       // Durations far too short (given times, enforce: stretch): the per-segment rounds would
@@ -222,16 +237,20 @@ class C2Model {
       if (worst <= kModelDone) break;
     }
     for (std::size_t n = 0; n < n_; ++n) {
-      if (!(std::isfinite(trial[n]) && trial[n] >= h[n])) return;
+      if (!(std::isfinite(trial[n]) && trial[n] >= h[n])) return false;
     }
     solve_dirty(trial, dirty, false);  // the rates at the durations returned (rates())
-    h = std::move(trial);
+    const bool changed = trial != h;
+    h = trial;
+    return changed;
   }
 
   // The model's knot rates at the durations stretch() returned, in the body frame (R(q_k)^T v_k):
   // c2::build's first guess.
-  std::vector<Eigen::Vector3d> rates(const std::vector<Eigen::Quaterniond>& q) const {
-    std::vector<Eigen::Vector3d> w(n_ + 1);
+  // (Valid while the model lives.)
+  const std::vector<Eigen::Vector3d>& rates(const std::vector<Eigen::Quaterniond>& q) {
+    std::vector<Eigen::Vector3d>& w = s_.rates;
+    w.resize(n_ + 1);
     for (std::size_t k = 0; k <= n_; ++k) w[k] = q[k].conjugate() * v_[k];
     return w;
   }
@@ -401,13 +420,30 @@ class C2Model {
     return rotrax::ratio(Peak{rb.omega, 0.0, rb.alpha, 0.0, rb.jerk, 0.0}, l, Method::c2);
   }
 
+  // The model's working memory, kept per thread between plans as c2::build's (fresh pages for its
+  // ~190 bytes per waypoint, page faults); released after a plan that needed more than kKeep bytes.
+  struct Scratch {
+    std::vector<Chord> chord;
+    std::vector<Eigen::Vector3d> v, rates;
+    std::vector<Row> row;
+    std::vector<double> trial, r;
+    std::vector<char> dirty;
+  };
+  static constexpr std::size_t kScratchBytes = sizeof(Chord) + 2 * sizeof(Eigen::Vector3d) + sizeof(Row) + 17;
+  static constexpr std::size_t kKeep = std::size_t{64} << 20;
+  static Scratch& scratch() {
+    thread_local Scratch s;
+    return s;
+  }
+
   std::size_t n_;
   bool rest_, natural_, chord_;
   double mean_step_ = 0.0;                          // the mean |P_n| [rad]
   double inv_w_ = 0.0, inv_a_ = 0.0, inv_j_ = 0.0;  // 1 / the limits (0: none)
-  std::vector<Chord> chord_of_;                     // per segment
-  std::vector<Eigen::Vector3d> v_;                  // world knot rates
-  std::vector<Row> row_;
+  Scratch& s_;
+  std::vector<Chord>& chord_of_;     // per segment
+  std::vector<Eigen::Vector3d>& v_;  // world knot rates
+  std::vector<Row>& row_;
 };
 
 // Stretches durations until every segment's certified peaks are within limit * (1 + 1e-9).
@@ -448,16 +484,15 @@ Trajectory stretch(const std::vector<Eigen::Quaterniond>& q, std::vector<double>
   // Beyond it, the per-segment rounds follow from the model's durations, as they would without it.
   // The build starts from the model's rates (c2::build's guess: fewer Newton steps).
   bool modelled = false;
-  std::vector<Eigen::Vector3d> guess;
+  std::optional<C2Model> model;
+  const std::vector<Eigen::Vector3d>* guess = nullptr;
   if (m == Method::c2) {
-    const std::vector<double> unmodelled = h;
-    C2Model model(q, ends);
-    model.stretch(h, l);
-    modelled = h != unmodelled;
+    model.emplace(q, ends);
+    modelled = model->stretch(h, l);
     if (modelled) {
       first.reset();  // built at the durations as they came
       given = nullptr;
-      guess = model.rates(q);
+      guess = &model->rates(q);
     }
   }
   if (given != nullptr && !first) first.emplace(m, q, *given, ends);
@@ -466,7 +501,7 @@ Trajectory stretch(const std::vector<Eigen::Quaterniond>& q, std::vector<double>
   const auto build = [&](bool guessed) {
     if (guessed) {
       try {
-        return Trajectory(q, times_from(0.0, h), ends, guess);
+        return Trajectory(q, times_from(0.0, h), ends, *guess);
       } catch (const std::invalid_argument&) {
       }
     }
