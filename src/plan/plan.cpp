@@ -207,7 +207,6 @@ class C2Model {
     trial = h;
     r.assign(n_, 0.0);
     dirty.assign(n_, 1);
-    bool prescaled = false;
     for (int round = 0; round < kModelRounds; ++round) {
       solve_dirty(trial, dirty, round == 0);
       double worst = 0.0;
@@ -220,12 +219,15 @@ class C2Model {
       // compound from there into very uneven durations (the session-9 review measured given times
       // 2 ms apart, 0.5-0.7 rad steps, 300 waypoints: plans 32-164 % longer than the real rounds'),
       // so the worst ratio is first brought down to kModelFar by one uniform scaling (durations only
-      // grow: given times are never shortened) and round 0 is solved again (once).
-      if (round == 0 && !prescaled && worst > kModelFar) {
-        prescaled = true;
-        for (double& d : trial) d *= worst / kModelFar;
-        --round;
-        continue;
+      // grow: given times are never shortened). The model's rows are homogeneous in 1 / h (diagonal
+      // and couplings ~ 1/h, right-hand side ~ 1/h^2, chord end rates ~ 1/h), so scaling every h by k
+      // divides its rates by k, and its ratios (~ 1/h at fixed h v) too, to rounding: no new solve.
+      if (round == 0 && worst > kModelFar) {
+        const double k = worst / kModelFar;
+        for (double& d : trial) d *= k;
+        for (Eigen::Vector3d& v : v_) v /= k;
+        for (double& x : r) x /= k;
+        worst /= k;
       }
       std::fill(dirty.begin(), dirty.end(), 0);
       for (std::size_t n = 0; n < n_; ++n) {
