@@ -10,6 +10,7 @@
 #include <numbers>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include "c2_eval.hpp"
 #include "rotrax/math/rotation.hpp"
@@ -122,8 +123,8 @@ struct Row {
 
 // The build's working memory (chords, rates, rows), kept per thread between builds: fresh pages
 // for its ~320 bytes per knot cost about a fifth of a 100 000-knot plan in page faults (measured
-// with glibc's mmap and trim thresholds raised: 110 -> 91 ms). Released after a build that needed
-// more than kKeep bytes of it.
+// with glibc's mmap and trim thresholds raised: 110 -> 91 ms). Moved into the build's own vectors
+// for a build and back after it, unless the build needed more than kKeep bytes of it (released).
 struct Scratch {
   std::vector<Chord> ch;
   std::vector<Eigen::Vector3d> w;
@@ -132,18 +133,35 @@ struct Scratch {
 };
 constexpr std::size_t kKeep = std::size_t{64} << 20;
 
-struct ScratchLease {
-  Scratch& s;
-  std::size_t knots;
-  ~ScratchLease() {
-    if (knots * (sizeof(Chord) + sizeof(Row) + sizeof(Eigen::Vector3d)) > kKeep) s = Scratch{};
-  }
-};
-
 Scratch& scratch() {
   thread_local Scratch s;
   return s;
 }
+
+// One build's vectors (locals, so that the build's loops need not reload a thread_local's).
+struct ScratchLease {
+  explicit ScratchLease(std::size_t knots)
+      : keep(knots * (sizeof(Chord) + sizeof(Row) + sizeof(Eigen::Vector3d)) <= kKeep),
+        ch(std::move(scratch().ch)),
+        w(std::move(scratch().w)),
+        row(std::move(scratch().row)),
+        rows(std::exchange(scratch().rows, 0)) {}
+  ScratchLease(const ScratchLease&) = delete;
+  ScratchLease& operator=(const ScratchLease&) = delete;
+  ~ScratchLease() {
+    if (!keep) return;
+    Scratch& s = scratch();
+    s.ch = std::move(ch);
+    s.w = std::move(w);
+    s.row = std::move(row);
+    s.rows = rows;
+  }
+  bool keep;
+  std::vector<Chord> ch;
+  std::vector<Eigen::Vector3d> w;
+  std::unique_ptr<Row[]> row;
+  std::size_t rows;  // row's size
+};
 
 }  // namespace
 
@@ -157,8 +175,8 @@ std::vector<Segment> build_from(const std::vector<Eigen::Quaterniond>& q, const 
   const std::size_t n_knots = q.size();
   if (n_knots < 2 || t.size() != n_knots) throw std::invalid_argument("c2: needs >= 2 waypoints with one time each");
   const std::size_t n_seg = n_knots - 1;
-  const ScratchLease lease{scratch(), n_knots};
-  std::vector<Chord>& ch = lease.s.ch;
+  ScratchLease lease(n_knots);
+  std::vector<Chord>& ch = lease.ch;
   ch.resize(n_seg);         // every field is written below
   double chord_rate = 0.0;  // largest |rho| / h [rad/s]
   for (std::size_t i = 0; i < n_seg; ++i) {
@@ -184,7 +202,7 @@ std::vector<Segment> build_from(const std::vector<Eigen::Quaterniond>& q, const 
   const auto rest_end = [&](std::size_t i) { return rest && i + 1 == n_seg; };
 
   // Rates at the knots; the unknown ones are knots lo..hi (the others are fixed by the end rule).
-  std::vector<Eigen::Vector3d>& w = lease.s.w;
+  std::vector<Eigen::Vector3d>& w = lease.w;
   w.assign(n_knots, Eigen::Vector3d::Zero());
   std::size_t lo = 1, hi = n_seg - 1;  // inclusive; empty when hi < lo
   if (ends == EndRule::chord) {
@@ -213,12 +231,12 @@ std::vector<Segment> build_from(const std::vector<Eigen::Quaterniond>& q, const 
     const std::size_t m = hi - lo + 1;
     // Default-initialized, kept between builds (Scratch; every field is written before it is read:
     // the fixed parts below, the factors in the first pass, which always refactors).
-    if (lease.s.rows < m) {
-      lease.s.row.reset();
-      lease.s.row.reset(new Row[m]);
-      lease.s.rows = m;
+    if (lease.rows < m) {
+      lease.row.reset();
+      lease.row.reset(new Row[m]);
+      lease.rows = m;
     }
-    Row* const row = lease.s.row.get();
+    Row* const row = lease.row.get();
     for (std::size_t j = 0; j < m; ++j) {
       const std::size_t k = lo + j;
       Row& r = row[j];

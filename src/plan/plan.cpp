@@ -168,10 +168,11 @@ class C2Model {
         rest_(ends == Ends::rest),
         natural_(ends == Ends::natural),
         chord_(!rest_ && !natural_),
-        s_(scratch()),
-        chord_of_(s_.chord),
-        v_(s_.v),
-        row_(s_.row) {
+        keep_(n_ * kScratchBytes <= kKeep),
+        chord_of_(std::move(scratch().chord)),
+        v_(std::move(scratch().v)),
+        rates_(std::move(scratch().rates)),
+        row_(std::move(scratch().row)) {
     chord_of_.resize(n_);  // every field is written below
     v_.assign(n_ + 1, Eigen::Vector3d::Zero());
     row_.resize(n_ + 1);  // every field of a row is written (solve()) before it is read
@@ -191,7 +192,12 @@ class C2Model {
   C2Model(const C2Model&) = delete;
   C2Model& operator=(const C2Model&) = delete;
   ~C2Model() {
-    if (n_ * kScratchBytes > kKeep) s_ = Scratch{};
+    if (!keep_) return;
+    Scratch& s = scratch();
+    s.chord = std::move(chord_of_);
+    s.v = std::move(v_);
+    s.rates = std::move(rates_);
+    s.row = std::move(row_);
   }
 
   // Stretches h (one per segment) by the model's rounds; h unchanged where the model fails.
@@ -201,9 +207,12 @@ class C2Model {
     inv_w_ = l.max_angular_velocity > 0.0 ? 1.0 / l.max_angular_velocity : 0.0;
     inv_a_ = l.max_angular_acceleration > 0.0 ? 1.0 / l.max_angular_acceleration : 0.0;
     inv_j_ = l.max_angular_jerk > 0.0 ? 1.0 / l.max_angular_jerk : 0.0;
-    std::vector<double>& trial = s_.trial;
-    std::vector<double>& r = s_.r;
-    std::vector<char>& dirty = s_.dirty;
+    Scratch& s = scratch();
+    const Borrowed<double> trial_of(s.trial, keep_), r_of(s.r, keep_);
+    const Borrowed<char> dirty_of(s.dirty, keep_);
+    std::vector<double>& trial = trial_of.v;
+    std::vector<double>& r = r_of.v;
+    std::vector<char>& dirty = dirty_of.v;
     trial = h;
     r.assign(n_, 0.0);
     dirty.assign(n_, 1);
@@ -251,10 +260,9 @@ class C2Model {
   // c2::build's first guess.
   // (Valid while the model lives.)
   const std::vector<Eigen::Vector3d>& rates(const std::vector<Eigen::Quaterniond>& q) {
-    std::vector<Eigen::Vector3d>& w = s_.rates;
-    w.resize(n_ + 1);
-    for (std::size_t k = 0; k <= n_; ++k) w[k] = q[k].conjugate() * v_[k];
-    return w;
+    rates_.resize(n_ + 1);
+    for (std::size_t k = 0; k <= n_; ++k) rates_[k] = q[k].conjugate() * v_[k];
+    return rates_;
   }
 
  private:
@@ -423,7 +431,8 @@ class C2Model {
   }
 
   // The model's working memory, kept per thread between plans as c2::build's (fresh pages for its
-  // ~190 bytes per waypoint, page faults); released after a plan that needed more than kKeep bytes.
+  // ~190 bytes per waypoint, page faults): moved into the model's vectors for a plan and back after
+  // it, unless the plan needed more than kKeep bytes of it (then released).
   struct Scratch {
     std::vector<Chord> chord;
     std::vector<Eigen::Vector3d> v, rates;
@@ -437,15 +446,29 @@ class C2Model {
     thread_local Scratch s;
     return s;
   }
+  // A scratch vector moved out for a scope and back at its end (when kept).
+  template <class T>
+  struct Borrowed {
+    Borrowed(std::vector<T>& home, bool keep) : home_(home), keep_(keep), v(std::move(home)) {}
+    Borrowed(const Borrowed&) = delete;
+    Borrowed& operator=(const Borrowed&) = delete;
+    ~Borrowed() {
+      if (keep_) home_ = std::move(v);
+    }
+    std::vector<T>& home_;
+    bool keep_;
+    mutable std::vector<T> v;
+  };
 
   std::size_t n_;
   bool rest_, natural_, chord_;
   double mean_step_ = 0.0;                          // the mean |P_n| [rad]
   double inv_w_ = 0.0, inv_a_ = 0.0, inv_j_ = 0.0;  // 1 / the limits (0: none)
-  Scratch& s_;
-  std::vector<Chord>& chord_of_;     // per segment
-  std::vector<Eigen::Vector3d>& v_;  // world knot rates
-  std::vector<Row>& row_;
+  bool keep_;                                       // whether the vectors go back to scratch()
+  std::vector<Chord> chord_of_;                     // per segment
+  std::vector<Eigen::Vector3d> v_;                  // world knot rates
+  std::vector<Eigen::Vector3d> rates_;              // rates()
+  std::vector<Row> row_;
 };
 
 // Stretches durations until every segment's certified peaks are within limit * (1 + 1e-9).
