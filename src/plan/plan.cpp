@@ -208,8 +208,8 @@ class C2Model {
     inv_a_ = l.max_angular_acceleration > 0.0 ? 1.0 / l.max_angular_acceleration : 0.0;
     inv_j_ = l.max_angular_jerk > 0.0 ? 1.0 / l.max_angular_jerk : 0.0;
     Scratch& s = scratch();
-    const Borrowed<double> trial_of(s.trial, keep_), r_of(s.r, keep_);
-    const Borrowed<char> dirty_of(s.dirty, keep_);
+    Borrowed<double> trial_of(s.trial, keep_), r_of(s.r, keep_);
+    Borrowed<char> dirty_of(s.dirty, keep_);
     std::vector<double>& trial = trial_of.v;
     std::vector<double>& r = r_of.v;
     std::vector<char>& dirty = dirty_of.v;
@@ -457,7 +457,7 @@ class C2Model {
     }
     std::vector<T>& home_;
     bool keep_;
-    mutable std::vector<T> v;
+    std::vector<T> v;
   };
 
   std::size_t n_;
