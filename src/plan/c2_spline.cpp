@@ -232,6 +232,7 @@ std::vector<Segment> build_from(const std::vector<Eigen::Quaterniond>& q, const 
     // Default-initialized, kept between builds (Scratch; every field is written before it is read:
     // the fixed parts below, the factors in the first pass, which always refactors).
     if (lease.rows < m) {
+      lease.rows = 0;  // (if new throws, no size without rows goes back to the scratch)
       lease.row.reset();
       lease.row.reset(new Row[m]);
       lease.rows = m;
