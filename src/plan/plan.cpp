@@ -168,9 +168,14 @@ class C2Model {
         rest_(ends == Ends::rest),
         natural_(ends == Ends::natural),
         chord_(!rest_ && !natural_),
-        chord_of_(n_),
-        v_(n_ + 1),
-        row_(n_ + 1) {
+        keep_(n_ * kScratchBytes <= kKeep),
+        chord_of_(std::move(scratch().chord)),
+        v_(std::move(scratch().v)),
+        rates_(std::move(scratch().rates)),
+        row_(std::move(scratch().row)) {
+    chord_of_.resize(n_);  // every field is written below
+    v_.assign(n_ + 1, Eigen::Vector3d::Zero());
+    row_.resize(n_ + 1);  // every field of a row is written (solve()) before it is read
     for (std::size_t i = 0; i < n_; ++i) {
       Eigen::Quaterniond d = q[i].conjugate() * q[i + 1];
       if (d.w() < 0.0) d.coeffs() = -d.coeffs();
@@ -184,33 +189,54 @@ class C2Model {
     }
   }
 
+  C2Model(const C2Model&) = delete;
+  C2Model& operator=(const C2Model&) = delete;
+  ~C2Model() {
+    if (!keep_) return;
+    Scratch& s = scratch();
+    s.chord = std::move(chord_of_);
+    s.v = std::move(v_);
+    s.rates = std::move(rates_);
+    s.row = std::move(row_);
+  }
+
   // Stretches h (one per segment) by the model's rounds; h unchanged where the model fails.
-  void stretch(std::vector<double>& h, const Limits& l) {
-    if (!(mean_step_ <= kModelStep)) return;
+  // Whether h changed.
+  bool stretch(std::vector<double>& h, const Limits& l) {
+    if (!(mean_step_ <= kModelStep)) return false;
     inv_w_ = l.max_angular_velocity > 0.0 ? 1.0 / l.max_angular_velocity : 0.0;
     inv_a_ = l.max_angular_acceleration > 0.0 ? 1.0 / l.max_angular_acceleration : 0.0;
     inv_j_ = l.max_angular_jerk > 0.0 ? 1.0 / l.max_angular_jerk : 0.0;
-    std::vector<double> trial = h, r(n_, 0.0);
-    std::vector<char> dirty(n_, 1);
-    bool prescaled = false;
+    Scratch& s = scratch();
+    Borrowed<double> trial_of(s.trial, keep_), r_of(s.r, keep_);
+    Borrowed<char> dirty_of(s.dirty, keep_);
+    std::vector<double>& trial = trial_of.v;
+    std::vector<double>& r = r_of.v;
+    std::vector<char>& dirty = dirty_of.v;
+    trial = h;
+    r.assign(n_, 0.0);
+    dirty.assign(n_, 1);
     for (int round = 0; round < kModelRounds; ++round) {
       solve_dirty(trial, dirty, round == 0);
       double worst = 0.0;
       for (std::size_t n = 0; n < n_; ++n) {
         if (dirty[n]) r[n] = ratio(n, trial[n], l);
-        if (!std::isfinite(r[n])) return;  // the model failed: keep h
+        if (!std::isfinite(r[n])) return false;  // the model failed: keep h
         worst = std::max(worst, r[n]);
       }
       // Durations far too short (given times, enforce: stretch): the per-segment rounds would
       // compound from there into very uneven durations (the session-9 review measured given times
       // 2 ms apart, 0.5-0.7 rad steps, 300 waypoints: plans 32-164 % longer than the real rounds'),
       // so the worst ratio is first brought down to kModelFar by one uniform scaling (durations only
-      // grow: given times are never shortened) and round 0 is solved again (once).
-      if (round == 0 && !prescaled && worst > kModelFar) {
-        prescaled = true;
-        for (double& d : trial) d *= worst / kModelFar;
-        --round;
-        continue;
+      // grow: given times are never shortened). The model's rows are homogeneous in 1 / h (diagonal
+      // and couplings ~ 1/h, right-hand side ~ 1/h^2, chord end rates ~ 1/h), so scaling every h by k
+      // divides its rates by k, and its ratios (~ 1/h at fixed h v) too, to rounding: no new solve.
+      if (round == 0 && worst > kModelFar) {
+        const double k = worst / kModelFar;
+        for (double& d : trial) d *= k;
+        for (Eigen::Vector3d& v : v_) v /= k;
+        for (double& x : r) x /= k;
+        worst /= k;
       }
       std::fill(dirty.begin(), dirty.end(), 0);
       for (std::size_t n = 0; n < n_; ++n) {
@@ -222,18 +248,21 @@ class C2Model {
       if (worst <= kModelDone) break;
     }
     for (std::size_t n = 0; n < n_; ++n) {
-      if (!(std::isfinite(trial[n]) && trial[n] >= h[n])) return;
+      if (!(std::isfinite(trial[n]) && trial[n] >= h[n])) return false;
     }
     solve_dirty(trial, dirty, false);  // the rates at the durations returned (rates())
-    h = std::move(trial);
+    const bool changed = trial != h;
+    h = trial;
+    return changed;
   }
 
   // The model's knot rates at the durations stretch() returned, in the body frame (R(q_k)^T v_k):
   // c2::build's first guess.
-  std::vector<Eigen::Vector3d> rates(const std::vector<Eigen::Quaterniond>& q) const {
-    std::vector<Eigen::Vector3d> w(n_ + 1);
-    for (std::size_t k = 0; k <= n_; ++k) w[k] = q[k].conjugate() * v_[k];
-    return w;
+  // (Valid while the model lives.)
+  const std::vector<Eigen::Vector3d>& rates(const std::vector<Eigen::Quaterniond>& q) {
+    rates_.resize(n_ + 1);
+    for (std::size_t k = 0; k <= n_; ++k) rates_[k] = q[k].conjugate() * v_[k];
+    return rates_;
   }
 
  private:
@@ -401,12 +430,44 @@ class C2Model {
     return rotrax::ratio(Peak{rb.omega, 0.0, rb.alpha, 0.0, rb.jerk, 0.0}, l, Method::c2);
   }
 
+  // The model's working memory, kept per thread between plans as c2::build's (fresh pages for its
+  // ~190 bytes per waypoint, page faults): moved into the model's vectors for a plan and back after
+  // it, unless the plan needed more than kKeep bytes of it (then released).
+  struct Scratch {
+    std::vector<Chord> chord;
+    std::vector<Eigen::Vector3d> v, rates;
+    std::vector<Row> row;
+    std::vector<double> trial, r;
+    std::vector<char> dirty;
+  };
+  static constexpr std::size_t kScratchBytes = sizeof(Chord) + 2 * sizeof(Eigen::Vector3d) + sizeof(Row) + 17;
+  static constexpr std::size_t kKeep = std::size_t{64} << 20;
+  static Scratch& scratch() {
+    thread_local Scratch s;
+    return s;
+  }
+  // A scratch vector moved out for a scope and back at its end (when kept).
+  template <class T>
+  struct Borrowed {
+    Borrowed(std::vector<T>& home, bool keep) : home_(home), keep_(keep), v(std::move(home)) {}
+    Borrowed(const Borrowed&) = delete;
+    Borrowed& operator=(const Borrowed&) = delete;
+    ~Borrowed() {
+      if (keep_) home_ = std::move(v);
+    }
+    std::vector<T>& home_;
+    bool keep_;
+    std::vector<T> v;
+  };
+
   std::size_t n_;
   bool rest_, natural_, chord_;
   double mean_step_ = 0.0;                          // the mean |P_n| [rad]
   double inv_w_ = 0.0, inv_a_ = 0.0, inv_j_ = 0.0;  // 1 / the limits (0: none)
+  bool keep_;                                       // whether the vectors go back to scratch()
   std::vector<Chord> chord_of_;                     // per segment
   std::vector<Eigen::Vector3d> v_;                  // world knot rates
+  std::vector<Eigen::Vector3d> rates_;              // rates()
   std::vector<Row> row_;
 };
 
@@ -425,10 +486,12 @@ class C2Model {
 // ratio (Trajectory::scale_times: the same spline in u with every time times k; 1e-12 over it for
 // the times' rounding): every joint ratio falls by that factor to at most 1, and the angular
 // peaks only fall.
-// first: the trajectory at durations h when the caller has built it already (round 0 uses it).
+// first: the trajectory at durations h when the caller has built it already (round 0 uses it);
+// given: the given times h came from, when the caller has not (round 0 builds at them, as the caller
+// would have: the same trajectory as with first).
 Trajectory stretch(const std::vector<Eigen::Quaterniond>& q, std::vector<double> h, Method m, Ends ends,
                    const Limits& l, const std::optional<JointRateLimits>& joints,
-                   std::optional<Trajectory> first = std::nullopt) {
+                   std::optional<Trajectory> first = std::nullopt, const std::vector<double>* given = nullptr) {
   // A bezier segment's curve depends on its own and its neighbours' durations only (k_a, k_b at
   // both of its ends; slerp: its own), so a round re-certifies only the segments next to a change
   // (c2 is global: all of them).
@@ -446,23 +509,24 @@ Trajectory stretch(const std::vector<Eigen::Quaterniond>& q, std::vector<double>
   // Beyond it, the per-segment rounds follow from the model's durations, as they would without it.
   // The build starts from the model's rates (c2::build's guess: fewer Newton steps).
   bool modelled = false;
-  std::vector<Eigen::Vector3d> guess;
+  std::optional<C2Model> model;
+  const std::vector<Eigen::Vector3d>* guess = nullptr;
   if (m == Method::c2) {
-    const std::vector<double> unmodelled = h;
-    C2Model model(q, ends);
-    model.stretch(h, l);
-    modelled = h != unmodelled;
+    model.emplace(q, ends);
+    modelled = model->stretch(h, l);
     if (modelled) {
       first.reset();  // built at the durations as they came
-      guess = model.rates(q);
+      given = nullptr;
+      guess = &model->rates(q);
     }
   }
+  if (given != nullptr && !first) first.emplace(m, q, *given, ends);
   // A Newton iteration from a guess may fail where the usual start converges (a model far off by
   // a turn near 180 degrees): then the build without it.
   const auto build = [&](bool guessed) {
     if (guessed) {
       try {
-        return Trajectory(q, times_from(0.0, h), ends, guess);
+        return Trajectory(q, times_from(0.0, h), ends, *guess);
       } catch (const std::invalid_argument&) {
       }
     }
@@ -515,6 +579,24 @@ Trajectory stretch(const std::vector<Eigen::Quaterniond>& q, std::vector<double>
     }
     if (m == Method::c2) std::fill(dirty.begin(), dirty.end(), 1);
   }
+}
+
+// Whether some segment of q at the given times t certainly breaks the velocity limit, by a lower
+// bound of its peak |omega|: any motion from q_n to q_{n+1} turns by at least their angle theta_n
+// (the geodesic distance of the bi-invariant metric on SO(3) is the least integral of |omega|), so
+// its peak |omega| is at least theta_n / h_n; and theta_n = 2 atan2(|vec d|, |w d|) >= 2 |vec d| / |d|
+// for d = q_n^* q_{n+1} (atan2(s, c) >= s / sqrt(s^2 + c^2) on [0, pi/2]). h_n as Trajectory has it
+// (times shifted to start at 0). The factor 1 + 1e-12 covers the rounding of |vec d|, |d| and h_n
+// (a few ulp each). No velocity limit: false.
+bool chord_too_fast(const std::vector<Eigen::Quaterniond>& q, const std::vector<double>& t, const Limits& l) {
+  if (!(l.max_angular_velocity > 0.0)) return false;
+  const double w = l.max_angular_velocity * kAccept * (1.0 + 1e-12);
+  for (std::size_t n = 0; n + 1 < q.size(); ++n) {
+    const Eigen::Quaterniond d = q[n].conjugate() * q[n + 1];
+    const double h = (t[n + 1] - t[0]) - (t[n] - t[0]);
+    if (2.0 * d.vec().norm() > w * h * d.norm()) return true;
+  }
+  return false;
 }
 
 // The documented bounds (bounds.hpp) on what the timing produced: the duration, and the peak
@@ -692,14 +774,25 @@ Trajectory plan(const PlanRequest& request) {
   }
   if (request.method == Method::slerp && l.max_angular_acceleration > 0.0)
     return within_bounds(joints_checked(plan_p2p(q, &t, wp, l, joints), joints, l, wp), wp);
-  Trajectory tr(request.method, q, t, request.ends);
   const bool joint_stretch = joints && l.enforce == Limits::Enforce::stretch;
-  if (!limited && !joint_stretch) return within_bounds(joints_checked(std::move(tr), joints, l, wp), wp);
   const auto durations = [&] {
     std::vector<double> h(segments);
     for (std::size_t k = 0; k < segments; ++k) h[k] = t[k + 1] - t[k];
     return h;
   };
+  // c2 with enforce: stretch and given times some segment of which is certainly too fast for the
+  // velocity limit (chord_too_fast): stretch() at once, without building the spline at the given
+  // times only to find that (the checks below would reach the same stretch() call with the same
+  // arguments; with joints, the joint_stretch branch's call).
+  if (request.method == Method::c2 && l.enforce == Limits::Enforce::stretch && chord_too_fast(q, t, l)) {
+    if (joint_stretch) {
+      return within_bounds(stretch(q, durations(), request.method, request.ends, l, joints), wp, stretched_omega);
+    }
+    return within_bounds(stretch(q, durations(), request.method, request.ends, l, std::nullopt, std::nullopt, &t), wp,
+                         stretched_omega);
+  }
+  Trajectory tr(request.method, q, t, request.ends);
+  if (!limited && !joint_stretch) return within_bounds(joints_checked(std::move(tr), joints, l, wp), wp);
   // With joint rate limits and stretch, given times that break a joint limit (certified) or an
   // angular one are warped (bezier) or stretched (slerp, c2) for both (never faster than given).
   if (joint_stretch) {
