@@ -10,9 +10,13 @@
 //   jerk_p  = j + R_j,        |R_j| <= Snap |e|
 // (w, a, j the path's omega, alpha, jerk at m; Jseg the segment's certified |jerk| bound, Snap a
 // bound of |d jerk_p / dtau| from one interval enclosure, c2_jerk_enclosure.hpp, over the piece's
-// box: the segment's share cut into boxes of at most 1/16 of the segment, up to kBoxes). Every piece of the profile is cut into kSub intervals of loop time
-// [ta, tb] (delta = tb - ta) on which s, s' and tau are polynomials in t (tau' = s, s'' = c); with
-// the path's Taylor parts,
+// box: the segment's share cut into boxes of at most 1/16 of the segment, up to kBoxes). Every
+// piece of the profile is cut into kSub intervals of loop time on which s, s' and tau are
+// polynomials in t (tau' = s, s'' = c); for each piece of plan time an interval meets, the bound
+// is taken over [ta, tb] (delta = tb - ta), the part of the interval outside which tau lies
+// outside the piece (restrict(): tau rises and is concave in t; without it an interval spanning
+// many pieces of plan time took each piece's Taylor parts far past its ends); with the path's
+// Taylor parts,
 //   f(t) = (a + j e) s^2 + (w + a e) s',   g(t) = j s^3 + 3 (a + j e) s s' + (w + a e) c
 // are smooth in t, so (the linear interpolant's norm is at most its larger end, a norm being
 // convex, and the interpolation error is at most delta^2 / 8 sup |f''|, Peano's kernel, valid for
@@ -37,7 +41,8 @@
 // Bounded work, no allocation: at most kMaxSegments segments (kBoxes enclosures each) and kMaxPieces
 // pieces of plan time (one evaluation each); a profile of at most ProfilePieces::kMax pieces is
 // checked on kSub intervals per piece against the pieces of plan time each meets (an ordered walk:
-// at most kSub x kMax + kMaxPieces pairs and their overlaps, each a few vector operations).
+// at most kSub x kMax + kMaxPieces pairs and their overlaps, each a few vector operations and at
+// most 6 steps of restrict(); counted in Excess::pairs).
 #include "jerk_stop_proof.hpp"
 
 #include <algorithm>
@@ -49,7 +54,7 @@
 namespace rotrax::control_detail {
 
 namespace {
-constexpr int kSub = 12;  // intervals of loop time per piece of the profile
+constexpr int kSub = 6;  // intervals of loop time per piece of the profile
 // At rest at the end (certify): the last piece's own end state within rounding of s = s' = 0.
 constexpr double kRestS = 1e-12;      // x the stop's largest s
 constexpr double kRestD = 1e-12;      // x the stop's largest |s'|
@@ -115,6 +120,71 @@ bool build_path(const Trajectory& tr, const RateBounds* segments, double tau0, d
   return path.count > 0;
 }
 
+namespace {
+
+// A part [ua, ub] of an interval of a profile piece (u: time since the piece's start) and its ends'
+// states.
+struct Span {
+  double ua, ub;
+  ScaleProfile::Point a, b;
+};
+
+// The state u after the piece's start p0 (constant c), by the piece's own polynomial.
+ScaleProfile::Point state_at(const ScaleProfile::Point& p0, double c, double u) noexcept {
+  return {p0.s + p0.ds * u + 0.5 * c * u * u, p0.ds + c * u, c,
+          p0.integral + p0.s * u + 0.5 * p0.ds * u * u + c * u * u * u / 6.0};
+}
+
+// The part of the interval [ua, ub] (ends' states pa, pb) outside of which the plan time
+// tau0 + integral lies below lo or above hi. Plan time rises with u and is concave in it (its
+// rate s >= 0 falls: s' <= 0, checked at the interval's ends and linear in it), so
+//   from below lo: Newton's steps from ua stay below lo (the tangent lies above a concave
+//     function), kept only where the computed plan time is at most lo;
+//   from above hi: a chord between a point below hi and one above crosses hi at or after the
+//     function does (the chord lies below it), kept only where the computed plan time is at
+//     least hi.
+// Every u of the interval whose plan time lies in [lo, hi] then lies in the part (the plan time
+// rises). Three steps each; where a step is not kept, the interval's own end stays.
+Span restrict(const ScaleProfile::Point& p0, double c, double tau0, double ua, double ub, const ScaleProfile::Point& pa,
+              const ScaleProfile::Point& pb, double lo, double hi) noexcept {
+  Span sp{ua, ub, pa, pb};
+  if (tau0 + pa.integral < lo) {
+    double u = ua;
+    ScaleProfile::Point at = pa;
+    for (int it = 0; it < 3 && at.s > 0.0; ++it) {
+      const double next = u + (lo - (tau0 + at.integral)) / at.s;
+      if (!(next > u && next < ub)) break;
+      const ScaleProfile::Point pn = state_at(p0, c, next);
+      if (!(tau0 + pn.integral <= lo)) break;
+      u = next;
+      at = pn;
+    }
+    sp.ua = u;
+    sp.a = at;
+  }
+  if (tau0 + pb.integral > hi) {
+    double xl = sp.ua, xr = ub;
+    double tl = tau0 + sp.a.integral, tr = tau0 + pb.integral;
+    ScaleProfile::Point at = pb;
+    for (int it = 0; it < 3 && tl < hi && tr > hi; ++it) {
+      const double x = xl + (hi - tl) * (xr - xl) / (tr - tl);
+      if (!(x > xl && x < xr)) break;
+      const ScaleProfile::Point px = state_at(p0, c, x);
+      const double tx = tau0 + px.integral;
+      if (tx >= hi) {
+        xr = x, tr = tx, at = px;
+      } else {
+        xl = x, tl = tx;
+      }
+    }
+    sp.ub = xr;
+    sp.b = at;
+  }
+  return sp;
+}
+
+}  // namespace
+
 Excess certify(const Path& path, const ScaleProfile& prof, const ProfilePieces& pc, double tau0, double a_max,
                double j_max) noexcept {
   Excess out;
@@ -145,34 +215,42 @@ Excess certify(const Path& path, const ScaleProfile& prof, const ProfilePieces& 
       const double big_s = std::max(ta_s, tb_s), big_d = std::max(std::abs(pa.ds), std::abs(pb.ds));
       const double tau_a = tau0 + pa.integral, tau_b = tau0 + pb.integral;
       if (tau_b + pad > path.end) return out;
-      const double delta = h / kSub, d8 = delta * delta / 8.0;
       while (first < path.count && path.piece[first].hi < tau_a - pad) ++first;
       for (std::size_t k = first; k < path.count && path.piece[k].lo <= tau_b + pad; ++k) {
         const Piece& p = path.piece[k];
+        // The part of the interval whose plan time can lie in this piece (restrict()): its ends'
+        // states from the profile piece's own polynomial.
+        const Span sp = restrict(p0, c, tau0, (q - 1) * h / kSub, q == kSub ? h : h * q / kSub, pa, pb,
+                                 p.lo - 2.0 * pad, p.hi + 2.0 * pad);
+        const double sa = sp.a.s, sb = std::max(sp.b.s, 0.0);
+        const double span_s = std::max(sa, sb), span_d = std::max(std::abs(sp.a.ds), std::abs(sp.b.ds));
+        const double ta_tau = tau0 + sp.a.integral, tb_tau = tau0 + sp.b.integral;
+        const double delta = sp.ub - sp.ua, d8 = delta * delta / 8.0;
         // The plan times of the interval's ends are rounded: every distance to m is taken a pad
         // further out.
-        const double ea = tau_a - p.m, eb = tau_b - p.m, big_e = std::max(std::abs(ea), std::abs(eb)) + pad;
+        const double ea = ta_tau - p.m, eb = tb_tau - p.m, big_e = std::max(std::abs(ea), std::abs(eb)) + pad;
         const double er =
-            std::max(std::abs(std::max(tau_a, p.lo) - pad - p.m), std::abs(std::min(tau_b, p.hi) + pad - p.m));
+            std::max(std::abs(std::max(ta_tau, p.lo) - pad - p.m), std::abs(std::min(tb_tau, p.hi) + pad - p.m));
         const double na = p.a.norm(), nj = p.j.norm();
-        const Eigen::Vector3d fa = (p.a + p.j * ea) * (ta_s * ta_s) + (p.w + p.a * ea) * pa.ds;
-        const Eigen::Vector3d fb = (p.a + p.j * eb) * (tb_s * tb_s) + (p.w + p.a * eb) * pb.ds;
+        const Eigen::Vector3d fa = (p.a + p.j * ea) * (sa * sa) + (p.w + p.a * ea) * sp.a.ds;
+        const Eigen::Vector3d fb = (p.a + p.j * eb) * (sb * sb) + (p.w + p.a * eb) * sp.b.ds;
         const Eigen::Vector3d ga =
-            p.j * (ta_s * ta_s * ta_s) + (p.a + p.j * ea) * (3.0 * ta_s * pa.ds) + (p.w + p.a * ea) * c;
+            p.j * (sa * sa * sa) + (p.a + p.j * ea) * (3.0 * sa * sp.a.ds) + (p.w + p.a * ea) * c;
         const Eigen::Vector3d gb =
-            p.j * (tb_s * tb_s * tb_s) + (p.a + p.j * eb) * (3.0 * tb_s * pb.ds) + (p.w + p.a * eb) * c;
-        const double s2 = big_s * big_s, dd = big_d * big_d, pe = na + nj * big_e;
-        const double f2 = 5.0 * nj * s2 * big_d + pe * (2.0 * dd + 2.0 * big_s * ac) + na * (dd + 2.0 * big_s * ac);
-        const double g2 = nj * (6.0 * big_s * dd + 3.0 * s2 * ac) + 3.0 * nj * (3.0 * big_s * dd + 2.0 * s2 * ac) +
-                          9.0 * pe * big_d * ac + na * big_d * ac;
+            p.j * (sb * sb * sb) + (p.a + p.j * eb) * (3.0 * sb * sp.b.ds) + (p.w + p.a * eb) * c;
+        const double s2 = span_s * span_s, dd = span_d * span_d, pe = na + nj * big_e;
+        const double f2 = 5.0 * nj * s2 * span_d + pe * (2.0 * dd + 2.0 * span_s * ac) + na * (dd + 2.0 * span_s * ac);
+        const double g2 = nj * (6.0 * span_s * dd + 3.0 * s2 * ac) + 3.0 * nj * (3.0 * span_s * dd + 2.0 * s2 * ac) +
+                          9.0 * pe * span_d * ac + na * span_d * ac;
         const double r_w = p.jseg * er * er / 2.0 + p.ew, r_a = p.snap * er * er / 2.0 + p.ea;
         const double r_j = p.snap * er + p.ej;
         // The ends' plan times are off by at most the pad: f moves by at most pad x |df/de| =
         // pad (|j| S^2 + |a| D), g by pad (3 |j| S D + |a| |c|).
-        const double b_alpha = std::max(fa.norm(), fb.norm()) * (1.0 + 1e-12) + d8 * f2 + r_a * s2 + r_w * big_d +
-                               pad * (nj * s2 + na * big_d);
-        const double b_jerk = std::max(ga.norm(), gb.norm()) * (1.0 + 1e-12) + d8 * g2 + r_j * s2 * big_s +
-                              3.0 * r_a * big_s * big_d + r_w * ac + pad * (3.0 * nj * big_s * big_d + na * ac);
+        const double b_alpha = std::max(fa.norm(), fb.norm()) * (1.0 + 1e-12) + d8 * f2 + r_a * s2 + r_w * span_d +
+                               pad * (nj * s2 + na * span_d);
+        const double b_jerk = std::max(ga.norm(), gb.norm()) * (1.0 + 1e-12) + d8 * g2 + r_j * s2 * span_s +
+                              3.0 * r_a * span_s * span_d + r_w * ac + pad * (3.0 * nj * span_s * span_d + na * ac);
+        ++out.pairs;
         if (!(b_alpha >= 0.0 && b_jerk >= 0.0)) return out;  // not a number: no bound
         out.alpha = std::max(out.alpha, b_alpha / a_max);
         out.jerk = std::max(out.jerk, b_jerk / j_max);

@@ -49,6 +49,7 @@ struct Path {
 struct Excess {
   double alpha = 0.0, jerk = 0.0;  // the largest bound / limit
   bool ok = false;                 // on the path, s' <= 0, within the pieces, at rest at its end
+  std::size_t pairs = 0;           // (interval, piece of plan time) pairs bounded: the proof's work
 };
 
 // The certified bounds of |alpha| / a_max and |jerk| / j_max over every instant of the stop `prof`

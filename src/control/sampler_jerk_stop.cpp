@@ -12,23 +12,33 @@
 // The plan (generate): pieces of constant c, in three phases as the 1-D time-optimal stop has,
 // each chosen from the exact constraints with the path's values (its Taylor parts, local_at)
 // within kappa x the limits:
-//   fall: c the most negative value with |jerk| <= kappa J at the piece's start and end, until s'
-//     meets the most negative s' with |alpha| <= kappa A (about kDownSteps pieces);
+//   fall: c the most negative value with |jerk| <= kappa J at kInner points along the piece
+//     (fit_room: between a piece's ends the path's jerk may jump at a knot), until s' meets its
+//     boundary (alpha_floor, at the piece's start and end): the most negative s' with
+//     |alpha| <= kappa A and with the jerk's part across omega_p, |jerk_p s^3 + 3 alpha_p s s'|
+//     across omega_p, within kAcross x kappa J (no c can change that part: on a curved path it
+//     caps the braking, and a boundary on alpha alone led the fall where no c is left);
 //   hold: s' follows that boundary, c within the jerk's room (about kHoldSteps pieces);
 //   rise: kUp pieces of equal steps of s' back to rest, each at the jerk's room where it runs
-//     (rise(): planned back from rest), the last one c = s'^2 / (2 s), which brings s and s' to 0
-//     together; it starts where the s the rise needs reaches the s left (false position on the
-//     piece's time, kFind steps), and each of its pieces is planned again from the state it
-//     starts at.
+//     (rise(): planned back from rest, with the path's values at the plan time each piece runs
+//     at), the last one c = s'^2 / (2 s), which brings s and s' to 0 together; it starts where
+//     the s the rise needs reaches the s left (false position on the piece's time, kFind steps;
+//     not where the room at the state leaves c no positive value), and each of its pieces is
+//     planned again from the state it starts at.
 // kappa is searched (kRounds candidates: scaled down by the excess of the last proof until one
 // passes, up where a kappa leaves no plan, then bisection) for the fastest stop that passes the
-// proof with the full limits.
+// proof with the full limits. Where none passes, the nearest is slowed down in time (stretch():
+// the same s along the same plan time at lambda x the rate, kStretchRounds proofs; a kappa below
+// the path's own use of a limit leaves no plan, a slower stretch always tends to the path's own
+// motion).
 // The path is taken over a window of plan time sized by the stop's own need (kWindow x the 1-D
 // minimal stop), once wider (kWiden x) where a plan ran past it and none passed.
 // Bounded work, no allocation: per window (at most two) the path's pieces once
 // (jerk_stop_proof.hpp: at most kMaxSegments segments, kMaxBoxes enclosures in all and kMaxPieces
-// evaluations, about 35 KB on the stack); then at most kRounds candidates, each at most kMax - kUp pieces before the rise (each: a few rooms and one rise of
-// kUp x (2 kRiseRounds + 1) x 2 rooms), one search of kFind rises, kUp rise pieces, and one proof.
+// evaluations, about 35 KB on the stack); then candidates, each at most kMax - kUp pieces before
+// the rise (each: a few rooms, fit_room and one rise), one search of kFind rises, kUp rise pieces,
+// and one proof; counted (kWork): no candidate starts once a stop's work reaches kWork rooms and
+// proof pairs, so a stop's plan takes at most kWork plus one candidate plus its two paths.
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -48,14 +58,25 @@ using control_detail::Excess;
 using control_detail::Path;
 using control_detail::Piece;
 
-constexpr int kRounds = 12;      // candidates per stop
-constexpr int kDownSteps = 8;    // pieces of the ramp down (about)
-constexpr int kHoldSteps = 12;   // pieces of the hold (about)
-constexpr int kUp = 4;           // pieces of the rise
-constexpr int kRiseRounds = 6;   // rounds of each rise piece's room
-constexpr int kFind = 18;        // steps to find where the rise starts
-constexpr double kWindow = 3.0;  // the plan-time window: x the minimal stop's s0 t_min (jerk_stop)
-constexpr double kWiden = 3.0;   // and once that much wider
+constexpr int kRounds = 12;        // candidates per stop
+constexpr int kDownSteps = 8;      // pieces of the ramp down (about)
+constexpr int kHoldSteps = 12;     // pieces of the hold (about)
+constexpr int kUp = 4;             // pieces of the rise
+constexpr int kRiseRounds = 3;     // rounds of each rise piece's room
+constexpr int kFind = 12;          // steps to find where the rise starts
+constexpr int kStretchRounds = 6;  // proofs of the nearest plan slowed down in time (jerk_stop_in)
+constexpr int kInner = 4;          // points along a piece where c is kept within the jerk's room
+constexpr double kWindow = 3.0;    // the plan-time window: x the minimal stop's s0 t_min (jerk_stop)
+constexpr double kWiden = 3.0;     // and once that much wider
+constexpr double kAcross = 0.8;    // share of the jerk limit the part across omega_p may take (alpha_floor)
+// The work of a stop's plan, counted in rooms (one jerk_room or alpha_floor: a few vector
+// operations and a square root) and proof pairs (Excess::pairs, about as many): no candidate starts
+// once kWork are spent. So a stop takes at most kWork plus one candidate plus its windows' paths
+// (jerk_stop_proof.hpp's bounds; two windows at most).
+constexpr std::size_t kRiseWork = kUp * (2 * kRiseRounds + 2) + 1;  // rooms of one rise() (with its lookups)
+constexpr std::size_t kFitWork = 2 * kInner;                        // rooms of one fit_room()
+constexpr std::size_t kWork = 6000;
+constexpr std::size_t kKappaTenths = 7;  // of the work left, tenths the kappa search may take (jerk_stop_in)
 
 // The path's Taylor parts at plan time tau (the piece holding it; pieces are searched forward
 // from `hint`): omega_p, alpha_p, jerk_p, for the plan (not the proof).
@@ -65,7 +86,7 @@ struct Local {
 Local local_at(const Path& path, double tau, std::size_t& hint) noexcept {
   while (hint + 1 < path.count && path.piece[hint].hi < tau) ++hint;
   const Piece& p = path.piece[hint];
-  const double e = tau - p.m;
+  const double e = std::clamp(tau, p.lo, p.hi) - p.m;  // past the pieces: the last one's end
   return {p.w + p.a * e, p.a + p.j * e, p.j};
 }
 
@@ -90,57 +111,113 @@ Motion advance(const Motion& m, double c, double h) noexcept {
   return {m.tau + m.s * h + 0.5 * m.d * h * h + c * h * h * h / 6.0, m.s + m.d * h + 0.5 * c * h * h, m.d + c * h};
 }
 
-// The jerk's room for c at a state, and the alpha's boundary for s' (module comment).
+// The path's Taylor parts at any plan time tau (binary search over the pieces; for the rise,
+// which is planned backwards in plan time).
+Local local_near(const Path& path, double tau) noexcept {
+  std::size_t lo = 0, hi = path.count - 1;
+  while (lo < hi) {  // at most log2(kMaxPieces) steps: the first piece with hi >= tau
+    const std::size_t mid = (lo + hi) / 2;
+    if (path.piece[mid].hi < tau) {
+      lo = mid + 1;
+    } else {
+      hi = mid;
+    }
+  }
+  const Piece& p = path.piece[lo];
+  const double e = std::clamp(tau, p.lo, p.hi) - p.m;  // past the pieces: the last one's end
+  return {p.w + p.a * e, p.a + p.j * e, p.j};
+}
+
+// The jerk's room for c at a state, and the boundary for s' (module comment): the most negative s'
+// with |alpha| <= lim, and with the jerk's part across omega_p, |jerk_p s^3 + 3 alpha_p s s'| across
+// omega_p (which no c can change), within kAcross x j_lim (or, where that leaves no braking, within
+// kAcross of the way to the jerk's own boundary), so that c keeps room along omega_p.
 Range jerk_room(const Local& l, const Motion& m, double lim) noexcept {
   return within(l.j * (m.s * m.s * m.s) + l.a * (3.0 * m.s * m.d), l.w, lim);
 }
-double alpha_floor(const Local& l, const Motion& m, double lim) noexcept {
-  return within(l.a * (m.s * m.s), l.w, lim).lo;
+double alpha_floor(const Local& l, const Motion& m, double a_lim, double j_lim) noexcept {
+  const double floor_a = within(l.a * (m.s * m.s), l.w, a_lim).lo;
+  const double ww = l.w.squaredNorm();
+  if (!(ww > 0.0)) return floor_a;
+  const Eigen::Vector3d across_j = l.j - l.w * (l.w.dot(l.j) / ww), across_a = l.a - l.w * (l.w.dot(l.a) / ww);
+  const Eigen::Vector3d p = across_j * (m.s * m.s * m.s), q = across_a * (3.0 * m.s);
+  const double floor_j = std::min(within(p, q, kAcross * j_lim).lo, kAcross * within(p, q, j_lim).lo);
+  return std::max(floor_a, floor_j);
+}
+
+// The plan time a piece of constant c from (s, d) over h covers.
+double covered(double s, double d, double c, double h) noexcept {
+  return s * h + 0.5 * d * h * h + c * h * h * h / 6.0;
 }
 
 // The rise of s' from the state x (d = x.d < 0) to rest in n pieces of equal steps of s', each at
-// the jerk's room for c (the smaller of the rooms at its two ends, each with the path's values at
-// x and where the rise ends, l and l_end: the smaller of the two, |omega_p| may grow or shrink on
-// the way): the s it takes (the least that rise can land from), and the pieces' c in order
-// (rooms[0] first). Planned back from rest, where the room is that of s = s' = 0; a piece's start
-// (s, s') follows from its c, so its room is found in kRiseRounds damped rounds, except the first
-// piece's, which starts at x itself (where the rise is due, the s it takes is x.s).
-double rise(const Local& l, const Local& l_end, const Motion& x, int n, double j_lim, double* rooms) noexcept {
+// the jerk's room for c (the smaller of the rooms at its two ends, with the path's values where
+// each end runs: the rise planned back from rest, whose plan time tau_end is estimated, rise_end;
+// each piece's ends lie the plan time of the pieces after it before that): the s it takes (the
+// least that rise can land from), and the pieces' c in order (rooms[0] first). Planned back from
+// rest, where the room is that of s = s' = 0; a piece's start (s, s') follows from its c, so its
+// room is found in kRiseRounds damped rounds, except the first piece's, which starts at x itself
+// (where the rise is due, the s it takes is x.s); -1 where the room at x itself leaves c no
+// positive value (no rise can start there).
+double rise(const Path& path, const Local& l, double tau_end, const Motion& x, int n, double j_lim,
+            double* rooms) noexcept {
   const double step = -x.d / n;
-  const auto room = [&](double s, double d) {
-    const Motion at{x.tau, s, d};
-    return std::min(jerk_room(l, at, j_lim).hi, jerk_room(l_end, at, j_lim).hi);
+  const auto room = [&](const Local& at_l, double s, double d) {
+    return jerk_room(at_l, Motion{x.tau, s, d}, j_lim).hi;
   };
-  double s = 0.0;
+  double s = 0.0, cov = 0.0;  // the s and the plan time from the piece's end to rest
   for (int k = n - 1; k >= 0; --k) {
     const double d_end = -(n - 1 - k) * step, d_start = d_end - step;
-    const double r_end = room(s, d_end);
+    const Local l_b = local_near(path, std::max(x.tau, tau_end - cov));
+    const double r_end = room(l_b, s, d_end);
     double r = r_end;
     if (k == 0) {
-      r = std::min(r_end, jerk_room(l, x, j_lim).hi);
+      const double r_x = jerk_room(l, x, j_lim).hi;
+      if (!(r_x > 0.0)) return -1.0;  // no rise can start at x (s' must still fall there)
+      r = std::min(r_end, r_x);
     } else {
       for (int it = 0; it < kRiseRounds && r > 0.0; ++it) {
         const double s_start = s + (d_start * d_start - d_end * d_end) / (2.0 * r);
-        r = 0.5 * (r + std::min(r_end, room(s_start, d_start)));
+        const double h = step / r;
+        const Local l_a = local_near(path, std::max(x.tau, tau_end - cov - covered(s_start, d_start, r, h)));
+        r = 0.5 * (r + std::min(r_end, room(l_a, s_start, d_start)));
       }
     }
     if (!(r > 0.0)) return 1e300;
-    s += (d_start * d_start - d_end * d_end) / (2.0 * r);
+    const double s_start = s + (d_start * d_start - d_end * d_end) / (2.0 * r);
+    cov += covered(s_start, d_start, r, step / r);
+    s = s_start;
     rooms[k] = r;
   }
   return s;
 }
 
-// The path's values where a rise from x ends, about: a rise of one constant c from x covers
+// Where a rise from x ends in plan time, about: a rise of one constant c from x covers
 // x.s^2 / |x.d| x 2/3 of plan time (s falls from x.s to 0 in 2 x.s / |x.d|, a third of it on average).
-Local rise_end(const Path& path, const Motion& x, std::size_t hint) noexcept {
-  return local_at(path, x.tau + 2.0 / 3.0 * x.s * x.s / std::max(-x.d, 1e-300), hint);
+double rise_end(const Motion& x) noexcept { return x.tau + 2.0 / 3.0 * x.s * x.s / std::max(-x.d, 1e-300); }
+
+// The c of a piece of length h from m, moved into the jerk's room at kInner points along it (its
+// end included; between a piece's ends the path's jerk may jump at a knot, and the room moves with
+// the state, which moves with c: two rounds). Where the rooms do not meet: their middle.
+double fit_room(const Path& path, std::size_t hint, const Motion& m, double c, double h, double j_lim) noexcept {
+  for (int it = 0; it < 2; ++it) {
+    double lo = -1e300, hi = 1e300;
+    std::size_t hint_q = hint;
+    for (int q = 1; q <= kInner; ++q) {
+      const Motion e = advance(m, c, h * q / kInner);
+      const Range r = jerk_room(local_at(path, e.tau, hint_q), e, j_lim);
+      lo = std::max(lo, r.lo);
+      hi = std::min(hi, r.hi);
+    }
+    c = lo <= hi ? std::clamp(c, lo, hi) : 0.5 * (lo + hi);
+  }
+  return c;
 }
 
 // The plan of the module comment within the limits a_lim, j_lim (kappa x the limits); false: no
 // landing within the pieces.
-bool generate(const Path& path, double tau0, double s0, double a_lim, double j_lim, double t_guess,
-              ProfilePieces& out) noexcept {
+bool generate(const Path& path, double tau0, double s0, double a_lim, double j_lim, double t_guess, ProfilePieces& out,
+              std::size_t& work) noexcept {
   out.count = 0;
   std::size_t hint = 0;
   Motion m{tau0, s0, 0.0};
@@ -151,9 +228,11 @@ bool generate(const Path& path, double tau0, double s0, double a_lim, double j_l
   // must start), with the path's values at x.
   const auto late = [&](const Motion& x) {
     std::size_t hint_x = hint;
+    work += kRiseWork;
     if (!(x.d < 0.0)) return -x.s;
     const Local l = local_at(path, x.tau, hint_x);
-    return std::min(rise(l, rise_end(path, x, hint_x), x, kUp, j_lim, rooms), 1e300) - x.s;
+    const double need = rise(path, l, rise_end(x), x, kUp, j_lim, rooms);
+    return need < 0.0 ? -x.s : std::min(need, 1e300) - x.s;  // no rise from x: not yet due
   };
   double late_next = late(m);  // late() at the next piece's start
   while (out.count < ProfilePieces::kMax - kUp) {
@@ -161,33 +240,39 @@ bool generate(const Path& path, double tau0, double s0, double a_lim, double j_l
     const double late_m = late_next;
     if (m.d < 0.0 && late_m >= 0.0) break;
     const Range room = jerk_room(l, m, j_lim);
-    const double floor = alpha_floor(l, m, a_lim);
+    const double floor = alpha_floor(l, m, a_lim, j_lim);
+    work += 2 + kFitWork + 2;  // the rooms here, fit_room, the boundary at the end (or the hold's two)
     double c = 0.0, h = 0.0;
     bool to_hold = false;
     if (!hold) {
-      c = std::min(room.lo, 0.0);
       h = h_down;
-      // The room at the piece's end with that c (the cross term grows with |s'|).
+      // Within the room along the piece (the cross term grows with |s'|).
+      c = std::min(fit_room(path, hint, m, std::min(room.lo, 0.0), h, j_lim), 0.0);
+      if (!(c < 0.0)) c = -1e-9;
+      // The boundary at the piece's end too (it moves with the path's values: at a knot it jumps).
       const Motion e = advance(m, c, h);
       std::size_t hint_e = hint;
-      const Range room_e = jerk_room(local_at(path, e.tau, hint_e), e, j_lim);
-      c = std::min(std::max(c, room_e.lo), 0.0);
-      if (!(c < 0.0)) c = -1e-9;
-      if (m.d + c * h <= floor) {
+      const double floor_e = alpha_floor(local_at(path, e.tau, hint_e), e, a_lim, j_lim);
+      if (e.d <= floor_e && floor_e > floor) {
+        // s' meets the end's boundary first: where, about (both lines in the piece's time).
+        const double x = std::clamp((floor - m.d) / (c - (floor_e - floor) / h), 0.0, h);
+        h = x;
+        to_hold = true;
+      } else if (m.d + c * h <= floor) {
         h = std::max((floor - m.d) / c, 0.0);
         to_hold = true;
       }
     } else {
       const double left = ProfilePieces::kMax - kUp - out.count;
-      h = std::max(h_hold, m.s / std::max(std::abs(m.d), 1e-300) / left);
+      h = std::max(h_hold, std::min(m.s / std::max(std::abs(m.d), 1e-300) / left, t_guess));
       double target = floor;
       for (int it = 0; it < 2; ++it) {
         c = std::clamp((target - m.d) / h, room.lo, room.hi);
         const Motion e = advance(m, c, h);
         std::size_t hint_e = hint;
-        target = alpha_floor(local_at(path, e.tau, hint_e), e, a_lim);
+        target = alpha_floor(local_at(path, e.tau, hint_e), e, a_lim, j_lim);
       }
-      c = std::clamp((target - m.d) / h, room.lo, room.hi);
+      c = fit_room(path, hint, m, std::clamp((target - m.d) / h, room.lo, room.hi), h, j_lim);
       if (m.d + c * h > 0.0) c = -m.d / h;  // s' stays <= 0
     }
     // The rise starts within this piece: where it must (false position, Illinois: kFind steps on
@@ -232,8 +317,9 @@ bool generate(const Path& path, double tau0, double s0, double a_lim, double j_l
     double c = m.d * m.d / (2.0 * m.s), h = -2.0 * m.s / m.d;
     if (n > 1) {
       const Local l = local_at(path, m.tau, hint);
-      const double need = rise(l, rise_end(path, m, hint), m, n, j_lim, rooms);
-      if (!(need < 1e300)) return false;
+      work += kRiseWork;
+      const double need = rise(path, l, rise_end(m), m, n, j_lim, rooms);
+      if (!(need >= 0.0 && need < 1e300)) return false;
       c = rooms[0] * need / m.s;
       h = -m.d / n / c;
     }
@@ -245,10 +331,30 @@ bool generate(const Path& path, double tau0, double s0, double a_lim, double j_l
   return true;
 }
 
+// The stop `in` slowed down in time by lambda (0 < lambda <= 1): s_l(t) = s(lambda t), so s'' x
+// lambda^2 and each piece's duration / lambda; the same s along the same plan time, with
+// |alpha_p s^2 + omega_p lambda s'| and |jerk_p s^3 + 3 alpha_p s lambda s' + omega_p lambda^2 s''|
+// falling to the path's own (x s^2, s^3 <= 1) as lambda falls. The last piece lands again from
+// the state the others reach (c = s'^2 / (2 s), as in generate); false where it cannot.
+bool stretch(const ProfilePieces& in, double s0, double lambda, ProfilePieces& out) noexcept {
+  if (!(in.count >= 2 && in.count <= ProfilePieces::kMax && lambda > 0.0 && lambda <= 1.0)) return false;
+  Motion m{0.0, s0, 0.0};
+  out.count = in.count;
+  for (int k = 0; k + 1 < in.count; ++k) {
+    out.dds[k] = in.dds[k] * lambda * lambda;
+    out.duration[k] = in.duration[k] / lambda;
+    m = advance(m, out.dds[k], out.duration[k]);
+  }
+  if (!(m.s > 0.0 && m.d < 0.0 && std::isfinite(m.s) && std::isfinite(m.d))) return false;
+  out.dds[in.count - 1] = m.d * m.d / (2.0 * m.s);
+  out.duration[in.count - 1] = -2.0 * m.s / m.d;
+  return true;
+}
+
 // The stop of SamplerSource::jerk_stop taking less than t_max, on the path over
 // [tau0, tau0 + s0 t_win] (t_win <= t_max); past: a plan ran past that window.
 bool jerk_stop_in(const Trajectory& tr, const RateBounds* segments, double tau0, double s0, double a_max, double j_max,
-                  double t_max, double t_win, ProfilePieces& out, bool& past) noexcept {
+                  double t_max, double t_win, ProfilePieces& out, bool& past, std::size_t& work) noexcept {
   const double t_end = std::min(tr.duration(), tau0 + s0 * t_win + 1e-9 * (1.0 + tau0));
   Path path;
   if (!build_path(tr, segments, tau0, t_end, path)) return false;
@@ -261,21 +367,27 @@ bool jerk_stop_in(const Trajectory& tr, const RateBounds* segments, double tau0,
   // use of a limit leaves the plan no room to start braking).
   double best = t_max, pass = 0.0, fail = 2.0, low = 0.0, kappa = 1.0;
   bool found = false;
-  for (int r = 0; r < kRounds; ++r) {
+  ProfilePieces near;  // the plan that failed the proof by the least, and by how much
+  double near_excess = 1e300;
+  // The kappa search leaves part of the work left (3 tenths) to the stretch below.
+  const std::size_t kappa_work = work + (kWork - std::min(work, kWork)) / 10 * kKappaTenths;
+  for (int r = 0; r < kRounds && work < kappa_work; ++r) {
     const double t_guess = std::max(minimal_stop_time(v0, a0, kappa * a_max, kappa * j_max), 1e-6);
     ProfilePieces pc;
     double excess = 2.0;
-    const bool planned = generate(path, tau0, s0, kappa * a_max, kappa * j_max, t_guess, pc);
+    const bool planned = generate(path, tau0, s0, kappa * a_max, kappa * j_max, t_guess, pc, work);
     if (planned) {
       const ScaleProfile prof(s0, 0.0, pc, 0.0);
       past = past || !(tau0 + prof.covered() + path.pad <= path.end);
       const Excess x = certify(path, prof, pc, tau0, a_max, j_max);
+      work += x.pairs;
       excess = x.ok ? std::max(x.alpha, x.jerk) : 2.0;
       if (excess <= 1.0) {
         if (prof.duration() < best) best = prof.duration(), out = pc, found = true;
         pass = kappa;
       } else {
         fail = std::min(fail, kappa);
+        if (x.ok && excess < near_excess) near_excess = excess, near = pc;
       }
     } else if (kappa < 1.0 && pass == 0.0) {
       low = std::max(low, kappa);
@@ -290,6 +402,28 @@ bool jerk_stop_in(const Trajectory& tr, const RateBounds* segments, double tau0,
       kappa = 0.5 * (low + std::min(fail, 1.0));
     } else {
       kappa = std::max(kappa * std::clamp(1.0 / excess, 0.7, 0.999), 0.5 * (low + fail));
+    }
+  }
+  // Where no candidate passed: the nearest one slowed down in time (stretch()), lambda searched by
+  // bisection below 1 (kStretchRounds proofs); each slower one covers the same plan time.
+  if (!found && near_excess < 1e300) {
+    double lo = 0.0, hi = 1.0, lambda = std::clamp(1.0 / (near_excess * near_excess), 0.25, 0.98);
+    for (int r = 0; r < kStretchRounds && work < kWork; ++r) {
+      ProfilePieces pc;
+      if (stretch(near, s0, lambda, pc)) {
+        const ScaleProfile prof(s0, 0.0, pc, 0.0);
+        const Excess x = certify(path, prof, pc, tau0, a_max, j_max);
+        work += x.pairs;
+        if (x.ok && std::max(x.alpha, x.jerk) <= 1.0 && prof.duration() < best) {
+          best = prof.duration(), out = pc, found = true;
+          lo = lambda;
+        } else {
+          hi = lambda;
+        }
+      } else {
+        hi = lambda;
+      }
+      lambda = lo > 0.0 ? 0.5 * (lo + hi) : 0.5 * lambda;
     }
   }
   return found;
@@ -316,9 +450,10 @@ bool SamplerSource::jerk_stop(double tau0, double s0, double a_max, double j_max
   const double a0 = w0 > 0.0 ? st0.omega.dot(st0.alpha) / w0 * s0 * s0 : 0.0;
   const double t_min = minimal_stop_time(v0, a0, a_max, j_max);
   double t_win = std::min(t_max, kWindow * std::max(t_min, 1e-6));
-  for (int attempt = 0; attempt < 2; ++attempt) {
+  std::size_t work = 0;  // the plan's work so far (kWork)
+  for (int attempt = 0; attempt < 2 && work < kWork; ++attempt) {
     bool past = false;
-    if (jerk_stop_in(tr, &tree_[leaves_], tau0, s0, a_max, j_max, t_max, t_win, out, past)) return true;
+    if (jerk_stop_in(tr, &tree_[leaves_], tau0, s0, a_max, j_max, t_max, t_win, out, past, work)) return true;
     if (!past || !(t_win < t_max)) break;
     t_win = std::min(t_max, kWiden * t_win);
   }
