@@ -298,7 +298,38 @@ ScaleBounds scale_bounds(const SetpointSource& source, double tau0, double s_fro
       }
     }
   }
-  const bool in_limits = in_bounds(b, phased || jerked);
+  // A stop that would end after the plan does, where the plan itself comes to rest at its end
+  // (|omega_p| and |alpha_p| there within rounding of 0): following the plan at s_from (s' = 0, one
+  // piece of s'' = 0 until plan time passes the end, where TimeScale holds the end at rest) stops
+  // when the plan ends. Taken when that is sooner than the stop above (or that one is not
+  // certified), with the path's certified bounds over the rest of the plan at s_from within the
+  // limits: |alpha| = |alpha_p| s^2, |jerk| = |jerk_p| s^3 (s' = s'' = 0), |omega| = |omega_p| s
+  // within the path's own (s <= 1).
+  bool followed = false;
+  if (s_to == 0.0 && ds_from == 0.0 && s_from > 0.0 && s_from <= 1.0 && !path_may_change && certified_source &&
+      rest > 0.0) {
+    const bool now_certified =
+        (covered || braked || jerked) && !b.saturated && in_bounds(b, phased || jerked) && trough >= -1e-12;
+    const double follow_t = rest / s_from;
+    RateBounds q;
+    if ((!now_certified || follow_t < profile_of(b, s_from, 0.0, 0.0).duration()) &&
+        source.rate_bounds(tau0, duration, q)) {
+      const Setpoint end = source.at(duration, nullptr);
+      const double s2 = s_from * s_from;
+      const bool within = q.alpha * s2 <= max_acceleration * kCheckMargin &&
+                          (!(max_jerk > 0.0) || q.jerk * s2 * s_from <= max_jerk * kCheckMargin);
+      const bool at_rest = end.omega.norm() <= 1e-9 * q.omega && end.alpha.norm() <= 1e-9 * max_acceleration;
+      if (within && at_rest) {
+        b = ScaleBounds{};
+        b.pieces.count = 1;
+        b.pieces.dds[0] = 0.0;
+        b.pieces.duration[0] = follow_t * (1.0 + 1e-9) + 1e-9;  // plan time passes the end: TimeScale holds it
+        trough = s_from;
+        followed = true;
+      }
+    }
+  }
+  const bool in_limits = in_bounds(b, phased || jerked || followed);
   // s above 1 (a change that overshoots) raises |omega| = |omega_p| s above the path's own.
   // A change that stays at or below the larger of its two speeds and 1 adds nothing to a path
   // planned within the limit (its own |omega_p| s is the plan's, or the run's --speed).
@@ -308,8 +339,8 @@ ScaleBounds scale_bounds(const SetpointSource& source, double tau0, double s_fro
       !(max_velocity > 0.0) || (path_may_change ? p.omega * s_hi <= max_velocity * (1.0 + 1e-9)
                                                 : s_hi <= std::max({1.0, s_from, s_to}) * (1.0 + 1e-12) ||
                                                       p.omega * s_hi <= max_velocity * kCheckMargin);
-  b.certified = certified_source && (covered || braked || jerked) && !b.saturated && in_limits && in_velocity &&
-                trough >= -1e-12 && !(ds_from < 0.0 && s_from <= 0.0);
+  b.certified = certified_source && (covered || braked || jerked || followed) && !b.saturated && in_limits &&
+                in_velocity && trough >= -1e-12 && !(ds_from < 0.0 && s_from <= 0.0);
   return b;
 }
 

@@ -83,9 +83,14 @@ inline StopPeaks sample_stop(const Trajectory& tr, double tau0, const ScaleProfi
     s_top = std::max(s_top, std::abs(pt.s));
     d_top = std::max(d_top, std::abs(pt.ds));
   }
+  // Or, a stop that follows the plan to its end (scale_bounds): plan time passes the end, where
+  // TimeScale holds the plan's end, which is at rest.
   const ScaleProfile::Point end = stop.at(std::nextafter(stop.duration(), 0.0));
+  const State last = tr.at(tr.duration());
+  const bool plan_end = tau0 + end.integral >= tr.duration() && last.omega.norm() <= 1e-9 && last.alpha.norm() <= 1e-9;
   out.on_path =
-      out.on_path && std::abs(end.s) <= 1e-9 * s_top && (brake.phases > 0 || std::abs(end.ds) <= 1e-6 * d_top);
+      out.on_path &&
+      (plan_end || (std::abs(end.s) <= 1e-9 * s_top && (brake.phases > 0 || std::abs(end.ds) <= 1e-6 * d_top)));
   return out;
 }
 

@@ -417,6 +417,48 @@ TEST(ScaleBounds, a_stop_at_the_ends_of_the_plan_is_planned_and_within_the_limit
   EXPECT_GT(certified, 12);
 }
 
+// A stop close to the end of a plan that ends at rest, with a jerk limit: where the plan itself
+// comes to rest sooner than a stop along it would, the stop follows the plan to its end (one
+// piece of s'' = 0; TimeScale then holds the end), certified by the path's own bounds at that
+// speed; within the limits at every sampled instant and on the path. Random c2 plans at rest at
+// their ends, stops over their last 10 %: every stop ends no later than the plan's rest, 21 of
+// the 60 by following it (the others brake sooner).
+TEST(ScaleBounds, a_stop_near_the_end_of_a_plan_at_rest_follows_the_plan_where_it_rests_sooner) {
+  test::Random rng;
+  int stops = 0, followed = 0;
+  for (int i = 2; i < 2 + 6 * 10; i += 6) {  // c2, ends at rest (random_plan)
+    const Trajectory tr = random_plan(rng, i);
+    ASSERT_EQ(tr.method(), Method::c2);
+    const SamplerSource source(Sampler(tr, SamplerOptions{1000.0, EulerConvention{}, std::nullopt}));
+    RateBounds whole;
+    ASSERT_TRUE(source.rate_bounds(0.0, tr.duration(), whole));
+    const double a = std::max(whole.alpha, 1e-3) * 1.5, j = std::max(whole.jerk, 1e-3) * 1.5;
+    for (const double f : {0.003, 0.01, 0.03, 0.06, 0.1, 0.02}) {
+      const double tau0 = tr.duration() * (1.0 - f), s0 = f == 0.02 ? 0.5 : 1.0;
+      if (tr.at(tau0).omega.norm() < 1e-6) continue;
+      const ScaleBounds b = scale_bounds(source, tau0, s0, 0.0, 0.0, a, j, 1000.0);
+      ASSERT_TRUE(b.certified) << "plan " << i << " f " << f;
+      ++stops;
+      const ScaleProfile stop = profile_of(b, s0, 0.0, 0.0);
+      const StopPeaks peaks = sample_stop(tr, tau0, stop, 400, b.brake);
+      EXPECT_LE(peaks.alpha, a * (1.0 + 1e-9)) << "plan " << i << " f " << f;
+      EXPECT_LE(peaks.jerk, j * (1.0 + 1e-9)) << "plan " << i << " f " << f;
+      EXPECT_TRUE(peaks.on_path) << "plan " << i << " f " << f;
+      const double rest = (tr.duration() - tau0) / s0;
+      if (b.pieces.count == 1 && b.pieces.dds[0] == 0.0) {
+        ++followed;
+        EXPECT_LE(stop.duration(), rest * (1.0 + 1e-7) + 2e-9) << "plan " << i << " f " << f;
+        EXPECT_GE(tau0 + stop.covered(), tr.duration()) << "plan " << i << " f " << f;
+      }
+      // Never slower than following the plan (where that is within the limits: here it is, the
+      // limits are 1.5 x the path's own).
+      EXPECT_LE(stop.duration(), rest * (1.0 + 1e-7) + 2e-9) << "plan " << i << " f " << f;
+    }
+  }
+  std::printf("%d stops near a plan's end at rest, %d follow the plan\n", stops, followed);
+  EXPECT_GE(followed, 15);  // measured: 21 of 60
+}
+
 // A braking in phases (BrakeSchedule) as a profile: s continuous and falling to rest, s' = -rate
 // in each phase, the plan time covered (s_k^2 - s_(k+1)^2) / (2 rate) per phase, in
 // (s_k - s_(k+1)) / rate of loop time; a schedule that does not end at rest is none (s = 0 at once).
