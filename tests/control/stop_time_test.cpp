@@ -172,13 +172,23 @@ TEST(ScaleBounds, a_stop_along_a_curved_planned_path_from_a_reduced_speed_is_nea
 // limit): jerk_stop takes the path over a window sized by the stop's own need (not by the slower
 // norm-bound stop, whose window spans more segments than it holds), so every stop is certified
 // and near minimal; each one sampled densely is within the limits, on the path and at rest at its
-// end. Measured: 0.105 s segments (J = 400) median 1.0374 p90 1.0968 worst 1.1584; 0.128 s
-// segments (J = 200) median 1.1191 p90 1.3458 worst 4.95.
+// end. Measured (ratio to the 1-D minimal, which ignores the jerk across omega_p that no s'' can
+// change: on these paths it caps the braking): 0.105 s segments (J = 400) median 1.0342 p90
+// 1.0872 worst 1.1527; 0.128 s (J = 200) median 1.1074 p90 1.3244 worst 2.2436; 0.129 s at 1.5
+// rad/s (J = 200) median 1.2287 p90 1.6713 worst 3.4775. Before this session's planner (the
+// boundary across omega_p, the room along each piece, the stretch, the proof per piece of plan
+// time): 1.0374 / 1.0968 / 1.1584, 1.1191 / 1.3458 / 4.95, and on the third 20 of 156 stops fell
+// back to the norm-bound stop (median 1.2427, p90 15.77, worst 17.2). The bounds hold on the ASan
+// grid too (every 52 ms, measured: 1.0374 / 1.0865 / 1.1062, 1.1180 / 1.3675 / 1.8813, 1.2489 /
+// 1.8185 / 3.1804).
 TEST(ScaleBounds, a_stop_along_a_c2_path_of_short_segments_is_certified_and_near_minimal) {
   struct Case {
-    double dt, speed, jerk, median, p90;  // waypoint spacing [s], nominal speed [rad/s], J, bounds
+    double dt, speed, jerk, median, p90, worst;  // waypoint spacing [s], nominal speed [rad/s], J, bounds
   };
-  for (const Case& c : {Case{0.1, 0.8, 400.0, 1.06, 1.15}, Case{0.12, 1.0, 200.0, 1.15, 1.5}}) {
+  // The third: the reviewer's path of session 9 (0.129 s segments), where the path's own jerk
+  // across omega_p is 80-180 of J = 200 and its alpha across omega_p 6-11 of A = 12.
+  for (const Case& c : {Case{0.1, 0.8, 400.0, 1.06, 1.1, 1.2}, Case{0.12, 1.0, 200.0, 1.13, 1.4, 3.0},
+                        Case{0.1, 1.5, 200.0, 1.28, 1.9, 4.0}}) {
     PlanRequest r;
     r.method = Method::c2;
     r.ends = Ends::rest;
@@ -198,7 +208,7 @@ TEST(ScaleBounds, a_stop_along_a_c2_path_of_short_segments_is_certified_and_near
     const Trajectory tr = plan(r);
     const double segment = tr.duration() / 39.0;
     ASSERT_GE(segment, 0.1);
-    ASSERT_LE(segment, 0.13);
+    ASSERT_LE(segment, 0.131);
     const SamplerSource source(Sampler(tr, SamplerOptions{1000.0, EulerConvention{}, std::nullopt}));
     std::vector<double> ratio;
     const double step = 0.013 * static_cast<double>(test::sanitized(1, 4));
@@ -223,6 +233,7 @@ TEST(ScaleBounds, a_stop_along_a_c2_path_of_short_segments_is_certified_and_near
     // first, median 3.81 on the second; all certified by the slower norm-bound stop).
     EXPECT_LE(ratio[ratio.size() / 2], c.median);
     EXPECT_LE(ratio[ratio.size() * 9 / 10], c.p90);
+    EXPECT_LE(ratio.back(), c.worst);
   }
 }
 
