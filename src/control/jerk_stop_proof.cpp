@@ -122,18 +122,13 @@ bool build_path(const Trajectory& tr, const RateBounds* segments, double tau0, d
 
 namespace {
 
-// A part [ua, ub] of an interval of a profile piece (u: time since the piece's start) and its ends'
-// states.
-struct Span {
-  double ua, ub;
-  ScaleProfile::Point a, b;
-};
-
 // The state u after the piece's start p0 (constant c), by the piece's own polynomial.
 ScaleProfile::Point state_at(const ScaleProfile::Point& p0, double c, double u) noexcept {
   return {p0.s + p0.ds * u + 0.5 * c * u * u, p0.ds + c * u, c,
           p0.integral + p0.s * u + 0.5 * p0.ds * u * u + c * u * u * u / 6.0};
 }
+
+}  // namespace
 
 // The part of the interval [ua, ub] (ends' states pa, pb) outside of which the plan time
 // tau0 + integral lies below lo or above hi. Plan time rises with u and is concave in it (its
@@ -182,8 +177,6 @@ Span restrict(const ScaleProfile::Point& p0, double c, double tau0, double ua, d
   }
   return sp;
 }
-
-}  // namespace
 
 Excess certify(const Path& path, const ScaleProfile& prof, const ProfilePieces& pc, double tau0, double a_max,
                double j_max) noexcept {

@@ -57,5 +57,20 @@ struct Excess {
 [[nodiscard]] Excess certify(const Path& path, const ScaleProfile& prof, const ProfilePieces& pc, double tau0,
                              double a_max, double j_max) noexcept;
 
+// A part [ua, ub] of an interval of a profile piece (u: time since the piece's start) and its ends'
+// states.
+struct Span {
+  double ua, ub;
+  ScaleProfile::Point a, b;
+};
+
+// The part of the interval [ua, ub] of a profile piece (start state p0, constant s'' = c; the
+// interval's ends' states pa, pb; s' <= 0 at both) outside of which the plan time
+// tau0 + integral lies below lo or above hi (certify, per piece of plan time; derivation in
+// jerk_stop_proof.cpp).
+[[nodiscard]] Span restrict(const ScaleProfile::Point& p0, double c, double tau0, double ua, double ub,
+                            const ScaleProfile::Point& pa, const ScaleProfile::Point& pb, double lo,
+                            double hi) noexcept;
+
 }  // namespace control_detail
 }  // namespace rotrax

@@ -299,7 +299,8 @@ ScaleBounds scale_bounds(const SetpointSource& source, double tau0, double s_fro
     }
   }
   // A stop that would end after the plan does, where the plan itself comes to rest at its end
-  // (|omega_p| and |alpha_p| there within rounding of 0): following the plan at s_from (s' = 0, one
+  // (|omega_p| within 1e-9 of its bound, |alpha_p| within 1e-10 x the limit, as the jerk stop's
+  // own rest check: rounding of 0): following the plan at s_from (s' = 0, one
   // piece of s'' = 0 until plan time passes the end, where TimeScale holds the end at rest) stops
   // when the plan ends. Taken when that is sooner than the stop above (or that one is not
   // certified), with the path's certified bounds over the rest of the plan at s_from within the
@@ -318,7 +319,7 @@ ScaleBounds scale_bounds(const SetpointSource& source, double tau0, double s_fro
       const double s2 = s_from * s_from;
       const bool within = q.alpha * s2 <= max_acceleration * kCheckMargin &&
                           (!(max_jerk > 0.0) || q.jerk * s2 * s_from <= max_jerk * kCheckMargin);
-      const bool at_rest = end.omega.norm() <= 1e-9 * q.omega && end.alpha.norm() <= 1e-9 * max_acceleration;
+      const bool at_rest = end.omega.norm() <= 1e-9 * q.omega && end.alpha.norm() <= 1e-10 * max_acceleration;
       if (within && at_rest) {
         b = ScaleBounds{};
         b.pieces.count = 1;

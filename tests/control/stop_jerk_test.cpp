@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <vector>
 
+#include "../../src/control/jerk_stop_proof.hpp"
 #include "../math/test_support.hpp"
 #include "rotrax/control/sampler_source.hpp"
 #include "rotrax/control/time_scale.hpp"
@@ -126,6 +127,47 @@ TEST(JerkStop, its_proof_bounds_the_commanded_alpha_and_jerk_at_every_instant_an
       over_j[over_j.size() * 9 / 10]);
   EXPECT_LE(over_a[over_a.size() / 2], 1e-3);
   EXPECT_LE(over_j[over_j.size() / 2], 1e-3);
+}
+
+// The proof bounds each piece of plan time over the part of an interval of loop time whose plan
+// time can lie in it (control_detail::restrict): every instant of the interval whose plan time lies
+// in [lo, hi] lies in the part (checked at 2001 instants of random intervals of random pieces with
+// s' <= 0, plan time from the piece's own polynomial), and the part is no wider than the interval.
+// An over-restricting part (a Newton step past the crossing, a chord short of it) fails here even
+// where the bounds of the neighbouring pieces still happen to cover the instants it drops.
+TEST(JerkStop, its_proof_restricts_an_interval_only_to_instants_whose_plan_time_lies_outside_the_piece) {
+  test::Random rng;
+  int restricted = 0;
+  for (int i = 0; i < static_cast<int>(test::sanitized(2000, 300)); ++i) {
+    const double s0 = rng.uniform(0.01, 1.0), d0 = -rng.uniform(0.0, 10.0), h = rng.uniform(1e-3, 0.3);
+    // c with s' <= 0 over the piece (c <= -d0 / h) and s >= 0 at its end.
+    const double c = rng.uniform(-300.0, std::max(-300.0, -d0 / h));
+    const ScaleProfile::Point p0{s0, d0, c, rng.uniform(0.0, 2.0)};
+    const auto at = [&](double u) {
+      return ScaleProfile::Point{p0.s + p0.ds * u + 0.5 * c * u * u, p0.ds + c * u, c,
+                                 p0.integral + p0.s * u + 0.5 * p0.ds * u * u + c * u * u * u / 6.0};
+    };
+    if (!(at(h).s >= 0.0)) continue;
+    const double tau0 = rng.uniform(0.0, 10.0);
+    const double ua = rng.uniform(0.0, 0.9) * h, ub = ua + rng.uniform(0.05, 1.0) * (h - ua);
+    const ScaleProfile::Point pa = at(ua), pb = at(ub);
+    const double ta = tau0 + pa.integral, tb = tau0 + pb.integral;
+    const double lo = ta + (tb - ta) * rng.uniform(-0.2, 1.0), hi = lo + (tb - ta) * rng.uniform(0.0, 0.8);
+    const control_detail::Span sp = control_detail::restrict(p0, c, tau0, ua, ub, pa, pb, lo, hi);
+    ASSERT_GE(sp.ua, ua);
+    ASSERT_LE(sp.ub, ub);
+    restricted += sp.ua > ua || sp.ub < ub;
+    const double tol = 1e-12 * (1.0 + std::abs(tb));
+    for (int q = 0; q <= 2000; ++q) {
+      const double u = q == 2000 ? ub : ua + (ub - ua) * q / 2000.0;
+      const double tau = tau0 + at(u).integral;
+      if (tau >= lo + tol && tau <= hi - tol) {
+        ASSERT_GE(u, sp.ua) << "case " << i << " tau " << tau << " lo " << lo;
+        ASSERT_LE(u, sp.ub) << "case " << i << " tau " << tau << " hi " << hi;
+      }
+    }
+  }
+  EXPECT_GT(restricted, static_cast<int>(test::sanitized(2000, 300)) / 8);  // measured: 430 of 2000
 }
 
 }  // namespace
