@@ -17,7 +17,8 @@
 //     boundary (alpha_floor, at the piece's start and end): the most negative s' with
 //     |alpha| <= kappa A and with the jerk's part across omega_p, |jerk_p s^3 + 3 alpha_p s s'|
 //     across omega_p, within kAcross x kappa J (no c can change that part: on a curved path it
-//     caps the braking, and a boundary on alpha alone led the fall where no c is left);
+//     caps the braking, and a boundary on alpha alone led the fall where no c is left), and with
+//     room for a rising c (kRiseRoom);
 //   hold: s' follows that boundary, c within the jerk's room (about kHoldSteps pieces);
 //   rise: kUp pieces of equal steps of s' back to rest, each at the jerk's room where it runs
 //     (rise(): planned back from rest, with the path's values at the plan time each piece runs
@@ -69,12 +70,14 @@ constexpr int kInner = 4;          // points along a piece where c is kept withi
 constexpr double kWindow = 3.0;    // the plan-time window: x the minimal stop's s0 t_min (jerk_stop)
 constexpr double kWiden = 3.0;     // and once that much wider
 constexpr double kAcross = 0.8;    // share of the jerk limit the part across omega_p may take (alpha_floor)
+constexpr double kRiseRoom = 0.1;  // the c a rise keeps room for, x j_lim / |omega_p| (alpha_floor)
 // The work of a stop's plan, counted in rooms (one jerk_room or alpha_floor: a few vector
 // operations and a square root) and proof pairs (Excess::pairs, about as many): no candidate starts
 // once kWork are spent. So a stop takes at most kWork plus one candidate plus its windows' paths
 // (jerk_stop_proof.hpp's bounds; two windows at most).
 constexpr std::size_t kRiseWork = kUp * (2 * kRiseRounds + 2) + 1;  // rooms of one rise() (with its lookups)
 constexpr std::size_t kFitWork = 2 * kInner;                        // rooms of one fit_room()
+constexpr std::size_t kFloorWork = 2;                               // rooms of one alpha_floor() (five ranges)
 constexpr std::size_t kWork = 6000;
 constexpr std::size_t kKappaTenths = 7;  // of the work left, tenths the kappa search may take (jerk_stop_in)
 
@@ -142,7 +145,14 @@ double alpha_floor(const Local& l, const Motion& m, double a_lim, double j_lim) 
   const Eigen::Vector3d across_j = l.j - l.w * (l.w.dot(l.j) / ww), across_a = l.a - l.w * (l.w.dot(l.a) / ww);
   const Eigen::Vector3d p = across_j * (m.s * m.s * m.s), q = across_a * (3.0 * m.s);
   const double floor_j = std::min(within(p, q, kAcross * j_lim).lo, kAcross * within(p, q, j_lim).lo);
-  return std::max(floor_a, floor_j);
+  // And a rise stays possible: c0 = kRiseRoom x j_lim / |omega_p| > 0 within the room (along omega_p
+  // the cross term 3 alpha_p s s' of a path slowing down leaves c no positive value where s' falls
+  // too far), in the same shares.
+  const double c0 = kRiseRoom * j_lim / std::sqrt(ww);
+  const Eigen::Vector3d p_rise = l.j * (m.s * m.s * m.s) + l.w * c0, q_rise = l.a * (3.0 * m.s);
+  const double floor_r =
+      std::min(within(p_rise, q_rise, kAcross * j_lim).lo, kAcross * within(p_rise, q_rise, j_lim).lo);
+  return std::max({floor_a, floor_j, floor_r});
 }
 
 // The plan time a piece of constant c from (s, d) over h covers.
@@ -241,7 +251,7 @@ bool generate(const Path& path, double tau0, double s0, double a_lim, double j_l
     if (m.d < 0.0 && late_m >= 0.0) break;
     const Range room = jerk_room(l, m, j_lim);
     const double floor = alpha_floor(l, m, a_lim, j_lim);
-    work += 2 + kFitWork + 2;  // the rooms here, fit_room, the boundary at the end (or the hold's two)
+    work += 1 + 2 * kFloorWork + kFitWork;  // the room, the boundary at both ends (the hold: two), fit_room
     double c = 0.0, h = 0.0;
     bool to_hold = false;
     if (!hold) {

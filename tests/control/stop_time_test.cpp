@@ -141,8 +141,9 @@ TEST(ScaleBounds, a_stop_along_a_curved_planned_path_from_a_reduced_speed_is_nea
       EXPECT_LE(ratio[ratio.size() / 2], 1.1);
       // The figures the README quotes, as regression bounds (measured: bezier at 0.3 median 1.0020
       // worst 1.0124, at 0.5 median 1.0038 worst 1.0357, at 1 median 1.0259 p90 1.0351 worst
-      // 1.0593; c2 at 0.3 median 1.0019 worst 1.0103, at 0.5 median 1.0044 worst 1.0226, at 1
-      // median 1.0172 p90 1.0593 worst 1.0987; with the norm bounds alone, before jerk_stop, c2
+      // 1.0593; c2 at 0.3 median 1.0017 worst 1.0092, at 0.5 median 1.0040 worst 1.0194, at 1
+      // median 1.0126 p90 1.0497 worst 1.0871 (session 9's planner: 1.0019 / 1.0103, 1.0044 /
+      // 1.0226, 1.0172 / 1.0593 / 1.0987); with the norm bounds alone, before jerk_stop, c2
       // at 0.3 median 1.0336 worst 1.2832, at 1 median 1.2158 p90 1.5162 worst 4.88).
       if (method == Method::bezier && s == 0.3) EXPECT_LE(ratio.back(), 1.025);
       if (method == Method::bezier && s == 0.5) EXPECT_LE(ratio.back(), 1.05);
@@ -174,8 +175,8 @@ TEST(ScaleBounds, a_stop_along_a_curved_planned_path_from_a_reduced_speed_is_nea
 // and near minimal; each one sampled densely is within the limits, on the path and at rest at its
 // end. Measured (ratio to the 1-D minimal, which ignores the jerk across omega_p that no s'' can
 // change: on these paths it caps the braking): 0.105 s segments (J = 400) median 1.0342 p90
-// 1.0872 worst 1.1527; 0.128 s (J = 200) median 1.1074 p90 1.3244 worst 2.2436; 0.129 s at 1.5
-// rad/s (J = 200) median 1.2287 p90 1.6713 worst 3.4775. Before this session's planner (the
+// 1.0873 worst 1.1527; 0.128 s (J = 200) median 1.1074 p90 1.3244 worst 2.2433; 0.129 s at 1.5
+// rad/s (J = 200) median 1.2305 p90 1.6692 worst 3.2387. Before this session's planner (the
 // boundary across omega_p, the room along each piece, the stretch, the proof per piece of plan
 // time): 1.0374 / 1.0968 / 1.1584, 1.1191 / 1.3458 / 4.95, and on the third 20 of 156 stops fell
 // back to the norm-bound stop (median 1.2427, p90 15.77, worst 17.2). The bounds hold on the ASan
@@ -432,8 +433,8 @@ TEST(ScaleBounds, a_stop_at_the_ends_of_the_plan_is_planned_and_within_the_limit
 // comes to rest sooner than a stop along it would, the stop follows the plan to its end (one
 // piece of s'' = 0; TimeScale then holds the end), certified by the path's own bounds at that
 // speed; within the limits at every sampled instant and on the path. Random c2 plans at rest at
-// their ends, stops over their last 10 %: every stop ends no later than the plan's rest, 21 of
-// the 60 by following it (the others brake sooner).
+// their ends, limits 1.05 x the path's own, stops over their last 10 %: every stop ends no later
+// than the plan's rest, 12 of the 60 by following it (the others brake sooner).
 TEST(ScaleBounds, a_stop_near_the_end_of_a_plan_at_rest_follows_the_plan_where_it_rests_sooner) {
   test::Random rng;
   int stops = 0, followed = 0;
@@ -443,8 +444,8 @@ TEST(ScaleBounds, a_stop_near_the_end_of_a_plan_at_rest_follows_the_plan_where_i
     const SamplerSource source(Sampler(tr, SamplerOptions{1000.0, EulerConvention{}, std::nullopt}));
     RateBounds whole;
     ASSERT_TRUE(source.rate_bounds(0.0, tr.duration(), whole));
-    const double a = std::max(whole.alpha, 1e-3) * 1.5, j = std::max(whole.jerk, 1e-3) * 1.5;
-    for (const double f : {0.003, 0.01, 0.03, 0.06, 0.1, 0.02}) {
+    const double a = std::max(whole.alpha, 1e-3) * 1.05, j = std::max(whole.jerk, 1e-3) * 1.05;
+    for (const double f : {0.001, 0.003, 0.01, 0.03, 0.1, 0.02}) {
       const double tau0 = tr.duration() * (1.0 - f), s0 = f == 0.02 ? 0.5 : 1.0;
       if (tr.at(tau0).omega.norm() < 1e-6) continue;
       const ScaleBounds b = scale_bounds(source, tau0, s0, 0.0, 0.0, a, j, 1000.0);
@@ -462,12 +463,12 @@ TEST(ScaleBounds, a_stop_near_the_end_of_a_plan_at_rest_follows_the_plan_where_i
         EXPECT_GE(tau0 + stop.covered(), tr.duration()) << "plan " << i << " f " << f;
       }
       // Never slower than following the plan (where that is within the limits: here it is, the
-      // limits are 1.5 x the path's own).
+      // limits are 1.05 x the path's own).
       EXPECT_LE(stop.duration(), rest * (1.0 + 1e-7) + 2e-9) << "plan " << i << " f " << f;
     }
   }
   std::printf("%d stops near a plan's end at rest, %d follow the plan\n", stops, followed);
-  EXPECT_GE(followed, 15);  // measured: 21 of 60
+  EXPECT_GE(followed, 8);  // measured: 12 of 60
 }
 
 // A braking in phases (BrakeSchedule) as a profile: s continuous and falling to rest, s' = -rate
