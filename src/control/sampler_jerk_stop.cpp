@@ -245,7 +245,8 @@ bool generate(const Path& path, double tau0, double s0, double a_lim, double j_l
     return need < 0.0 ? -x.s : std::min(need, 1e300) - x.s;  // no rise from x: not yet due
   };
   double late_next = late(m);  // late() at the next piece's start
-  while (out.count < ProfilePieces::kMax - kUp) {
+  // At most 2 kMax iterations (review10: one whose piece has no length adds none).
+  for (int step = 0; step < 2 * ProfilePieces::kMax && out.count < ProfilePieces::kMax - kUp; ++step) {
     const Local l = local_at(path, m.tau, hint);
     const double late_m = late_next;
     if (m.d < 0.0 && late_m >= 0.0) break;
@@ -445,8 +446,8 @@ bool SamplerSource::jerk_stop(double tau0, double s0, double a_max, double j_max
                               ProfilePieces& out) const noexcept {
   const Trajectory& tr = sampler_.trajectory();
   if (tr.method() != Method::c2 || tr.warped() || tr.segment_count() == 0 || !(s0 > 0.0) || !std::isfinite(s0) ||
-      !(a_max > 0.0) || !(j_max > 0.0) || !(t_max > 0.0) || !std::isfinite(t_max) || !(tau0 >= 0.0) ||
-      !(tau0 < tr.duration())) {
+      !(a_max > 0.0) || !(j_max > 0.0) || !std::isfinite(a_max) || !std::isfinite(j_max) || !(t_max > 0.0) ||
+      !std::isfinite(t_max) || !(tau0 >= 0.0) || !(tau0 < tr.duration())) {
     return false;
   }
   // The window of plan time the path is taken over: s falls from s0 (s' <= 0, certified), so a
