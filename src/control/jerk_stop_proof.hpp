@@ -49,12 +49,28 @@ struct Path {
 struct Excess {
   double alpha = 0.0, jerk = 0.0;  // the largest bound / limit
   bool ok = false;                 // on the path, s' <= 0, within the pieces, at rest at its end
+  std::size_t pairs = 0;           // (interval, piece of plan time) pairs bounded: the proof's work
 };
 
 // The certified bounds of |alpha| / a_max and |jerk| / j_max over every instant of the stop `prof`
 // (pieces `pc` from (s0, 0)) from plan time tau0, on `path` (built from tau0 on).
 [[nodiscard]] Excess certify(const Path& path, const ScaleProfile& prof, const ProfilePieces& pc, double tau0,
                              double a_max, double j_max) noexcept;
+
+// A part [ua, ub] of an interval of a profile piece (u: time since the piece's start) and its ends'
+// states.
+struct Span {
+  double ua, ub;
+  ScaleProfile::Point a, b;
+};
+
+// The part of the interval [ua, ub] of a profile piece (start state p0, constant s'' = c; the
+// interval's ends' states pa, pb; s' <= 0 at both) outside of which the plan time
+// tau0 + integral lies below lo or above hi (certify, per piece of plan time; derivation in
+// jerk_stop_proof.cpp).
+[[nodiscard]] Span restrict(const ScaleProfile::Point& p0, double c, double tau0, double ua, double ub,
+                            const ScaleProfile::Point& pa, const ScaleProfile::Point& pb, double lo,
+                            double hi) noexcept;
 
 }  // namespace control_detail
 }  // namespace rotrax
