@@ -34,6 +34,11 @@
 // time by a pad of 1e-9 (1 + tau0) s (in the remainders' distances, and at the intervals' ends as
 // pad x |df/de| = pad (|j| S^2 + |a| D), pad x |dg/de| = pad (3 |j| S D + |a| |c|)); each
 // enclosure's box in u is widened outward past its rounding.
+// A coast at the stop's start (its first piece with c = 0 and s' = 0 exactly, s = s0 <= 1: the
+// planner's wait where braking has no room) commands the path's own motion scaled by s, alpha =
+// alpha_p s^2 and jerk = jerk_p s^3: its bound is the least of the above and the piece's own
+// certified bounds (Piece::own_alpha, jseg) times s^2, s^3, reported apart (Excess::coast; the
+// path's own bounds hold to the tolerance they were certified to, the online generator's 1e-10).
 // Bounded work, no allocation: at most kMaxSegments segments (kBoxes enclosures each) and kMaxPieces
 // pieces of plan time (one evaluation each); a profile of at most ProfilePieces::kMax pieces is
 // checked on kSub intervals per piece against the pieces of plan time each meets (an ordered walk:
@@ -105,6 +110,7 @@ bool build_path(const Trajectory& tr, const RateBounds* segments, double tau0, d
         p.a = st.alpha;
         p.j = st.jerk;
         p.jseg = seg.jerk;
+        p.own_alpha = seg.alpha;
         p.snap = snap;
         p.ew = 1e-12 * (seg.omega + seg.alpha * span);
         p.ea = 1e-12 * (seg.alpha + seg.jerk * span);
@@ -146,6 +152,9 @@ Excess certify(const Path& path, const ScaleProfile& prof, const ProfilePieces& 
       const double tau_a = tau0 + pa.integral, tau_b = tau0 + pb.integral;
       if (tau_b + pad > path.end) return out;
       const double delta = h / kSub, d8 = delta * delta / 8.0;
+      // A coast at the stop's start: s'' = 0 and s' = 0 exactly, so s = s0 <= 1 throughout and the
+      // commanded motion is the path's own scaled by s (alpha = alpha_p s^2, jerk = jerk_p s^3).
+      const bool coast = i == 0 && c == 0.0 && pa.ds == 0.0 && pb.ds == 0.0 && pa.s <= 1.0;
       while (first < path.count && path.piece[first].hi < tau_a - pad) ++first;
       for (std::size_t k = first; k < path.count && path.piece[k].lo <= tau_b + pad; ++k) {
         const Piece& p = path.piece[k];
@@ -174,6 +183,12 @@ Excess certify(const Path& path, const ScaleProfile& prof, const ProfilePieces& 
         const double b_jerk = std::max(ga.norm(), gb.norm()) * (1.0 + 1e-12) + d8 * g2 + r_j * s2 * big_s +
                               3.0 * r_a * big_s * big_d + r_w * ac + pad * (3.0 * nj * big_s * big_d + na * ac);
         if (!(b_alpha >= 0.0 && b_jerk >= 0.0)) return out;  // not a number: no bound
+        if (coast) {
+          // The path's own motion at s <= 1: within its own certified bounds (kept apart: Excess::coast).
+          out.coast = std::max(
+              {out.coast, std::min(b_alpha, p.own_alpha * s2) / a_max, std::min(b_jerk, p.jseg * s2 * big_s) / j_max});
+          continue;
+        }
         out.alpha = std::max(out.alpha, b_alpha / a_max);
         out.jerk = std::max(out.jerk, b_jerk / j_max);
         if (at_end) {

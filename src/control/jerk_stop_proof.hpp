@@ -1,14 +1,13 @@
-// The proof of a stop with a jerk limit along a c2 path (SamplerSource::jerk_stop,
-// sampler_jerk_stop.cpp): the path in short pieces of plan time with certified Taylor remainders,
+// The proof of a stop with a jerk limit along a path in pieces (control_detail::jerk_stop,
+// sampler_jerk_stop.cpp; a c2 plan's pieces: build_path): the path in short pieces of plan time
+// with certified Taylor remainders,
 // and the certified bounds of the commanded |alpha| and |jerk| over a stop's profile (derivation
 // in jerk_stop_proof.cpp). Private to src/control.
 #pragma once
 
-#include <array>
 #include <cstddef>
 
-#include <Eigen/Core>
-
+#include "rotrax/control/jerk_stop_path.hpp"
 #include "rotrax/control/time_scale.hpp"
 
 namespace rotrax {
@@ -17,28 +16,10 @@ class Trajectory;
 
 namespace control_detail {
 
-constexpr std::size_t kMaxPieces = 256;  // pieces of plan time
 constexpr std::size_t kMaxSegments = 16;
 constexpr std::size_t kBoxes = 4;      // enclosures of d jerk/dtau per segment, at most
 constexpr std::size_t kMaxBoxes = 16;  // enclosures of d jerk/dtau in all, at most
 static_assert(kMaxBoxes >= kMaxSegments);
-constexpr double kPart = 5e-4;  // [s] of plan time per piece, at most (unless the stretch needs more)
-
-// A piece of plan time [lo, hi] within one segment: the path's values at its middle m and the
-// bounds its Taylor remainders take (jerk_stop_proof.cpp).
-struct Piece {
-  Eigen::Vector3d w, a, j;  // omega_p, alpha_p, jerk_p at m
-  double lo = 0.0, hi = 0.0, m = 0.0;
-  double jseg = 0.0, snap = 0.0;        // |d alpha_p/dtau|, |d jerk_p/dtau| on the piece's segment
-  double ew = 0.0, ea = 0.0, ej = 0.0;  // rounding of the point values
-};
-
-struct Path {
-  std::array<Piece, kMaxPieces> piece;
-  std::size_t count = 0;
-  double end = 0.0;  // the plan time the pieces cover up to
-  double pad = 0.0;  // [s] of plan time
-};
 
 // The pieces of plan time [tau0, t_end]; false: more than kMaxSegments segments, no enclosure, or a
 // bound that is not finite. Each segment's share takes up to kBoxes enclosures (boxes of at most
@@ -48,6 +29,8 @@ struct Path {
 
 struct Excess {
   double alpha = 0.0, jerk = 0.0;  // the largest bound / limit
+  double coast = 0.0;              // the same over the stop's coast at its start (s = s0 <= 1, s' = 0): the
+                                   // path's own certified bounds there (jerk_stop_proof.cpp)
   bool ok = false;                 // on the path, s' <= 0, within the pieces, at rest at its end
 };
 

@@ -1,6 +1,8 @@
-// SamplerSource::jerk_stop (rotrax/control/sampler_source.hpp): a stop with a jerk limit along a c2
-// path, its s'' planned from the path's own motion and certified with the directions of the
-// path's omega, alpha and jerk (the proof: jerk_stop_proof.cpp).
+// control_detail::jerk_stop (rotrax/control/jerk_stop_path.hpp) and SamplerSource::jerk_stop
+// (rotrax/control/sampler_source.hpp): a stop with a jerk limit along a path given in pieces (a c2
+// plan: build_path; a followed target stream: src/stream/follower_jerk_stop.cpp), its s''
+// planned from the path's own motion and certified with the directions of the path's omega,
+// alpha and jerk (the proof: jerk_stop_proof.cpp).
 //
 // A stop at rate s (plan time tau advances at s, s' = ds/dt, s'' = c) commands (time_scale.hpp)
 //   alpha = alpha_p s^2 + omega_p s',   jerk = jerk_p s^3 + 3 alpha_p s s' + omega_p c.
@@ -20,6 +22,16 @@
 //     together; it starts where the s the rise needs reaches the s left (false position on the
 //     piece's time, kFind steps), and each of its pieces is planned again from the state it
 //     starts at.
+// On a path whose jerk jumps (Path::jump > 0, a followed target's correction: +J, -J, +J along
+// omega_p), the rooms at a piece's two ends say nothing of a phase between them, so a piece of
+// the fall or the hold that would cross a jump ends 3 pads of plan time before it, and a piece of
+// 6 pads crosses it with a c within the rooms on both sides (the proof takes the path on both
+// sides within a pad of it); where the room's lower end is > 0 (the path's own jerk points
+// against braking) the fall brakes less, s' staying <= 0; where braking has little room the fall's
+// pieces are kBlocked x shorter (the room grows with |s'|: the 3 alpha_p s s' term); and where
+// the stop cannot start braking at all it first coasts at s0 to the next jump (c = 0, s' = 0:
+// the path's own motion, proved by its own bounds, jerk_stop_proof.cpp, Excess::coast, to
+// kCoastTol). At most kMaxJumps jumps, each 2 pieces, while 9 pieces are left for the rest.
 // kappa is searched (kRounds candidates: scaled down by the excess of the last proof until one
 // passes, up where a kappa leaves no plan, then bisection) for the fastest stop that passes the
 // proof with the full limits.
@@ -28,7 +40,9 @@
 // Bounded work, no allocation: per window (at most two) the path's pieces once
 // (jerk_stop_proof.hpp: at most kMaxSegments segments, kMaxBoxes enclosures in all and kMaxPieces
 // evaluations, about 35 KB on the stack); then at most kRounds candidates, each at most kMax - kUp pieces before the rise (each: a few rooms and one rise of
-// kUp x (2 kRiseRounds + 1) x 2 rooms), one search of kFind rises, kUp rise pieces, and one proof.
+// kUp x (2 kRiseRounds + 1) x 2 rooms), one search of kFind rises, kUp rise pieces, and one proof;
+// per window the jumps once (kMaxPieces differences) and per piece at most one Newton search of 8
+// steps to a jump.
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -48,14 +62,20 @@ using control_detail::Excess;
 using control_detail::Path;
 using control_detail::Piece;
 
-constexpr int kRounds = 12;      // candidates per stop
-constexpr int kDownSteps = 8;    // pieces of the ramp down (about)
-constexpr int kHoldSteps = 12;   // pieces of the hold (about)
-constexpr int kUp = 4;           // pieces of the rise
-constexpr int kRiseRounds = 6;   // rounds of each rise piece's room
-constexpr int kFind = 18;        // steps to find where the rise starts
-constexpr double kWindow = 3.0;  // the plan-time window: x the minimal stop's s0 t_min (jerk_stop)
-constexpr double kWiden = 3.0;   // and once that much wider
+constexpr int kRounds = 12;         // candidates per stop
+constexpr int kDownSteps = 8;       // pieces of the ramp down (about)
+constexpr int kHoldSteps = 12;      // pieces of the hold (about)
+constexpr int kUp = 4;              // pieces of the rise
+constexpr double kBlocked = 4.0;    // the fall's pieces are this much shorter where braking has little room,
+constexpr int kBlockedPieces = 14;  // among the stop's first pieces
+constexpr int kRiseRounds = 6;      // rounds of each rise piece's room
+constexpr int kFind = 18;           // steps to find where the rise starts
+constexpr double kWindow = 3.0;     // the plan-time window: x the minimal stop's s0 t_min (jerk_stop)
+constexpr double kWiden = 3.0;      // and once that much wider
+// A coast at the stop's start is the path's own motion (s = s0 <= 1): taken within the path's own
+// certified bounds to the tolerance they are certified to (the online generator's: 1e-10), as
+// the loop's own coast to a source's next piece (ControlLoop::stop_on_path).
+constexpr double kCoastTol = 1e-9;
 
 // The path's Taylor parts at plan time tau (the piece holding it; pieces are searched forward
 // from `hint`): omega_p, alpha_p, jerk_p, for the plan (not the proof).
@@ -137,12 +157,46 @@ Local rise_end(const Path& path, const Motion& x, std::size_t hint) noexcept {
   return local_at(path, x.tau + 2.0 / 3.0 * x.s * x.s / std::max(-x.d, 1e-300), hint);
 }
 
+// Where the path's jerk jumps (on a path with Path::jump > 0: a piece boundary whose two pieces'
+// jerks differ by more than jump x the jerk limit; a followed target's bang-bang correction, 2 J
+// at a switch): a piece of the fall or the hold that would cross one ends there instead, and the
+// next is planned with the values after it (the rooms at a piece's two ends say nothing of a
+// phase between them).
+constexpr int kMaxJumps = 16;
+struct Jumps {
+  std::array<std::size_t, kMaxJumps> piece{};  // the first piece after each jump
+  int n = 0;
+};
+Jumps jumps_of(const Path& path, double j_max) noexcept {
+  Jumps out;
+  if (!(path.jump > 0.0)) return out;
+  for (std::size_t k = 1; k < path.count && out.n < kMaxJumps; ++k) {
+    if ((path.piece[k].j - path.piece[k - 1].j).norm() > path.jump * j_max)
+      out.piece[static_cast<std::size_t>(out.n++)] = k;
+  }
+  return out;
+}
+
+// The time h' <= h at which the piece (c from m) reaches plan time edge (m.tau < edge <= its end):
+// Newton from below on tau(h), increasing and concave while s > 0 and s' <= 0, so every step
+// stays below the root.
+double time_to(const Motion& m, double c, double h, double edge) noexcept {
+  double x = std::clamp((edge - m.tau) / m.s, 0.0, h);
+  for (int it = 0; it < 8; ++it) {
+    const Motion e = advance(m, c, x);
+    if (!(e.s > 0.0)) break;
+    x = std::clamp(x + (edge - e.tau) / e.s, 0.0, h);
+  }
+  return x;
+}
+
 // The plan of the module comment within the limits a_lim, j_lim (kappa x the limits); false: no
 // landing within the pieces.
-bool generate(const Path& path, double tau0, double s0, double a_lim, double j_lim, double t_guess,
+bool generate(const Path& path, const Jumps& jumps, double tau0, double s0, double a_lim, double j_lim, double t_guess,
               ProfilePieces& out) noexcept {
   out.count = 0;
   std::size_t hint = 0;
+  int jump = 0;  // the next jump ahead
   Motion m{tau0, s0, 0.0};
   bool hold = false;
   const double h_down = t_guess / kDownSteps, h_hold = t_guess / kHoldSteps;
@@ -156,15 +210,58 @@ bool generate(const Path& path, double tau0, double s0, double a_lim, double j_l
     return std::min(rise(l, rise_end(path, x, hint_x), x, kUp, j_lim, rooms), 1e300) - x.s;
   };
   double late_next = late(m);  // late() at the next piece's start
+  std::size_t across = 0;      // > 0: the piece after a jump (the last piece ended 3 pads before it)
   while (out.count < ProfilePieces::kMax - kUp) {
+    if (across > 0 && m.s > 0.0) {
+      // Across the jump: 6 pads of plan time with a c within the rooms on both sides of it (the
+      // proof takes the path on either side within a pad of it), then the values after it.
+      const Range left = jerk_room(local_at(path, m.tau, hint), m, j_lim);
+      std::size_t after = across;
+      const Range right = jerk_room(local_at(path, path.piece[across].lo, after), m, j_lim);
+      double c = std::max({left.lo, right.lo, m.d < 0.0 ? -1e300 : 0.0});
+      if (!(c <= std::min(left.hi, right.hi))) c = std::min(left.hi, right.hi);
+      const double h = 6.0 * path.pad / m.s;
+      if (m.d + c * h > 0.0) c = -m.d / h;  // s' stays <= 0
+      out.dds[out.count] = c;
+      out.duration[out.count] = h;
+      ++out.count;
+      m = advance(m, c, h);
+      hint = std::max(hint, across);
+      across = 0;
+      late_next = late(m);
+      continue;
+    }
     const Local l = local_at(path, m.tau, hint);
     const double late_m = late_next;
     if (m.d < 0.0 && late_m >= 0.0) break;
     const Range room = jerk_room(l, m, j_lim);
     const double floor = alpha_floor(l, m, a_lim);
+    // The next jump, while the pieces leave room for the rest of the stop. A piece ends 3 pads of
+    // plan time before it: the proof takes every plan time within a pad of an interval's as its own
+    // (rounding), so a piece that ended at the jump itself would be checked against the path after
+    // it too, with its own c.
+    while (jump < jumps.n && path.piece[jumps.piece[static_cast<std::size_t>(jump)]].lo <= m.tau + 4.0 * path.pad) {
+      ++jump;
+    }
+    const bool capped = jump < jumps.n && out.count + 9 < ProfilePieces::kMax - kUp;
+    const double edge = capped ? path.piece[jumps.piece[static_cast<std::size_t>(jump)]].lo - 3.0 * path.pad : 1e300;
+    const auto cap = [&](double c_, double& h_) {
+      if (advance(m, c_, h_).tau > edge) {
+        h_ = time_to(m, c_, h_, edge);
+        return true;
+      }
+      return false;
+    };
     double c = 0.0, h = 0.0;
-    bool to_hold = false;
-    if (!hold) {
+    bool to_hold = false, at_jump = false;
+    if (!hold && out.count == 0 && room.lo >= 0.0 && jump < jumps.n) {
+      // No room to start braking (the path's own jerk uses the limit against it): coast at s0 to
+      // the next jump (certify: Excess::coast), and brake from there.
+      c = 0.0;
+      h = 1e300;
+      at_jump = cap(c, h);
+      if (!at_jump) return false;
+    } else if (!hold && !(path.jump > 0.0)) {
       c = std::min(room.lo, 0.0);
       h = h_down;
       // The room at the piece's end with that c (the cross term grows with |s'|).
@@ -177,9 +274,32 @@ bool generate(const Path& path, double tau0, double s0, double a_lim, double j_l
         h = std::max((floor - m.d) / c, 0.0);
         to_hold = true;
       }
+    } else if (!hold) {
+      // A path whose jerk jumps (Path::jump): the room's lower end may be > 0 (less braking),
+      // and the pieces cross no jump.
+      c = room.lo;
+      // Where the path's own jerk leaves little room (c above half the jerk's full braking), the
+      // room grows as s' does: shorter pieces follow it.
+      const bool blocked = c > -0.5 * j_lim / std::max(l.w.norm(), 1e-300) && out.count < kBlockedPieces;
+      h = blocked ? h_down / kBlocked : h_down;
+      (void)cap(std::min(c, 0.0), h);
+      // The room at the piece's end with that c (the cross term grows with |s'|).
+      const Motion e = advance(m, std::min(c, 0.0), h);
+      std::size_t hint_e = hint;
+      const Range room_e = jerk_room(local_at(path, e.tau, hint_e), e, j_lim);
+      c = std::max(c, room_e.lo);
+      // Where the room says less braking (c > 0), s' rises toward 0 but stays <= 0.
+      c = c > 0.0 ? std::min(c, -m.d / h) : c;
+      if (!(c < 0.0) && !(m.d < 0.0)) c = -1e-9;
+      if (c < 0.0 && m.d + c * h <= floor) {
+        h = std::max((floor - m.d) / c, 0.0);
+        to_hold = true;
+      }
+      at_jump = cap(c, h);
     } else {
       const double left = ProfilePieces::kMax - kUp - out.count;
       h = std::max(h_hold, m.s / std::max(std::abs(m.d), 1e-300) / left);
+      (void)cap(0.0, h);
       double target = floor;
       for (int it = 0; it < 2; ++it) {
         c = std::clamp((target - m.d) / h, room.lo, room.hi);
@@ -189,6 +309,7 @@ bool generate(const Path& path, double tau0, double s0, double a_lim, double j_l
       }
       c = std::clamp((target - m.d) / h, room.lo, room.hi);
       if (m.d + c * h > 0.0) c = -m.d / h;  // s' stays <= 0
+      at_jump = cap(c, h);
     }
     // The rise starts within this piece: where it must (false position, Illinois: kFind steps on
     // the piece's time, the end kept where the rise is already due).
@@ -222,6 +343,8 @@ bool generate(const Path& path, double tau0, double s0, double a_lim, double j_l
       m = advance(m, c, h);
     }
     hold = hold || to_hold;
+    // At a jump: the next piece crosses it (above).
+    if (at_jump && !rising) across = jumps.piece[static_cast<std::size_t>(jump)];
     if (rising || !(m.s > 0.0)) break;
   }
   // The rise: kUp pieces of equal steps of s', each planned again from the state it starts at
@@ -245,15 +368,16 @@ bool generate(const Path& path, double tau0, double s0, double a_lim, double j_l
   return true;
 }
 
-// The stop of SamplerSource::jerk_stop taking less than t_max, on the path over
-// [tau0, tau0 + s0 t_win] (t_win <= t_max); past: a plan ran past that window.
-bool jerk_stop_in(const Trajectory& tr, const RateBounds* segments, double tau0, double s0, double a_max, double j_max,
+// The stop of jerk_stop taking less than t_max, on the path over [tau0, tau0 + s0 t_win]
+// (t_win <= t_max); past: a plan ran past that window.
+bool jerk_stop_in(const control_detail::PathSource& src, double tau0, double s0, double a_max, double j_max,
                   double t_max, double t_win, ProfilePieces& out, bool& past) noexcept {
-  const double t_end = std::min(tr.duration(), tau0 + s0 * t_win + 1e-9 * (1.0 + tau0));
+  const double t_end = std::min(src.end, tau0 + s0 * t_win + 1e-9 * (1.0 + tau0));
   Path path;
-  if (!build_path(tr, segments, tau0, t_end, path)) return false;
+  if (!src.build(src.self, tau0, t_end, path)) return false;
   std::size_t hint = 0;
   const Local l0 = local_at(path, tau0, hint);
+  const Jumps jumps = jumps_of(path, j_max);
   const double v0 = l0.w.norm() * s0;
   const double a0 = v0 > 0.0 ? l0.w.dot(l0.a) / l0.w.norm() * s0 * s0 : 0.0;
   // kappa's search: pass, the largest kappa whose stop passed the proof; fail, the smallest above
@@ -265,12 +389,12 @@ bool jerk_stop_in(const Trajectory& tr, const RateBounds* segments, double tau0,
     const double t_guess = std::max(minimal_stop_time(v0, a0, kappa * a_max, kappa * j_max), 1e-6);
     ProfilePieces pc;
     double excess = 2.0;
-    const bool planned = generate(path, tau0, s0, kappa * a_max, kappa * j_max, t_guess, pc);
+    const bool planned = generate(path, jumps, tau0, s0, kappa * a_max, kappa * j_max, t_guess, pc);
     if (planned) {
       const ScaleProfile prof(s0, 0.0, pc, 0.0);
       past = past || !(tau0 + prof.covered() + path.pad <= path.end);
       const Excess x = certify(path, prof, pc, tau0, a_max, j_max);
-      excess = x.ok ? std::max(x.alpha, x.jerk) : 2.0;
+      excess = x.ok && x.coast <= 1.0 + kCoastTol ? std::max(x.alpha, x.jerk) : 2.0;
       if (excess <= 1.0) {
         if (prof.duration() < best) best = prof.duration(), out = pc, found = true;
         pass = kappa;
@@ -297,12 +421,12 @@ bool jerk_stop_in(const Trajectory& tr, const RateBounds* segments, double tau0,
 
 }  // namespace
 
-bool SamplerSource::jerk_stop(double tau0, double s0, double a_max, double j_max, double t_max,
-                              ProfilePieces& out) const noexcept {
-  const Trajectory& tr = sampler_.trajectory();
-  if (tr.method() != Method::c2 || tr.warped() || tr.segment_count() == 0 || !(s0 > 0.0) || !std::isfinite(s0) ||
-      !(a_max > 0.0) || !(j_max > 0.0) || !(t_max > 0.0) || !std::isfinite(t_max) || !(tau0 >= 0.0) ||
-      !(tau0 < tr.duration())) {
+namespace control_detail {
+
+bool jerk_stop(const PathSource& src, double tau0, double s0, double w0, double a0, double a_max, double j_max,
+               double t_max, ProfilePieces& out) noexcept {
+  if (src.build == nullptr || !(s0 > 0.0) || !std::isfinite(s0) || !(a_max > 0.0) || !(j_max > 0.0) || !(t_max > 0.0) ||
+      !std::isfinite(t_max) || !(tau0 >= 0.0) || !(tau0 < src.end) || !std::isfinite(w0) || !std::isfinite(a0)) {
     return false;
   }
   // The window of plan time the path is taken over: s falls from s0 (s' <= 0, certified), so a
@@ -311,18 +435,45 @@ bool SamplerSource::jerk_stop(double tau0, double s0, double a_max, double j_max
   // faster), not by t_max alone (a slower stop's time, or 1 s: over a path of short segments that
   // window spans more segments than the pieces can hold); once wider (kWiden x) where no stop
   // passed and a plan ran past the window.
-  const State st0 = tr.at(tau0);
-  const double w0 = st0.omega.norm(), v0 = w0 * s0;
-  const double a0 = w0 > 0.0 ? st0.omega.dot(st0.alpha) / w0 * s0 * s0 : 0.0;
-  const double t_min = minimal_stop_time(v0, a0, a_max, j_max);
+  const double t_min = minimal_stop_time(w0 * s0, a0 * s0 * s0, a_max, j_max);
   double t_win = std::min(t_max, kWindow * std::max(t_min, 1e-6));
   for (int attempt = 0; attempt < 2; ++attempt) {
     bool past = false;
-    if (jerk_stop_in(tr, &tree_[leaves_], tau0, s0, a_max, j_max, t_max, t_win, out, past)) return true;
+    if (jerk_stop_in(src, tau0, s0, a_max, j_max, t_max, t_win, out, past)) return true;
     if (!past || !(t_win < t_max)) break;
     t_win = std::min(t_max, kWiden * t_win);
   }
   return false;
+}
+
+}  // namespace control_detail
+
+namespace {
+
+// A c2 plan's pieces (jerk_stop_proof.hpp, build_path) for control_detail::jerk_stop.
+struct C2Path {
+  const Trajectory* tr;
+  const RateBounds* segments;
+};
+bool build_c2(const void* self, double tau0, double t_end, Path& path) noexcept {
+  const auto& p = *static_cast<const C2Path*>(self);
+  return build_path(*p.tr, p.segments, tau0, t_end, path);
+}
+
+}  // namespace
+
+bool SamplerSource::jerk_stop(double tau0, double s0, double a_max, double j_max, double t_max,
+                              ProfilePieces& out) const noexcept {
+  const Trajectory& tr = sampler_.trajectory();
+  if (tr.method() != Method::c2 || tr.warped() || tr.segment_count() == 0 || !(tau0 >= 0.0) ||
+      !(tau0 < tr.duration())) {
+    return false;
+  }
+  const State st0 = tr.at(tau0);
+  const double w0 = st0.omega.norm();
+  const double a0 = w0 > 0.0 ? st0.omega.dot(st0.alpha) / w0 : 0.0;
+  const C2Path self{&tr, &tree_[leaves_]};
+  return control_detail::jerk_stop({&self, &build_c2, tr.duration()}, tau0, s0, w0, a0, a_max, j_max, t_max, out);
 }
 
 bool SamplerSource::jerk_stop_bounds(double tau0, double s0, const ProfilePieces& pieces, double& alpha,

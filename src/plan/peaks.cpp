@@ -222,6 +222,37 @@ NormEnclosure enclose_c2_jerk(const Trajectory& tr, std::size_t n, double u0, do
   return out;
 }
 
+// A chart motion q0 Exp(M x(t)) (declared in rotrax/plan/c2_jerk_enclosure.hpp): each axis's
+// cubic by Horner on fourth-order jets of its own d = t - t0 over the box (the same t, shifted: d' = 1),
+// its drift as drift (d + t0); e = M x and the quaternion q0 exp(e / 2) (right multiplication: the
+// world rates are still 2 vec(q' q^*)); then the jerk and its derivative as enclose_c2_jerk's with
+// h = 1. The coefficients are exact inputs: j / 6 and a / 2 enter as intervals.
+NormEnclosure enclose_chart_jerk(const Eigen::Quaterniond& q0, const Eigen::Matrix3d& M,
+                                 const std::array<CubicAxis, 3>& x, double t0, double t1) noexcept {
+  NormEnclosure out;
+  bool ok = true;
+  Jet<4> xs[3];
+  for (int i = 0; i < 3; ++i) {
+    const CubicAxis& c = x[static_cast<std::size_t>(i)];
+    const Jet<4> d = variable<4>(interval_detail::down(t0 - c.t0), interval_detail::up(t1 - c.t0));
+    Jet<4> j6 = constant<4>(0.0), v = constant<4>(0.0), p0 = constant<4>(0.0);
+    j6.c[0] = from_lohi(interval_detail::down(c.j / 6.0), interval_detail::up(c.j / 6.0));
+    v.c[0] = pt(c.v) + pt(c.drift);                 // the drift's own rate
+    p0.c[0] = pt(c.p) + pt(c.drift) * pt(c.t0);     // and its value at t0
+    Jet<4> poly = j6 * d + constant<4>(0.5 * c.a);  // 0.5 a: exact
+    xs[i] = (poly * d + v) * d + p0;
+  }
+  Jet<4> h[3];
+  for (int r = 0; r < 3; ++r) {
+    h[r] = (0.5 * M(r, 0)) * xs[0] + (0.5 * M(r, 1)) * xs[1] + (0.5 * M(r, 2)) * xs[2];
+  }
+  const QJet<4> q = mul(constant_q<4>(q0), exp_pure(h[0], h[1], h[2], ok));
+  out.v = scaled(2.0, sum(vec_conj(q.c[3], q.c[0]), vec_conj(q.c[2], q.c[1])));
+  out.dv = scaled(2.0, sum(vec_conj(q.c[4], q.c[0]), twice(vec_conj(q.c[3], q.c[1]))));
+  out.ok = ok && finite(out.v) && finite(out.dv);
+  return out;
+}
+
 SegmentEnclosure enclose_segment(const Trajectory& tr, std::size_t n, double u0, double u1) noexcept {
   SegmentEnclosure out;
   bool ok = true;

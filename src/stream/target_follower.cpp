@@ -8,6 +8,7 @@
 
 #include "rotrax/math/euler.hpp"
 #include "rotrax/plan/bounds.hpp"
+#include "rotrax/plan/c2_jerk_enclosure.hpp"
 
 namespace rotrax::stream {
 
@@ -46,6 +47,9 @@ TargetFollower::TargetFollower(const OnlineConfig& config, const SamplerOptions&
   State rest;
   rest.q = start.normalized();
   (void)pieces_[0].update(rest, online::Target{rest.q, Eigen::Vector3d::Zero()});
+  // The interval series the stop's enclosures use are built on their first use: here, not in the
+  // loop (jerk_stop, follower_jerk_stop.cpp).
+  (void)enclose_chart_jerk(rest.q, Eigen::Matrix3d::Identity(), {}, 0.0, 0.0);
 }
 
 TargetFollower::TargetFollower(const OnlineConfig& config, const SamplerOptions& options, Sampler initial,

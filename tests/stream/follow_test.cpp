@@ -3,7 +3,7 @@
 // angular velocity as the feed-forward). After the first second the commanded |omega| never drops
 // below 0.8 rad/s (no stop-and-go between targets) and the command lags the subject by at most two
 // target periods (lag = the angle between command and subject / 1 rad/s); a stop then is
-// certified along the followed path, within the limits, in at most 1.15 x the minimal time.
+// certified along the followed path, within the limits, in at most 1.1 x the minimal time.
 // Manual clock: no real time passes, so nothing here depends on the machine.
 #include "rotrax/stream/target_follower.hpp"
 
@@ -105,14 +105,15 @@ TEST(Follow, a_50_hz_stream_at_1_rad_s_is_followed_without_stop_and_go_lagging_a
   EXPECT_LE(max_alpha, config.max_angular_acceleration * (1 + 1e-6));
   EXPECT_LE(max_jerk, config.max_angular_jerk * (1 + 1e-6));
   // The stop (a signal at 5 s): along the followed path, certified, within the limits at every
-  // tick. The target's correction in force uses the whole jerk limit, so the stop coasts to its end
-  // (at most its 13-14 ms here) and then brakes in the minimal time: at most 1.15 x the minimal.
+  // tick. The target's correction in force uses the whole jerk limit along the path; the stop
+  // brakes at once with the directions of the path's own jerk (TargetFollower::jerk_stop; it
+  // coasted to the correction's end before, 1.12 x): at most 1.1 x the minimal (measured 1.052).
   EXPECT_TRUE(r.stop_certified);
   EXPECT_FALSE(r.stop_saturated);
   EXPECT_LE(stop_alpha, config.max_angular_acceleration * (1 + 1e-9));
   EXPECT_LE(stop_jerk, config.max_angular_jerk * (1 + 1e-9));
-  EXPECT_LE(r.stop_ramp_time, 1.15 * r.stop_minimal_time);
-  EXPECT_LE(r.stop_ramp_time - r.stop_coast_time, 1.01 * r.stop_minimal_time);
+  EXPECT_LE(r.stop_ramp_time, 1.1 * r.stop_minimal_time);
+  EXPECT_GE(r.stop_ramp_time, r.stop_minimal_time * (1.0 - 1e-9));  // a lower bound
   std::printf(
       "stop while following: %.4f s = %.3f x the minimal %.4f s (coast %.4f s), peak |alpha| %.3f, |jerk| %.1f\n",
       r.stop_ramp_time, r.stop_ramp_time / r.stop_minimal_time, r.stop_minimal_time, r.stop_coast_time, stop_alpha,
@@ -198,13 +199,15 @@ TEST(Follow, a_stop_at_any_tick_of_a_target_period_is_certified_and_near_minimal
               ratio.size(), sorted[sorted.size() / 2], sorted.back(), static_cast<long>(within));
   for (const double x : ratio) std::printf(" %.3f", x);
   std::printf("\n");
-  // A target's correction uses the whole jerk limit: a stop during it coasts to its end, then
-  // brakes in the minimal time (measured 4 s in: 1.14 x at the period's first tick, 1.08 in the
-  // median, 18 of 20 ticks within 1.1 x; 2 s in, while the follower still closes in, the
-  // corrections fill the period: median 1.10, worst 1.24). Stops after the correction are minimal.
+  // A target's correction uses the whole jerk limit along the path (+J, -J, +J): a stop during it
+  // brakes at once in its first phase and where the path's jerk leaves room, and waits (coasts,
+  // or brakes as little as the room allows) where it does not (TargetFollower::jerk_stop).
+  // Measured 4 s in: median 1.053, worst 1.058, all 20 ticks within 1.1 x (the older norm-bound
+  // stop coasted to the correction's end: 1.14 x at the period's first tick, median 1.08, 18 of 20
+  // within 1.1 x). Stops after the correction are minimal.
   EXPECT_LE(sorted.front(), 1.01);
   EXPECT_LE(sorted[sorted.size() / 2], 1.1);
-  EXPECT_LE(sorted.back(), 1.2);
+  EXPECT_LE(sorted.back(), 1.1);
 }
 
 TEST(Follow, speed_changes_and_a_stop_of_a_followed_stream_are_certified_and_keep_the_limits) {
@@ -231,6 +234,8 @@ TEST(Follow, speed_changes_and_a_stop_of_a_followed_stream_are_certified_and_kee
   EXPECT_FALSE(r.stop_saturated);
   EXPECT_LE(stop_alpha, config.max_angular_acceleration * (1 + 1e-9));
   EXPECT_LE(stop_jerk, config.max_angular_jerk * (1 + 1e-9));
+  // During a correction, as above (measured 1.075 x; the norm-bound stop took 1.385 x).
+  EXPECT_LE(r.stop_ramp_time, 1.1 * r.stop_minimal_time);
   EXPECT_EQ(r.speed_changes, 2U);
   EXPECT_GT(r.speed_replans, 10U);  // targets arrive every 20 ms while s changes
   EXPECT_EQ(r.speed_changes_certified, 2U);
@@ -240,13 +245,13 @@ TEST(Follow, speed_changes_and_a_stop_of_a_followed_stream_are_certified_and_kee
   std::printf(
       "followed stream: speed 1 -> 0.3 -> 1 peak |alpha| %.4f (limit %.1f), |jerk| %.2f (limit %.0f), "
       "%llu of 2 changes and %llu of %llu replanned changes certified (%llu targets beyond the reserve); the stop "
-      "certified: %.3f s (minimal %.3f s), peak |alpha| %.4f, |jerk| %.2f\n",
+      "certified: %.4f s = %.3f x the minimal %.4f s, peak |alpha| %.4f, |jerk| %.2f\n",
       change_alpha, config.max_angular_acceleration, change_jerk, config.max_angular_jerk,
       static_cast<unsigned long long>(r.speed_changes_certified),
       static_cast<unsigned long long>(r.speed_replans - r.speed_replans_uncertified),
       static_cast<unsigned long long>(r.speed_replans),
-      static_cast<unsigned long long>(follower.counts().beyond_reserve), r.stop_ramp_time, r.stop_minimal_time,
-      stop_alpha, stop_jerk);
+      static_cast<unsigned long long>(follower.counts().beyond_reserve), r.stop_ramp_time,
+      r.stop_ramp_time / r.stop_minimal_time, r.stop_minimal_time, stop_alpha, stop_jerk);
 }
 
 // While the rate changes, targets are planned within the reserved limits: from a state on a

@@ -146,6 +146,19 @@ class Generator {
   // proofs on the pieces that meet the window only (src/online/window.cpp), never above
   // certificate() within [0, duration()]. O(1), no allocation.
   [[nodiscard]] Certificate bounds(double t0, double t1) const noexcept;
+  // For a stop with a jerk limit along the planned motion (stream::TargetFollower::jerk_stop): the
+  // times in (t0, t1) where its jerk may jump (the settle's end and the brake's phase switches, the
+  // chart plan's start and its three axes' phase switches and ends, the spin-up's, and duration()),
+  // in increasing order, into out[0 .. count); the count, or -1 when there are more than max.
+  // O(1), no allocation (at most kMaxSwitches).
+  static constexpr int kMaxSwitches = 48;
+  [[nodiscard]] int switches(double t0, double t1, double* out, int max) const noexcept;
+  // Certified upper bounds of |jerk| and |d jerk/dt| (world frame) over [t0, t1], a stretch with
+  // no switch inside (window.cpp): exact on the stop and the spin-up (constant world jerk, or a
+  // fixed axis: d jerk/dt = 0 between switches) and after duration() (0); on the chart plan from
+  // one interval enclosure of the chart motion (rotrax/plan/c2_jerk_enclosure.hpp). false: no
+  // enclosure. No allocation.
+  [[nodiscard]] bool jerk_box(double t0, double t1, double& jerk, double& snap) const noexcept;
 
  private:
   Limits limits_;

@@ -71,6 +71,11 @@ class TargetFollower final : public SetpointSource, public TargetSink {
   // The end of the generator piece in force (after it: the target's own motion, or the plan), the
   // plan's end, or the end of the way to rest after it.
   [[nodiscard]] double next_piece(double t) const noexcept override;
+  // A stop with a jerk limit along the followed path, planned and proved with the directions of the
+  // path's own omega, alpha and jerk (control_detail::jerk_stop on the pieces of the generator
+  // piece in force: follower_jerk_stop.cpp); on a plan piece, the plan's own (SamplerSource).
+  [[nodiscard]] bool jerk_stop(double tau0, double s0, double a_max, double j_max, double t_max,
+                               ProfilePieces& out) const noexcept override;
   [[nodiscard]] bool target(const TargetLine& line, double time, const Setpoint& due) noexcept override;
   // While the loop changes the rate of plan time, targets are followed within kChangeShare of the
   // acceleration and jerk limits: the rest is the change's (a time-optimal path toward each target
