@@ -6,12 +6,16 @@
 // Count: ROTRAX_TEST_COUNT (default 3000 cases, 6 windows each), divided by
 // ROTRAX_ONLINE_COUNT_DIVISOR (the ASan build sets 20). Seed: ROTRAX_TEST_SEED.
 #include <algorithm>
+#include <array>
+#include <cmath>
 #include <cstdio>
 #include <vector>
 
 #include <gtest/gtest.h>
 
 #include "online_support.hpp"
+#include "rotrax/plan/c2_jerk_enclosure.hpp"
+#include "rotrax/plan/c2_spline.hpp"
 
 namespace rotrax::test {
 namespace {
@@ -78,6 +82,139 @@ TEST(OnlineWindow, every_sample_of_a_window_is_within_its_bounds_and_they_are_wi
     std::printf("%zu windows; largest sampled |alpha| / its bound: median %.3f, p10 %.3f\n", windows,
                 tightness[tightness.size() / 2], tightness[tightness.size() / 10]);
   }
+}
+
+// Generator::switches and jerk_box, what a stop with a jerk limit along a followed path is proved
+// on (stream::TargetFollower::jerk_stop): on random cases, between consecutive switches over
+// [0, 1.2 T] the sampled |jerk| stays within the box's jerk bound and the central differences of
+// the jerk within its |d jerk/dt| bound (h = 1e-6 s, kept inside the box, with the difference's
+// rounding and its third-order error as slack), each sample a pad of 1e-9 s off the box's ends
+// (a switch's own instant belongs to the stretch after it), and the switches are increasing. Count: a tenth of the test above's cases.
+TEST(OnlineWindow, between_switches_the_jerk_and_its_rate_stay_within_jerk_box) {
+  Random rng;
+  const std::size_t count = std::max<std::size_t>(
+      20,
+      Random::count(300) / std::max<std::uint64_t>(1, env_or("ROTRAX_ONLINE_COUNT_DIVISOR", ROTRAX_ONLINE_DIVISOR)));
+  std::size_t boxes = 0, chart_boxes = 0;
+  std::vector<double> tightness;  // largest sampled rate / bound on boxes with a bound > 0
+  for (std::size_t n = 0; n < count; ++n) {
+    Case c = random_case(rng);
+    if (n % 2 == 1) {
+      // A followed target's correction: moving near the target, which moves on, slightly across
+      // (a chart plan off the line through the target: its jerk has a rate).
+      const double w = rng.uniform(0.2, 0.9) * c.limits.max_velocity;
+      const Eigen::Vector3d axis = in_ball(rng, 1.0).normalized();
+      c.start.omega = axis * w;
+      c.start.alpha.setZero();
+      c.target.omega = (axis + in_ball(rng, 0.2)).normalized() * w;
+      c.target.q = c.start.q * from_rotvec(axis * rng.uniform(0.0, 0.05) + in_ball(rng, 0.02));
+    }
+    Generator g(c.limits);
+    const Result r = g.update(c.start, c.target);
+    if (r == Result::uncertified || r == Result::invalid_input) continue;
+    const double T = g.duration(), end = 1.2 * T + 1e-3;
+    double edge[Generator::kMaxSwitches + 2];
+    edge[0] = 0.0;
+    const int k = g.switches(0.0, end, edge + 1, Generator::kMaxSwitches);
+    ASSERT_GE(k, 0);
+    edge[k + 1] = end;
+    SCOPED_TRACE("case " + std::to_string(n) + " seed " + std::to_string(rng.seed()));
+    for (int s = 0; s <= k; ++s) ASSERT_LT(edge[s], edge[s + 1]);
+    for (int s = 0; s <= k; ++s) {
+      // One box per stretch (at most 24 per case), of at most 4 ms as the follower takes them.
+      if (k > 24 && rng.uniform(0.0, 1.0) > 24.0 / k) continue;
+      const int parts = std::max(1, static_cast<int>(std::ceil((edge[s + 1] - edge[s]) / 4e-3)));
+      {
+        const int b = std::min(parts - 1, static_cast<int>(rng.uniform(0.0, parts)));
+        const double a = edge[s] + (edge[s + 1] - edge[s]) * b / parts;
+        const double z = edge[s] + (edge[s + 1] - edge[s]) * (b + 1) / parts;
+        double jerk = 0.0, snap = 0.0;
+        ASSERT_TRUE(g.jerk_box(a, z, jerk, snap)) << "[" << a << ", " << z << "]";
+        ++boxes;
+        if (snap > 0.0) ++chart_boxes;
+        const double h = 1e-6;
+        double top = 0.0;
+        for (int q = 0; q <= 40; ++q) {
+          // (The switches' own instants belong to the stretch after them, to rounding: a pad off.)
+          const double pad = 1e-9 * (1.0 + z);
+          const double t = std::clamp(a + (z - a) * q / 40.0, a + pad, z - pad);
+          const Eigen::Vector3d j = g.at(t).jerk;
+          ASSERT_LE(j.norm(), jerk * (1 + 1e-9) + 1e-12 * c.limits.max_jerk)
+              << "t " << t << " T " << T << " box [" << a << ", " << z << "] stopped " << g.certificate().stopped;
+          if (t - h <= a || t + h >= z) continue;
+          const Eigen::Vector3d rate = (g.at(t + h).jerk - g.at(t - h).jerk) / (2 * h);
+          // Rounding of the difference ~1e-15 |jerk| / h, and h^2 / 6 of the third derivative.
+          const double slack = 1e-8 * (c.limits.max_jerk + jerk) / h * 1e-6 + 1e-3 * snap;
+          ASSERT_LE(rate.norm(), snap + slack) << "t " << t << " box [" << a << ", " << z << "]";
+          top = std::max(top, rate.norm());
+        }
+        if (snap > 0.0 && top > 0.0) tightness.push_back(top / snap);
+      }
+    }
+  }
+  ASSERT_GT(chart_boxes, count / 2);  // the chart plans' boxes are there
+  std::sort(tightness.begin(), tightness.end());
+  std::printf("%zu boxes (%zu with a rate bound > 0): largest sampled |d jerk/dt| / its bound: median %.3f, p90 %.3f\n",
+              boxes, chart_boxes, tightness.empty() ? 0.0 : tightness[tightness.size() / 2],
+              tightness.empty() ? 0.0 : tightness[tightness.size() * 9 / 10]);
+}
+
+// enclose_chart_jerk alone (what jerk_box uses on the chart plan), on random curved chart motions
+// q0 Exp(M x(t)) with cubic axes far off any line (where the jerk has a rate): over random boxes
+// of 0.5 to 4 ms, the exact jerk (c2::rotvec_motion, as Generator::at) and the central
+// differences of it lie within the enclosure's intervals, component by component.
+TEST(OnlineWindow, the_chart_motions_jerk_and_its_rate_lie_within_their_enclosure) {
+  Random rng;
+  const std::size_t count = std::max<std::size_t>(50, Random::count(400) / 4);
+  std::vector<double> tightness;  // largest sampled |d jerk/dt| / the enclosure's bound
+  for (std::size_t n = 0; n < count; ++n) {
+    const Eigen::Quaterniond q0 = rng.rotation();
+    const Eigen::Matrix3d M = rng.rotation().toRotationMatrix();
+    std::array<CubicAxis, 3> x{};
+    for (CubicAxis& c : x) {
+      c = CubicAxis{rng.uniform(-0.01, 0.01), rng.uniform(-1.0, 1.0),     rng.uniform(-3.0, 3.0),
+                    rng.uniform(-20.0, 20.0), rng.uniform(-400.0, 400.0), rng.uniform(-1.0, 1.0)};
+    }
+    const double t0 = rng.uniform(0.0, 0.01), t1 = t0 + rng.uniform(5e-4, 4e-3);
+    const NormEnclosure e = enclose_chart_jerk(q0, M, x, t0, t1);
+    ASSERT_TRUE(e.ok) << n;
+    const auto jerk_at = [&](double t) {
+      Eigen::Vector3d p, v, a, z;
+      for (int i = 0; i < 3; ++i) {
+        const CubicAxis& c = x[static_cast<std::size_t>(i)];
+        const double d = t - c.t0;
+        p(i) = c.p + d * (c.v + d * (0.5 * c.a + d * c.j / 6.0)) + c.drift * t;
+        v(i) = c.v + d * (c.a + 0.5 * d * c.j) + c.drift;
+        a(i) = c.a + c.j * d;
+        z(i) = c.j;
+      }
+      const c2::Motion m = c2::rotvec_motion(M * p, M * v, M * a, M * z);
+      return Eigen::Vector3d(to_matrix(q0 * from_rotvec(M * p)) * m.jerk);
+    };
+    const double h = 1e-6;
+    double top = 0.0;
+    for (int q = 0; q <= 20; ++q) {
+      const double t = t0 + (t1 - t0) * q / 20.0;
+      const Eigen::Vector3d j = jerk_at(t);
+      const Eigen::Vector3d rate =
+          (jerk_at(std::min(t + h, t1)) - jerk_at(std::max(t - h, t0))) / (std::min(t + h, t1) - std::max(t - h, t0));
+      for (int i = 0; i < 3; ++i) {
+        const Interval& vi = e.v.c[static_cast<std::size_t>(i)];
+        const Interval& di = e.dv.c[static_cast<std::size_t>(i)];
+        ASSERT_GE(j(i), vi.lo - 1e-9 * (1 + std::abs(vi.lo))) << n << " t " << t;
+        ASSERT_LE(j(i), vi.hi + 1e-9 * (1 + std::abs(vi.hi))) << n << " t " << t;
+        // The difference's rounding (~1e-13 |jerk| / h) and its error within the box's range.
+        ASSERT_GE(rate(i), di.lo - 1e-3 * (1 + std::abs(di.lo))) << n << " t " << t;
+        ASSERT_LE(rate(i), di.hi + 1e-3 * (1 + std::abs(di.hi))) << n << " t " << t;
+      }
+      top = std::max(top, rate.norm());
+    }
+    tightness.push_back(top / interval_detail::norm_upper(e.dv));
+  }
+  std::sort(tightness.begin(), tightness.end());
+  std::printf("%zu chart boxes: largest sampled |d jerk/dt| / its enclosure's bound: median %.3f, p10 %.3f\n",
+              tightness.size(), tightness[tightness.size() / 2], tightness[tightness.size() / 10]);
+  EXPECT_GT(tightness[tightness.size() / 2], 0.3);  // the enclosure is not loose
 }
 
 // A long rest-to-rest move about one axis: accelerate, cruise at V, brake. Over a window inside
