@@ -34,8 +34,8 @@
 // time by a pad of 1e-9 (1 + tau0) s (in the remainders' distances, and at the intervals' ends as
 // pad x |df/de| = pad (|j| S^2 + |a| D), pad x |dg/de| = pad (3 |j| S D + |a| |c|)); each
 // enclosure's box in u is widened outward past its rounding.
-// A coast at the stop's start (its first piece with c = 0 and s' = 0 exactly, s = s0 <= 1: the
-// planner's wait where braking has no room) commands the path's own motion scaled by s, alpha =
+// A coast (a piece with c = 0 and s' = 0 exactly at its ends, s <= 1: the planner's wait at the
+// stop's start where braking has no room, and the piece across the jump after it) commands the path's own motion scaled by s, alpha =
 // alpha_p s^2 and jerk = jerk_p s^3: its bound is the least of the above and the piece's own
 // certified bounds (Piece::own_alpha, jseg) times s^2, s^3, reported apart (Excess::coast; the
 // path's own bounds hold to the tolerance they were certified to, the online generator's 1e-10).
@@ -152,9 +152,9 @@ Excess certify(const Path& path, const ScaleProfile& prof, const ProfilePieces& 
       const double tau_a = tau0 + pa.integral, tau_b = tau0 + pb.integral;
       if (tau_b + pad > path.end) return out;
       const double delta = h / kSub, d8 = delta * delta / 8.0;
-      // A coast at the stop's start: s'' = 0 and s' = 0 exactly, so s = s0 <= 1 throughout and the
-      // commanded motion is the path's own scaled by s (alpha = alpha_p s^2, jerk = jerk_p s^3).
-      const bool coast = i == 0 && c == 0.0 && pa.ds == 0.0 && pb.ds == 0.0 && pa.s <= 1.0;
+      // A coast: s'' = 0 and s' = 0 exactly at both ends, so s' = 0 throughout, s <= 1 constant and
+      // the commanded motion is the path's own scaled by s (alpha = alpha_p s^2, jerk = jerk_p s^3).
+      const bool coast = c == 0.0 && pa.ds == 0.0 && pb.ds == 0.0 && pa.s <= 1.0;
       while (first < path.count && path.piece[first].hi < tau_a - pad) ++first;
       for (std::size_t k = first; k < path.count && path.piece[k].lo <= tau_b + pad; ++k) {
         const Piece& p = path.piece[k];

@@ -29,7 +29,7 @@ static_assert(kMaxBoxes >= kMaxSegments);
 
 struct Excess {
   double alpha = 0.0, jerk = 0.0;  // the largest bound / limit
-  double coast = 0.0;              // the same over the stop's coast at its start (s = s0 <= 1, s' = 0): the
+  double coast = 0.0;              // the same over the stop's coast (s <= 1, s' = 0 exactly): the
                                    // path's own certified bounds there (jerk_stop_proof.cpp)
   bool ok = false;                 // on the path, s' <= 0, within the pieces, at rest at its end
 };
