@@ -32,6 +32,7 @@ struct Excess {
   double coast = 0.0;              // the same over the stop's coast (s <= 1, s' = 0 exactly): the
                                    // path's own certified bounds there (jerk_stop_proof.cpp)
   bool ok = false;                 // on the path, s' <= 0, within the pieces, at rest at its end
+  std::size_t pairs = 0;           // (interval, piece of plan time) pairs bounded: the proof's work
 };
 
 // The certified bounds of |alpha| / a_max and |jerk| / j_max over every instant of the stop `prof`
