@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "../control/test_sources.hpp"
+#include "../math/test_support.hpp"
 #include "backend/sim_backend.hpp"
 #include "rotrax/control/loop.hpp"
 #include "rotrax/math/rotation.hpp"
@@ -208,6 +209,82 @@ TEST(Follow, a_stop_at_any_tick_of_a_target_period_is_certified_and_near_minimal
   EXPECT_LE(sorted.front(), 1.01);
   EXPECT_LE(sorted[sorted.size() / 2], 1.1);
   EXPECT_LE(sorted.back(), 1.1);
+}
+
+// TargetFollower::jerk_stop alone, sampled densely (its proof, jerk_stop_proof.cpp, on the
+// generator's pieces, follower_jerk_stop.cpp): a stream of a subject that wobbles about two axes
+// while it sweeps, with the sweep's rate alone as the feed-forward (a curved followed path, its
+// corrections across omega too; 20 ms targets at J = 100, 33 ms at J = 400), and two straight
+// streams (20 ms, J = 400 and 2000), a stop planned
+// at every 7th ms, each planned stop's commanded alpha = alpha_p s^2 + omega_p s' and jerk =
+// jerk_p s^3 + 3 alpha_p s s' + omega_p s'' (the path's own values from at(), time_scale.hpp)
+// sampled at 300 instants and on both sides of every piece end, within the limits (to 1e-9; the
+// first instant a nanosecond in: at tau0 itself a target's replan starts, and at() there may
+// still give the previous piece's jerk, by the rounding of plan time). Mutant: the remainders of
+// the path's Taylor parts dropped (jseg = snap = 0) exceeds J.
+TEST(Follow, a_planned_stop_of_a_curved_followed_path_keeps_the_limits_at_every_instant) {
+  struct Limits {
+    double v, a, j, speed, period, wobble;
+    int every, from;  // a stop at every `every`-th ms from `from` on, 200 of them
+  };
+  int stops = 0, samples = 0;
+  double worst_alpha = 0.0, worst_jerk = 0.0;
+  for (const Limits& l :
+       {Limits{3.0, 10.0, 100.0, 0.5, 0.02, 1.0, 7, 300}, Limits{3.0, 20.0, 400.0, 1.0, 0.033, 1.0, 7, 300},
+        Limits{3.0, 10.0, 100.0, 2.0, 0.02, 0.0, 1, 1600}, Limits{3.0, 10.0, 100.0, 2.0, 0.033, 0.0, 1, 1600},
+        Limits{4.0, 40.0, 2000.0, 2.0, 0.02, 0.0, 1, 700}, Limits{4.0, 40.0, 2000.0, 2.0, 0.033, 0.0, 1, 700}}) {
+    OnlineConfig config;
+    config.max_angular_velocity = l.v;
+    config.max_angular_acceleration = l.a;
+    config.max_angular_jerk = l.j;
+    TargetFollower f(config, SamplerOptions{kRate, EulerConvention{}, std::nullopt}, subject(0.0));
+    const auto wobbly = [&](double t) {
+      return Eigen::Quaterniond(
+          from_rotvec(l.wobble * Eigen::Vector3d(0.05 * std::sin(3.0 * t), 0.04 * std::cos(2.0 * t), 0.0)) *
+          from_rotvec(kAxis * (l.speed * t)));
+    };
+    double next = 0.0;
+    for (int n = 0; n < static_cast<int>(test::sanitized(2000, 600)); ++n) {
+      const double t = n / kRate;
+      if (t + 1e-9 >= next) {
+        TargetLine line;
+        line.kind = LineKind::orientation;
+        line.q = wobbly(t);
+        line.omega = kAxis * l.speed;  // the sweep's rate (not the wobble's: corrections across omega)
+        (void)f.target(line, t, f.at(t, nullptr));
+        next += l.period;
+      }
+      if (n < l.from || n % l.every != 0 || n >= l.from + 200 * l.every) continue;
+      ProfilePieces pc;
+      if (!f.jerk_stop(t, 1.0, l.a * (1 - 1e-12), l.j * (1 - 1e-12), 1.0, pc)) continue;
+      ++stops;
+      const ScaleProfile prof(1.0, 0.0, pc, 0.0);
+      const auto check = [&](double u) {
+        const ScaleProfile::Point p = prof.at(u);
+        const Setpoint sp = f.at(t + p.integral, nullptr);
+        const double alpha = (sp.alpha * (p.s * p.s) + sp.omega * p.ds).norm();
+        const double jerk = (sp.jerk * (p.s * p.s * p.s) + sp.alpha * (3.0 * p.s * p.ds) + sp.omega * p.dds).norm();
+        worst_alpha = std::max(worst_alpha, alpha / l.a);
+        worst_jerk = std::max(worst_jerk, jerk / l.j);
+        ++samples;
+        EXPECT_LE(alpha, l.a * (1 + 1e-9)) << "stop at " << t << " u " << u;
+        EXPECT_LE(jerk, l.j * (1 + 1e-9)) << "stop at " << t << " u " << u;
+      };
+      const double T = prof.duration();
+      for (int k = 0; k <= 300; ++k) check(std::max(1e-9, T * k / 300.0));
+      double end = 0.0;
+      for (int i = 0; i + 1 < pc.count; ++i) {
+        end += pc.duration[i];
+        check(end * (1 - 1e-12));
+        check(end * (1 + 1e-12));
+      }
+    }
+  }
+  std::printf(
+      "%d planned stops of a wobbling followed path, %d samples: |alpha| up to %.9f, |jerk| %.9f of the limit\n", stops,
+      samples, worst_alpha, worst_jerk);
+  EXPECT_GT(stops, static_cast<int>(test::sanitized(200, 50)));
+  EXPECT_GT(worst_jerk, 0.99);  // the stops use the jerk limit
 }
 
 TEST(Follow, speed_changes_and_a_stop_of_a_followed_stream_are_certified_and_keep_the_limits) {
