@@ -218,21 +218,21 @@ TEST(Follow, a_stop_at_any_tick_of_a_target_period_is_certified_and_near_minimal
 // streams (20 ms, J = 400 and 2000), a stop planned
 // at every 7th ms, each planned stop's commanded alpha = alpha_p s^2 + omega_p s' and jerk =
 // jerk_p s^3 + 3 alpha_p s s' + omega_p s'' (the path's own values from at(), time_scale.hpp)
-// sampled at 300 instants and on both sides of every piece end, within the limits (to 1e-9; the
+// sampled at 2000 instants and on both sides of every piece end, within the limits (to 1e-9; the
 // first instant a nanosecond in: at tau0 itself a target's replan starts, and at() there may
 // still give the previous piece's jerk, by the rounding of plan time). Mutant: the remainders of
 // the path's Taylor parts dropped (jseg = snap = 0) exceeds J.
 TEST(Follow, a_planned_stop_of_a_curved_followed_path_keeps_the_limits_at_every_instant) {
   struct Limits {
     double v, a, j, speed, period, wobble;
-    int every, from;  // a stop at every `every`-th ms from `from` on, 200 of them
+    int every, from;  // a stop at every `every`-th ms from `from` on
   };
   int stops = 0, samples = 0;
   double worst_alpha = 0.0, worst_jerk = 0.0;
+  const int kSamples = static_cast<int>(test::sanitized(2000, 200));
   for (const Limits& l :
-       {Limits{3.0, 10.0, 100.0, 0.5, 0.02, 1.0, 7, 300}, Limits{3.0, 20.0, 400.0, 1.0, 0.033, 1.0, 7, 300},
-        Limits{3.0, 10.0, 100.0, 2.0, 0.02, 0.0, 1, 1600}, Limits{3.0, 10.0, 100.0, 2.0, 0.033, 0.0, 1, 1600},
-        Limits{4.0, 40.0, 2000.0, 2.0, 0.02, 0.0, 1, 700}, Limits{4.0, 40.0, 2000.0, 2.0, 0.033, 0.0, 1, 700}}) {
+       {Limits{3.0, 10.0, 100.0, 0.5, 0.02, 1.0, 7, 300}, Limits{4.0, 40.0, 2000.0, 1.0, 0.033, 1.0, 7, 300},
+        Limits{3.0, 10.0, 100.0, 2.0, 0.02, 0.0, 7, 300}, Limits{4.0, 40.0, 2000.0, 2.0, 0.033, 0.0, 7, 300}}) {
     OnlineConfig config;
     config.max_angular_velocity = l.v;
     config.max_angular_acceleration = l.a;
@@ -254,9 +254,9 @@ TEST(Follow, a_planned_stop_of_a_curved_followed_path_keeps_the_limits_at_every_
         (void)f.target(line, t, f.at(t, nullptr));
         next += l.period;
       }
-      if (n < l.from || n % l.every != 0 || n >= l.from + 200 * l.every) continue;
+      if (n < l.from || n % l.every != 0) continue;
       ProfilePieces pc;
-      if (!f.jerk_stop(t, 1.0, l.a * (1 - 1e-12), l.j * (1 - 1e-12), 1.0, pc)) continue;
+      if (!f.jerk_stop(t, 1.0, l.a, l.j, 1.0, pc)) continue;
       ++stops;
       const ScaleProfile prof(1.0, 0.0, pc, 0.0);
       const auto check = [&](double u) {
@@ -271,7 +271,7 @@ TEST(Follow, a_planned_stop_of_a_curved_followed_path_keeps_the_limits_at_every_
         EXPECT_LE(jerk, l.j * (1 + 1e-9)) << "stop at " << t << " u " << u;
       };
       const double T = prof.duration();
-      for (int k = 0; k <= 300; ++k) check(std::max(1e-9, T * k / 300.0));
+      for (int k = 0; k <= kSamples; ++k) check(std::max(1e-9, T * k / kSamples));
       double end = 0.0;
       for (int i = 0; i + 1 < pc.count; ++i) {
         end += pc.duration[i];
