@@ -158,7 +158,7 @@ Local local_near(const Path& path, double tau) noexcept {
 Range jerk_room(const Local& l, const Motion& m, double lim) noexcept {
   return within(l.j * (m.s * m.s * m.s) + l.a * (3.0 * m.s * m.d), l.w, lim);
 }
-double alpha_floor(const Local& l, const Motion& m, double a_lim, double j_lim) noexcept {
+double alpha_floor(const Local& l, const Motion& m, double a_lim, double j_lim, bool rise_room) noexcept {
   const double floor_a = within(l.a * (m.s * m.s), l.w, a_lim).lo;
   const double ww = l.w.squaredNorm();
   if (!(ww > 0.0)) return floor_a;
@@ -167,7 +167,10 @@ double alpha_floor(const Local& l, const Motion& m, double a_lim, double j_lim) 
   const double floor_j = std::min(within(p, q, kAcross * j_lim).lo, kAcross * within(p, q, j_lim).lo);
   // And a rise stays possible: c0 = kRiseRoom x j_lim / |omega_p| > 0 within the room (along omega_p
   // the cross term 3 alpha_p s s' of a path slowing down leaves c no positive value where s' falls
-  // too far), in the same shares.
+  // too far), in the same shares. Not on a path whose jerk jumps (Path::jump: a followed
+  // correction's own jerk is +-J along omega_p, so this boundary would stop the fall there; its
+  // plan waits and crosses the jumps instead).
+  if (!rise_room) return std::max(floor_a, floor_j);
   const double c0 = kRiseRoom * j_lim / std::sqrt(ww);
   const Eigen::Vector3d p_rise = l.j * (m.s * m.s * m.s) + l.w * c0, q_rise = l.a * (3.0 * m.s);
   const double floor_r =
@@ -325,7 +328,7 @@ bool generate(const Path& path, const Jumps& jumps, double tau0, double s0, doub
     const double late_m = late_next;
     if (m.d < 0.0 && late_m >= 0.0) break;
     const Range room = jerk_room(l, m, j_lim);
-    const double floor = alpha_floor(l, m, a_lim, j_lim);
+    const double floor = alpha_floor(l, m, a_lim, j_lim, !(path.jump > 0.0));
     work += 1 + 2 * kFloorWork + kFitWork;  // the room, the boundary at both ends (the hold: two), fit_room
     // The next jump, while the pieces leave room for the rest of the stop. A piece ends 3 pads of
     // plan time before it: the proof takes every plan time within a pad of an interval's as its own
@@ -360,7 +363,7 @@ bool generate(const Path& path, const Jumps& jumps, double tau0, double s0, doub
       // The boundary at the piece's end too (it moves with the path's values: at a knot it jumps).
       const Motion e = advance(m, c, h);
       std::size_t hint_e = hint;
-      const double floor_e = alpha_floor(local_at(path, e.tau, hint_e), e, a_lim, j_lim);
+      const double floor_e = alpha_floor(local_at(path, e.tau, hint_e), e, a_lim, j_lim, !(path.jump > 0.0));
       if (e.d <= floor_e && floor_e > floor) {
         // s' meets the end's boundary first: where, about (both lines in the piece's time).
         const double x = std::clamp((floor - m.d) / (c - (floor_e - floor) / h), 0.0, h);
@@ -401,7 +404,7 @@ bool generate(const Path& path, const Jumps& jumps, double tau0, double s0, doub
         c = std::clamp((target - m.d) / h, room.lo, room.hi);
         const Motion e = advance(m, c, h);
         std::size_t hint_e = hint;
-        target = alpha_floor(local_at(path, e.tau, hint_e), e, a_lim, j_lim);
+        target = alpha_floor(local_at(path, e.tau, hint_e), e, a_lim, j_lim, !(path.jump > 0.0));
       }
       c = fit_room(path, hint, m, std::clamp((target - m.d) / h, room.lo, room.hi), h, j_lim);
       if (m.d + c * h > 0.0) c = -m.d / h;  // s' stays <= 0
