@@ -287,6 +287,80 @@ TEST(Follow, a_planned_stop_of_a_curved_followed_path_keeps_the_limits_at_every_
   EXPECT_GT(worst_jerk, 0.99);  // the stops use the jerk limit
 }
 
+// The same check with the stream driven by the loop (its targets applied at the cycles the loop
+// polls them, the stop planned from the state at write n's plan time n / rate): a straight
+// stream at 2 rad/s with A = 10, J = 100, a stop planned at every 7th write from 0.3 s to 2 s, each
+// sampled at 3000 instants and on both sides of every piece end (review10's harness, where the
+// remainders of the path's Taylor parts dropped gave 1.0001 J at write 1748).
+TEST(Follow, a_planned_stop_of_a_loop_driven_stream_keeps_the_limits_at_every_instant) {
+  OnlineConfig config;
+  config.max_angular_velocity = 3.0;
+  config.max_angular_acceleration = 10.0;
+  config.max_angular_jerk = 100.0;
+  int stops = 0;
+  double worst_jerk = 0.0;
+  for (const double period : {0.02, 0.033}) {
+    TargetFollower follower(config, SamplerOptions{kRate, EulerConvention{}, std::nullopt}, subject(0.0));
+    sim::SimBackend sim;
+    test::WatchBackend watch(sim);
+    ManualClock clock;
+    std::atomic<int> requests{0};
+    const std::size_t last = test::sanitized(2005, 800);
+    watch.on_write = [&](std::size_t n, const Setpoint&) {
+      if (n == last) requests = 1;
+      if (n < 300 || n % 7 != 5 || n >= last) return;
+      const double tau0 = static_cast<double>(n) / kRate;
+      ProfilePieces pc;
+      if (!follower.jerk_stop(tau0, 1.0, config.max_angular_acceleration, config.max_angular_jerk, 5.0, pc)) return;
+      ++stops;
+      const ScaleProfile prof(1.0, 0.0, pc, 0.0);
+      const auto check = [&](double u) {
+        const ScaleProfile::Point p = prof.at(u);
+        const Setpoint sp = follower.at(tau0 + p.integral, nullptr);
+        const double alpha = (sp.alpha * (p.s * p.s) + sp.omega * p.ds).norm();
+        const double jerk = (sp.jerk * (p.s * p.s * p.s) + sp.alpha * (3.0 * p.s * p.ds) + sp.omega * p.dds).norm();
+        worst_jerk = std::max(worst_jerk, jerk / config.max_angular_jerk);
+        EXPECT_LE(alpha, config.max_angular_acceleration * (1 + 1e-9)) << "write " << n << " u " << u;
+        EXPECT_LE(jerk, config.max_angular_jerk * (1 + 1e-9)) << "write " << n << " u " << u;
+      };
+      const double T = prof.duration();
+      for (int k = 0; k <= 3000; ++k) check(std::max(1e-9, T * k / 3000.0));
+      double end = 0.0;
+      for (int i = 0; i + 1 < pc.count; ++i) {
+        end += pc.duration[i];
+        check(std::nextafter(end, 0.0));
+        check(end);
+      }
+    };
+    class Fast final : public LoopInput {
+     public:
+      Fast(TargetFollower& f, double period) : f_(f), period_(period) {}
+      LoopCommand poll(double time, const Setpoint& due) noexcept override {
+        if (time + 1e-9 >= next_) {
+          TargetLine line;
+          line.kind = LineKind::orientation;
+          line.q = from_rotvec(kAxis * (2.0 * time));
+          line.omega = 2.0 * kAxis;
+          (void)f_.target(line, time, due);
+          next_ += period_;
+        }
+        return {};
+      }
+      void scale_changing(bool changing) noexcept override { f_.scale_changing(changing); }
+
+     private:
+      TargetFollower& f_;
+      double period_, next_ = 0.0;
+    } stream(follower, period);
+    const LoopSetup setup = follow_setup(config, stream, &requests);
+    ControlLoop loop(follower, watch, clock, setup);
+    (void)loop.run();
+  }
+  std::printf("%d planned stops of a loop-driven stream at 2 rad/s: |jerk| up to %.9f of the limit\n", stops,
+              worst_jerk);
+  EXPECT_GT(stops, static_cast<int>(test::sanitized(200, 40)));
+}
+
 TEST(Follow, speed_changes_and_a_stop_of_a_followed_stream_are_certified_and_keep_the_limits) {
   OnlineConfig config;
   config.max_angular_velocity = 3.0;
