@@ -20,6 +20,8 @@
 // enclosures (each a fourth-order interval jet of the chart motion, about the cost of one of
 // c2's) and kMaxPieces evaluations per window (at most two windows), then the plan's own bound
 // (sampler_jerk_stop.cpp). The Path is on the stack (about 37 KB, as SamplerSource's).
+#include "follower_jerk_stop.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -48,7 +50,14 @@ struct GeneratorPath {
 
 bool build_generator_path(const void* self, double tau0, double t_end, Path& path) noexcept {
   const auto& gp = *static_cast<const GeneratorPath*>(self);
-  const online::Generator& g = *gp.g;
+  return stream_detail::generator_path(*gp.g, gp.origin, tau0, t_end, path);
+}
+
+}  // namespace
+
+bool stream_detail::generator_path(const online::Generator& g, double origin, double tau0, double t_end,
+                                   Path& path) noexcept {
+  const GeneratorPath gp{&g, origin};
   path.count = 0;
   path.end = t_end;
   path.pad = 1e-9 * (1.0 + tau0);
@@ -108,8 +117,6 @@ bool build_generator_path(const void* self, double tau0, double t_end, Path& pat
   }
   return path.count > 0;
 }
-
-}  // namespace
 
 bool TargetFollower::jerk_stop(double tau0, double s0, double a_max, double j_max, double t_max,
                                ProfilePieces& out) const noexcept {
