@@ -122,7 +122,7 @@ TEST(FollowerPath, the_pieces_taylor_expansions_and_remainders_enclose_the_follo
   };
   Check check;
   check.samples = static_cast<int>(test::sanitized(12, 4));       // intervals per piece
-  const int kEvery = static_cast<int>(test::sanitized(37, 151));  // [ms] between stops
+  const int kEvery = static_cast<int>(test::sanitized(37, 61));   // [ms] between stops
   const int kRun = static_cast<int>(test::sanitized(2000, 900));  // [ms]
   int paths = 0;
   for (const Stream& l : {Stream{3.0, 10.0, 100.0, 0.5, 0.02, 1.0}, Stream{4.0, 40.0, 2000.0, 1.0, 0.033, 1.0},
