@@ -30,6 +30,15 @@ constexpr double kTargetPeriod = 0.02;  // 50 Hz
 const Eigen::Vector3d kAxis = Eigen::Vector3d(0.2, 0.1, 1.0).normalized();
 Eigen::Quaterniond subject(double t) { return from_rotvec(kAxis * t); }  // 1 rad/s
 
+// |alpha| and |jerk| of the path's setpoint sp played at the rate p of a stop (time_scale.hpp's chain rule).
+struct Commanded {
+  double alpha, jerk;
+};
+Commanded commanded(const Setpoint& sp, const ScaleProfile::Point& p) {
+  return {(sp.alpha * (p.s * p.s) + sp.omega * p.ds).norm(),
+          (sp.jerk * (p.s * p.s * p.s) + sp.alpha * (3.0 * p.s * p.ds) + sp.omega * p.dds).norm()};
+}
+
 // Hands the subject's orientation to the follower every 20 ms of loop time.
 class SubjectStream final : public LoopInput {
  public:
@@ -261,9 +270,7 @@ TEST(Follow, a_planned_stop_of_a_curved_followed_path_keeps_the_limits_at_every_
       const ScaleProfile prof(1.0, 0.0, pc, 0.0);
       const auto check = [&](double u) {
         const ScaleProfile::Point p = prof.at(u);
-        const Setpoint sp = f.at(t + p.integral, nullptr);
-        const double alpha = (sp.alpha * (p.s * p.s) + sp.omega * p.ds).norm();
-        const double jerk = (sp.jerk * (p.s * p.s * p.s) + sp.alpha * (3.0 * p.s * p.ds) + sp.omega * p.dds).norm();
+        const auto [alpha, jerk] = commanded(f.at(t + p.integral, nullptr), p);
         worst_alpha = std::max(worst_alpha, alpha / l.a);
         worst_jerk = std::max(worst_jerk, jerk / l.j);
         ++samples;
@@ -317,9 +324,7 @@ TEST(Follow, a_planned_stop_of_a_loop_driven_stream_keeps_the_limits_at_every_in
       const ScaleProfile prof(1.0, 0.0, pc, 0.0);
       const auto check = [&](double u) {
         const ScaleProfile::Point p = prof.at(u);
-        const Setpoint sp = follower.at(tau0 + p.integral, nullptr);
-        const double alpha = (sp.alpha * (p.s * p.s) + sp.omega * p.ds).norm();
-        const double jerk = (sp.jerk * (p.s * p.s * p.s) + sp.alpha * (3.0 * p.s * p.ds) + sp.omega * p.dds).norm();
+        const auto [alpha, jerk] = commanded(follower.at(tau0 + p.integral, nullptr), p);
         worst_jerk = std::max(worst_jerk, jerk / config.max_angular_jerk);
         EXPECT_LE(alpha, config.max_angular_acceleration * (1 + 1e-9)) << "write " << n << " u " << u;
         EXPECT_LE(jerk, config.max_angular_jerk * (1 + 1e-9)) << "write " << n << " u " << u;
